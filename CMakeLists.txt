@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.18)
+project(slowmark VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SLOWMARK_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SLOWMARK_BUILD_BENCH "Build the Google Benchmark executables in bench/" OFF)
+option(SLOWMARK_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+add_compile_options(-Wall -Wextra)
+if(SLOWMARK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video tracking)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(apriltag REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+include(cmake/slowmark_helpers.cmake)
+
+# Layers, in dependency order (DESIGN.md §3): core <- anchors <- landmarks; core <- sfa;
+# landmarks, sfa <- localize; everything <- tools.
+add_subdirectory(core)
+add_subdirectory(tools)
+
+if(SLOWMARK_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(SLOWMARK_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,16 @@
+slowmark_add_library(core
+  SOURCES
+    atomic_file.cpp
+    camera.cpp
+    csv.cpp
+    error.cpp
+    geometry.cpp
+    progress.cpp
+    recording.cpp
+    truth.cpp
+  DEPS
+    Eigen3::Eigen
+    ${OpenCV_LIBS}
+    nlohmann_json::nlohmann_json
+    Threads::Threads
+)

@@ -1,0 +1,231 @@
+#include "core/camera.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "core/options.h"
+
+namespace slowmark {
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+double DistortTheta(const std::array<double, 4>& k, double theta) {
+  const double t2 = theta * theta;
+  return theta * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
+}
+
+// Inverts DistortTheta by Newton's method; theta_d >= 0.
+double UndistortTheta(const std::array<double, 4>& k, double theta_d) {
+  double theta = theta_d;
+  for (int it = 0; it < 20; ++it) {
+    const double t2 = theta * theta;
+    const double f = DistortTheta(k, theta) - theta_d;
+    const double df = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
+    if (std::abs(df) < 1e-12) break;
+    const double step = f / df;
+    theta -= step;
+    if (std::abs(step) < 1e-14) break;
+  }
+  return theta;
+}
+
+double GetNumber(const nlohmann::json& j, const char* key, const std::string& file) {
+  if (!j.contains(key)) ThrowAt(file, 0, std::string("camera.") + key, "missing");
+  if (!j[key].is_number()) ThrowAt(file, 0, std::string("camera.") + key, "must be a number");
+  const double v = j[key].get<double>();
+  if (!std::isfinite(v)) ThrowAt(file, 0, std::string("camera.") + key, "must be finite");
+  return v;
+}
+}  // namespace
+
+std::string ToString(CameraModelType type) {
+  switch (type) {
+    case CameraModelType::kPanorama: return "panorama";
+    case CameraModelType::kPinhole: return "pinhole";
+    case CameraModelType::kFisheye: return "fisheye";
+  }
+  return "unknown";
+}
+
+CameraModelType CameraModelTypeFromString(const std::string& name) {
+  if (name == "panorama") return CameraModelType::kPanorama;
+  if (name == "pinhole") return CameraModelType::kPinhole;
+  if (name == "fisheye") return CameraModelType::kFisheye;
+  throw UsageError("unknown camera model '" + name + "' (expected panorama, pinhole or fisheye)");
+}
+
+CameraModel CameraModel::Panorama(int width, int height, double vertical_fov,
+                                  double center_elevation) {
+  CameraModel c;
+  c.type = CameraModelType::kPanorama;
+  c.width = width;
+  c.height = height;
+  c.vertical_fov = vertical_fov;
+  c.center_elevation = center_elevation;
+  c.Check();
+  return c;
+}
+
+CameraModel CameraModel::Pinhole(int width, int height, double horizontal_fov) {
+  CameraModel c;
+  c.type = CameraModelType::kPinhole;
+  c.width = width;
+  c.height = height;
+  c.fx = c.fy = 0.5 * width / std::tan(0.5 * horizontal_fov);
+  c.cx = 0.5 * width - 0.5;
+  c.cy = 0.5 * height - 0.5;
+  c.Check();
+  return c;
+}
+
+CameraModel CameraModel::Fisheye(int width, int height, double fx, double fy, double cx,
+                                 double cy, const std::array<double, 4>& k) {
+  CameraModel c;
+  c.type = CameraModelType::kFisheye;
+  c.width = width;
+  c.height = height;
+  c.fx = fx;
+  c.fy = fy;
+  c.cx = cx;
+  c.cy = cy;
+  c.k = k;
+  c.Check();
+  return c;
+}
+
+void CameraModel::Check() const {
+  CheckOption(width > 0, "CameraModel", "width", "must be > 0", width);
+  CheckOption(height > 0, "CameraModel", "height", "must be > 0", height);
+  if (type == CameraModelType::kPanorama) {
+    CheckOption(vertical_fov > 0 && vertical_fov <= kPi, "CameraModel", "vertical_fov",
+                "must be in (0, pi] rad", vertical_fov);
+    CheckOption(std::abs(center_elevation) + 0.5 * vertical_fov <= 0.5 * kPi + 1e-9,
+                "CameraModel", "center_elevation", "must keep the image within +-pi/2",
+                center_elevation);
+  } else {
+    CheckOption(fx > 0, "CameraModel", "fx", "must be > 0", fx);
+    CheckOption(fy > 0, "CameraModel", "fy", "must be > 0", fy);
+  }
+}
+
+double CameraModel::PixelsPerRadian() const { return width / (2 * kPi); }
+
+double CameraModel::WrapU(double u) const {
+  double w = std::fmod(u + 0.5, double(width));
+  if (w < 0) w += width;
+  return w - 0.5;
+}
+
+bool CameraModel::Project(const Eigen::Vector3d& ray, Eigen::Vector2d* pixel) const {
+  const double n = ray.norm();
+  if (!(n > 0)) return false;
+  switch (type) {
+    case CameraModelType::kPanorama: {
+      const double lon = std::atan2(ray.x(), ray.z());
+      const double lat = std::atan2(-ray.y(), std::hypot(ray.x(), ray.z()));
+      const double u = (lon / (2 * kPi) + 0.5) * width - 0.5;
+      const double v = (center_elevation + 0.5 * vertical_fov - lat) / vertical_fov * height - 0.5;
+      *pixel = {WrapU(u), v};
+      return true;
+    }
+    case CameraModelType::kPinhole: {
+      if (ray.z() <= 1e-12 * n) return false;
+      *pixel = {fx * ray.x() / ray.z() + cx, fy * ray.y() / ray.z() + cy};
+      return true;
+    }
+    case CameraModelType::kFisheye: {
+      const double r = std::hypot(ray.x(), ray.y());
+      const double theta = std::atan2(r, ray.z());
+      const double theta_d = DistortTheta(k, theta);
+      if (r < 1e-15 * n) {
+        *pixel = {cx, cy};
+        return true;
+      }
+      *pixel = {fx * theta_d * ray.x() / r + cx, fy * theta_d * ray.y() / r + cy};
+      return true;
+    }
+  }
+  return false;
+}
+
+Eigen::Vector3d CameraModel::Unproject(const Eigen::Vector2d& pixel) const {
+  switch (type) {
+    case CameraModelType::kPanorama: {
+      const double lon = ((pixel.x() + 0.5) / width - 0.5) * 2 * kPi;
+      const double lat = center_elevation + 0.5 * vertical_fov - (pixel.y() + 0.5) / height * vertical_fov;
+      return {std::cos(lat) * std::sin(lon), -std::sin(lat), std::cos(lat) * std::cos(lon)};
+    }
+    case CameraModelType::kPinhole:
+      return Eigen::Vector3d((pixel.x() - cx) / fx, (pixel.y() - cy) / fy, 1.0).normalized();
+    case CameraModelType::kFisheye: {
+      const double a = (pixel.x() - cx) / fx, b = (pixel.y() - cy) / fy;
+      const double theta_d = std::hypot(a, b);
+      if (theta_d < 1e-15) return {0, 0, 1};
+      const double theta = UndistortTheta(k, theta_d);
+      const double s = std::sin(theta);
+      return {s * a / theta_d, s * b / theta_d, std::cos(theta)};
+    }
+  }
+  return {0, 0, 1};
+}
+
+bool CameraModel::Contains(const Eigen::Vector2d& p) const {
+  return p.x() >= -0.5 && p.x() < width - 0.5 && p.y() >= -0.5 && p.y() < height - 0.5;
+}
+
+nlohmann::json CameraModel::ToJson() const {
+  nlohmann::json j;
+  j["model"] = ToString(type);
+  j["width"] = width;
+  j["height"] = height;
+  if (type == CameraModelType::kPanorama) {
+    j["vertical_fov"] = vertical_fov;
+    j["center_elevation"] = center_elevation;
+  } else {
+    j["fx"] = fx;
+    j["fy"] = fy;
+    j["cx"] = cx;
+    j["cy"] = cy;
+    if (type == CameraModelType::kFisheye) j["k"] = {k[0], k[1], k[2], k[3]};
+  }
+  return j;
+}
+
+CameraModel CameraModel::FromJson(const nlohmann::json& j, const std::string& file) {
+  if (!j.is_object()) ThrowAt(file, 0, "camera", "must be an object");
+  if (!j.contains("model") || !j["model"].is_string())
+    ThrowAt(file, 0, "camera.model", "missing or not a string");
+  CameraModel c;
+  try {
+    c.type = CameraModelTypeFromString(j["model"].get<std::string>());
+  } catch (const UsageError& e) {
+    ThrowAt(file, 0, "camera.model", e.what());
+  }
+  c.width = int(GetNumber(j, "width", file));
+  c.height = int(GetNumber(j, "height", file));
+  if (c.type == CameraModelType::kPanorama) {
+    c.vertical_fov = GetNumber(j, "vertical_fov", file);
+    c.center_elevation = j.contains("center_elevation") ? GetNumber(j, "center_elevation", file) : 0.0;
+  } else {
+    c.fx = GetNumber(j, "fx", file);
+    c.fy = GetNumber(j, "fy", file);
+    c.cx = GetNumber(j, "cx", file);
+    c.cy = GetNumber(j, "cy", file);
+    if (c.type == CameraModelType::kFisheye) {
+      if (!j.contains("k") || !j["k"].is_array() || j["k"].size() != 4)
+        ThrowAt(file, 0, "camera.k", "must be an array of 4 numbers");
+      for (int i = 0; i < 4; ++i) {
+        if (!j["k"][i].is_number()) ThrowAt(file, 0, "camera.k", "must be an array of 4 numbers");
+        c.k[i] = j["k"][i].get<double>();
+      }
+    }
+  }
+  try {
+    c.Check();
+  } catch (const UsageError& e) {
+    ThrowAt(file, 0, "camera", e.what());
+  }
+  return c;
+}
+
+}  // namespace slowmark

@@ -1,0 +1,163 @@
+#include "core/csv.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+
+namespace slowmark {
+
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string cur;
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          cur += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  fields.push_back(cur);
+  return fields;
+}
+
+CsvReader::CsvReader(const std::filesystem::path& file) : path_(file.string()) {
+  const std::string text = ReadFile(file);
+  std::istringstream in(text);
+  std::string line;
+  long number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    std::vector<std::string> fields = SplitCsvLine(line);
+    if (header_.empty()) {
+      header_ = std::move(fields);
+      continue;
+    }
+    if (fields.size() != header_.size()) {
+      ThrowAt(path_, number, "",
+              "expected " + std::to_string(header_.size()) + " fields (as the header), got " +
+                  std::to_string(fields.size()));
+    }
+    rows_.push_back(std::move(fields));
+    lines_.push_back(number);
+  }
+  if (header_.empty()) ThrowAt(path_, 1, "", "empty file: no header row");
+}
+
+int CsvReader::Column(const std::string& name) const {
+  for (size_t i = 0; i < header_.size(); ++i)
+    if (header_[i] == name) return int(i);
+  return -1;
+}
+
+size_t CsvReader::RequireColumn(const std::string& name) const {
+  const int c = Column(name);
+  if (c < 0) ThrowAt(path_, 1, name, "missing column");
+  return size_t(c);
+}
+
+void CsvReader::Fail(size_t row, size_t col, const std::string& message) const {
+  ThrowAt(path_, lines_[row], col < header_.size() ? header_[col] : "", message);
+}
+
+double CsvReader::Number(size_t row, size_t col) const {
+  const std::string& s = rows_[row][col];
+  if (s.empty()) Fail(row, col, "empty, expected a number");
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end == s.c_str() || *end != '\0') Fail(row, col, "not a number ('" + s + "')");
+  if (std::isnan(v)) Fail(row, col, "NaN is not allowed");
+  if (!std::isfinite(v) || errno == ERANGE) Fail(row, col, "not a finite number ('" + s + "')");
+  return v;
+}
+
+std::optional<double> CsvReader::OptionalNumber(size_t row, size_t col) const {
+  if (rows_[row][col].empty()) return std::nullopt;
+  return Number(row, col);
+}
+
+long CsvReader::Integer(size_t row, size_t col) const {
+  const std::string& s = rows_[row][col];
+  if (s.empty()) Fail(row, col, "empty, expected an integer");
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(s.c_str(), &end, 10);
+  if (end == s.c_str() || *end != '\0' || errno == ERANGE)
+    Fail(row, col, "not an integer ('" + s + "')");
+  return v;
+}
+
+namespace {
+std::string Quote(const std::string& field) {
+  if (field.find_first_of(",\"\n") == std::string::npos) return field;
+  std::string out = "\"";
+  for (char c : field) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+void AppendRow(std::string* text, const std::vector<std::string>& fields) {
+  for (size_t i = 0; i < fields.size(); ++i) {
+    if (i) *text += ',';
+    *text += Quote(fields[i]);
+  }
+  *text += '\n';
+}
+}  // namespace
+
+CsvWriter::CsvWriter(const std::vector<std::string>& header) : columns_(header.size()) {
+  AppendRow(&text_, header);
+}
+
+void CsvWriter::AddRow(const std::vector<std::string>& fields) {
+  SLOWMARK_CHECK(fields.size() == columns_) << "row has " << fields.size() << " fields, header "
+                                            << columns_;
+  AppendRow(&text_, fields);
+}
+
+std::string FormatNumber(double value) {
+  if (std::isfinite(value) && value == std::floor(value) && std::abs(value) < 1e15) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%.0f", value);
+    return buf;
+  }
+  char buf[40];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof(buf), "%.*g", precision, value);
+    if (std::strtod(buf, nullptr) == value) break;
+  }
+  return buf;
+}
+
+std::string FormatFixed(double value, int decimals) {
+  char buf[48];
+  std::snprintf(buf, sizeof(buf), "%.*f", decimals, value);
+  return buf;
+}
+
+}  // namespace slowmark

@@ -1,0 +1,67 @@
+// CSV reading and writing with precise error locations.
+//
+// The formats of slowmark (frames.csv, truth.csv, anchors.csv, labels.csv, estimates.csv, ...)
+// are plain comma-separated files with one header row. No quoting is needed by any of them;
+// fields containing a comma or a quote are quoted on write and unquoted on read (RFC 4180).
+// Every parse error names the file, the 1-based line and the column's name.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace slowmark {
+
+class CsvReader {
+ public:
+  // Reads the whole file. Throws Error when it is missing, unreadable or has no header.
+  // Blank lines are skipped. A row whose field count differs from the header's throws
+  // ("<file>:<line>: expected N fields (header), got M").
+  explicit CsvReader(const std::filesystem::path& file);
+
+  const std::string& path() const { return path_; }
+  const std::vector<std::string>& header() const { return header_; }
+  size_t rows() const { return rows_.size(); }
+  long line(size_t row) const { return lines_[row]; }  // 1-based line in the file
+
+  int Column(const std::string& name) const;             // -1 when absent
+  size_t RequireColumn(const std::string& name) const;   // throws "<file>:1: field 'name': missing column"
+
+  const std::string& Field(size_t row, size_t col) const { return rows_[row][col]; }
+  // Finite number; throws "<file>:<line>: field '<name>': not a number ('abc')" or "... NaN".
+  double Number(size_t row, size_t col) const;
+  // Empty field -> nullopt; otherwise as Number().
+  std::optional<double> OptionalNumber(size_t row, size_t col) const;
+  long Integer(size_t row, size_t col) const;  // decimal integer, else throws
+
+  [[noreturn]] void Fail(size_t row, size_t col, const std::string& message) const;
+
+ private:
+  std::string path_;
+  std::vector<std::string> header_;
+  std::vector<std::vector<std::string>> rows_;
+  std::vector<long> lines_;
+};
+
+// Splits one CSV line (no trailing newline) into fields, honouring double quotes.
+std::vector<std::string> SplitCsvLine(const std::string& line);
+
+// Builds CSV text: a header, then rows. Fields are quoted when needed.
+class CsvWriter {
+ public:
+  explicit CsvWriter(const std::vector<std::string>& header);
+  void AddRow(const std::vector<std::string>& fields);  // must match the header's size
+  const std::string& str() const { return text_; }
+
+ private:
+  size_t columns_;
+  std::string text_;
+};
+
+// Shortest text that reads back as the same double ("%.17g" trimmed); integers as integers.
+std::string FormatNumber(double value);
+// Fixed decimals, for human-facing files (e.g. boxes in pixels with 2 decimals).
+std::string FormatFixed(double value, int decimals);
+
+}  // namespace slowmark

@@ -1,0 +1,10 @@
+# The garden simulator library (tools/simgarden) and the slowmark CLI.
+add_subdirectory(simgarden)
+
+add_executable(slowmark
+  slowmark_main.cpp
+  cli_common.cpp
+  cli_simulate.cpp
+)
+target_link_libraries(slowmark PRIVATE slowmark::core slowmark::simgarden CLI11::CLI11)
+target_compile_definitions(slowmark PRIVATE SLOWMARK_VERSION="${PROJECT_VERSION}")
