@@ -41,6 +41,18 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
   return fields;
 }
 
+namespace {
+const std::string kUtf8Bom = "\xEF\xBB\xBF";
+}  // namespace
+
+void CsvReader::FailFieldCount(long line, size_t got) const {
+  const std::string counts = "expected " + std::to_string(header_.size()) +
+                             " fields (as the header), got " + std::to_string(got);
+  if (got < header_.size()) ThrowAt(path_, line, header_[got], "missing field: " + counts);
+  ThrowAt(path_, line, "column " + std::to_string(header_.size() + 1),
+          "extra field beyond the header: " + counts);
+}
+
 CsvReader::CsvReader(const std::filesystem::path& file) : path_(file.string()) {
   const std::string text = ReadFile(file);
   std::istringstream in(text);
@@ -52,14 +64,11 @@ CsvReader::CsvReader(const std::filesystem::path& file) : path_(file.string()) {
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     std::vector<std::string> fields = SplitCsvLine(line);
     if (header_.empty()) {
+      if (number == 1 && fields[0].rfind(kUtf8Bom, 0) == 0) fields[0].erase(0, kUtf8Bom.size());
       header_ = std::move(fields);
       continue;
     }
-    if (fields.size() != header_.size()) {
-      ThrowAt(path_, number, "",
-              "expected " + std::to_string(header_.size()) + " fields (as the header), got " +
-                  std::to_string(fields.size()));
-    }
+    if (fields.size() != header_.size()) FailFieldCount(number, fields.size());
     rows_.push_back(std::move(fields));
     lines_.push_back(number);
   }
@@ -90,7 +99,9 @@ double CsvReader::Number(size_t row, size_t col) const {
   const double v = std::strtod(s.c_str(), &end);
   if (end == s.c_str() || *end != '\0') Fail(row, col, "not a number ('" + s + "')");
   if (std::isnan(v)) Fail(row, col, "NaN is not allowed");
-  if (!std::isfinite(v) || errno == ERANGE) Fail(row, col, "not a finite number ('" + s + "')");
+  // ERANGE also flags underflow (denormals, 1e-400 -> 0), which is a fine number.
+  if (!std::isfinite(v) || (errno == ERANGE && std::abs(v) > 1))
+    Fail(row, col, "not a finite number ('" + s + "')");
   return v;
 }
 
@@ -112,7 +123,7 @@ long CsvReader::Integer(size_t row, size_t col) const {
 
 namespace {
 std::string Quote(const std::string& field) {
-  if (field.find_first_of(",\"\n") == std::string::npos) return field;
+  if (field.find_first_of(",\"\r\n") == std::string::npos) return field;
   std::string out = "\"";
   for (char c : field) {
     if (c == '"') out += '"';

@@ -16,8 +16,10 @@ namespace slowmark {
 class CsvReader {
  public:
   // Reads the whole file. Throws Error when it is missing, unreadable or has no header.
-  // Blank lines are skipped. A row whose field count differs from the header's throws
-  // ("<file>:<line>: expected N fields (header), got M").
+  // Blank lines and a UTF-8 byte-order mark are skipped. A row whose field count differs
+  // from the header's throws, naming the first missing column
+  // ("<file>:<line>: field 'yaw': missing field: expected 6 fields (as the header), got 5")
+  // or the first extra one ("... field 'column 7': extra field beyond the header: ...").
   explicit CsvReader(const std::filesystem::path& file);
 
   const std::string& path() const { return path_; }
@@ -38,6 +40,8 @@ class CsvReader {
   [[noreturn]] void Fail(size_t row, size_t col, const std::string& message) const;
 
  private:
+  [[noreturn]] void FailFieldCount(long line, size_t got) const;
+
   std::string path_;
   std::vector<std::string> header_;
   std::vector<std::vector<std::string>> rows_;

@@ -9,10 +9,25 @@ std::string Where(const std::string& file, long line, const std::string& field) 
   return out;
 }
 
+namespace {
+std::string Located(const std::string& file, long line, const std::string& field,
+                    const std::string& detail) {
+  const std::string where = Where(file, line, field);
+  return where.empty() ? detail : where + ": " + detail;
+}
+}  // namespace
+
+Error::Error(const std::string& file, long line, const std::string& field,
+             const std::string& detail)
+    : std::runtime_error(Located(file, line, field, detail)),
+      file_(file),
+      line_(line),
+      field_(field),
+      detail_(detail) {}
+
 void ThrowAt(const std::string& file, long line, const std::string& field,
              const std::string& message) {
-  const std::string where = Where(file, line, field);
-  throw Error(where.empty() ? message : where + ": " + message);
+  throw Error(file, line, field, message);
 }
 
 namespace internal {

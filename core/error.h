@@ -16,6 +16,21 @@ namespace slowmark {
 class Error : public std::runtime_error {
  public:
   explicit Error(const std::string& message) : std::runtime_error(message) {}
+  // An error located in an input file; what() is Where(file, line, field) + ": " + detail.
+  Error(const std::string& file, long line, const std::string& field, const std::string& detail);
+
+  // The parts given to the locating constructor (empty / 0 for a plain message). Readers of
+  // nested formats use them to add a line number a lower level could not know.
+  const std::string& file() const { return file_; }
+  long line() const { return line_; }
+  const std::string& field() const { return field_; }
+  const std::string& detail() const { return detail_; }
+
+ private:
+  std::string file_;
+  long line_ = 0;
+  std::string field_;
+  std::string detail_;
 };
 
 // Thrown for usage mistakes detected after argument parsing (bad option values);

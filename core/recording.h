@@ -15,6 +15,7 @@
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -26,6 +27,8 @@
 #include "core/geometry.h"
 
 namespace slowmark {
+
+class AtomicDirectory;
 
 constexpr int kRecordingFormatVersion = 1;
 
@@ -40,8 +43,15 @@ struct RecordingInfo {
   nlohmann::json source = nlohmann::json::object();  // how it was made (tool, options, seed)
 
   nlohmann::json ToJson() const;
+  // Validates every field (format_version must be kRecordingFormatVersion; the rotation must
+  // be a proper rotation; units must be m and rad). Errors name `file` and the field; the
+  // line is added by ReadRecordingInfo(), which knows the text.
   static RecordingInfo FromJson(const nlohmann::json& j, const std::string& file);
 };
+
+// Reads and validates <dir>/recording.json; errors name the file, the 1-based line of the
+// offending key (or of a JSON syntax error) and the field.
+RecordingInfo ReadRecordingInfo(const std::filesystem::path& dir);
 
 struct FrameRecord {
   long frame = 0;                 // frame id, unique and increasing
@@ -67,7 +77,10 @@ struct Recording {
 };
 
 struct ReadRecordingOptions {
-  bool check_images = true;  // open every image header and check its size (slower)
+  bool check_images = true;    // open every image header and check its size (slower)
+  bool decode_images = false;  // also decode every image fully, in parallel (slowest; finds
+                               // truncated files); implies check_images
+  bool check_truth = true;     // parse truth.csv when present and check its frame ids
   void Check() const {}
 };
 
@@ -90,12 +103,15 @@ class RecordingWriter {
   RecordingWriter& operator=(const RecordingWriter&) = delete;
 
   // Thread-safe. Writes images/<frame, 6 digits><ext> and returns that relative name.
+  // The image must be 8-bit, 1 or 3 channels, and of the camera's size (else Error).
   std::string WriteImage(long frame, const cv::Mat& image);
   // Writes an extra file (relative path, e.g. "truth.csv" or "pinhole/000001.jpg") into
   // the temporary folder; thread-safe.
   void WriteFile(const std::string& relative, const std::string& content);
   void WriteImageFile(const std::string& relative, const cv::Mat& image);
-  // Validates and writes frames.csv + recording.json, then renames the folder into place.
+  // Validates (as ReadRecording would: non-empty, ids and times increasing, every image
+  // written, odometry/zones only when declared) and writes frames.csv + recording.json, then
+  // renames the folder into place. Throws Error and leaves nothing behind on failure.
   void Commit(const std::vector<FrameRecord>& frames, bool has_odometry, bool has_zones);
 
   const std::filesystem::path& temp_dir() const { return temp_dir_; }
@@ -106,6 +122,8 @@ class RecordingWriter {
   RecordingInfo info_;
   RecordingWriterOptions options_;
   bool committed_ = false;
+  std::unique_ptr<AtomicDirectory> folder_;
+  std::mutex mutex_;  // guards folder creation inside temp_dir_
 };
 
 }  // namespace slowmark

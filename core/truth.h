@@ -26,8 +26,12 @@ struct TruthRow {
   bool visible = false;
 };
 
-std::string TruthCsv(const std::vector<TruthRow>& rows);  // header + rows, as written
+// Header + rows, as written: boxes with 2 decimals (pixels), visible as 0/1.
+std::string TruthCsv(const std::vector<TruthRow>& rows);
 // Throws Error naming file, line and field on bad input.
+// Rows must be in non-decreasing frame order, (frame, kind, id) unique, w and h >= 0.
 std::vector<TruthRow> ReadTruth(const std::filesystem::path& file);
+// As above, and sets (*lines)[i] to the 1-based line of row i (for callers' own checks).
+std::vector<TruthRow> ReadTruth(const std::filesystem::path& file, std::vector<long>* lines);
 
 }  // namespace slowmark
