@@ -53,7 +53,11 @@ void CsvReader::FailFieldCount(long line, size_t got) const {
           "extra field beyond the header: " + counts);
 }
 
-CsvReader::CsvReader(const std::filesystem::path& file) : path_(file.string()) {
+CsvReader::CsvReader(const std::filesystem::path& file) : CsvReader(file, nullptr) {}
+
+CsvReader::CsvReader(const std::filesystem::path& file,
+                     const std::function<void(const CsvReader&)>& check_header)
+    : path_(file.string()) {
   const std::string text = ReadFile(file);
   std::istringstream in(text);
   std::string line;
@@ -66,13 +70,17 @@ CsvReader::CsvReader(const std::filesystem::path& file) : path_(file.string()) {
     if (header_.empty()) {
       if (number == 1 && fields[0].rfind(kUtf8Bom, 0) == 0) fields[0].erase(0, kUtf8Bom.size());
       header_ = std::move(fields);
+      if (check_header) check_header(*this);
       continue;
     }
     if (fields.size() != header_.size()) FailFieldCount(number, fields.size());
     rows_.push_back(std::move(fields));
     lines_.push_back(number);
   }
-  if (header_.empty()) ThrowAt(path_, 1, "", "empty file: no header row");
+  if (header_.empty()) {
+    if (check_header) check_header(*this);
+    ThrowAt(path_, 1, "", "empty file: no header row");
+  }
 }
 
 int CsvReader::Column(const std::string& name) const {

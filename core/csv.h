@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,10 @@ class CsvReader {
   // ("<file>:<line>: field 'yaw': missing field: expected 6 fields (as the header), got 5")
   // or the first extra one ("... field 'column 7': extra field beyond the header: ...").
   explicit CsvReader(const std::filesystem::path& file);
+  // As above, but calls check_header(*this) once the header is read (with an empty header
+  // when the file has none), before any row is split: header errors win over row errors.
+  CsvReader(const std::filesystem::path& file,
+            const std::function<void(const CsvReader&)>& check_header);
 
   const std::string& path() const { return path_; }
   const std::vector<std::string>& header() const { return header_; }

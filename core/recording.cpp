@@ -57,29 +57,56 @@ Eigen::Matrix3d RotationFromJson(const nlohmann::json& v, const std::string& pat
   return r;
 }
 
-// Line (1-based) of the key at the end of a dotted path such as "camera.width": each
-// component is searched as "name": after the previous one. Stops at the deepest component
-// found, so a missing key reports its parent's line; 1 when nothing matches.
+// End (one past the closing quote) of the JSON string starting at `open`.
+size_t StringEnd(const std::string& text, size_t open) {
+  for (size_t i = open + 1; i < text.size(); ++i) {
+    if (text[i] == '\\') ++i;
+    else if (text[i] == '"') return i + 1;
+  }
+  return text.size();
+}
+
+// Position of the member `key` directly inside the object whose '{' is at `open`, or npos.
+size_t FindMember(const std::string& text, size_t open, const std::string& key) {
+  int depth = 0;
+  for (size_t i = open + 1; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '"') {
+      const size_t end = StringEnd(text, i);
+      const size_t after = text.find_first_not_of(" \t\r\n", end);
+      if (depth == 0 && after != std::string::npos && text[after] == ':' &&
+          text.compare(i + 1, end - i - 2, key) == 0 && end - i - 2 == key.size())
+        return i;
+      i = end - 1;
+    } else if (c == '{' || c == '[') {
+      ++depth;
+    } else if (c == '}' || c == ']') {
+      if (depth-- == 0) return std::string::npos;
+    }
+  }
+  return std::string::npos;
+}
+
+// Line (1-based) of the key at the end of a dotted path such as "camera.width", found by
+// walking the objects of the text. Stops at the deepest component found, so a missing key
+// reports its parent's line; 1 when nothing matches.
 long JsonKeyLine(const std::string& text, const std::string& dotted) {
-  size_t pos = std::string::npos;
-  size_t from = 0, start = 0;
-  while (start <= dotted.size()) {
+  size_t found = std::string::npos;
+  size_t open = text.find('{');
+  size_t start = 0;
+  while (open != std::string::npos && start <= dotted.size()) {
     size_t end = dotted.find('.', start);
     if (end == std::string::npos) end = dotted.size();
-    const std::string quoted = "\"" + dotted.substr(start, end - start) + "\"";
-    size_t hit = text.find(quoted, from);
-    while (hit != std::string::npos) {
-      const size_t after = text.find_first_not_of(" \t\r\n", hit + quoted.size());
-      if (after != std::string::npos && text[after] == ':') break;
-      hit = text.find(quoted, hit + 1);
-    }
-    if (hit == std::string::npos) break;
-    pos = hit;
-    from = hit + quoted.size();
+    const size_t key = FindMember(text, open, dotted.substr(start, end - start));
+    if (key == std::string::npos) break;
+    found = key;
+    const size_t colon = text.find(':', StringEnd(text, key));
+    const size_t value = text.find_first_not_of(" \t\r\n", colon + 1);
+    open = (value != std::string::npos && text[value] == '{') ? value : std::string::npos;
     start = end + 1;
   }
-  if (pos == std::string::npos) return 1;
-  return 1 + long(std::count(text.begin(), text.begin() + long(pos), '\n'));
+  if (found == std::string::npos) return 1;
+  return 1 + long(std::count(text.begin(), text.begin() + long(found), '\n'));
 }
 
 // The last "key": before `byte`, for naming the field of a JSON syntax error.
@@ -264,8 +291,8 @@ void DecodeImages(const Recording& rec, const CsvReader& csv, size_t col) {
 
 // Fills rec->frames, has_odometry and has_zones; rec->info must be read already.
 void ReadFrames(const fs::path& file, const ReadRecordingOptions& options, Recording* rec) {
-  const CsvReader csv(file);
-  const FramesLayout layout = CheckFramesHeader(csv);
+  FramesLayout layout;
+  const CsvReader csv(file, [&layout](const CsvReader& c) { layout = CheckFramesHeader(c); });
   rec->has_odometry = layout.odom[0] >= 0;
   rec->has_zones = layout.zone >= 0;
   if (csv.rows() == 0)

@@ -57,8 +57,7 @@ std::vector<TruthRow> ReadTruth(const std::filesystem::path& file) {
 }
 
 std::vector<TruthRow> ReadTruth(const std::filesystem::path& file, std::vector<long>* lines) {
-  const CsvReader csv(file);
-  CheckTruthHeader(csv);
+  const CsvReader csv(file, CheckTruthHeader);
   std::vector<TruthRow> rows;
   rows.reserve(csv.rows());
   std::set<std::tuple<long, std::string, int>> seen;

@@ -1,0 +1,6 @@
+slowmark_add_test(slowmark_core_tests
+  SOURCES
+    recording_test.cpp
+  DEPS
+    slowmark::core
+)
