@@ -1,0 +1,9 @@
+# End-to-end tests of the slowmark CLI verbs owned by the core layer (inspect, reproject):
+# they run the built binary from SLOWMARK_BIN.
+slowmark_add_test(slowmark_cli_tests
+  SOURCES
+    cli_inspect_test.cpp
+  DEPS
+    slowmark::core
+)
+add_dependencies(slowmark_cli_tests slowmark)
