@@ -7,6 +7,7 @@ slowmark_add_library(core
     geometry.cpp
     progress.cpp
     recording.cpp
+    reproject.cpp
     truth.cpp
   DEPS
     Eigen3::Eigen

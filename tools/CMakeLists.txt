@@ -5,6 +5,7 @@ add_executable(slowmark
   slowmark_main.cpp
   cli_common.cpp
   cli_inspect.cpp
+  cli_reproject.cpp
   cli_simulate.cpp
 )
 target_link_libraries(slowmark PRIVATE slowmark::core slowmark::simgarden CLI11::CLI11)
