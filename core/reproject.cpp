@@ -217,7 +217,8 @@ void ReprojectOptions::Check() const {
               "must be in 0..20000 pixels (0 = default)", height);
   const double max_fov = to == CameraModelType::kPinhole ? 179 * kDeg : kPi;
   CheckOption(fov == 0 || (fov > 0 && fov <= max_fov), "ReprojectOptions", "fov",
-              to == CameraModelType::kPinhole ? "must be in (0, 179] deg" : "must be in (0, 180] deg",
+              to == CameraModelType::kPinhole ? "must be in (0, 179] deg"
+                                              : "must be in (0, 180] deg",
               fov / kDeg);
   CheckOption(std::abs(elevation) < 0.5 * kPi, "ReprojectOptions", "elevation",
               "must be within +-90 deg", elevation / kDeg);
