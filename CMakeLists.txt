@@ -34,6 +34,7 @@ include(cmake/slowmark_helpers.cmake)
 # Layers, in dependency order (DESIGN.md §3): core <- anchors <- landmarks; core <- sfa;
 # landmarks, sfa <- localize; everything <- tools.
 add_subdirectory(core)
+add_subdirectory(sfa)
 add_subdirectory(tools)
 
 if(SLOWMARK_BUILD_TESTS)

@@ -1,0 +1,98 @@
+// Model files of the sfa layer (DESIGN.md §4): a model folder holding
+//   model.json  — the manifest: format name and version, the object type, the object's
+//                 metadata (options, shapes, Δ-values, errors), and the byte size and FNV-1a-64
+//                 checksum of arrays.bin;
+//   arrays.bin  — every float64 matrix of the object, each preceded by a header that states
+//                 its name, scalar type and shape; the file header states the endianness.
+//
+// arrays.bin layout (all integers unsigned, in the byte order of the endianness tag):
+//   file header : char[8] "SMKARRAY", u32 version (=1), u32 endianness tag 0x01020304,
+//                 u64 array count
+//   per array   : u32 name length (1..255), name bytes (UTF-8), char[4] scalar type "f64\0",
+//                 u64 rows, u64 cols, rows*cols IEEE-754 float64 values in row-major order
+// A reader checks every size against the bytes that remain in the file before allocating,
+// verifies the checksum and the format version, and names the file and array in every error.
+// Saving is atomic (AtomicDirectory): an interrupted save never leaves a half-written model.
+// A round trip is bit-exact: values are stored as raw IEEE-754 bits.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/error.h"
+
+namespace slowmark::sfa {
+
+inline constexpr int kModelFormatVersion = 1;
+inline constexpr const char* kModelFormatName = "slowmark-sfa-model";
+
+// FNV-1a 64-bit hash of a byte string (the checksum stored in model.json).
+std::uint64_t Fnv1a64(const std::string& bytes);
+
+// Collects an object's metadata and matrices, then writes the model folder.
+class ModelWriter {
+ public:
+  explicit ModelWriter(std::string type);
+  nlohmann::json& meta() { return meta_; }
+  // Stores a matrix under a unique name (throws InternalError on a duplicate name).
+  void Put(const std::string& name, const Eigen::MatrixXd& matrix);
+  // The arrays.bin bytes.
+  std::string SerializeArrays() const;
+  // Writes <dir>/model.json and <dir>/arrays.bin atomically; replaces an existing folder
+  // when overwrite is true, else throws Error if it exists.
+  void Save(const std::filesystem::path& dir, bool overwrite = true) const;
+
+ private:
+  std::string type_;
+  nlohmann::json meta_ = nlohmann::json::object();
+  std::map<std::string, Eigen::MatrixXd> arrays_;
+};
+
+// Reads and checks a model folder written by ModelWriter.
+class ModelReader {
+ public:
+  // Throws Error naming the file when the folder, manifest or arrays are missing, malformed,
+  // of another format version, truncated or fail the checksum.
+  static ModelReader Load(const std::filesystem::path& dir);
+  // Parses arrays.bin bytes; `where` names the source in errors.
+  static std::map<std::string, Eigen::MatrixXd> ParseArrays(const std::string& bytes,
+                                                            const std::string& where);
+
+  const std::string& type() const { return type_; }
+  const nlohmann::json& meta() const { return meta_; }
+  const std::filesystem::path& dir() const { return dir_; }
+  // Throws Error unless type() == expected.
+  void RequireType(const std::string& expected) const;
+  // The named matrix; throws Error when it is missing or (if rows/cols >= 0) of another shape.
+  const Eigen::MatrixXd& Get(const std::string& name, long rows = -1, long cols = -1) const;
+  // A metadata field (throws Error naming model.json and the key when missing or mistyped).
+  template <typename T>
+  T Meta(const nlohmann::json& object, const std::string& key) const;
+
+ private:
+  std::filesystem::path dir_;
+  std::string type_;
+  nlohmann::json meta_;
+  std::map<std::string, Eigen::MatrixXd> arrays_;
+};
+
+// Reads the type field of <dir>/model.json without loading the arrays (for dispatch).
+std::string PeekModelType(const std::filesystem::path& dir);
+
+template <typename T>
+T ModelReader::Meta(const nlohmann::json& object, const std::string& key) const {
+  const std::string where = (dir_ / "model.json").string() + ": field '" + key + "'";
+  if (!object.is_object() || !object.contains(key)) throw Error(where + ": missing");
+  try {
+    return object.at(key).get<T>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(where + ": wrong type (" + e.what() + ")");
+  }
+}
+
+}  // namespace slowmark::sfa
+

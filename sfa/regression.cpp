@@ -1,0 +1,176 @@
+#include "sfa/regression.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/options.h"
+#include "sfa/expansion.h"
+
+namespace slowmark::sfa {
+
+void RegressionOptions::Check() const {
+  CheckOption(num_features >= 1, "RegressionOptions", "num_features", "must be >= 1", num_features);
+  CheckOption(degree >= 1 && degree <= 3, "RegressionOptions", "degree", "must be 1, 2 or 3", degree);
+  CheckOption(!lambdas.empty(), "RegressionOptions", "lambdas", "must not be empty", lambdas.size());
+  for (double l : lambdas) CheckOption(l > 0 && std::isfinite(l), "RegressionOptions", "lambdas", "must be > 0", l);
+  CheckOption(folds >= 2, "RegressionOptions", "folds", "must be >= 2", folds);
+}
+
+Eigen::VectorXd RowErrors(const Eigen::Ref<const RowMatrix>& predicted, const Eigen::Ref<const RowMatrix>& targets) {
+  SLOWMARK_CHECK(predicted.rows() == targets.rows() && predicted.cols() == targets.cols()) << "shape mismatch";
+  return (predicted - targets).rowwise().norm();
+}
+
+double Median(Eigen::VectorXd values) {
+  SLOWMARK_CHECK(values.size() > 0) << "median of nothing";
+  const Eigen::Index mid = values.size() / 2;
+  std::nth_element(values.data(), values.data() + mid, values.data() + values.size());
+  double median = values(mid);
+  if (values.size() % 2 == 0) median = 0.5 * (median + *std::max_element(values.data(), values.data() + mid));
+  return median;
+}
+
+namespace {
+void CheckShapes(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
+                 int num_features) {
+  if (features.rows() != targets.rows())
+    throw Error("regression: " + std::to_string(features.rows()) + " feature rows but " +
+                std::to_string(targets.rows()) + " target rows");
+  if (features.cols() < num_features)
+    throw Error("regression: " + std::to_string(num_features) + " features requested, only " +
+                std::to_string(features.cols()) + " available");
+  if (targets.cols() < 1) throw Error("regression: no target columns");
+  if (!features.allFinite() || !targets.allFinite()) throw Error("regression: features or targets are not finite");
+}
+}  // namespace
+
+RidgeRegressor FitRidge(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
+                        int num_features, int degree, double lambda) {
+  CheckShapes(features, targets, num_features);
+  const long n = long(features.rows());
+  if (n < 2) throw Error("regression: need at least 2 samples, got " + std::to_string(n));
+  RidgeRegressor model;
+  model.num_features_ = num_features;
+  model.degree_ = degree;
+  model.lambda_ = lambda;
+  RowMatrix z = PolynomialExpand(features.leftCols(num_features), degree);
+  model.offset_ = z.colwise().mean();
+  z.rowwise() -= model.offset_;
+  const Eigen::RowVectorXd sd = (z.colwise().squaredNorm() / double(n)).cwiseSqrt();
+  model.scale_ = sd.unaryExpr([](double s) { return s > 1e-12 ? 1.0 / s : 0.0; });
+  z = z.array().rowwise() * model.scale_.array();
+  const Eigen::RowVectorXd target_mean = targets.colwise().mean();
+  const RowMatrix centred = targets.rowwise() - target_mean;
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(z.cols(), z.cols());
+  gram.selfadjointView<Eigen::Lower>().rankUpdate(z.transpose());
+  gram = gram.selfadjointView<Eigen::Lower>();
+  gram.diagonal().array() += lambda * double(n);
+  model.weights_ = gram.ldlt().solve(z.transpose() * centred);
+  model.bias_ = target_mean;
+  return model;
+}
+
+RowMatrix RidgeRegressor::Predict(const Eigen::Ref<const RowMatrix>& features) const {
+  if (features.cols() < num_features_)
+    throw Error("regression: model uses " + std::to_string(num_features_) + " features, input has " +
+                std::to_string(features.cols()));
+  RowMatrix z = PolynomialExpand(features.leftCols(num_features_), degree_);
+  z.rowwise() -= offset_;
+  z = z.array().rowwise() * scale_.array();
+  RowMatrix out = z * weights_;
+  out.rowwise() += bias_;
+  return out;
+}
+
+namespace {
+// Held-out predictions for every sample with λ, from contiguous folds.
+RowMatrix CrossValidatedPredictions(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
+                                    const RegressionOptions& options, double lambda) {
+  const long n = long(features.rows());
+  RowMatrix predicted(n, targets.cols());
+  for (int fold = 0; fold < options.folds; ++fold) {
+    const long begin = n * fold / options.folds, end = n * (fold + 1) / options.folds;
+    RowMatrix train_x(n - (end - begin), features.cols()), train_y(n - (end - begin), targets.cols());
+    train_x << features.topRows(begin), features.bottomRows(n - end);
+    train_y << targets.topRows(begin), targets.bottomRows(n - end);
+    const RidgeRegressor model = FitRidge(train_x, train_y, options.num_features, options.degree, lambda);
+    predicted.middleRows(begin, end - begin) = model.Predict(features.middleRows(begin, end - begin));
+  }
+  return predicted;
+}
+}  // namespace
+
+RidgeRegressor TrainRegressor(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
+                              const RegressionOptions& options, RegressionReport* report) {
+  options.Check();
+  CheckShapes(features, targets, options.num_features);
+  const long n = long(features.rows());
+  if (n < 2L * options.folds)
+    throw Error("regression: " + std::to_string(n) + " samples are too few for " + std::to_string(options.folds) +
+                "-fold cross-validation (need >= " + std::to_string(2 * options.folds) + ")");
+  RegressionReport result;
+  result.samples = n;
+  double best = INFINITY;
+  Eigen::VectorXd best_errors;
+  for (double lambda : options.lambdas) {
+    const Eigen::VectorXd errors = RowErrors(CrossValidatedPredictions(features, targets, options, lambda), targets);
+    const double mean = errors.allFinite() ? errors.mean() : INFINITY;
+    result.cv_mean_errors.push_back(mean);
+    if (mean < best) {
+      best = mean;
+      best_errors = errors;
+      result.lambda = lambda;
+    }
+  }
+  if (!std::isfinite(best)) throw Error("regression: every candidate lambda gave non-finite errors");
+  result.validation_mean_error = best;
+  result.validation_median_error = Median(best_errors);
+  RidgeRegressor model = FitRidge(features, targets, options.num_features, options.degree, result.lambda);
+  const Eigen::VectorXd train_errors = RowErrors(model.Predict(features), targets);
+  result.train_mean_error = train_errors.mean();
+  result.train_median_error = Median(train_errors);
+  if (report) *report = result;
+  return model;
+}
+
+nlohmann::json RidgeRegressor::Write(ModelWriter& writer, const std::string& prefix) const {
+  writer.Put(prefix + "offset", offset_);
+  writer.Put(prefix + "scale", scale_);
+  writer.Put(prefix + "weights", weights_);
+  writer.Put(prefix + "bias", bias_);
+  return {{"num_features", num_features_}, {"degree", degree_}, {"lambda", lambda_},
+          {"expanded_dim", weights_.rows()}, {"output_dim", weights_.cols()}};
+}
+
+RidgeRegressor RidgeRegressor::Read(const ModelReader& reader, const nlohmann::json& meta, const std::string& prefix) {
+  RidgeRegressor model;
+  model.num_features_ = reader.Meta<int>(meta, "num_features");
+  model.degree_ = reader.Meta<int>(meta, "degree");
+  model.lambda_ = reader.Meta<double>(meta, "lambda");
+  const std::string where = (reader.dir() / "model.json").string() + ": regressor '" + prefix + "'";
+  if (model.num_features_ < 1 || model.degree_ < 1 || model.degree_ > 3) throw Error(where + ": bad num_features or degree");
+  const long expanded = ExpandedDim(model.num_features_, model.degree_);
+  const long outputs = reader.Meta<long>(meta, "output_dim");
+  if (reader.Meta<long>(meta, "expanded_dim") != expanded || outputs < 1) throw Error(where + ": inconsistent shapes");
+  model.offset_ = reader.Get(prefix + "offset", 1, expanded);
+  model.scale_ = reader.Get(prefix + "scale", 1, expanded);
+  model.weights_ = reader.Get(prefix + "weights", expanded, outputs);
+  model.bias_ = reader.Get(prefix + "bias", 1, outputs);
+  return model;
+}
+
+void RidgeRegressor::Save(const std::filesystem::path& dir) const {
+  ModelWriter writer("ridge_regressor");
+  writer.meta()["regressor"] = Write(writer, "regressor.");
+  writer.Save(dir);
+}
+
+RidgeRegressor RidgeRegressor::Load(const std::filesystem::path& dir) {
+  const ModelReader reader = ModelReader::Load(dir);
+  reader.RequireType("ridge_regressor");
+  return Read(reader, reader.Meta<nlohmann::json>(reader.meta(), "regressor"), "regressor.");
+}
+
+}  // namespace slowmark::sfa

@@ -1,0 +1,13 @@
+slowmark_add_test(slowmark_sfa_tests
+  SOURCES
+    expansion_test.cpp
+    fourier_test.cpp
+    hierarchy_test.cpp
+    linear_sfa_test.cpp
+    mdp_agreement_test.cpp
+    model_io_test.cpp
+    regression_test.cpp
+    sfa_node_test.cpp
+  DEPS
+    slowmark::sfa
+)
