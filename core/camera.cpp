@@ -14,17 +14,43 @@ double DistortTheta(const std::array<double, 4>& k, double theta) {
   return theta * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3]))));
 }
 
-// Inverts DistortTheta by Newton's method; theta_d >= 0.
+double DistortSlope(const std::array<double, 4>& k, double theta) {
+  const double t2 = theta * theta;
+  return 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
+}
+
+constexpr double kThetaStep = 0.02;  // rad, scan step for the lens's increasing range
+
+// True when theta_d(t) increases on [0, theta] (and theta <= pi): the lens images the ray
+// at theta at a pixel no smaller angle shares.
+bool InIncreasingRange(const std::array<double, 4>& k, double theta) {
+  if (theta > kPi) return false;
+  for (double t = 0; t < theta; t += kThetaStep)
+    if (!(DistortSlope(k, t) > 0)) return false;
+  return DistortSlope(k, theta) > 0;
+}
+
+// Inverts DistortTheta on its increasing range: scans for a bracket, then safeguarded
+// Newton. theta_d beyond the range's maximum gives the range's end.
 double UndistortTheta(const std::array<double, 4>& k, double theta_d) {
-  double theta = theta_d;
-  for (int it = 0; it < 20; ++it) {
-    const double t2 = theta * theta;
+  double lo = 0, hi = 0;
+  for (;;) {
+    const double next = std::min(hi + kThetaStep, kPi);
+    if (!(DistortSlope(k, next) > 0)) return hi;  // past the fold: the edge of the range
+    lo = hi;
+    hi = next;
+    if (DistortTheta(k, hi) >= theta_d) break;
+    if (hi >= kPi) return kPi;
+  }
+  double theta = 0.5 * (lo + hi);
+  for (int it = 0; it < 60; ++it) {
     const double f = DistortTheta(k, theta) - theta_d;
-    const double df = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])));
-    if (std::abs(df) < 1e-12) break;
-    const double step = f / df;
-    theta -= step;
-    if (std::abs(step) < 1e-14) break;
+    if (f > 0) hi = theta;
+    else lo = theta;
+    double next = theta - f / DistortSlope(k, theta);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - theta) < 1e-15) return next;
+    theta = next;
   }
   return theta;
 }
@@ -35,6 +61,12 @@ double GetNumber(const nlohmann::json& j, const char* key, const std::string& fi
   const double v = j[key].get<double>();
   if (!std::isfinite(v)) ThrowAt(file, 0, std::string("camera.") + key, "must be finite");
   return v;
+}
+int GetSize(const nlohmann::json& j, const char* key, const std::string& file) {
+  const double v = GetNumber(j, key, file);
+  if (!j[key].is_number_integer() || v < 1 || v > 100000)
+    ThrowAt(file, 0, std::string("camera.") + key, "must be an integer in 1..100000 pixels");
+  return int(v);
 }
 }  // namespace
 
@@ -103,8 +135,11 @@ void CameraModel::Check() const {
                 "CameraModel", "center_elevation", "must keep the image within +-pi/2",
                 center_elevation);
   } else {
-    CheckOption(fx > 0, "CameraModel", "fx", "must be > 0", fx);
-    CheckOption(fy > 0, "CameraModel", "fy", "must be > 0", fy);
+    CheckOption(fx > 0 && std::isfinite(fx), "CameraModel", "fx", "must be > 0", fx);
+    CheckOption(fy > 0 && std::isfinite(fy), "CameraModel", "fy", "must be > 0", fy);
+    CheckOption(std::isfinite(cx), "CameraModel", "cx", "must be finite", cx);
+    CheckOption(std::isfinite(cy), "CameraModel", "cy", "must be finite", cy);
+    for (double ki : k) CheckOption(std::isfinite(ki), "CameraModel", "k", "must be finite", ki);
   }
 }
 
@@ -113,6 +148,7 @@ double CameraModel::PixelsPerRadian() const { return width / (2 * kPi); }
 double CameraModel::WrapU(double u) const {
   double w = std::fmod(u + 0.5, double(width));
   if (w < 0) w += width;
+  if (w >= width) w -= width;  // -1e-17 + width rounds to width
   return w - 0.5;
 }
 
@@ -137,6 +173,8 @@ bool CameraModel::Project(const Eigen::Vector3d& ray, Eigen::Vector2d* pixel) co
       const double r = std::hypot(ray.x(), ray.y());
       const double theta = std::atan2(r, ray.z());
       const double theta_d = DistortTheta(k, theta);
+      // Beyond the range where the lens polynomial increases, pixels stop being unique.
+      if (!InIncreasingRange(k, theta)) return false;
       if (r < 1e-15 * n) {
         *pixel = {cx, cy};
         return true;
@@ -201,8 +239,8 @@ CameraModel CameraModel::FromJson(const nlohmann::json& j, const std::string& fi
   } catch (const UsageError& e) {
     ThrowAt(file, 0, "camera.model", e.what());
   }
-  c.width = int(GetNumber(j, "width", file));
-  c.height = int(GetNumber(j, "height", file));
+  c.width = GetSize(j, "width", file);
+  c.height = GetSize(j, "height", file);
   if (c.type == CameraModelType::kPanorama) {
     c.vertical_fov = GetNumber(j, "vertical_fov", file);
     c.center_elevation = j.contains("center_elevation") ? GetNumber(j, "center_elevation", file) : 0.0;

@@ -50,10 +50,13 @@ struct CameraModel {
   void Check() const;  // throws UsageError on non-positive size or intrinsics
 
   // Projects a direction in the camera frame (need not be unit). Returns false when the
-  // model cannot image it (behind a pinhole, beyond the fisheye's range, zero vector);
+  // model cannot image it (behind a pinhole, beyond the first angle where the fisheye's
+  // theta_d(theta) stops increasing, zero vector);
   // the pixel may still lie outside the image: use Contains().
   bool Project(const Eigen::Vector3d& ray_in_camera, Eigen::Vector2d* pixel) const;
   // Unit ray in the camera frame through the pixel (any pixel, also outside the image).
+  // Fisheye: a pixel farther out than the lens's largest theta_d gives the ray at the edge
+  // of its increasing range (no ray projects there).
   Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
   bool Contains(const Eigen::Vector2d& pixel) const;
 
