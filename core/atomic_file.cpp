@@ -22,6 +22,13 @@ fs::path TempSibling(const fs::path& path) {
   return path.parent_path() / name.str();
 }
 
+// "out/" and "out/." name the folder "out": strip what would make filename() empty.
+fs::path WithoutTrailingSeparator(const fs::path& path) {
+  fs::path p = path.lexically_normal();
+  if (!p.has_filename() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
+  return p;
+}
+
 void EnsureParent(const fs::path& path) {
   const fs::path parent = path.parent_path();
   if (parent.empty()) return;
@@ -73,6 +80,8 @@ void WriteImageAtomic(const fs::path& path, const cv::Mat& image, int jpeg_quali
 }
 
 std::string ReadFile(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw Error(path.string() + ": is a folder, expected a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path.string() + ": cannot open (missing or unreadable)");
   std::ostringstream s;
@@ -82,7 +91,9 @@ std::string ReadFile(const fs::path& path) {
 }
 
 AtomicDirectory::AtomicDirectory(const fs::path& target, bool overwrite)
-    : target_(target), temp_(TempSibling(target)), overwrite_(overwrite) {
+    : target_(WithoutTrailingSeparator(target)),
+      temp_(TempSibling(target_)),
+      overwrite_(overwrite) {
   std::error_code ec;
   if (fs::exists(target_) && !overwrite_)
     throw Error(target_.string() + ": already exists (use --force to replace it)");

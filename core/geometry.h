@@ -35,8 +35,9 @@ struct Box {
   double CenterY() const { return y + 0.5 * h; }
 };
 
-// Intersection over union. With panorama_width > 0 boxes are compared on the cylinder
-// (the best of shifting b by -W, 0, +W).
+// Intersection over union. With panorama_width > 0 boxes are compared on the cylinder:
+// x is taken modulo W, widths are capped at W, and a box overlapping another on both sides
+// of the seam counts both overlaps.
 double IoU(const Box& a, const Box& b, double panorama_width = 0);
 
 // Rotation that takes robot-frame vectors to the camera frame (OpenCV convention) for a

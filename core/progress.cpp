@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/options.h"
@@ -28,31 +29,31 @@ Progress::Progress(std::string label, long total, ProgressOptions options)
   } else {
     bar_ = options_.force_mode == 1;
   }
-  start_ = last_draw_ = std::chrono::steady_clock::now();
+  start_ = std::chrono::steady_clock::now();
 }
 
 Progress::~Progress() {
-  if (!finished_) Finish();
+  Finish();
 }
 
 void Progress::Advance(long n) {
   done_ += n;
   if (options_.quiet) return;
-  const auto now = std::chrono::steady_clock::now();
-  const double since = std::chrono::duration<double>(now - last_draw_).count();
+  const double now =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   const double interval = bar_ ? 0.1 : options_.plain_interval_s;
-  if (since < interval) return;
+  if (now - last_draw_s_.load() < interval) return;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (std::chrono::duration<double>(now - last_draw_).count() < interval) return;
-  last_draw_ = now;
+  if (finished_ || now - last_draw_s_.load() < interval) return;
+  last_draw_s_ = now;
   Draw(false);
 }
 
 void Progress::Finish() {
+  std::lock_guard<std::mutex> lock(mutex_);
   if (finished_) return;
   finished_ = true;
   if (options_.quiet) return;
-  std::lock_guard<std::mutex> lock(mutex_);
   Draw(true);
 }
 

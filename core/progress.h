@@ -44,7 +44,7 @@ class Progress {
   std::atomic<long> done_{0};
   std::mutex mutex_;
   std::chrono::steady_clock::time_point start_;
-  std::chrono::steady_clock::time_point last_draw_;
+  std::atomic<double> last_draw_s_{0};  // seconds since start_ of the last line drawn
 };
 
 // Process-wide default used by verbs: set once from --quiet.

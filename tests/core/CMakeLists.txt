@@ -1,6 +1,10 @@
 slowmark_add_test(slowmark_core_tests
   SOURCES
+    atomic_file_test.cpp
     camera_test.cpp
+    csv_test.cpp
+    geometry_test.cpp
+    progress_test.cpp
     recording_test.cpp
     reproject_test.cpp
   DEPS
