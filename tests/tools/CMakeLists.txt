@@ -3,6 +3,7 @@
 slowmark_add_test(slowmark_cli_tests
   SOURCES
     cli_inspect_test.cpp
+    cli_reproject_test.cpp
   DEPS
     slowmark::core
 )
