@@ -6,7 +6,8 @@ add_executable(slowmark
   cli_common.cpp
   cli_inspect.cpp
   cli_reproject.cpp
+  cli_sfa.cpp
   cli_simulate.cpp
 )
-target_link_libraries(slowmark PRIVATE slowmark::core slowmark::simgarden CLI11::CLI11)
+target_link_libraries(slowmark PRIVATE slowmark::core slowmark::sfa slowmark::simgarden CLI11::CLI11)
 target_compile_definitions(slowmark PRIVATE SLOWMARK_VERSION="${PROJECT_VERSION}")

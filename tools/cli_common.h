@@ -14,6 +14,7 @@ namespace slowmark::cli {
 void AddSimulateCommand(CLI::App& app);
 void AddInspectCommand(CLI::App& app);
 void AddReprojectCommand(CLI::App& app);
+void AddSfaCommand(CLI::App& app);
 
 // Applies the global --quiet flag to DefaultProgressOptions().
 void SetQuiet(bool quiet);

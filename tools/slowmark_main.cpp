@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   slowmark::cli::AddSimulateCommand(app);
   slowmark::cli::AddInspectCommand(app);
   slowmark::cli::AddReprojectCommand(app);
+  slowmark::cli::AddSfaCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -1,5 +1,6 @@
 slowmark_add_test(slowmark_sfa_tests
   SOURCES
+    cli_sfa_test.cpp
     expansion_test.cpp
     fourier_test.cpp
     hierarchy_test.cpp
