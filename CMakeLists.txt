@@ -35,6 +35,7 @@ include(cmake/slowmark_helpers.cmake)
 # landmarks, sfa <- localize; everything <- tools.
 add_subdirectory(core)
 add_subdirectory(sfa)
+add_subdirectory(anchors)
 add_subdirectory(tools)
 
 if(SLOWMARK_BUILD_TESTS)

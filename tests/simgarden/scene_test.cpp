@@ -1,0 +1,54 @@
+#include "tools/simgarden/scene.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+
+namespace slowmark::sim {
+namespace {
+
+TEST(Scene, DefaultOptionsPassCheck) { EXPECT_NO_THROW(SceneOptions().Check()); }
+
+TEST(Scene, UnknownNameIsRejected) {
+  SceneOptions o;
+  o.name = "jungle";
+  EXPECT_THROW(o.Check(), UsageError);
+}
+
+TEST(Scene, AreasMatchTheNamedGardens) {
+  for (const auto& [name, area] : std::vector<std::pair<std::string, double>>{{"small", 88}, {"sim18", 324}, {"big", 494}}) {
+    SceneOptions o;
+    o.name = name;
+    const Scene s = BuildScene(o);
+    EXPECT_NEAR(s.LawnArea(), area, 0.02 * area) << name;
+    EXPECT_EQ(s.tags.size(), 3u) << name;
+    EXPECT_EQ(s.landmarks.size(), 3u) << name;
+    EXPECT_FALSE(s.zones.empty()) << name;
+  }
+}
+
+TEST(Scene, AnchorsOffRemovesTheTagsButKeepsLandmarks) {
+  SceneOptions o;
+  o.anchors = false;
+  const Scene s = BuildScene(o);
+  EXPECT_TRUE(s.tags.empty());
+  EXPECT_EQ(s.landmarks.size(), 3u);
+}
+
+TEST(Scene, TagsSitNextToTheirLandmarkOnTheSameSurface) {
+  const Scene s = BuildScene(SceneOptions());
+  for (const TagBoard& t : s.tags) {
+    const LandmarkRegion* lm = nullptr;
+    for (const auto& l : s.landmarks)
+      if (l.tag_id == t.id) lm = &l;
+    ASSERT_NE(lm, nullptr);
+    EXPECT_GT(t.normal.dot(lm->normal), 0.999);                      // same orientation
+    EXPECT_LT(std::abs((t.center - lm->center).dot(t.normal)), 0.01);  // same plane
+    EXPECT_LT((t.center - lm->center).norm(), 2.0);                   // next to each other
+    EXPECT_GE(t.paper_width, 0.29);
+    EXPECT_LE(t.paper_width, 0.6);
+  }
+}
+
+}  // namespace
+}  // namespace slowmark::sim

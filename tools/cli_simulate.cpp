@@ -1,0 +1,118 @@
+// Verbs: simulate (render a garden recording), preview (contact sheet + map of a recording),
+// demo (the README's main job: simulate a small garden, preview it, summarize).
+#include <cstdio>
+#include <memory>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/geometry.h"
+#include "core/recording.h"
+#include "tools/cli_common.h"
+#include "tools/simgarden/preview.h"
+#include "tools/simgarden/simulate.h"
+
+namespace slowmark::cli {
+namespace {
+
+struct SimulateArgs {
+  sim::SimulateOptions options;
+  std::string anchors = "on";
+  std::string image_format = "jpg";
+  std::string out;
+};
+
+void AddSimulateOptions(CLI::App* cmd, SimulateArgs* a) {
+  sim::SimulateOptions& o = a->options;
+  cmd->add_option("--scene", o.scene, "Garden: small (~88 m2), sim18 (18x18 m), big (~494 m2)")
+      ->check(CLI::IsMember({"small", "sim18", "big"}))->capture_default_str();
+  cmd->add_option("--trajectory", o.trajectory, "random | border | infield | grid | stripes")
+      ->check(CLI::IsMember({"random", "border", "infield", "grid", "stripes"}))->capture_default_str();
+  cmd->add_option("--frames", o.frames, "Number of frames (0: 1500, or every grid position)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--anchors", a->anchors, "AprilTag boards present (on) or removed (off)")
+      ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  cmd->add_option("--condition", o.condition, "sunny | overcast | evening | dusk")
+      ->check(CLI::IsMember({"sunny", "overcast", "evening", "dusk"}))->capture_default_str();
+  cmd->add_flag("--dynamic", o.dynamic, "People walking, furniture moved");
+  cmd->add_option("--seed", o.random_seed, "Random seed (trajectory, noise, dynamic objects)")->capture_default_str();
+  cmd->add_option("--width", o.width, "Panorama width, px (360 deg)")->capture_default_str();
+  cmd->add_option("--height", o.height, "Panorama height, px (square pixels)")->capture_default_str();
+  cmd->add_option("--samples", o.samples, "Supersampling per pixel side, 1..4")->capture_default_str();
+  cmd->add_flag("--pinhole", o.pinhole, "Also render forward pinhole views into <out>/pinhole/");
+  cmd->add_option("--frame-rate", o.frame_rate, "Frames per second, Hz")->capture_default_str();
+  cmd->add_option("--image-format", a->image_format, "jpg or png")
+      ->check(CLI::IsMember({"jpg", "png"}))->capture_default_str();
+  cmd->add_flag("--force", o.overwrite, "Replace the output folder if it exists");
+}
+
+void Finalize(SimulateArgs* a) {
+  a->options.anchors = a->anchors == "on";
+  a->options.image_extension = "." + a->image_format;
+}
+
+void PrintReport(const sim::SimulateReport& r, const std::string& out) {
+  std::printf("wrote %s: %d frames, path %.1f m, %.1f s (%.2f frames/s)\n", out.c_str(), r.frames,
+              r.path_length, r.seconds, r.frames / std::max(1e-9, r.seconds));
+  for (size_t i = 0; i < r.tag_visible_frames.size(); ++i)
+    std::printf("  tag %zu visible in %d frames\n", i, r.tag_visible_frames[i]);
+  for (size_t i = 0; i < r.landmark_visible_frames.size(); ++i)
+    std::printf("  landmark %zu visible in %d frames\n", i, r.landmark_visible_frames[i]);
+}
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Render a recording of a robot in a simulated garden");
+  AddSimulateOptions(cmd, args.get());
+  cmd->add_option("--out", args->out, "Output recording folder")->required();
+  cmd->callback([args]() {
+    Finalize(args.get());
+    PrintReport(sim::Simulate(args->options, args->out), args->out);
+  });
+
+  auto preview_rec = std::make_shared<std::string>();
+  auto preview_out = std::make_shared<std::string>();
+  CLI::App* prev = app.add_subcommand("preview", "Write a contact sheet and a top-down map of a simulated recording");
+  prev->add_option("--recording", *preview_rec, "Recording folder")->required();
+  prev->add_option("--out", *preview_out, "Folder for contact_sheet.png and map.png")->required();
+  prev->callback([preview_rec, preview_out]() {
+    const Recording rec = ReadRecording(*preview_rec);
+    for (const auto& p : sim::WritePreview(rec, *preview_out, {})) std::printf("wrote %s\n", p.c_str());
+  });
+
+  auto demo = std::make_shared<SimulateArgs>();
+  demo->options.scene = "small";
+  demo->options.frames = 300;
+  demo->out = "demo";
+  CLI::App* d = app.add_subcommand("demo", "The main job: simulate a small garden, preview it and summarize");
+  AddSimulateOptions(d, demo.get());
+  d->add_option("--out", demo->out, "Output folder (recording in <out>/mapping, preview in <out>/preview)")
+      ->capture_default_str();
+  d->callback([demo]() {
+    Finalize(demo.get());
+    demo->options.overwrite = true;
+    const std::filesystem::path out = demo->out;
+    const std::string rec_dir = (out / "mapping").string();
+    const sim::SimulateReport r = sim::Simulate(demo->options, rec_dir);
+    PrintReport(r, rec_dir);
+    const Recording rec = ReadRecording(rec_dir);
+    const auto files = sim::WritePreview(rec, out / "preview", {});
+    std::string md = "# slowmark demo\n\nScene `" + demo->options.scene + "`, trajectory `" +
+                     demo->options.trajectory + "`, condition `" + demo->options.condition + "`, seed " +
+                     std::to_string(demo->options.random_seed) + ".\n\n";
+    char line[256];
+    std::snprintf(line, sizeof(line), "- %d frames at %.0f Hz, path %.1f m, rendered in %.1f s\n", r.frames,
+                  demo->options.frame_rate, r.path_length, r.seconds);
+    md += line;
+    for (size_t i = 0; i < r.tag_visible_frames.size(); ++i) {
+      std::snprintf(line, sizeof(line), "- tag %zu visible in %d frames, landmark %zu in %d frames\n", i,
+                    r.tag_visible_frames[i], i, r.landmark_visible_frames[i]);
+      md += line;
+    }
+    md += "\n![contact sheet](preview/contact_sheet.png)\n\n![map](preview/map.png)\n";
+    WriteFileAtomic(out / "summary.md", md);
+    std::printf("preview: %s, %s\nsummary: %s\n", files[0].c_str(), files[1].c_str(), (out / "summary.md").c_str());
+  });
+}
+
+}  // namespace slowmark::cli
