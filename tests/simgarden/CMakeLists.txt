@@ -1,7 +1,9 @@
 slowmark_add_test(slowmark_simgarden_tests
   SOURCES
+    renderer_test.cpp
     scene_test.cpp
     tag_fidelity_test.cpp
+    trajectory_test.cpp
   DEPS
     slowmark::simgarden
     slowmark::anchors

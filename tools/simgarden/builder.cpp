@@ -263,6 +263,7 @@ void SceneBuilder::FlowerBed(const Vec2& c, const Vec2& size, double yaw, uint32
 void SceneBuilder::Patio(const Vec2& c, const Vec2& size, double yaw) {
   const int tiles = Surf(Material::kPatio, {0.45f, 0.42f, 0.38f}, {0.25f, 0.24f, 0.22f}, 0.6f);
   Box(Vec3(c.x(), c.y(), 0), Vec3(size.x(), size.y(), 0.03), yaw, tiles, -1, true);
+  scene_->obstacles.back().low = true;
 }
 
 void SceneBuilder::Table(const Vec2& at, double yaw) {

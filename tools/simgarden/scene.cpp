@@ -116,10 +116,10 @@ double Scene::LawnArea() const { return PolygonArea(lawn); }
 
 bool Scene::InLawn(const Vec2& p) const { return PointInPolygon(lawn, p); }
 
-bool Scene::IsFree(const Vec2& p, double margin) const {
+bool Scene::IsFree(const Vec2& p, double margin, bool allow_low) const {
   if (!InLawn(p) || DistanceToPolygonEdge(lawn, p) < margin) return false;
   for (const Footprint& f : obstacles)
-    if (f.Contains(p, margin)) return false;
+    if (!(allow_low && f.low) && f.Contains(p, margin)) return false;
   return true;
 }
 

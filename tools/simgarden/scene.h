@@ -91,6 +91,7 @@ struct Footprint {
   double radius = 0;          // > 0: circle
   Vec2 half = Vec2::Zero();   // rectangle half sizes (used when radius == 0)
   double yaw = 0;             // rectangle orientation, rad
+  bool low = false;           // flat (a patio): the mower avoids it, a camera may stand on it
   bool Contains(const Vec2& p, double margin) const;
 };
 
@@ -128,8 +129,9 @@ struct Scene {
   int AddPrimitive(Primitive p);          // finalizes bounds; returns index
   double LawnArea() const;                // m^2
   bool InLawn(const Vec2& p) const;
-  // Inside the lawn, at least `margin` m from its edge and from every obstacle.
-  bool IsFree(const Vec2& p, double margin) const;
+  // Inside the lawn, at least `margin` m from its edge and from every obstacle (low ones
+  // such as the patio are ignored when allow_low is true: test grids cover them).
+  bool IsFree(const Vec2& p, double margin, bool allow_low = false) const;
   std::string ZoneAt(const Vec2& p) const;  // "" when outside every zone
 };
 

@@ -39,7 +39,7 @@ void DriveTo(const Vec2& target, const TrajectoryOptions& o, std::vector<Pose2>*
   }
   cur.yaw = goal;
   const double step = o.speed / o.frame_rate;
-  const int n = std::max(1, int(std::round(dist / step)));
+  const int n = std::max(1, int(std::ceil(dist / step - 1e-9)));
   const Vec2 start(cur.x, cur.y);
   for (int k = 1; k <= n; ++k) {
     const Vec2 p = start + delta * (double(k) / n);
@@ -159,7 +159,7 @@ std::vector<Pose2> Grid(const Scene& scene, const TrajectoryOptions& o, int fram
   for (double y = min_y + 0.5 * s; y < max_y; y += s, ++row) {
     std::vector<Pose2> line;
     for (double x = min_x + 0.5 * s; x < max_x; x += s)
-      if (scene.IsFree({x, y}, 0.5 * o.robot_radius)) line.push_back({x, y, heading(rng)});
+      if (scene.IsFree({x, y}, 0.5 * o.robot_radius, /*allow_low=*/true)) line.push_back({x, y, heading(rng)});
     if (row % 2) std::reverse(line.begin(), line.end());
     poses.insert(poses.end(), line.begin(), line.end());
   }
@@ -170,6 +170,61 @@ std::vector<Pose2> Grid(const Scene& scene, const TrajectoryOptions& o, int fram
   }
   return poses;
 }
+
+// Shortest 8-connected path through free 10 cm cells (breadth-first on a precomputed mask),
+// returned as waypoints with straight runs merged. Used to move between mowing lanes.
+class FreeSpacePlanner {
+ public:
+  FreeSpacePlanner(const Scene& scene, double margin) : lo_(scene.extent_min) {
+    w_ = int((scene.extent_max.x() - lo_.x()) / kCell);
+    h_ = int((scene.extent_max.y() - lo_.y()) / kCell);
+    free_.assign(size_t(w_) * h_, 0);
+    for (int y = 0; y < h_; ++y)
+      for (int x = 0; x < w_; ++x) free_[size_t(y) * w_ + x] = scene.IsFree(Center(x, y), margin);
+  }
+
+  std::vector<Vec2> Path(const Vec2& a, const Vec2& b) const {
+    const int start = Index(a), goal = Index(b);
+    if (start < 0 || goal < 0 || start == goal || !free_[start] || !free_[goal]) return {b};
+    std::vector<int> parent(free_.size(), -1);
+    std::vector<int> queue{start};
+    parent[start] = start;
+    for (size_t q = 0; q < queue.size() && parent[goal] < 0; ++q) {
+      const int c = queue[q], cx = c % w_, cy = c / w_;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = cx + dx, ny = cy + dy;
+          if ((dx == 0 && dy == 0) || nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
+          const int n = ny * w_ + nx;
+          if (!free_[n] || parent[n] >= 0) continue;
+          parent[n] = c;
+          queue.push_back(n);
+        }
+    }
+    if (parent[goal] < 0) return {b};
+    std::vector<int> cells;
+    for (int c = goal; c != start; c = parent[c]) cells.push_back(c);
+    std::reverse(cells.begin(), cells.end());
+    std::vector<Vec2> out;
+    for (size_t i = 0; i < cells.size(); ++i) {
+      const bool turn = i + 1 == cells.size() || cells[i + 1] - cells[i] != cells[i] - (i ? cells[i - 1] : start);
+      if (turn) out.push_back(Center(cells[i] % w_, cells[i] / w_));
+    }
+    out.back() = b;
+    return out;
+  }
+
+ private:
+  static constexpr double kCell = 0.1;
+  Vec2 Center(int x, int y) const { return lo_ + Vec2((x + 0.5) * kCell, (y + 0.5) * kCell); }
+  int Index(const Vec2& p) const {
+    const int x = int((p.x() - lo_.x()) / kCell), y = int((p.y() - lo_.y()) / kCell);
+    return (x < 0 || y < 0 || x >= w_ || y >= h_) ? -1 : y * w_ + x;
+  }
+  Vec2 lo_;
+  int w_ = 0, h_ = 0;
+  std::vector<char> free_;
+};
 
 std::vector<Pose2> Stripes(const Scene& scene, const TrajectoryOptions& o, int frames) {
   const double lane = 0.5, sample = 0.05;
@@ -198,10 +253,11 @@ std::vector<Pose2> Stripes(const Scene& scene, const TrajectoryOptions& o, int f
     pieces.insert(pieces.end(), lane_pieces.begin(), lane_pieces.end());
   }
   if (pieces.empty()) throw Error("scene '" + scene.name + "' has no lanes to mow");
+  const FreeSpacePlanner planner(scene, o.robot_radius);
   std::vector<Pose2> poses{{pieces[0].first.x(), pieces[0].first.y(), 0}};
   for (size_t i = 0; int(poses.size()) < frames; ++i) {
     const auto& piece = pieces[i % pieces.size()];
-    DriveTo(piece.first, o, &poses);
+    for (const Vec2& w : planner.Path({poses.back().x, poses.back().y}, piece.first)) DriveTo(w, o, &poses);
     DriveTo(piece.second, o, &poses);
   }
   return poses;
