@@ -83,6 +83,11 @@ cv::Mat TrajectoryMap(const Recording& rec) {
   const std::filesystem::path map_file = rec.dir / "map.png";
   cv::Mat map = cv::imread(map_file.string(), cv::IMREAD_COLOR);
   if (map.empty()) throw Error(map_file.string() + ": missing or unreadable image");
+  // Small gardens are drawn at 2.5 cm per pixel so labels stay readable.
+  if (map.cols < 800) {
+    cv::resize(map, map, cv::Size(), 2, 2, cv::INTER_CUBIC);
+    g.metres_per_pixel /= 2;
+  }
   cv::Mat overlay = map.clone();
   if (scene.contains("zones"))
     for (const auto& z : scene["zones"]) {
@@ -107,7 +112,7 @@ cv::Mat TrajectoryMap(const Recording& rec) {
     cv::circle(overlay, path.front(), 6, cv::Scalar(0, 200, 0), -1, cv::LINE_AA);
     cv::circle(overlay, path.back(), 6, cv::Scalar(0, 0, 230), -1, cv::LINE_AA);
   }
-  auto draw_quads = [&](const char* key, const cv::Scalar& color, const char* prefix) {
+  auto draw_quads = [&](const char* key, const cv::Scalar& color, const char* prefix, int label_dy) {
     if (!scene.contains(key)) return;
     for (const auto& item : scene[key]) {
       const auto pts = PolygonPixels(item["corners"], g);
@@ -116,11 +121,11 @@ cv::Mat TrajectoryMap(const Recording& rec) {
       const cv::Point mid = (pts[0] + pts[1]) / 2;
       const cv::Point tip = mid + cv::Point(int(n[0].get<double>() * 12), int(-n[1].get<double>() * 12));
       cv::arrowedLine(overlay, mid, tip, color, 2, cv::LINE_AA);
-      Label(overlay, std::string(prefix) + std::to_string(item["id"].get<int>()), tip + cv::Point(4, 4), 0.45);
+      Label(overlay, std::string(prefix) + std::to_string(item["id"].get<int>()), tip + cv::Point(4, label_dy), 0.45);
     }
   };
-  draw_quads("tags", cv::Scalar(40, 40, 255), "tag ");
-  draw_quads("landmarks", cv::Scalar(255, 120, 40), "L");
+  draw_quads("tags", cv::Scalar(40, 40, 255), "tag ", -4);
+  draw_quads("landmarks", cv::Scalar(255, 120, 40), "landmark ", 14);
   // Scale bar: 5 m.
   const int bar = int(5.0 / g.metres_per_pixel);
   cv::line(overlay, cv::Point(12, overlay.rows - 14), cv::Point(12 + bar, overlay.rows - 14), cv::Scalar(255, 255, 255), 3);

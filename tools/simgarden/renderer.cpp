@@ -158,13 +158,14 @@ float Renderer::GroundOcclusion(const Vec2& p) const {
   return (a * (1 - ax) + b * ax) * (1 - ay) + (c * (1 - ax) + d * ax) * ay;
 }
 
-bool Renderer::InShadow(const Frame& frame, const Vec3& p) const {
+bool Renderer::InShadow(const Frame& frame, const Vec3& p, int self) const {
   const Vec3& l = light_.to_sun;
   if (!grid_.empty()) {
     const int a = int((p.dot(light_u_) - grid_min_u_) / grid_cell_);
     const int b = int((p.dot(light_v_) - grid_min_v_) / grid_cell_);
     if (a >= 0 && b >= 0 && a < grid_nu_ && b < grid_nv_) {
       for (int i : grid_[size_t(b) * grid_nu_ + a]) {
+        if (i == self) continue;
         Hit hit;
         const Primitive& prim = frame.prims[i];
         if (MayHit(prim, p, l, 1e30) && Intersect(prim, i, p, l, 1e-4, &hit)) return true;
@@ -197,7 +198,7 @@ Rgb Renderer::Shade(const Frame& frame, const Vec3& o, const Vec3& d, double pix
   if (foliage) lambert = 0.65 * lambert + 0.35;  // light through leaves
   Rgb direct = Rgb::Zero();
   if (lambert > 0 && light_.sun.maxCoeff() > 0 && light_.to_sun.z() > 0) {
-    const bool shadow = light_.shadows && InShadow(frame, p + n * 1e-3);
+    const bool shadow = light_.shadows && InShadow(frame, p + n * 1e-3, foliage ? hit.primitive : -1);
     if (!shadow) direct = light_.sun * float(lambert);
   }
   const float ao = hit.ground ? GroundOcclusion(p.head<2>()) : (foliage ? 0.8f : 1.0f);

@@ -57,7 +57,8 @@ class Renderer {
  private:
   struct Frame;
   Rgb Shade(const Frame& frame, const Vec3& o, const Vec3& d, double pixel_angle) const;
-  bool InShadow(const Frame& frame, const Vec3& p) const;
+  // `self`: a primitive that does not shadow itself (foliage, lit through its leaves).
+  bool InShadow(const Frame& frame, const Vec3& p, int self = -1) const;
   float GroundOcclusion(const Vec2& p) const;
   void BuildShadowGrid();
   void BuildAmbientOcclusion();

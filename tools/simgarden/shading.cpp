@@ -231,8 +231,8 @@ Lighting MakeLighting(const std::string& condition) {
     l.ambient = {0.07f, 0.08f, 0.13f};
     l.bounce = {0.01f, 0.012f, 0.01f};
     l.cloud_cover = 0.3f;
-    l.exposure = 6.0f;
-    l.noise_sigma = 5.0f;
+    l.exposure = 3.5f;
+    l.noise_sigma = 4.0f;
     l.shadows = false;
   } else {
     throw UsageError("unknown condition '" + condition + "' (expected sunny, overcast, evening or dusk)");

@@ -159,7 +159,7 @@ std::vector<Pose2> Grid(const Scene& scene, const TrajectoryOptions& o, int fram
   for (double y = min_y + 0.5 * s; y < max_y; y += s, ++row) {
     std::vector<Pose2> line;
     for (double x = min_x + 0.5 * s; x < max_x; x += s)
-      if (scene.IsFree({x, y}, 0.5 * o.robot_radius, /*allow_low=*/true)) line.push_back({x, y, heading(rng)});
+      if (scene.IsFree({x, y}, 0.05, /*allow_low=*/true)) line.push_back({x, y, heading(rng)});
     if (row % 2) std::reverse(line.begin(), line.end());
     poses.insert(poses.end(), line.begin(), line.end());
   }

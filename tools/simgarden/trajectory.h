@@ -5,7 +5,7 @@
 //   border   follows the lawn boundary 0.4 m inside it, counter-clockwise, lap after lap
 //   infield  moves freely inside the boundary on smoothly curving paths
 //   grid     a regular grid of free positions at 0.5 m spacing, each with a random heading
-//            (sim18: about 1250 positions, the ICIAP paper's test grid)
+//            (sim18: 1190 positions; the ICIAP paper's test grid had about 1250)
 //   stripes  mows parallel lanes 0.5 m apart, turning at the lane ends
 // Times advance by 1 / frame_rate per frame.
 #pragma once
