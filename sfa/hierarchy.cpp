@@ -97,13 +97,28 @@ void InMemoryViews::ForEachBatch(int max_batch, const std::function<void(const s
 namespace {
 
 // Inputs of fields [first, first + count) of a layer: row (q − first)·batch + b, columns
-// (dy, dx, channel) in row-major order.
-void GatherFields(const LayerShape& s, const RowMatrix& grid, int batch, int first, int count, RowMatrix& out) {
+// (dy, dx, channel) in row-major order. Layer 1 reads the pixel batch (one row per view,
+// pixels row-major with channels innermost), where a field row is field_size runs of
+// field_size·channels contiguous values; higher layers read a grid batch.
+void GatherFields(const LayerShape& s, bool pixels, const RowMatrix& grid, int batch, int first, int count,
+                  RowMatrix& out) {
   const int c = s.in_channels, f = s.field_size;
   out.resize(Eigen::Index(count) * batch, s.input_dim());
   for (int q = first; q < first + count; ++q) {
     const int fy = q / s.out_width, fx = q % s.out_width;
     const Eigen::Index row0 = Eigen::Index(q - first) * batch;
+    if (pixels) {
+      const Eigen::Index run = Eigen::Index(f) * c;
+      for (int b = 0; b < batch; ++b) {
+        double* dst = out.row(row0 + b).data();
+        const double* view = grid.row(b).data();
+        for (int dy = 0; dy < f; ++dy) {
+          const double* src = view + (Eigen::Index(fy * s.stride + dy) * s.in_width + fx * s.stride) * c;
+          std::copy(src, src + run, dst + dy * run);
+        }
+      }
+      continue;
+    }
     for (int dy = 0; dy < f; ++dy) {
       for (int dx = 0; dx < f; ++dx) {
         const Eigen::Index pos = Eigen::Index(fy * s.stride + dy) * s.in_width + fx * s.stride + dx;
@@ -195,22 +210,23 @@ int HierarchicalNetwork::output_dim() const {
 
 RowMatrix HierarchicalNetwork::PixelGrid(const std::vector<cv::Mat>& views) const {
   const int batch = int(views.size()), w = options_.input_width, h = options_.input_height, c = options_.input_channels;
-  RowMatrix grid(Eigen::Index(w) * h * batch, c);
+  RowMatrix pixels(batch, Eigen::Index(w) * h * c);
   for (int b = 0; b < batch; ++b) {
     const cv::Mat view = ViewAsDouble(views[size_t(b)], options_, size_t(b));
     for (int y = 0; y < h; ++y) {
       const double* row = view.ptr<double>(y);
-      for (int x = 0; x < w; ++x)
-        for (int k = 0; k < c; ++k) grid((Eigen::Index(y) * w + x) * batch + b, k) = row[x * c + k];
+      std::copy(row, row + Eigen::Index(w) * c, pixels.row(b).data() + Eigen::Index(y) * w * c);
     }
   }
-  return grid;
+  return pixels;
 }
 
 RowMatrix HierarchicalNetwork::ExecuteLayer(int layer, const RowMatrix& grid, int batch, int threads) const {
   const LayerShape& s = shapes_.at(size_t(layer));
   const SfaNode& node = nodes_.at(size_t(layer));
-  SLOWMARK_CHECK(grid.rows() == Eigen::Index(s.in_width) * s.in_height * batch && grid.cols() == s.in_channels)
+  const bool pixels = layer == 0;
+  SLOWMARK_CHECK(pixels ? grid.rows() == batch && grid.cols() == Eigen::Index(s.in_width) * s.in_height * s.in_channels
+                        : grid.rows() == Eigen::Index(s.in_width) * s.in_height * batch && grid.cols() == s.in_channels)
       << "grid batch of layer " << layer << " has the wrong shape";
   const int fields = s.fields();
   const int per_task = std::max(1, kExecuteRows / batch);
@@ -220,7 +236,7 @@ RowMatrix HierarchicalNetwork::ExecuteLayer(int layer, const RowMatrix& grid, in
     const int first = t * per_task, count = std::min(per_task, fields - first);
     RowMatrix input;
     NodeScratch scratch;
-    GatherFields(s, grid, batch, first, count, input);
+    GatherFields(s, pixels, grid, batch, first, count, input);
     node.ApplyInto(input, out.middleRows(Eigen::Index(first) * batch, Eigen::Index(count) * batch), scratch);
   });
   return out;
@@ -352,7 +368,7 @@ LinearSfa TrainStage(const ViewSource& source, const HierarchicalNetwork& below,
       Stripe& stripe = state[size_t(k)];
       RowMatrix input, expanded;
       NodeScratch scratch;
-      GatherFields(shape, grid, batch, stripe.first, stripe.count, input);
+      GatherFields(shape, layer == 0, grid, batch, stripe.first, stripe.count, input);
       if (expander) {
         expander->ExpandInto(input, expanded, scratch);
         for (int i = 0; i < stripe.count; ++i)

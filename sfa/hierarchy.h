@@ -115,8 +115,10 @@ class HierarchicalNetwork {
   void Save(const std::filesystem::path& dir) const;  // model type "sfa_hierarchy"
   static HierarchicalNetwork Load(const std::filesystem::path& dir);
 
-  // Internal stages, public for the trainer: the pixel grid of a batch and one layer's
-  // execution. A grid batch is (nodes · batch) × channels with row = node · batch + view.
+  // Internal stages, public for the trainer: the pixel batch of views and one layer's
+  // execution. The pixel batch is views × (height · width · channels), row-major pixels with
+  // channels innermost; a grid batch (the output of a layer) is (nodes · batch) × channels
+  // with row = node · batch + view. ExecuteLayers(views, 0) returns the pixel batch.
   RowMatrix PixelGrid(const std::vector<cv::Mat>& views) const;
   RowMatrix ExecuteLayer(int layer, const RowMatrix& grid, int batch, int threads) const;
   // Runs layers [0, layers) on a batch of views, returning the grid batch.

@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/options.h"
+#include "sfa/simd_kernels.h"
 
 namespace slowmark::sfa {
 
@@ -28,13 +29,22 @@ void MomentAccumulator::Add(const Eigen::Ref<const RowMatrix>& rows) {
   if (shift_ && count_ == 0) reference_ = rows.row(0).transpose();
   if (shift_) {
     const RowMatrix shifted = rows.rowwise() - reference_.transpose();
-    sum_outer_.selfadjointView<Eigen::Lower>().rankUpdate(shifted.transpose());
+    AddOuter(shifted);
     sum_.noalias() += shifted.colwise().sum().transpose();
   } else {
-    sum_outer_.selfadjointView<Eigen::Lower>().rankUpdate(rows.transpose());
+    AddOuter(rows);
     sum_.noalias() += rows.colwise().sum().transpose();
   }
   count_ += long(rows.rows());
+}
+
+void MomentAccumulator::AddOuter(const Eigen::Ref<const RowMatrix>& rows) {
+  if (simd::Available()) {
+    simd::AddGramLower(rows.data(), long(rows.rows()), long(rows.cols()), long(rows.outerStride()), sum_outer_.data(),
+                       long(sum_outer_.outerStride()));
+  } else {
+    sum_outer_.selfadjointView<Eigen::Lower>().rankUpdate(rows.transpose());
+  }
 }
 
 void MomentAccumulator::SumsAbout(const Eigen::VectorXd& point, Eigen::MatrixXd& outer,
@@ -115,7 +125,12 @@ void LinearSfa::ApplyInto(const Eigen::Ref<const RowMatrix>& x, Eigen::Ref<RowMa
   SLOWMARK_CHECK(x.cols() == input_dim()) << "input has " << x.cols() << " columns, SFA expects "
                                           << input_dim();
   SLOWMARK_CHECK(y.rows() == x.rows() && y.cols() == output_dim()) << "bad output shape";
-  y.noalias() = x * weights_;
+  if (simd::Available() && x.rows() > 0) {
+    simd::MatMul(x.data(), long(x.rows()), long(x.cols()), long(x.outerStride()), weights_.data(), long(weights_.cols()),
+                 long(weights_.outerStride()), y.data(), long(y.outerStride()));
+  } else {
+    y.noalias() = x * weights_;
+  }
   y.rowwise() -= bias_;
 }
 

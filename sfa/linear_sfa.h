@@ -57,6 +57,7 @@ class MomentAccumulator {
   Eigen::MatrixXd Covariance(bool centred) const;
 
  private:
+  void AddOuter(const Eigen::Ref<const RowMatrix>& rows);  // lower triangle += rowsᵀ·rows
   // Σ(x−p)(x−p)ᵀ and Σ(x−p) about another point p.
   void SumsAbout(const Eigen::VectorXd& point, Eigen::MatrixXd& outer, Eigen::VectorXd& sum) const;
 
