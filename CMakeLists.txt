@@ -36,6 +36,7 @@ include(cmake/slowmark_helpers.cmake)
 add_subdirectory(core)
 add_subdirectory(sfa)
 add_subdirectory(anchors)
+add_subdirectory(landmarks)
 add_subdirectory(tools)
 
 if(SLOWMARK_BUILD_TESTS)

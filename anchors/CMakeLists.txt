@@ -1,8 +1,13 @@
+# The anchors layer (DESIGN.md §5): the AnchorDetector interface, the AprilTag detector,
+# tracks over a recording with tracker gap filling, anchors.csv. Depends on core.
 slowmark_add_library(anchors
   SOURCES
+    anchor_track.cpp
+    anchors_csv.cpp
     apriltag_detector.cpp
   DEPS
     slowmark::core
     apriltag::apriltag
     ${OpenCV_LIBS}
+    Threads::Threads
 )

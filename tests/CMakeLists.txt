@@ -1,4 +1,5 @@
 add_subdirectory(core)
+add_subdirectory(anchors)
 add_subdirectory(sfa)
 add_subdirectory(simgarden)
 add_subdirectory(tools)

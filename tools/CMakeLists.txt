@@ -3,11 +3,12 @@ add_subdirectory(simgarden)
 
 add_executable(slowmark
   slowmark_main.cpp
+  cli_anchors.cpp
   cli_common.cpp
   cli_inspect.cpp
   cli_reproject.cpp
   cli_sfa.cpp
   cli_simulate.cpp
 )
-target_link_libraries(slowmark PRIVATE slowmark::core slowmark::sfa slowmark::simgarden CLI11::CLI11)
+target_link_libraries(slowmark PRIVATE slowmark::core slowmark::anchors slowmark::sfa slowmark::simgarden CLI11::CLI11)
 target_compile_definitions(slowmark PRIVATE SLOWMARK_VERSION="${PROJECT_VERSION}")

@@ -15,6 +15,7 @@ void AddSimulateCommand(CLI::App& app);
 void AddInspectCommand(CLI::App& app);
 void AddReprojectCommand(CLI::App& app);
 void AddSfaCommand(CLI::App& app);
+void AddAnchorsCommand(CLI::App& app);
 
 // Applies the global --quiet flag to DefaultProgressOptions().
 void SetQuiet(bool quiet);

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   slowmark::cli::AddInspectCommand(app);
   slowmark::cli::AddReprojectCommand(app);
   slowmark::cli::AddSfaCommand(app);
+  slowmark::cli::AddAnchorsCommand(app);
 
   try {
     app.parse(argc, argv);

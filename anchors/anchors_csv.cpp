@@ -1,0 +1,85 @@
+#include "anchors/anchors_csv.h"
+
+#include <algorithm>
+
+#include "core/atomic_file.h"
+#include "core/csv.h"
+#include "core/error.h"
+
+namespace slowmark {
+namespace {
+const std::vector<std::string> kAnchorColumns = {"frame", "id", "x", "y", "w", "h", "source", "score"};
+
+void CheckAnchorHeader(const CsvReader& csv) {
+  const auto& header = csv.header();
+  for (size_t i = 0; i < kAnchorColumns.size(); ++i)
+    if (i >= header.size() || header[i] != kAnchorColumns[i])
+      ThrowAt(csv.path(), 1, kAnchorColumns[i], "missing column (the header is frame,id,x,y,w,h,source,score)");
+  if (header.size() > kAnchorColumns.size())
+    ThrowAt(csv.path(), 1, header[kAnchorColumns.size()],
+            "unknown or extra column (the header is frame,id,x,y,w,h,source,score)");
+}
+
+AnchorRow ParseAnchorRow(const CsvReader& csv, size_t row) {
+  AnchorRow a;
+  a.frame = csv.Integer(row, 0);
+  if (a.frame < 0) csv.Fail(row, 0, "must be >= 0");
+  const long id = csv.Integer(row, 1);
+  if (id < 0 || id > 1000000) csv.Fail(row, 1, "must be in 0..1000000");
+  a.id = int(id);
+  a.box = {csv.Number(row, 2), csv.Number(row, 3), csv.Number(row, 4), csv.Number(row, 5)};
+  if (a.box.w <= 0) csv.Fail(row, 4, "must be > 0 px");
+  if (a.box.h <= 0) csv.Fail(row, 5, "must be > 0 px");
+  const std::string& source = csv.Field(row, 6);
+  if (source == "detector") {
+    a.source = AnchorSource::kDetector;
+  } else if (source == "tracker") {
+    a.source = AnchorSource::kTracker;
+  } else {
+    csv.Fail(row, 6, "must be 'detector' or 'tracker' (got '" + source + "')");
+  }
+  a.score = csv.Number(row, 7);
+  return a;
+}
+
+bool Before(const AnchorRow& a, const AnchorRow& b) {
+  return a.frame != b.frame ? a.frame < b.frame : a.id < b.id;
+}
+}  // namespace
+
+std::string ToString(AnchorSource source) {
+  return source == AnchorSource::kDetector ? "detector" : "tracker";
+}
+
+std::string AnchorsCsv(std::vector<AnchorRow> rows) {
+  std::stable_sort(rows.begin(), rows.end(), Before);
+  CsvWriter csv(kAnchorColumns);
+  for (const AnchorRow& r : rows)
+    csv.AddRow({std::to_string(r.frame), std::to_string(r.id), FormatFixed(r.box.x, 2),
+                FormatFixed(r.box.y, 2), FormatFixed(r.box.w, 2), FormatFixed(r.box.h, 2),
+                ToString(r.source), FormatFixed(r.score, 3)});
+  return csv.str();
+}
+
+void WriteAnchors(const std::filesystem::path& file, const std::vector<AnchorRow>& rows) {
+  WriteFileAtomic(file, AnchorsCsv(rows));
+}
+
+std::vector<AnchorRow> ReadAnchors(const std::filesystem::path& file) {
+  const CsvReader csv(file, CheckAnchorHeader);
+  std::vector<AnchorRow> rows;
+  rows.reserve(csv.rows());
+  for (size_t row = 0; row < csv.rows(); ++row) {
+    rows.push_back(ParseAnchorRow(csv, row));
+    if (row > 0 && !Before(rows[row - 1], rows[row])) {
+      const AnchorRow& p = rows[row - 1];
+      const bool duplicate = p.frame == rows[row].frame && p.id == rows[row].id;
+      csv.Fail(row, duplicate ? 1 : 0,
+               duplicate ? "duplicate anchor " + std::to_string(p.id) + " in frame " + std::to_string(p.frame)
+                         : "rows must be in increasing (frame, id) order");
+    }
+  }
+  return rows;
+}
+
+}  // namespace slowmark

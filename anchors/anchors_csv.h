@@ -1,0 +1,43 @@
+// anchors.csv: the anchors of a recording, one row per (frame, anchor id) (DESIGN.md §4).
+//
+// Header: frame,id,x,y,w,h,source,score
+//   frame    a frame id of the recording's frames.csv
+//   id       anchor id (AprilTag id)
+//   x,y,w,h  anchor box in image pixels, top-left and size (> 0); on a panorama x is in
+//            [0, width) and a box crossing the seam has x + w > width
+//   source   "detector" (found by the anchor detector) or "tracker" (gap filled by the
+//            OpenCV tracker, anchors/anchor_track.h)
+//   score    detector rows: the detector's confidence (AprilTag decision margin);
+//            tracker rows: the IoU in [0, 1] between the fill's last tracked box and the
+//            detection that closes the gap (0 for a fill past the last detection)
+// Rows are in increasing (frame, id) order; (frame, id) is unique.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/geometry.h"
+
+namespace slowmark {
+
+enum class AnchorSource { kDetector, kTracker };
+
+std::string ToString(AnchorSource source);
+
+struct AnchorRow {
+  long frame = 0;
+  int id = 0;
+  Box box;  // pixels
+  AnchorSource source = AnchorSource::kDetector;
+  double score = 0;
+};
+
+// Header + rows (boxes with 2 decimals, score with 3), sorted by (frame, id).
+std::string AnchorsCsv(std::vector<AnchorRow> rows);
+void WriteAnchors(const std::filesystem::path& file, const std::vector<AnchorRow>& rows);
+// Throws Error naming file, line and field on any bad row (unknown source, w/h <= 0,
+// duplicate or out-of-order (frame, id)).
+std::vector<AnchorRow> ReadAnchors(const std::filesystem::path& file);
+
+}  // namespace slowmark

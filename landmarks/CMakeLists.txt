@@ -1,0 +1,20 @@
+# The landmarks layer (DESIGN.md §5): landmark specs (landmarks.json) and the ways to define
+# them, labels from anchors (labels.csv, YOLO / COCO export), the HOG + linear SVM landmark
+# detector with hard negative mining, and 120x120 landmark views. Depends on anchors, core.
+slowmark_add_library(landmarks
+  SOURCES
+    array_file.cpp
+    define.cpp
+    detector.cpp
+    hog.cpp
+    labels.cpp
+    landmark_spec.cpp
+    linear_svm.cpp
+  DEPS
+    slowmark::anchors
+    slowmark::core
+    Eigen3::Eigen
+    ${OpenCV_LIBS}
+    nlohmann_json::nlohmann_json
+    Threads::Threads
+)

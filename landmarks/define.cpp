@@ -1,0 +1,283 @@
+#include "landmarks/define.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <map>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "anchors/parallel_for.h"
+#include "core/error.h"
+#include "core/options.h"
+
+namespace slowmark {
+namespace {
+
+bool IsPanorama(const Recording& r) { return r.info.camera.type == CameraModelType::kPanorama; }
+double PanoramaWidth(const Recording& r) { return IsPanorama(r) ? r.info.camera.width : 0.0; }
+
+std::vector<AnchorRow> RowsOf(const DefineContext& c) {
+  SLOWMARK_CHECK(c.recording && c.anchors) << "DefineContext needs a recording and anchors";
+  std::vector<AnchorRow> rows;
+  std::set<int> ids;
+  for (const AnchorRow& a : *c.anchors) {
+    ids.insert(a.id);
+    if (a.id == c.anchor) rows.push_back(a);
+  }
+  if (rows.empty()) {
+    std::string known;
+    for (int id : ids) known += (known.empty() ? "" : ", ") + std::to_string(id);
+    throw Error("unknown anchor id " + std::to_string(c.anchor) + ": anchors.csv has no row for it (anchor ids: " +
+                (known.empty() ? "none" : known) + ")");
+  }
+  return rows;
+}
+
+double InImageFraction(const LandmarkSpec& spec, const std::vector<AnchorRow>& rows, const Recording& rec) {
+  const CameraModel& cam = rec.info.camera;
+  long inside = 0;
+  for (const AnchorRow& a : rows)
+    inside += BoxInImage(LandmarkBox(spec, a.box, PanoramaWidth(rec)), cam.width, cam.height, IsPanorama(rec));
+  return double(inside) / double(rows.size());
+}
+
+void RequireSomewhereInImage(const LandmarkSpec& spec, const std::vector<AnchorRow>& rows, const DefineContext& c) {
+  if (InImageFraction(spec, rows, *c.recording) > 0) return;
+  std::ostringstream s;
+  s << "the landmark region (offset " << spec.offset_x << ", " << spec.offset_y << ", size " << spec.width << " x "
+    << spec.height << " anchor boxes) falls outside the image in every one of the " << rows.size()
+    << " frames where anchor " << c.anchor << " is known";
+  throw Error(s.str());
+}
+
+// True when a region (centre offset, size, anchor units) overlaps the anchor's own box.
+bool OverlapsAnchor(double ox, double oy, double w, double h) {
+  return std::abs(ox) < 0.5 * (1 + w) && std::abs(oy) < 0.5 * (1 + h);
+}
+
+LandmarkSpec Named(LandmarkSpec s, const DefineContext& c, const std::string& mode, int n) {
+  s.id = c.id;
+  s.anchor = c.anchor;
+  s.mode = mode;
+  s.name = c.name.empty() ? mode + " " + std::to_string(n) + " of anchor " + std::to_string(c.anchor) : c.name;
+  if (!c.name.empty() && n > 0) s.name += " " + std::to_string(n);
+  return s;
+}
+
+// Crops box (integer-rounded) from a grey image, wrapping across the seam of a panorama;
+// rows outside the image are clamped.
+cv::Mat CropWrapped(const cv::Mat& grey, int x, int y, int w, int h, bool panorama) {
+  cv::Mat out(h, w, grey.type());
+  for (int dy = 0; dy < h; ++dy) {
+    const int sy = std::clamp(y + dy, 0, grey.rows - 1);
+    const uchar* src = grey.ptr<uchar>(sy);
+    uchar* dst = out.ptr<uchar>(dy);
+    for (int dx = 0; dx < w; ++dx) {
+      int sx = x + dx;
+      sx = panorama ? ((sx % grey.cols) + grey.cols) % grey.cols : std::clamp(sx, 0, grey.cols - 1);
+      dst[dx] = src[sx];
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+void RandomRegionOptions::Check() const {
+  CheckOption(count >= 1, "RandomRegionOptions", "count", "must be >= 1", count);
+  CheckOption(min_size > 0 && max_size >= min_size, "RandomRegionOptions", "max_size", "must be >= min_size > 0", max_size);
+  CheckOption(max_offset > 0, "RandomRegionOptions", "max_offset", "must be > 0", max_offset);
+  CheckOption(min_in_image >= 0 && min_in_image <= 1, "RandomRegionOptions", "min_in_image", "must be in [0, 1]",
+              min_in_image);
+}
+
+void AutoRegionOptions::Check() const {
+  CheckOption(!candidate_sizes.empty(), "AutoRegionOptions", "candidate_sizes", "must not be empty", 0);
+  for (double s : candidate_sizes) CheckOption(s > 0, "AutoRegionOptions", "candidate_sizes", "must be > 0", s);
+  CheckOption(max_offset > 0, "AutoRegionOptions", "max_offset", "must be > 0", max_offset);
+  CheckOption(offset_step > 0, "AutoRegionOptions", "offset_step", "must be > 0", offset_step);
+  CheckOption(sample_frames >= 1, "AutoRegionOptions", "sample_frames", "must be >= 1", sample_frames);
+  CheckOption(min_contrast >= 0, "AutoRegionOptions", "min_contrast", "must be >= 0", min_contrast);
+  CheckOption(min_in_image >= 0 && min_in_image <= 1, "AutoRegionOptions", "min_in_image", "must be in [0, 1]",
+              min_in_image);
+  CheckOption(min_box_px >= 0, "AutoRegionOptions", "min_box_px", "must be >= 0", min_box_px);
+}
+
+LandmarkSpec DefineFromBox(const DefineContext& c, long frame, const Box& box) {
+  const std::vector<AnchorRow> rows = RowsOf(c);
+  const bool in_recording = std::any_of(c.recording->frames.begin(), c.recording->frames.end(),
+                                        [frame](const FrameRecord& f) { return f.frame == frame; });
+  if (!in_recording) throw Error("frame " + std::to_string(frame) + " is not in the recording " + c.recording->dir.string());
+  if (box.w <= 0 || box.h <= 0) throw UsageError("--box: width and height must be > 0 px");
+  const auto row = std::find_if(rows.begin(), rows.end(), [frame](const AnchorRow& a) { return a.frame == frame; });
+  if (row == rows.end())
+    throw Error("anchor " + std::to_string(c.anchor) + " is not known in frame " + std::to_string(frame) +
+                " (it is in " + std::to_string(rows.size()) + " frames, the first " + std::to_string(rows.front().frame) + ")");
+  LandmarkSpec s = Named(SpecFromBoxes(row->box, box, PanoramaWidth(*c.recording)), c, "box", 0);
+  s.defined = {{"frame", frame}, {"box", {box.x, box.y, box.w, box.h}},
+               {"anchor_box", {row->box.x, row->box.y, row->box.w, row->box.h}}};
+  RequireSomewhereInImage(s, rows, c);
+  return s;
+}
+
+LandmarkSpec DefineFromOffset(const DefineContext& c, const std::string& where, double size) {
+  const std::vector<AnchorRow> rows = RowsOf(c);
+  if (!(size > 0)) throw UsageError("--size: must be > 0 anchor-box units");
+  LandmarkSpec s;
+  s.width = s.height = size;
+  const double d = 0.5 + 0.5 * size;  // adjacent to the anchor's box
+  if (where == "above") s.offset_y = -d;
+  else if (where == "below") s.offset_y = d;
+  else if (where == "left") s.offset_x = -d;
+  else if (where == "right") s.offset_x = d;
+  else throw UsageError("--offset: must be above, below, left or right (got '" + where + "')");
+  s = Named(s, c, "offset", 0);
+  if (c.name.empty()) s.name = where + " of anchor " + std::to_string(c.anchor);
+  s.defined = {{"offset", where}, {"size", size}};
+  RequireSomewhereInImage(s, rows, c);
+  return s;
+}
+
+std::vector<LandmarkSpec> DefineRandom(const DefineContext& c, const RandomRegionOptions& options) {
+  options.Check();
+  const std::vector<AnchorRow> rows = RowsOf(c);
+  std::mt19937_64 rng(options.random_seed);
+  std::uniform_real_distribution<double> uni(0, 1);
+  std::vector<LandmarkSpec> specs;
+  for (int tries = 0; int(specs.size()) < options.count; ++tries) {
+    if (tries > 20000)
+      throw Error("could not place " + std::to_string(options.count) + " random regions around anchor " +
+                  std::to_string(c.anchor) + " that lie in the image in " +
+                  std::to_string(int(100 * options.min_in_image)) + " % of its frames (placed " +
+                  std::to_string(specs.size()) + ")");
+    LandmarkSpec s;
+    s.width = options.min_size + (options.max_size - options.min_size) * uni(rng);
+    s.height = options.min_size + (options.max_size - options.min_size) * uni(rng);
+    const double angle = 2 * kPi * uni(rng), radius = options.max_offset * std::sqrt(uni(rng));
+    s.offset_x = radius * std::cos(angle);
+    s.offset_y = radius * std::sin(angle);
+    if (OverlapsAnchor(s.offset_x, s.offset_y, s.width, s.height)) continue;
+    if (InImageFraction(s, rows, *c.recording) < std::max(options.min_in_image, 1e-9)) continue;
+    const int n = int(specs.size());
+    s = Named(s, c, "random", n);
+    if (c.id >= 0) s.id = c.id + n;
+    s.defined = {{"seed", options.random_seed}, {"index", n}};
+    specs.push_back(s);
+  }
+  return specs;
+}
+
+double Distinctiveness(const cv::Mat& grey, const Box& box, bool panorama, double min_contrast) {
+  const int x = int(std::lround(box.x)), y = int(std::lround(box.y));
+  const int w = std::max(2, int(std::lround(box.w))), h = std::max(2, int(std::lround(box.h)));
+  const cv::Mat patch = CropWrapped(grey, x, y, w, h, panorama);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(patch, mean, stddev);
+  if (stddev[0] < min_contrast) return 0;
+  // The band of rows around the patch, padded by one patch width on each side (wrapped).
+  const int y0 = std::max(0, y - h / 2), y1 = std::min(grey.rows, y + h + h / 2);
+  if (y1 - y0 < h) return 0;
+  const int pad = panorama ? w : 0;
+  const cv::Mat band = CropWrapped(grey, -pad, y0, grey.cols + 2 * pad, y1 - y0, panorama);
+  const double f = std::min(1.0, 24.0 / std::max(w, h));
+  cv::Mat small_band, small_patch;
+  cv::resize(band, small_band, cv::Size(), f, f, cv::INTER_AREA);
+  cv::resize(patch, small_patch, cv::Size(std::max(2, int(std::lround(w * f))), std::max(2, int(std::lround(h * f)))), 0, 0,
+             cv::INTER_AREA);
+  if (small_band.rows < small_patch.rows || small_band.cols < small_patch.cols) return 0;
+  cv::Mat response;
+  cv::matchTemplate(small_band, small_patch, response, cv::TM_CCOEFF_NORMED);
+  // Exclude the true position (and its copy past the seam) with half a patch around it.
+  const double true_x = (x + pad) * f, true_y = (y - y0) * f;
+  const double period = grey.cols * f;
+  double best = -1;
+  for (int r = 0; r < response.rows; ++r) {
+    const float* v = response.ptr<float>(r);
+    for (int col = 0; col < response.cols; ++col) {
+      double dx = std::abs(col - true_x);
+      if (panorama) dx = std::min(dx, std::abs(dx - period));
+      if (dx < 0.5 * small_patch.cols && std::abs(r - true_y) < 0.5 * small_patch.rows) continue;
+      if (std::isfinite(v[col])) best = std::max(best, double(v[col]));
+    }
+  }
+  return 1.0 - std::max(0.0, best);
+}
+
+AutoChoice DefineAuto(const DefineContext& c, const AutoRegionOptions& options) {
+  options.Check();
+  const std::vector<AnchorRow> rows = RowsOf(c);
+  const Recording& rec = *c.recording;
+  // Candidates around the anchor that never overlap it and are in the image often enough.
+  std::vector<LandmarkSpec> candidates;
+  const int steps = int(std::floor(options.max_offset / options.offset_step + 1e-9));
+  for (double size : options.candidate_sizes)
+    for (int iy = -steps; iy <= steps; ++iy)
+      for (int ix = -steps; ix <= steps; ++ix) {
+        LandmarkSpec s;
+        s.width = s.height = size;
+        s.offset_x = ix * options.offset_step;
+        s.offset_y = iy * options.offset_step;
+        if (OverlapsAnchor(s.offset_x, s.offset_y, s.width, s.height)) continue;
+        if (InImageFraction(s, rows, rec) < std::max(options.min_in_image, 1e-9)) continue;
+        candidates.push_back(s);
+      }
+  if (candidates.empty())
+    throw Error("--auto: no candidate region around anchor " + std::to_string(c.anchor) + " lies in the image in " +
+                std::to_string(int(100 * options.min_in_image)) + " % of its frames");
+  // Sample frames: detector rows with a large enough anchor, spread evenly over the recording.
+  std::vector<AnchorRow> usable;
+  for (const AnchorRow& a : rows)
+    if (a.source == AnchorSource::kDetector && a.box.h >= options.min_box_px) usable.push_back(a);
+  if (usable.empty()) usable = rows;
+  std::vector<AnchorRow> samples;
+  const int n = std::min<int>(options.sample_frames, int(usable.size()));
+  for (int k = 0; k < n; ++k) samples.push_back(usable[size_t((long(k) * long(usable.size())) / n)]);
+  std::map<long, size_t> index_of;
+  for (size_t i = 0; i < rec.frames.size(); ++i) index_of[rec.frames[i].frame] = i;
+  std::vector<cv::Mat> greys(samples.size());
+  for (size_t k = 0; k < samples.size(); ++k) cv::cvtColor(rec.LoadImage(index_of.at(samples[k].frame)), greys[k], cv::COLOR_BGR2GRAY);
+  std::vector<double> scores(candidates.size(), 0);
+  const CameraModel& cam = rec.info.camera;
+  ParallelTasks(int(candidates.size()), 0, [&](int i) {
+    std::vector<double> per_frame;
+    for (size_t k = 0; k < samples.size(); ++k) {
+      const Box box = LandmarkBox(candidates[size_t(i)], samples[k].box, PanoramaWidth(rec));
+      if (!BoxInImage(box, cam.width, cam.height, IsPanorama(rec))) continue;
+      per_frame.push_back(Distinctiveness(greys[k], box, IsPanorama(rec), options.min_contrast));
+    }
+    if (per_frame.empty()) return;
+    std::nth_element(per_frame.begin(), per_frame.begin() + long(per_frame.size() / 2), per_frame.end());
+    scores[size_t(i)] = per_frame[per_frame.size() / 2];
+  });
+  const size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
+  AutoChoice choice;
+  choice.spec = Named(candidates[best], c, "auto", 0);
+  choice.score = scores[best];
+  choice.candidates = int(candidates.size());
+  choice.spec.defined = {{"criterion", "median over frames of 1 - best NCC elsewhere in the row band"},
+                         {"score", choice.score},
+                         {"candidates", choice.candidates},
+                         {"sample_frames", int(samples.size())}};
+  return choice;
+}
+
+std::vector<LandmarkSpec> AppendSpecs(std::vector<LandmarkSpec> existing, std::vector<LandmarkSpec> added) {
+  std::set<int> ids;
+  for (const LandmarkSpec& s : existing) ids.insert(s.id);
+  int next = ids.empty() ? 0 : *ids.rbegin() + 1;
+  for (LandmarkSpec& s : added) {
+    if (s.id < 0) {
+      s.id = next;
+    } else if (ids.count(s.id)) {
+      throw Error("landmark id " + std::to_string(s.id) + " is already in landmarks.json");
+    }
+    ids.insert(s.id);
+    next = std::max(next, s.id + 1);
+    existing.push_back(s);
+  }
+  return existing;
+}
+
+}  // namespace slowmark

@@ -1,0 +1,84 @@
+// Setting a landmark spec once (ICIAP 2022 §3.1, the ways a) to c); DESIGN.md §5):
+//   (a) DefineFromBox     a box drawn in one frame, relative to the anchor's box in that frame
+//   (c) DefineFromOffset  a named fixed offset: the region adjacent to the anchor above,
+//                         below, left or right of it, `size` anchor boxes large
+//       DefineRandom      N random regions around the anchor (the scaling experiment, §4.3)
+//   (b) DefineAuto        the most distinctive region around the anchor (criterion below)
+//
+// Every mode checks that the anchor id occurs in anchors.csv (else Error "unknown anchor id")
+// and that the region lies inside the image in at least one frame where the anchor is known
+// (else Error "falls outside every frame"). Regions of the random and auto modes never
+// overlap the anchor's own box (the anchor is removed from the scene after learning).
+//
+// The --auto criterion (docs/landmarks.md): candidate regions on a ring of positions around
+// the anchor (centre offsets up to max_offset anchor boxes, sizes in candidate_sizes) are
+// sampled in up to sample_frames frames where the anchor is detected. In each frame the
+// candidate's grey patch is matched by normalized cross-correlation
+// against its own image row band (seam-wrapped on panoramas; mean and contrast normalized), excluding the neighbourhood of
+// its true position. Distinctiveness in that frame = 1 − (best correlation elsewhere),
+// or 0 when the patch is flat (grey-level std < min_contrast). A candidate's score is the
+// median over frames; a region of brick wall or lawn that repeats along the image scores
+// low, a window or a door scores high. The best-scoring candidate is chosen.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "anchors/anchors_csv.h"
+#include "core/recording.h"
+#include "landmarks/landmark_spec.h"
+
+namespace slowmark {
+
+struct DefineContext {
+  const Recording* recording = nullptr;
+  const std::vector<AnchorRow>* anchors = nullptr;
+  int anchor = 0;        // anchor id
+  int id = -1;           // landmark id (< 0: the caller assigns the next free one)
+  std::string name;      // landmark name (empty: "<mode> <n> of anchor <a>")
+};
+
+// (a) `box_in_image` drawn in frame `frame` (a frame id).
+LandmarkSpec DefineFromBox(const DefineContext& context, long frame, const Box& box_in_image);
+
+// (c) `where` = above | below | left | right; `size` = side in anchor-box units (> 0).
+LandmarkSpec DefineFromOffset(const DefineContext& context, const std::string& where, double size);
+
+struct RandomRegionOptions {
+  int count = 10;               // regions to draw
+  double min_size = 0.8;        // region side, anchor-box units
+  double max_size = 2.0;        // region side, anchor-box units
+  double max_offset = 3.0;      // largest centre offset, anchor-box units
+  double min_in_image = 0.5;    // fraction of the anchor's frames where the region must lie in the image
+  std::uint64_t random_seed = 1;
+  void Check() const;
+};
+std::vector<LandmarkSpec> DefineRandom(const DefineContext& context, const RandomRegionOptions& options);
+
+struct AutoRegionOptions {
+  std::vector<double> candidate_sizes = {1.0, 1.5, 2.0};  // region sides, anchor-box units
+  double max_offset = 2.5;     // largest centre offset, anchor-box units
+  double offset_step = 0.5;    // grid step of candidate centres, anchor-box units
+  int sample_frames = 12;      // frames (largest anchor boxes first, spread over the recording)
+  double min_contrast = 8.0;   // grey levels: flatter patches score 0
+  double min_in_image = 0.5;   // fraction of the anchor's frames where the region must lie in the image
+  double min_box_px = 12.0;    // sample frames need an anchor at least this many pixels high
+  void Check() const;
+};
+struct AutoChoice {
+  LandmarkSpec spec;
+  double score = 0;           // distinctiveness in [0, 1]
+  int candidates = 0;         // candidates scored
+};
+AutoChoice DefineAuto(const DefineContext& context, const AutoRegionOptions& options);
+
+// Distinctiveness of `box` in one image (the per-frame term of the --auto criterion).
+double Distinctiveness(const cv::Mat& grey, const Box& box, bool panorama, double min_contrast);
+
+// Appends specs to `existing`, giving those with id < 0 the next free ids; throws Error on a
+// duplicate id.
+std::vector<LandmarkSpec> AppendSpecs(std::vector<LandmarkSpec> existing, std::vector<LandmarkSpec> added);
+
+}  // namespace slowmark

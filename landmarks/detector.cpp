@@ -1,0 +1,666 @@
+#include "landmarks/detector.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <set>
+
+#include "anchors/parallel_for.h"
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/options.h"
+#include "core/progress.h"
+#include "landmarks/array_file.h"
+#include "landmarks/hog.h"
+
+namespace slowmark {
+namespace {
+
+constexpr const char* kFormat = "slowmark-landmark-detector";
+constexpr const char* kWeightsFile = "weights.bin";
+
+double Wrap(double x, double width) {
+  x = std::fmod(x, width);
+  if (x < 0) x += width;
+  return x >= width ? x - width : x;
+}
+
+// One pyramid level: the image scaled by 1 / scale, its HOG map, and the map extended by
+// wrapped columns (panoramas) so every window is contiguous in memory.
+struct Level {
+  double scale = 1;     // nominal: level = image / scale
+  double sx = 1, sy = 1;  // original px per level px
+  int rows = 0, cols = 0, ext_cols = 0;
+  std::vector<float> ext;  // rows × ext_cols × kHogDims
+  const float* At(int r, int c) const { return ext.data() + (size_t(r) * ext_cols + c) * kHogDims; }
+};
+
+Level MakeLevel(const cv::Mat& image, double scale, int cell, bool wrap, int max_tw) {
+  Level level;
+  level.scale = scale;
+  const int lw = std::max(cell, int(std::lround(image.cols / scale / cell)) * cell);
+  const int lh = std::max(cell, int(std::lround(image.rows / scale)));
+  cv::Mat resized;
+  if (lw == image.cols && lh == image.rows) {
+    resized = image;
+  } else {
+    cv::resize(image, resized, cv::Size(lw, lh), 0, 0, scale > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  }
+  const HogMap map = ComputeHog(resized, cell, wrap);
+  level.sx = double(image.cols) / lw;
+  level.sy = double(image.rows) / lh;
+  level.rows = map.rows;
+  level.cols = map.cols;
+  level.ext_cols = wrap ? map.cols + max_tw - 1 : map.cols;
+  level.ext.resize(size_t(level.rows) * level.ext_cols * kHogDims);
+  for (int r = 0; r < level.rows; ++r)
+    for (int c = 0; c < level.ext_cols; ++c) {
+      const float* src = map.At(r, c % map.cols);
+      std::copy(src, src + kHogDims, level.ext.begin() + long((size_t(r) * level.ext_cols + c) * kHogDims));
+    }
+  return level;
+}
+
+// Template height of a model at a level, in original px.
+double TemplateHeight(const LandmarkModel& m, const Level& level, int cell) { return m.cells_h * cell * level.sy; }
+
+bool ModelUsesScale(const LandmarkModel& m, double scale, const DetectorOptions& o) {
+  const double h = m.cells_h * o.cell * scale;  // approximately the template height in px
+  const double slack = std::sqrt(o.scale_step);
+  return h >= m.min_box_h * o.min_scale_factor / slack && h <= m.max_box_h * o.max_scale_factor * slack;
+}
+
+Box WindowBox(const LandmarkModel& m, const Level& level, int r, int c, int cell, double pano_width) {
+  Box b{c * cell * level.sx, r * cell * level.sy, m.cells_w * cell * level.sx, m.cells_h * cell * level.sy};
+  if (pano_width > 0) b.x = Wrap(b.x, pano_width);
+  return b;
+}
+
+// Calls visit(r, c, score) for every window of model m at the level.
+template <typename Visit>
+void Scan(const LandmarkModel& m, const Level& level, bool wrap, Visit&& visit) {
+  const int rows = level.rows - m.cells_h + 1;
+  const int cols = wrap ? level.cols : level.cols - m.cells_w + 1;
+  if (rows <= 0 || cols <= 0) return;
+  const int row_len = m.cells_w * kHogDims;
+  std::vector<float> scores(size_t(rows) * cols, m.bias);
+  for (int dy = 0; dy < m.cells_h; ++dy) {
+    const Eigen::Map<const Eigen::VectorXf> w(m.weights.data() + size_t(dy) * row_len, row_len);
+    for (int r = 0; r < rows; ++r) {
+      float* out = &scores[size_t(r) * cols];
+      for (int c = 0; c < cols; ++c) out[c] += w.dot(Eigen::Map<const Eigen::VectorXf>(level.At(r + dy, c), row_len));
+    }
+  }
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) visit(r, c, scores[size_t(r) * cols + c]);
+}
+
+std::vector<float> Window(const LandmarkModel& m, const Level& level, int r, int c) {
+  std::vector<float> x;
+  x.reserve(size_t(m.cells_w) * m.cells_h * kHogDims);
+  for (int dy = 0; dy < m.cells_h; ++dy) x.insert(x.end(), level.At(r + dy, c), level.At(r + dy, c) + m.cells_w * kHogDims);
+  return x;
+}
+
+std::vector<double> ScalesFor(const std::vector<LandmarkModel>& models, const DetectorOptions& o, int image_height) {
+  double lo = 1e30, hi = 0;
+  for (const LandmarkModel& m : models) {
+    lo = std::min(lo, m.min_box_h * o.min_scale_factor / (m.cells_h * o.cell));
+    hi = std::max(hi, std::min(m.max_box_h * o.max_scale_factor / (m.cells_h * o.cell),
+                               double(image_height) / (m.cells_h * o.cell)));
+  }
+  lo = std::max(lo, o.min_level_scale);
+  std::vector<double> scales;
+  for (double s = lo; s <= hi * 1.0001; s *= o.scale_step) scales.push_back(s);
+  if (scales.empty()) scales.push_back(std::max(o.min_level_scale, std::min(1.0, hi)));
+  return scales;
+}
+
+struct Pyramid {
+  std::vector<Level> levels;
+};
+
+Pyramid MakePyramid(const cv::Mat& image, const std::vector<double>& scales, const DetectorOptions& o, bool wrap,
+                    int max_tw) {
+  Pyramid p;
+  for (double s : scales) {
+    if (image.rows / s < o.cell * 2 || image.cols / s < o.cell * 2) continue;
+    p.levels.push_back(MakeLevel(image, s, o.cell, wrap, max_tw));
+  }
+  return p;
+}
+
+struct Best {
+  double score = -1e30;
+  Box box;
+  bool found = false;
+};
+
+// Best window of model m over a pyramid; `exclude` (IoU >= negative_iou) is skipped when given.
+Best BestWindow(const LandmarkModel& m, const Pyramid& p, const DetectorOptions& o, double pano_width,
+                const Box* exclude = nullptr) {
+  Best best;
+  for (const Level& level : p.levels) {
+    if (!ModelUsesScale(m, level.scale, o)) continue;
+    Scan(m, level, pano_width > 0, [&](int r, int c, float s) {
+      if (s <= best.score) return;
+      const Box b = WindowBox(m, level, r, c, o.cell, pano_width);
+      if (exclude && IoU(b, *exclude, pano_width) >= o.negative_iou) return;
+      best = {s, b, true};
+    });
+  }
+  return best;
+}
+
+}  // namespace
+
+void DetectorOptions::Check() const {
+  CheckOption(cell >= 2 && cell <= 16, "DetectorOptions", "cell", "must be 2..16 px", cell);
+  CheckOption(template_cells >= 9, "DetectorOptions", "template_cells", "must be >= 9", template_cells);
+  CheckOption(min_template_side >= 2, "DetectorOptions", "min_template_side", "must be >= 2", min_template_side);
+  CheckOption(scale_step > 1.01 && scale_step <= 2, "DetectorOptions", "scale_step", "must be in (1.01, 2]", scale_step);
+  CheckOption(min_scale_factor > 0 && min_scale_factor <= 1, "DetectorOptions", "min_scale_factor", "must be in (0, 1]",
+              min_scale_factor);
+  CheckOption(max_scale_factor >= 1, "DetectorOptions", "max_scale_factor", "must be >= 1", max_scale_factor);
+  CheckOption(min_level_scale >= 0.25, "DetectorOptions", "min_level_scale", "must be >= 0.25", min_level_scale);
+  for (double a : augment_scales)
+    CheckOption(a > 0.1 && a < 1, "DetectorOptions", "augment_scales", "must be in (0.1, 1)", a);
+  CheckOption(max_positive_frames >= 5, "DetectorOptions", "max_positive_frames", "must be >= 5", max_positive_frames);
+  CheckOption(random_negatives >= 1, "DetectorOptions", "random_negatives", "must be >= 1", random_negatives);
+  CheckOption(hard_rounds >= 0, "DetectorOptions", "hard_rounds", "must be >= 0", hard_rounds);
+  CheckOption(hard_per_frame >= 1, "DetectorOptions", "hard_per_frame", "must be >= 1", hard_per_frame);
+  CheckOption(mining_frames >= 1, "DetectorOptions", "mining_frames", "must be >= 1", mining_frames);
+  CheckOption(negative_iou > 0 && negative_iou < 0.5, "DetectorOptions", "negative_iou", "must be in (0, 0.5)",
+              negative_iou);
+  CheckOption(validation_every >= 2, "DetectorOptions", "validation_every", "must be >= 2", validation_every);
+  CheckOption(threshold_quantile > 0 && threshold_quantile <= 1, "DetectorOptions", "threshold_quantile",
+              "must be in (0, 1]", threshold_quantile);
+  CheckOption(threads >= 0, "DetectorOptions", "threads", "must be >= 0", threads);
+  svm.Check();
+}
+
+// ---------------------------------------------------------------------------------------
+// LandmarkDetector
+
+LandmarkDetector::LandmarkDetector(DetectorOptions options, CameraModel camera, std::vector<LandmarkModel> models)
+    : options_(std::move(options)), camera_(camera), models_(std::move(models)) {}
+
+const LandmarkModel& LandmarkDetector::model(int landmark) const {
+  for (const LandmarkModel& m : models_)
+    if (m.id == landmark) return m;
+  throw Error("detector: no model for landmark " + std::to_string(landmark));
+}
+
+std::vector<double> LandmarkDetector::LevelScales() const { return ScalesFor(models_, options_, camera_.height); }
+
+std::vector<LandmarkDetection> LandmarkDetector::DetectBest(const cv::Mat& image) const {
+  if (image.cols != camera_.width || image.rows != camera_.height)
+    throw Error("detector: image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                ", the detector was trained on " + std::to_string(camera_.width) + "x" + std::to_string(camera_.height));
+  const bool wrap = camera_.type == CameraModelType::kPanorama;
+  const double pano_width = wrap ? camera_.width : 0.0;
+  int max_tw = 1;
+  for (const LandmarkModel& m : models_) max_tw = std::max(max_tw, m.cells_w);
+  const Pyramid pyramid = MakePyramid(image, LevelScales(), options_, wrap, max_tw);
+  std::vector<LandmarkDetection> out;
+  for (const LandmarkModel& m : models_) {
+    const Best best = BestWindow(m, pyramid, options_, pano_width);
+    if (!best.found) continue;
+    out.push_back({m.id, best.box, best.score, best.score >= m.threshold});
+  }
+  return out;
+}
+
+std::vector<LandmarkDetection> LandmarkDetector::Detect(const cv::Mat& image) const {
+  std::vector<LandmarkDetection> all = DetectBest(image), accepted;
+  for (const LandmarkDetection& d : all)
+    if (d.accepted) accepted.push_back(d);
+  return accepted;
+}
+
+namespace {
+
+nlohmann::json OptionsJson(const DetectorOptions& o) {
+  return {{"cell", o.cell},
+          {"template_cells", o.template_cells},
+          {"min_template_side", o.min_template_side},
+          {"scale_step", o.scale_step},
+          {"min_scale_factor", o.min_scale_factor},
+          {"max_scale_factor", o.max_scale_factor},
+          {"min_level_scale", o.min_level_scale},
+          {"augment_scales", o.augment_scales},
+          {"max_positive_frames", o.max_positive_frames},
+          {"random_negatives", o.random_negatives},
+          {"hard_rounds", o.hard_rounds},
+          {"hard_per_frame", o.hard_per_frame},
+          {"mining_frames", o.mining_frames},
+          {"negative_iou", o.negative_iou},
+          {"validation_every", o.validation_every},
+          {"threshold_quantile", o.threshold_quantile},
+          {"svm", {{"c", o.svm.c}, {"positive_weight", o.svm.positive_weight}, {"max_epochs", o.svm.max_epochs},
+                   {"tolerance", o.svm.tolerance}, {"bias_feature", o.svm.bias_feature}}},
+          {"random_seed", o.random_seed}};
+}
+
+template <typename T>
+T JsonGet(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw Error(where + ": field '" + key + "': missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const nlohmann::json::exception&) {
+    throw Error(where + ": field '" + key + "': wrong type (" + j.at(key).dump() + ")");
+  }
+}
+
+DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& where) {
+  DetectorOptions o;
+  o.cell = JsonGet<int>(j, "cell", where);
+  o.template_cells = JsonGet<int>(j, "template_cells", where);
+  o.min_template_side = JsonGet<int>(j, "min_template_side", where);
+  o.scale_step = JsonGet<double>(j, "scale_step", where);
+  o.min_scale_factor = JsonGet<double>(j, "min_scale_factor", where);
+  o.max_scale_factor = JsonGet<double>(j, "max_scale_factor", where);
+  o.min_level_scale = JsonGet<double>(j, "min_level_scale", where);
+  o.augment_scales = JsonGet<std::vector<double>>(j, "augment_scales", where);
+  o.max_positive_frames = JsonGet<int>(j, "max_positive_frames", where);
+  o.random_negatives = JsonGet<int>(j, "random_negatives", where);
+  o.hard_rounds = JsonGet<int>(j, "hard_rounds", where);
+  o.hard_per_frame = JsonGet<int>(j, "hard_per_frame", where);
+  o.mining_frames = JsonGet<int>(j, "mining_frames", where);
+  o.negative_iou = JsonGet<double>(j, "negative_iou", where);
+  o.validation_every = JsonGet<int>(j, "validation_every", where);
+  o.threshold_quantile = JsonGet<double>(j, "threshold_quantile", where);
+  const nlohmann::json svm = JsonGet<nlohmann::json>(j, "svm", where);
+  o.svm.c = JsonGet<double>(svm, "c", where + " svm");
+  o.svm.positive_weight = JsonGet<double>(svm, "positive_weight", where + " svm");
+  o.svm.max_epochs = JsonGet<int>(svm, "max_epochs", where + " svm");
+  o.svm.tolerance = JsonGet<double>(svm, "tolerance", where + " svm");
+  o.svm.bias_feature = JsonGet<double>(svm, "bias_feature", where + " svm");
+  o.random_seed = JsonGet<std::uint64_t>(j, "random_seed", where);
+  try {
+    o.Check();
+  } catch (const UsageError& e) {
+    throw Error(where + ": options: " + e.what());
+  }
+  return o;
+}
+
+}  // namespace
+
+void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) const {
+  ArrayFileWriter arrays;
+  nlohmann::json landmarks = nlohmann::json::array();
+  for (const LandmarkModel& m : models_) {
+    arrays.PutF32("w" + std::to_string(m.id), m.weights,
+                  {std::uint64_t(m.cells_h), std::uint64_t(m.cells_w), std::uint64_t(kHogDims)});
+    arrays.PutF32("b" + std::to_string(m.id), {m.bias}, {1});
+    landmarks.push_back({{"id", m.id},
+                         {"name", m.name},
+                         {"cells", {m.cells_w, m.cells_h}},
+                         {"threshold", m.threshold},
+                         {"box_height_range", {m.min_box_h, m.max_box_h}},
+                         {"max_box_width", m.max_box_w},
+                         {"view_box", {m.view_w, m.view_h}},
+                         {"positives", m.positives},
+                         {"negatives", m.negatives},
+                         {"validation", {{"frames", m.validation_frames},
+                                         {"recall", m.validation_recall},
+                                         {"precision", m.validation_precision}}}});
+  }
+  const std::string bytes = arrays.Serialize();
+  nlohmann::json j = {{"format", kFormat},
+                      {"format_version", kDetectorFormatVersion},
+                      {"kind", "hog31-linear-svm"},
+                      {"camera", camera_.ToJson()},
+                      {"options", OptionsJson(options_)},
+                      {"landmarks", landmarks},
+                      {"files", {{kWeightsFile, {{"bytes", bytes.size()}, {"fnv1a64", Fnv1a64Hex(bytes)}}}}}};
+  AtomicDirectory folder(dir, overwrite);
+  WriteFileAtomic(folder.path() / kWeightsFile, bytes);
+  WriteFileAtomic(folder.path() / "model.json", j.dump(2) + "\n");
+  folder.Commit();
+}
+
+LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
+  const std::string manifest = (dir / "model.json").string();
+  if (!std::filesystem::is_directory(dir)) throw Error(dir.string() + ": not a detector folder");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFile(dir / "model.json"));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw Error(manifest + ": malformed JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object() || j.value("format", "") != kFormat)
+    throw Error(manifest + ": field 'format': not a landmark detector (expected \"" + std::string(kFormat) + "\")");
+  if (JsonGet<int>(j, "format_version", manifest) != kDetectorFormatVersion)
+    throw Error(manifest + ": field 'format_version': must be " + std::to_string(kDetectorFormatVersion));
+  const DetectorOptions options = OptionsFromJson(JsonGet<nlohmann::json>(j, "options", manifest), manifest + " options");
+  const CameraModel camera = CameraModel::FromJson(JsonGet<nlohmann::json>(j, "camera", manifest), manifest);
+  const std::string weights_file = (dir / kWeightsFile).string();
+  const std::string bytes = ReadFile(dir / kWeightsFile);
+  const nlohmann::json files = JsonGet<nlohmann::json>(j, "files", manifest);
+  const nlohmann::json entry = JsonGet<nlohmann::json>(files, kWeightsFile, manifest + " files");
+  if (JsonGet<std::uint64_t>(entry, "bytes", manifest) != bytes.size())
+    throw Error(weights_file + ": size " + std::to_string(bytes.size()) + " bytes differs from model.json's " +
+                entry["bytes"].dump() + " (truncated or replaced?)");
+  if (JsonGet<std::string>(entry, "fnv1a64", manifest) != Fnv1a64Hex(bytes))
+    throw Error(weights_file + ": checksum mismatch (corrupted or edited)");
+  const auto arrays = ParseArrayFile(bytes, weights_file);
+  std::vector<LandmarkModel> models;
+  std::set<int> ids;
+  for (const nlohmann::json& l : JsonGet<nlohmann::json>(j, "landmarks", manifest)) {
+    LandmarkModel m;
+    const std::string where = manifest + " landmarks";
+    m.id = JsonGet<int>(l, "id", where);
+    if (!ids.insert(m.id).second) throw Error(where + ": duplicate landmark id " + std::to_string(m.id));
+    m.name = JsonGet<std::string>(l, "name", where);
+    const auto cells = JsonGet<std::vector<int>>(l, "cells", where);
+    if (cells.size() != 2 || cells[0] < 1 || cells[1] < 1 || cells[0] > 64 || cells[1] > 64)
+      throw Error(where + ": field 'cells': must be two sizes in 1..64");
+    m.cells_w = cells[0];
+    m.cells_h = cells[1];
+    m.threshold = JsonGet<double>(l, "threshold", where);
+    const auto range = JsonGet<std::vector<double>>(l, "box_height_range", where);
+    if (range.size() != 2 || !(range[0] > 0) || range[1] < range[0])
+      throw Error(where + ": field 'box_height_range': must be [min, max] px > 0");
+    m.min_box_h = range[0];
+    m.max_box_h = range[1];
+    m.max_box_w = JsonGet<double>(l, "max_box_width", where);
+    const auto view = JsonGet<std::vector<double>>(l, "view_box", where);
+    if (view.size() != 2 || !(view[0] > 0) || !(view[1] > 0)) throw Error(where + ": field 'view_box': must be [w, h] px > 0");
+    m.view_w = view[0];
+    m.view_h = view[1];
+    m.positives = JsonGet<long>(l, "positives", where);
+    m.negatives = JsonGet<long>(l, "negatives", where);
+    const nlohmann::json v = JsonGet<nlohmann::json>(l, "validation", where);
+    m.validation_frames = JsonGet<long>(v, "frames", where);
+    m.validation_recall = JsonGet<double>(v, "recall", where);
+    m.validation_precision = JsonGet<double>(v, "precision", where);
+    m.weights = RequireArray(arrays, "w" + std::to_string(m.id), "f32", {m.cells_h, m.cells_w, kHogDims}, weights_file).F32();
+    m.bias = RequireArray(arrays, "b" + std::to_string(m.id), "f32", {1}, weights_file).F32()[0];
+    models.push_back(std::move(m));
+  }
+  if (models.empty()) throw Error(manifest + ": field 'landmarks': no landmark models");
+  return LandmarkDetector(options, camera, std::move(models));
+}
+
+// ---------------------------------------------------------------------------------------
+// Training
+
+namespace {
+
+struct TrainSet {
+  std::vector<float> x;
+  std::vector<int> y;
+  void Add(const std::vector<float>& f, int label) {
+    x.insert(x.end(), f.begin(), f.end());
+    y.push_back(label);
+  }
+};
+
+class ModelTrainer {
+ public:
+  ModelTrainer(const Recording& rec, const DetectorOptions& o, LandmarkModel model, std::vector<std::pair<size_t, Box>> frames)
+      : rec_(rec), o_(o), m_(std::move(model)), frames_(std::move(frames)) {
+    wrap_ = rec.info.camera.type == CameraModelType::kPanorama;
+    pano_width_ = wrap_ ? rec.info.camera.width : 0.0;
+    dims_ = m_.cells_w * m_.cells_h * kHogDims;
+  }
+
+  LandmarkModel Train() {
+    SplitFrames();
+    CollectInitial();
+    Fit();
+    for (int round = 0; round < o_.hard_rounds; ++round) {
+      MineHard(round);
+      Fit();
+    }
+    Calibrate();
+    return m_;
+  }
+
+ private:
+  std::vector<double> Scales(double image_height) const { return ScalesFor({m_}, o_, int(image_height)); }
+
+  Pyramid PyramidOf(const cv::Mat& image) const {
+    return MakePyramid(image, Scales(image.rows), o_, wrap_, m_.cells_w);
+  }
+
+  void SplitFrames() {
+    for (size_t k = 0; k < frames_.size(); ++k)
+      (int(k % size_t(o_.validation_every)) == o_.validation_every - 1 ? validation_ : train_).push_back(frames_[k]);
+    if (train_.empty()) std::swap(train_, validation_);
+  }
+
+  // The window of the level and position closest to `box` (nullopt when none fits).
+  std::optional<std::vector<float>> Positive(const Pyramid& p, const Box& box) const {
+    const Level* best = nullptr;
+    double best_err = 1e30;
+    for (const Level& level : p.levels) {
+      if (!ModelUsesScale(m_, level.scale, o_)) continue;
+      const double err = std::abs(std::log(TemplateHeight(m_, level, o_.cell) / box.h));
+      if (err < best_err) {
+        best_err = err;
+        best = &level;
+      }
+    }
+    if (!best || best_err > std::log(o_.scale_step)) return std::nullopt;
+    const double cx = box.CenterX() / (o_.cell * best->sx) - 0.5 * m_.cells_w;
+    const double cy = box.CenterY() / (o_.cell * best->sy) - 0.5 * m_.cells_h;
+    int c = int(std::lround(cx)), r = int(std::lround(cy));
+    if (r < 0 || r + m_.cells_h > best->rows) return std::nullopt;
+    if (wrap_) {
+      c = ((c % best->cols) + best->cols) % best->cols;
+    } else if (c < 0 || c + m_.cells_w > best->cols) {
+      return std::nullopt;
+    }
+    return Window(m_, *best, r, c);
+  }
+
+  void CollectInitial() {
+    std::vector<TrainSet> per_frame(train_.size());
+    Progress progress("train landmark " + std::to_string(m_.id) + ": positives", long(train_.size()), ProgressFor());
+    ParallelTasks(int(train_.size()), o_.threads, [&](int k) {
+      const auto& [index, box] = train_[size_t(k)];
+      const cv::Mat image = rec_.LoadImage(index);
+      const Pyramid p = PyramidOf(image);
+      if (auto f = Positive(p, box)) per_frame[size_t(k)].Add(*f, 1);
+      for (double a : o_.augment_scales) {
+        cv::Mat small;
+        cv::resize(image, small, cv::Size(), a, a, cv::INTER_AREA);
+        const Box sbox{box.x * small.cols / image.cols, box.y * small.rows / image.rows, box.w * small.cols / image.cols,
+                       box.h * small.rows / image.rows};
+        if (sbox.h < m_.min_box_h * o_.min_scale_factor) continue;
+        const Pyramid sp = MakePyramid(small, Scales(small.rows), o_, wrap_, m_.cells_w);
+        if (auto f = Positive(sp, sbox)) per_frame[size_t(k)].Add(*f, 1);
+      }
+      std::mt19937_64 rng(o_.random_seed * 7919 + index);
+      for (int n = 0, tries = 0; n < o_.random_negatives && tries < 50 * o_.random_negatives; ++tries) {
+        const Level& level = p.levels[rng() % p.levels.size()];
+        if (!ModelUsesScale(m_, level.scale, o_)) continue;
+        const int rows = level.rows - m_.cells_h + 1, cols = wrap_ ? level.cols : level.cols - m_.cells_w + 1;
+        if (rows <= 0 || cols <= 0) continue;
+        const int r = int(rng() % unsigned(rows)), c = int(rng() % unsigned(cols));
+        if (IoU(WindowBox(m_, level, r, c, o_.cell, pano_width_), box, pano_width_) >= o_.negative_iou) continue;
+        per_frame[size_t(k)].Add(Window(m_, level, r, c), -1);
+        ++n;
+      }
+      progress.Advance();
+    });
+    for (const TrainSet& t : per_frame) {
+      set_.x.insert(set_.x.end(), t.x.begin(), t.x.end());
+      set_.y.insert(set_.y.end(), t.y.begin(), t.y.end());
+    }
+    m_.positives = std::count(set_.y.begin(), set_.y.end(), 1);
+    if (m_.positives < 3)
+      throw Error("landmark " + std::to_string(m_.id) + ": only " + std::to_string(m_.positives) +
+                  " positive windows fit the image (labels too close to the image border?)");
+  }
+
+  void Fit() {
+    LinearSvmOptions svm = o_.svm;
+    svm.random_seed = o_.random_seed;
+    const LinearSvm s = TrainLinearSvm(set_.x, dims_, set_.y, svm);
+    m_.weights = s.w;
+    m_.bias = s.b;
+    m_.negatives = long(set_.y.size()) - m_.positives;
+  }
+
+  void MineHard(int round) {
+    std::vector<size_t> order(train_.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::mt19937_64 rng(o_.random_seed + 101 * (round + 1));
+    std::shuffle(order.begin(), order.end(), rng);
+    order.resize(std::min(order.size(), size_t(o_.mining_frames)));
+    std::vector<TrainSet> per_frame(order.size());
+    Progress progress("train landmark " + std::to_string(m_.id) + ": hard negatives " + std::to_string(round + 1),
+                      long(order.size()), ProgressFor());
+    ParallelTasks(int(order.size()), o_.threads, [&](int k) {
+      const auto& [index, box] = train_[order[size_t(k)]];
+      const Pyramid p = PyramidOf(rec_.LoadImage(index));
+      struct Hit {
+        float score;
+        const Level* level;
+        int r, c;
+        Box box;
+      };
+      std::vector<Hit> hits;
+      for (const Level& level : p.levels) {
+        if (!ModelUsesScale(m_, level.scale, o_)) continue;
+        Scan(m_, level, wrap_, [&](int r, int c, float s) {
+          if (s > -1.0f) hits.push_back({s, &level, r, c, {}});
+        });
+      }
+      std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.score > b.score; });
+      std::vector<Box> chosen;
+      for (Hit& h : hits) {
+        if (int(chosen.size()) >= o_.hard_per_frame) break;
+        h.box = WindowBox(m_, *h.level, h.r, h.c, o_.cell, pano_width_);
+        if (IoU(h.box, box, pano_width_) >= o_.negative_iou) continue;
+        bool near = false;
+        for (const Box& b : chosen) near = near || IoU(b, h.box, pano_width_) > 0.5;
+        if (near) continue;
+        chosen.push_back(h.box);
+        per_frame[size_t(k)].Add(Window(m_, *h.level, h.r, h.c), -1);
+      }
+      progress.Advance();
+    });
+    for (const TrainSet& t : per_frame) {
+      set_.x.insert(set_.x.end(), t.x.begin(), t.x.end());
+      set_.y.insert(set_.y.end(), t.y.begin(), t.y.end());
+    }
+  }
+
+  void Calibrate() {
+    const std::vector<std::pair<size_t, Box>>& frames = validation_.empty() ? train_ : validation_;
+    std::vector<double> best_score(frames.size()), false_score(frames.size());
+    std::vector<char> correct(frames.size());
+    Progress progress("train landmark " + std::to_string(m_.id) + ": calibration", long(frames.size()), ProgressFor());
+    ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
+      const auto& [index, box] = frames[size_t(k)];
+      const Pyramid p = PyramidOf(rec_.LoadImage(index));
+      const Best best = BestWindow(m_, p, o_, pano_width_);
+      const Best wrong = BestWindow(m_, p, o_, pano_width_, &box);
+      best_score[size_t(k)] = best.score;
+      correct[size_t(k)] = best.found && IoU(best.box, box, pano_width_) >= 0.5;
+      false_score[size_t(k)] = wrong.found ? wrong.score : -1e30;
+      progress.Advance();
+    });
+    std::vector<double> sorted = false_score;
+    std::sort(sorted.begin(), sorted.end());
+    const size_t q = std::min(sorted.size() - 1, size_t(std::floor(o_.threshold_quantile * double(sorted.size() - 1) + 0.5)));
+    m_.threshold = sorted[q];
+    long accepted = 0, accepted_correct = 0;
+    for (size_t k = 0; k < frames.size(); ++k) {
+      if (best_score[k] < m_.threshold) continue;
+      ++accepted;
+      accepted_correct += correct[k];
+    }
+    m_.validation_frames = long(frames.size());
+    m_.validation_recall = double(accepted_correct) / double(frames.size());
+    m_.validation_precision = accepted ? double(accepted_correct) / double(accepted) : 0.0;
+  }
+
+  ProgressOptions ProgressFor() const {
+    ProgressOptions p = DefaultProgressOptions();
+    if (o_.quiet) p.quiet = true;
+    return p;
+  }
+
+  const Recording& rec_;
+  const DetectorOptions& o_;
+  LandmarkModel m_;
+  std::vector<std::pair<size_t, Box>> frames_, train_, validation_;
+  bool wrap_ = false;
+  double pano_width_ = 0;
+  int dims_ = 0;
+  TrainSet set_;
+};
+
+double Median(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+LandmarkDetector TrainDetector(const Recording& recording, const std::vector<LabelRow>& labels,
+                               const std::vector<LandmarkSpec>& specs, const DetectorOptions& options,
+                               TrainReport* report) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  if (labels.empty()) throw Error("train: the label set is empty (no labels to learn from)");
+  std::map<long, size_t> index_of;
+  for (size_t i = 0; i < recording.frames.size(); ++i) index_of[recording.frames[i].frame] = i;
+  std::map<int, std::vector<std::pair<size_t, Box>>> by_landmark;
+  for (const LabelRow& l : labels) {
+    const auto it = index_of.find(l.frame);
+    if (it == index_of.end())
+      throw Error("train: labels name frame " + std::to_string(l.frame) + ", which the recording " +
+                  recording.dir.string() + " does not have");
+    by_landmark[l.landmark].push_back({it->second, l.box});
+  }
+  TrainReport r;
+  std::vector<LandmarkModel> models;
+  for (auto& [id, frames] : by_landmark) {
+    if (frames.size() < 5)
+      throw Error("train: landmark " + std::to_string(id) + " has only " + std::to_string(frames.size()) +
+                  " labelled frames (need at least 5)");
+    LandmarkModel m;
+    m.id = id;
+    for (const LandmarkSpec& s : specs)
+      if (s.id == id) m.name = s.name;
+    std::vector<double> aspects, heights;
+    for (const auto& f : frames) {
+      aspects.push_back(f.second.w / f.second.h);
+      heights.push_back(f.second.h);
+      m.view_w = std::max(m.view_w, f.second.w);
+      m.view_h = std::max(m.view_h, f.second.h);
+    }
+    m.max_box_w = m.view_w;
+    const double aspect = Median(aspects);
+    m.cells_h = std::max(options.min_template_side, int(std::lround(std::sqrt(options.template_cells / aspect))));
+    m.cells_w = std::max(options.min_template_side, int(std::lround(options.template_cells / double(m.cells_h))));
+    m.min_box_h = *std::min_element(heights.begin(), heights.end());
+    m.max_box_h = *std::max_element(heights.begin(), heights.end());
+    // Evenly subsample the labelled frames.
+    std::vector<std::pair<size_t, Box>> used;
+    const size_t n = std::min(frames.size(), size_t(options.max_positive_frames));
+    for (size_t k = 0; k < n; ++k) used.push_back(frames[k * frames.size() / n]);
+    ModelTrainer trainer(recording, options, m, used);
+    models.push_back(trainer.Train());
+    r.landmarks.push_back(id);
+    r.train_frames.push_back(long(used.size() - used.size() / size_t(options.validation_every)));
+    r.validation_frames.push_back(models.back().validation_frames);
+  }
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (report) *report = r;
+  return LandmarkDetector(options, recording.info.camera, std::move(models));
+}
+
+}  // namespace slowmark

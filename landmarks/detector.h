@@ -1,0 +1,134 @@
+// The landmark detector (ICIAP 2022 §3.1: "The final step uses the generated labeled data and
+// trains a detector to recognize new landmarks"; DESIGN.md §5): one linear SVM per landmark
+// on HOG windows (landmarks/hog.h), trained from labels.csv with hard negative mining.
+//
+// Detection: an image pyramid (step scale_step) covers every landmark's box sizes from
+// min_scale_factor × its smallest training box to max_scale_factor × its largest. Each level's
+// HOG map is computed once and scanned by every landmark's template (cells_w × cells_h cells,
+// aspect from the median training box); on a panorama the windows wrap around the seam, so a
+// landmark crossing it is found whole. The result is one best box per landmark per frame with
+// its SVM score; it is accepted when the score reaches the landmark's calibrated threshold.
+//
+// Training, per landmark: labelled frames are split into training and validation frames
+// (every k-th). Positives are the windows of the pyramid level and position closest to each
+// label (exactly the features detection sees), plus the same from copies of the frame scaled
+// down by augment_scales (far-away views). Negatives start as random windows with IoU <
+// negative_iou against the label; then `hard_rounds` rounds each scan training frames, add
+// the highest-scoring windows that miss the label, and retrain. Negatives are only taken in
+// frames where the label is known: other frames may show the landmark without a label.
+// Calibration: on the validation frames, the per-frame best score among windows that miss
+// the label estimates the best score in a frame where the landmark cannot be found; the
+// threshold is its `threshold_quantile` quantile, so about (1 − quantile) of such frames give
+// a false detection. Validation recall and precision at that threshold go in the model.
+//
+// Model folder (DESIGN.md §4): model.json (format "slowmark-landmark-detector", version 1,
+// the options, per landmark its template, threshold, box sizes, validation figures, and the
+// byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (landmarks/array_file.h:
+// per landmark "w<id>" f32 cells_h × cells_w × 31 and "b<id>" f32 1). Saved atomically.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/recording.h"
+#include "landmarks/labels.h"
+#include "landmarks/landmark_spec.h"
+#include "landmarks/linear_svm.h"
+
+namespace slowmark {
+
+inline constexpr int kDetectorFormatVersion = 1;
+
+struct DetectorOptions {
+  int cell = 4;                       // HOG cell side, px
+  int template_cells = 40;            // template area, cells (the aspect follows the median label)
+  int min_template_side = 3;          // cells
+  double scale_step = 1.1892;         // pyramid step (2^(1/4))
+  double min_scale_factor = 0.5;      // search boxes down to this × the smallest training box
+  double max_scale_factor = 1.5;      // and up to this × the largest
+  double min_level_scale = 0.5;       // at most this much upsampling (level = image / scale)
+  std::vector<double> augment_scales = {0.6};  // extra positives from the frame scaled by these (< 1)
+  int max_positive_frames = 600;      // labelled frames used per landmark (evenly subsampled)
+  int random_negatives = 8;           // random negatives per training frame
+  int hard_rounds = 2;                // hard negative mining rounds
+  int hard_per_frame = 6;             // hard negatives added per scanned frame and round
+  int mining_frames = 300;            // training frames scanned per round
+  double negative_iou = 0.3;          // windows below this IoU with the label are negatives
+  int validation_every = 5;           // every k-th labelled frame is held out for calibration
+  double threshold_quantile = 0.99;   // of the validation frames' best false-window score
+  LinearSvmOptions svm;               // the SVM solver
+  std::uint64_t random_seed = 1;      // negative sampling
+  int threads = 0;                    // worker threads (0 = all hardware threads)
+  bool quiet = false;                 // no progress
+  void Check() const;
+};
+
+struct LandmarkDetection {
+  int landmark = 0;
+  Box box;             // pixels; on a panorama x in [0, width)
+  double score = 0;    // SVM score
+  bool accepted = false;  // score >= the landmark's threshold
+};
+
+struct LandmarkModel {
+  int id = 0;
+  std::string name;
+  int cells_w = 0, cells_h = 0;   // template, cells
+  std::vector<float> weights;     // cells_h × cells_w × kHogDims
+  float bias = 0;
+  double threshold = 0;           // calibrated acceptance threshold on the score
+  double min_box_h = 0, max_box_h = 0;  // training label heights, px
+  double max_box_w = 0;           // largest training label width, px (views)
+  double view_w = 0, view_h = 0;  // view box: the largest training box size (ICIAP §3.3)
+  // Validation (held-out labelled frames) at the threshold.
+  long validation_frames = 0;
+  double validation_recall = 0, validation_precision = 0;
+  long positives = 0, negatives = 0;
+};
+
+class LandmarkDetector {
+ public:
+  LandmarkDetector() = default;
+  LandmarkDetector(DetectorOptions options, CameraModel camera, std::vector<LandmarkModel> models);
+
+  const std::vector<LandmarkModel>& models() const { return models_; }
+  const DetectorOptions& options() const { return options_; }
+  const CameraModel& camera() const { return camera_; }
+  const LandmarkModel& model(int landmark) const;  // throws Error for an unknown id
+
+  // One best box per landmark (score may be below threshold: see `accepted`). The image must
+  // have the camera's size (8-bit BGR or grey).
+  std::vector<LandmarkDetection> DetectBest(const cv::Mat& image) const;
+  // Only the accepted boxes.
+  std::vector<LandmarkDetection> Detect(const cv::Mat& image) const;
+
+  void Save(const std::filesystem::path& dir, bool overwrite = true) const;
+  // Throws Error naming the file for a missing, malformed, truncated or tampered model.
+  static LandmarkDetector Load(const std::filesystem::path& dir);
+
+  // Internal, public for training and tests: the pyramid scales the models need.
+  std::vector<double> LevelScales() const;
+
+ private:
+  DetectorOptions options_;
+  CameraModel camera_;
+  std::vector<LandmarkModel> models_;
+};
+
+struct TrainReport {
+  std::vector<int> landmarks;
+  std::vector<long> train_frames, validation_frames;
+  double seconds = 0;
+};
+
+// Trains one model per landmark of `labels` (names from specs when given). Throws Error for
+// an empty label set, labels naming frames the recording lacks, or a landmark with fewer
+// than 5 labelled frames.
+LandmarkDetector TrainDetector(const Recording& recording, const std::vector<LabelRow>& labels,
+                               const std::vector<LandmarkSpec>& specs, const DetectorOptions& options,
+                               TrainReport* report = nullptr);
+
+}  // namespace slowmark

@@ -1,0 +1,164 @@
+#include "landmarks/hog.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+
+namespace slowmark {
+namespace {
+
+constexpr int kPadCells = 2;  // cells of padding per side (gradients + block normalization)
+
+// Unit vectors of the 9 contrast-insensitive orientations (0..160 degrees).
+struct Orientations {
+  float ux[9], uy[9];
+  Orientations() {
+    for (int o = 0; o < 9; ++o) {
+      ux[o] = float(std::cos(o * M_PI / 9));
+      uy[o] = float(std::sin(o * M_PI / 9));
+    }
+  }
+};
+
+// The image padded left and right by `pad` columns: wrapped copies (panorama) or replicated.
+cv::Mat PadColumns(const cv::Mat& image, int pad, bool wrap_x) {
+  cv::Mat out;
+  if (wrap_x && pad <= image.cols) {
+    cv::hconcat(std::vector<cv::Mat>{image.colRange(image.cols - pad, image.cols), image, image.colRange(0, pad)}, out);
+  } else {
+    cv::copyMakeBorder(image, out, 0, 0, pad, pad, cv::BORDER_REPLICATE);
+  }
+  return out;
+}
+
+// 18-bin histograms per cell, with bilinear spatial interpolation.
+std::vector<float> CellHistograms(const cv::Mat& image, int cell, int rows, int cols) {
+  static const Orientations kO;
+  std::vector<float> hist(size_t(rows) * cols * 18, 0.f);
+  const int channels = image.channels();
+  const int height = image.rows, width = image.cols;
+  for (int y = 1; y < height - 1; ++y) {
+    const uchar* up = image.ptr<uchar>(y - 1);
+    const uchar* mid = image.ptr<uchar>(y);
+    const uchar* down = image.ptr<uchar>(y + 1);
+    const float yp = (y + 0.5f) / cell - 0.5f;
+    const int iy = int(std::floor(yp));
+    const float vy1 = yp - iy, vy0 = 1 - vy1;
+    for (int x = 1; x < width - 1; ++x) {
+      float best = -1, dx = 0, dy = 0;
+      for (int ch = 0; ch < channels; ++ch) {
+        const float gx = float(mid[(x + 1) * channels + ch]) - float(mid[(x - 1) * channels + ch]);
+        const float gy = float(down[x * channels + ch]) - float(up[x * channels + ch]);
+        const float m = gx * gx + gy * gy;
+        if (m > best) {
+          best = m;
+          dx = gx;
+          dy = gy;
+        }
+      }
+      if (best <= 0) continue;
+      const float magnitude = std::sqrt(best);
+      float best_dot = 0;
+      int bin = 0;
+      for (int o = 0; o < 9; ++o) {
+        const float d = kO.ux[o] * dx + kO.uy[o] * dy;
+        if (d > best_dot) {
+          best_dot = d;
+          bin = o;
+        } else if (-d > best_dot) {
+          best_dot = -d;
+          bin = o + 9;
+        }
+      }
+      const float xp = (x + 0.5f) / cell - 0.5f;
+      const int ix = int(std::floor(xp));
+      const float vx1 = xp - ix, vx0 = 1 - vx1;
+      auto add = [&](int r, int c, float w) {
+        if (r >= 0 && r < rows && c >= 0 && c < cols) hist[(size_t(r) * cols + c) * 18 + bin] += w * magnitude;
+      };
+      add(iy, ix, vy0 * vx0);
+      add(iy, ix + 1, vy0 * vx1);
+      add(iy + 1, ix, vy1 * vx0);
+      add(iy + 1, ix + 1, vy1 * vx1);
+    }
+  }
+  return hist;
+}
+
+}  // namespace
+
+HogMap ComputeHog(const cv::Mat& image, int cell, bool wrap_x) {
+  SLOWMARK_CHECK(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3)) << "8-bit grey or BGR";
+  SLOWMARK_CHECK(cell >= 2) << cell;
+  const int out_cols = image.cols / cell, out_rows = image.rows / cell;
+  SLOWMARK_CHECK(out_cols >= 1 && out_rows >= 1) << "image smaller than a cell";
+  const cv::Mat cropped = image(cv::Rect(0, 0, out_cols * cell, out_rows * cell));
+  const int pad = kPadCells * cell;
+  const cv::Mat padded = PadColumns(cropped, pad, wrap_x);
+  const int cols = out_cols + 2 * kPadCells, rows = out_rows;
+  const std::vector<float> hist = CellHistograms(padded, cell, rows, cols);
+  // Gradient energy per cell (contrast-insensitive), for the block norms.
+  std::vector<float> energy(size_t(rows) * cols, 0.f);
+  for (size_t i = 0; i < energy.size(); ++i) {
+    const float* h = &hist[i * 18];
+    float e = 0;
+    for (int o = 0; o < 9; ++o) e += (h[o] + h[o + 9]) * (h[o] + h[o + 9]);
+    energy[i] = e;
+  }
+  auto E = [&](int r, int c) {
+    r = std::clamp(r, 0, rows - 1);
+    c = std::clamp(c, 0, cols - 1);
+    return energy[size_t(r) * cols + c];
+  };
+  HogMap map;
+  map.rows = out_rows;
+  map.cols = out_cols;
+  map.data.assign(size_t(out_rows) * out_cols * kHogDims, 0.f);
+  constexpr float kEps = 1e-4f;
+  for (int r = 0; r < out_rows; ++r)
+    for (int c = 0; c < out_cols; ++c) {
+      const int pc = c + kPadCells;
+      float n[4];
+      int k = 0;
+      for (int dr = -1; dr <= 0; ++dr)
+        for (int dc = -1; dc <= 0; ++dc)
+          n[k++] = 1.f / std::sqrt(E(r + dr, pc + dc) + E(r + dr + 1, pc + dc) + E(r + dr, pc + dc + 1) +
+                                   E(r + dr + 1, pc + dc + 1) + kEps);
+      const float* h = &hist[(size_t(r) * cols + pc) * 18];
+      float* f = &map.data[(size_t(r) * out_cols + c) * kHogDims];
+      float texture[4] = {0, 0, 0, 0};
+      for (int o = 0; o < 18; ++o) {
+        float sum = 0;
+        for (int b = 0; b < 4; ++b) {
+          const float v = std::min(h[o] * n[b], 0.2f);
+          sum += v;
+          texture[b] += v;
+        }
+        f[o] = 0.5f * sum;
+      }
+      for (int o = 0; o < 9; ++o) {
+        float sum = 0;
+        for (int b = 0; b < 4; ++b) sum += std::min((h[o] + h[o + 9]) * n[b], 0.2f);
+        f[18 + o] = 0.5f * sum;
+      }
+      for (int b = 0; b < 4; ++b) f[27 + b] = 0.2357f * texture[b];
+    }
+  return map;
+}
+
+std::vector<float> HogWindow(const HogMap& map, int r0, int c0, int rows, int cols, bool wrap_x) {
+  SLOWMARK_CHECK(r0 >= 0 && r0 + rows <= map.rows) << "window rows outside the map";
+  SLOWMARK_CHECK(wrap_x || (c0 >= 0 && c0 + cols <= map.cols)) << "window columns outside the map";
+  std::vector<float> out;
+  out.reserve(size_t(rows) * cols * kHogDims);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const int cc = wrap_x ? ((c0 + c) % map.cols + map.cols) % map.cols : c0 + c;
+      const float* f = map.At(r0 + r, cc);
+      out.insert(out.end(), f, f + kHogDims);
+    }
+  return out;
+}
+
+}  // namespace slowmark

@@ -1,0 +1,37 @@
+// HOG feature maps for the landmark detector: Felzenszwalb's 31-dimensional variant of
+// Dalal-Triggs HOG (18 contrast-sensitive + 9 contrast-insensitive orientation channels,
+// each normalized by the four 2x2-cell blocks around the cell and truncated at 0.2, plus 4
+// gradient-energy channels), computed once per pyramid level and shared by every landmark.
+//
+// Why hand-rolled rather than cv::HOGDescriptor: one feature map per level serves every
+// landmark's sliding window (cv::HOGDescriptor recomputes per window size), and on a
+// panorama the map wraps around the 360-degree seam: gradients and block normalization see
+// the columns across the seam, and the map's columns are cyclic.
+//
+// Pixels: column i covers [i, i+1) (edge coordinates); cell (r, c) covers pixels
+// [c·cell, (c+1)·cell) × [r·cell, (r+1)·cell). Gradients take, per pixel, the colour channel
+// with the largest magnitude.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace slowmark {
+
+inline constexpr int kHogDims = 31;
+
+struct HogMap {
+  int rows = 0, cols = 0;       // cells
+  std::vector<float> data;      // rows × cols × kHogDims, row-major
+  const float* At(int r, int c) const { return data.data() + (size_t(r) * cols + c) * kHogDims; }
+};
+
+// The feature map of an 8-bit grey or BGR image whose size is a multiple of `cell` (extra
+// pixels at the right and bottom are ignored). `wrap_x`: the image is a full panorama.
+HogMap ComputeHog(const cv::Mat& image, int cell, bool wrap_x);
+
+// The cells [r0, r0+rows) × [c0, c0+cols) of a map as one vector (columns taken modulo the
+// map's width when wrap_x, else they must be inside).
+std::vector<float> HogWindow(const HogMap& map, int r0, int c0, int rows, int cols, bool wrap_x);
+
+}  // namespace slowmark

@@ -1,0 +1,58 @@
+// anchors.csv: exact round trips and one located error per kind of bad input.
+#include "anchors/anchors_csv.h"
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "tests/core/test_dir.h"
+
+namespace slowmark {
+namespace {
+
+using testing::TempDirTest;
+using testing::WriteText;
+
+class AnchorsCsvTest : public TempDirTest {
+ protected:
+  std::string ErrorOf(const std::string& text) {
+    WriteText(root_ / "anchors.csv", text);
+    try {
+      ReadAnchors(root_ / "anchors.csv");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  }
+};
+
+TEST_F(AnchorsCsvTest, RoundTripSortsByFrameAndId) {
+  std::vector<AnchorRow> rows = {{3, 1, {1439.5, 20.25, 12, 14}, AnchorSource::kTracker, 0.75},
+                                 {3, 0, {10, 20, 30, 40}, AnchorSource::kDetector, 87.125},
+                                 {1, 2, {5, 6, 7, 8}, AnchorSource::kDetector, 50}};
+  WriteAnchors(root_ / "a.csv", rows);
+  const std::string text = testing::ReadText(root_ / "a.csv");
+  EXPECT_EQ(text.substr(0, text.find('\n')), "frame,id,x,y,w,h,source,score");
+  const std::vector<AnchorRow> back = ReadAnchors(root_ / "a.csv");
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back[0].frame, 1);
+  EXPECT_EQ(back[1].id, 0);
+  EXPECT_EQ(back[2].source, AnchorSource::kTracker);
+  EXPECT_DOUBLE_EQ(back[2].box.x, 1439.5);
+  EXPECT_DOUBLE_EQ(back[2].box.y, 20.25);
+  EXPECT_DOUBLE_EQ(back[1].score, 87.125);
+}
+
+TEST_F(AnchorsCsvTest, NamesFileLineAndField) {
+  const std::string header = "frame,id,x,y,w,h,source,score\n";
+  EXPECT_NE(ErrorOf(header + "0,1,1,2,3,4,yolo,1\n").find("anchors.csv:2: field 'source'"), std::string::npos);
+  EXPECT_NE(ErrorOf(header + "0,1,1,2,0,4,detector,1\n").find("anchors.csv:2: field 'w'"), std::string::npos);
+  EXPECT_NE(ErrorOf(header + "0,1,1,2,3,4,detector,1\n0,1,1,2,3,4,tracker,1\n").find("anchors.csv:3: field 'id': duplicate"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(header + "4,1,1,2,3,4,detector,1\n2,1,1,2,3,4,detector,1\n").find("anchors.csv:3: field 'frame'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("frame,id,x,y,w,h,score\n").find("anchors.csv:1: field 'source'"), std::string::npos);
+  EXPECT_NE(ErrorOf(header + "0,1,abc,2,3,4,detector,1\n").find("anchors.csv:2: field 'x'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace slowmark
