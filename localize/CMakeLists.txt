@@ -1,0 +1,18 @@
+slowmark_add_library(localize
+  SOURCES
+    estimates.cpp
+    estimator.cpp
+    evaluation.cpp
+    fourier_sfa.cpp
+    fusion.cpp
+    localization_model.cpp
+    localizer.cpp
+    pipeline.cpp
+    plot.cpp
+    report.cpp
+    sequences.cpp
+  DEPS
+    slowmark::core
+    slowmark::sfa
+    ${OpenCV_LIBS}
+)

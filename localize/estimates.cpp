@@ -1,0 +1,53 @@
+#include "localize/estimates.h"
+
+#include "core/atomic_file.h"
+#include "core/csv.h"
+#include "core/error.h"
+
+namespace slowmark {
+namespace {
+bool KnownEstimator(const std::string& name) {
+  if (name == "fused" || name == "fourier-sfa" || name == "prior") return true;
+  if (name.rfind("landmark/", 0) != 0 || name.size() == 9) return false;
+  return name.find_first_not_of("0123456789", 9) == std::string::npos;
+}
+}  // namespace
+
+std::string LandmarkEstimatorName(int landmark_id) { return "landmark/" + std::to_string(landmark_id); }
+
+std::string EstimatesCsv(const std::vector<Estimate>& rows) {
+  CsvWriter csv({"frame", "estimator", "x", "y", "weight"});
+  for (const Estimate& e : rows)
+    csv.AddRow({std::to_string(e.frame), e.estimator, FormatFixed(e.x, 4), FormatFixed(e.y, 4), FormatNumber(e.weight)});
+  return csv.str();
+}
+
+void WriteEstimates(const std::filesystem::path& file, const std::vector<Estimate>& rows) {
+  WriteFileAtomic(file, EstimatesCsv(rows));
+}
+
+std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
+  const CsvReader csv(file);
+  const std::vector<std::string> expected = {"frame", "estimator", "x", "y", "weight"};
+  for (const std::string& name : expected) csv.RequireColumn(name);
+  if (csv.header().size() != expected.size())
+    ThrowAt(file.string(), 1, "", "expected the header frame,estimator,x,y,weight");
+  const size_t f = csv.RequireColumn("frame"), e = csv.RequireColumn("estimator"), x = csv.RequireColumn("x"),
+               y = csv.RequireColumn("y"), w = csv.RequireColumn("weight");
+  std::vector<Estimate> rows;
+  for (size_t r = 0; r < csv.rows(); ++r) {
+    Estimate est;
+    est.frame = csv.Integer(r, f);
+    est.estimator = csv.Field(r, e);
+    if (!KnownEstimator(est.estimator))
+      csv.Fail(r, e, "unknown estimator '" + est.estimator + "' (fused, landmark/<id>, fourier-sfa or prior)");
+    est.x = csv.Number(r, x);
+    est.y = csv.Number(r, y);
+    est.weight = csv.Number(r, w);
+    if (est.weight < 0) csv.Fail(r, w, "must be >= 0");
+    rows.push_back(est);
+  }
+  return rows;
+}
+
+}  // namespace slowmark

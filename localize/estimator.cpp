@@ -1,0 +1,57 @@
+#include "localize/estimator.h"
+
+#include "core/error.h"
+
+namespace slowmark {
+
+RowMatrix SelectRows(const RowMatrix& samples, const std::vector<bool>& mask, bool keep) {
+  long n = 0;
+  for (bool m : mask) n += m == keep;
+  RowMatrix out(n, samples.cols());
+  long r = 0;
+  for (long i = 0; i < samples.rows(); ++i)
+    if (mask[size_t(i)] == keep) out.row(r++) = samples.row(i);
+  return out;
+}
+
+std::vector<RowMatrix> TrainingSequences(const RowMatrix& samples, const std::vector<long>& frames,
+                                         const std::vector<bool>& mask) {
+  std::vector<RowMatrix> out;
+  long start = -1;
+  auto flush = [&](long end) {
+    if (start >= 0 && end - start >= 2) out.push_back(samples.middleRows(start, end - start));
+    start = -1;
+  };
+  for (long i = 0; i < samples.rows(); ++i) {
+    if (mask[size_t(i)]) {
+      flush(i);
+      continue;
+    }
+    if (start >= 0 && frames[size_t(i)] != frames[size_t(i - 1)] + 1) flush(i);
+    if (start < 0) start = i;
+  }
+  flush(samples.rows());
+  return out;
+}
+
+sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
+                                   const std::vector<bool>& mask, const sfa::RegressionOptions& options,
+                                   EstimatorReport* report) {
+  const RowMatrix train_x = SelectRows(features, mask, false), train_y = SelectRows(targets, mask, false);
+  const RowMatrix val_x = SelectRows(features, mask, true), val_y = SelectRows(targets, mask, true);
+  if (val_x.rows() < 5)
+    throw Error("only " + std::to_string(val_x.rows()) + " held-out samples: too few to estimate a validation error "
+                "(record longer, or the landmark is rarely detected)");
+  sfa::RegressionReport rr;
+  sfa::RidgeRegressor reg = sfa::TrainRegressor(train_x, train_y, options, &rr);
+  const Eigen::VectorXd val_err = sfa::RowErrors(reg.Predict(val_x), val_y);
+  report->train_samples = train_x.rows();
+  report->validation_samples = val_x.rows();
+  report->train_median = rr.train_median_error;
+  report->validation_median = sfa::Median(val_err);
+  report->validation_mean = val_err.mean();
+  report->lambda = rr.lambda;
+  return reg;
+}
+
+}  // namespace slowmark

@@ -1,0 +1,36 @@
+// Shared steps of every SFA position estimator (landmark SFA, Fourier-SFA): training
+// sequences from per-frame samples, and a ridge regressor to (x, y) fitted on the training
+// samples and validated on the held-out ones (ICIAP §3.3).
+#pragma once
+
+#include <vector>
+
+#include "sfa/regression.h"
+
+namespace slowmark {
+
+using RowMatrix = sfa::RowMatrix;
+
+struct EstimatorReport {
+  long train_samples = 0, validation_samples = 0;
+  double train_median = 0;       // m
+  double validation_median = 0;  // m, on the held-out blocks
+  double validation_mean = 0;    // m
+  double lambda = 0;             // chosen ridge strength
+};
+
+// Rows of `samples` whose mask entry equals `keep`.
+RowMatrix SelectRows(const RowMatrix& samples, const std::vector<bool>& mask, bool keep);
+
+// Training sequences: rows with mask == false, split wherever the frame ids are not
+// consecutive or a held-out block interrupts them. Sequences shorter than 2 are dropped.
+std::vector<RowMatrix> TrainingSequences(const RowMatrix& samples, const std::vector<long>& frames,
+                                         const std::vector<bool>& validation_mask);
+
+// Fits on rows with mask == false (λ by cross-validation among them), reports the error on
+// rows with mask == true. Throws Error when either side has too few samples.
+sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
+                                   const std::vector<bool>& validation_mask, const sfa::RegressionOptions& options,
+                                   EstimatorReport* report);
+
+}  // namespace slowmark

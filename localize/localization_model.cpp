@@ -1,0 +1,111 @@
+#include "localize/localization_model.h"
+
+#include <cstdio>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "sfa/model_io.h"
+
+namespace fs = std::filesystem;
+
+namespace slowmark {
+namespace {
+std::string Hex(std::uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+nlohmann::json Checksums(const fs::path& dir) {
+  nlohmann::json files = nlohmann::json::object();
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (!e.is_regular_file()) continue;
+    const std::string rel = fs::relative(e.path(), dir).generic_string();
+    if (rel == "model.json") continue;
+    files[rel] = Hex(sfa::Fnv1a64(ReadFile(e.path())));
+  }
+  return files;
+}
+
+template <typename T>
+T Field(const nlohmann::json& j, const char* key, const std::string& file) {
+  if (!j.is_object() || !j.contains(key)) ThrowAt(file, 0, key, "missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const nlohmann::json::exception& e) {
+    ThrowAt(file, 0, key, std::string("wrong type: ") + e.what());
+  }
+}
+}  // namespace
+
+void WriteManifest(const fs::path& dir, const ModelManifest& m) {
+  nlohmann::json j;
+  j["format"] = kLocalizationModelFormat;
+  j["version"] = kLocalizationModelVersion;
+  j["method"] = m.method;
+  j["camera"] = m.camera.ToJson();
+  j["options"] = m.options;
+  j["detector"] = m.detector_folder;
+  j["estimators"] = nlohmann::json::array();
+  for (const EstimatorEntry& e : m.estimators)
+    j["estimators"].push_back({{"name", e.name}, {"folder", e.folder}, {"landmark_id", e.landmark_id},
+                               {"weight", e.weight}, {"validation_median_m", e.report.validation_median},
+                               {"validation_mean_m", e.report.validation_mean}, {"train_median_m", e.report.train_median},
+                               {"train_samples", e.report.train_samples},
+                               {"validation_samples", e.report.validation_samples}, {"lambda", e.report.lambda}});
+  j["files"] = Checksums(dir);
+  WriteFileAtomic(dir / "model.json", j.dump(2) + "\n");
+}
+
+ModelManifest ReadManifest(const fs::path& dir) {
+  const std::string file = (dir / "model.json").string();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadFile(dir / "model.json"));
+  } catch (const nlohmann::json::exception& e) {
+    ThrowAt(file, 0, "", std::string("not valid JSON: ") + e.what());
+  }
+  if (Field<std::string>(j, "format", file) != kLocalizationModelFormat)
+    ThrowAt(file, 0, "format", "not a slowmark localization model (run `slowmark map`)");
+  const int version = Field<int>(j, "version", file);
+  if (version != kLocalizationModelVersion)
+    ThrowAt(file, 0, "version", "unknown model version " + std::to_string(version) + " (this slowmark reads " +
+                                    std::to_string(kLocalizationModelVersion) + ")");
+  ModelManifest m;
+  m.method = Field<std::string>(j, "method", file);
+  m.camera = CameraModel::FromJson(Field<nlohmann::json>(j, "camera", file), file);
+  m.options = Field<nlohmann::json>(j, "options", file);
+  m.detector_folder = Field<std::string>(j, "detector", file);
+  for (const auto& e : Field<nlohmann::json>(j, "estimators", file)) {
+    EstimatorEntry x;
+    x.name = Field<std::string>(e, "name", file);
+    x.folder = Field<std::string>(e, "folder", file);
+    x.landmark_id = Field<int>(e, "landmark_id", file);
+    x.weight = Field<double>(e, "weight", file);
+    x.report.validation_median = Field<double>(e, "validation_median_m", file);
+    x.report.validation_mean = Field<double>(e, "validation_mean_m", file);
+    x.report.train_median = Field<double>(e, "train_median_m", file);
+    x.report.train_samples = Field<long>(e, "train_samples", file);
+    x.report.validation_samples = Field<long>(e, "validation_samples", file);
+    x.report.lambda = Field<double>(e, "lambda", file);
+    m.estimators.push_back(x);
+  }
+  const nlohmann::json files = Field<nlohmann::json>(j, "files", file);
+  for (auto it = files.begin(); it != files.end(); ++it) {
+    const fs::path p = dir / it.key();
+    if (!fs::exists(p)) ThrowAt(file, 0, "files", "'" + it.key() + "' is missing from the model folder");
+    if (Hex(sfa::Fnv1a64(ReadFile(p))) != it.value().get<std::string>())
+      ThrowAt(file, 0, "files", "'" + it.key() + "' fails its checksum (the model folder was modified or is damaged)");
+  }
+  return m;
+}
+
+void CheckCameraMatches(const ModelManifest& m, const CameraModel& camera, const std::string& recording) {
+  if (m.camera.type != camera.type || m.camera.width != camera.width || m.camera.height != camera.height)
+    throw Error(recording + ": recording.json: field 'camera': " + ToString(camera.type) + " " +
+                std::to_string(camera.width) + "x" + std::to_string(camera.height) + ", but the model was trained on " +
+                ToString(m.camera.type) + " " + std::to_string(m.camera.width) + "x" + std::to_string(m.camera.height) +
+                " (map again with a matching recording)");
+}
+
+}  // namespace slowmark

@@ -1,0 +1,24 @@
+// `slowmark localize`: every frame of a test recording through a model folder -> estimates.
+//
+// Per frame and estimator one row: "landmark/<id>" for each landmark detected in the frame,
+// "fused" (weighted average with weight = 1 / the landmark's validation error, ICIAP §3.3) when
+// at least one landmark was seen, "fourier-sfa" for the whole-panorama baseline.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "core/recording.h"
+#include "localize/estimates.h"
+
+namespace slowmark {
+
+struct LocalizeOptions {
+  int batch = 64;  // frames per batch
+  void Check() const;
+};
+
+// Throws Error when the model is damaged, of another version, or was trained on another camera.
+std::vector<Estimate> Localize(const Recording& test, const std::filesystem::path& model, const LocalizeOptions& options = {});
+
+}  // namespace slowmark

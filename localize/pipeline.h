@@ -1,0 +1,50 @@
+// The mapping and localization stages (ICIAP §3.3 and §4; DESIGN.md §2):
+//   Map       mapping recording (+ landmark detector + views) -> model folder
+//   Localize  test recording + model folder -> estimates (per estimator and fused)
+// Methods: "landmark-sfa" (one hierarchical SFA network per landmark on its 120x120 views,
+// fused by 1 / validation error) and "fourier-sfa" (the whole-panorama baseline).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/recording.h"
+#include "localize/estimates.h"
+#include "localize/fourier_sfa.h"
+#include "localize/localization_model.h"
+#include "localize/sequences.h"
+
+namespace slowmark {
+
+struct MapOptions {
+  std::string method = "landmark-sfa";  // landmark-sfa | fourier-sfa
+  SplitOptions split;                   // held-out blocks for the validation errors
+  FourierSfaOptions fourier;
+  int batch = 128;                      // frames per batch while extracting features
+  bool overwrite = false;               // replace an existing model folder
+  void Check() const;
+};
+
+struct MapReport {
+  ModelManifest manifest;
+  double seconds = 0;
+  long peak_rss_mb = 0;  // peak resident memory of the process, MiB
+};
+
+// Fourier-SFA mapping. Throws Error (and leaves no model folder) on a recording without truth.
+MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, const std::filesystem::path& out);
+
+// Calls f(index, image) for every frame, loading and processing in parallel batches.
+void ForEachImageBatch(const Recording& recording, int batch,
+                       const std::function<void(size_t first, const std::vector<cv::Mat>& images)>& f,
+                       const std::string& label);
+
+// Fourier features of every frame of a recording (one row each).
+RowMatrix RecordingFourierFeatures(const Recording& recording, const sfa::FourierOptions& options, int batch);
+
+// Peak resident memory of this process, MiB (from /proc/self/status).
+long PeakRssMb();
+
+}  // namespace slowmark

@@ -1,0 +1,10 @@
+slowmark_add_test(slowmark_localize_tests
+  SOURCES
+    estimates_test.cpp
+    fusion_test.cpp
+    evaluation_test.cpp
+    fourier_pipeline_test.cpp
+  DEPS
+    slowmark::localize
+    slowmark::simgarden
+)

@@ -1,0 +1,36 @@
+#include "localize/fusion.h"
+
+#include <gtest/gtest.h>
+
+namespace slowmark {
+namespace {
+
+TEST(Fusion, DefaultOptionsPassCheck) { EXPECT_NO_THROW(FusionOptions().Check()); }
+
+TEST(Fusion, WeightedAverageByInverseValidationError) {
+  // Errors 0.5 m and 1.0 m: weights 2 and 1.
+  const std::vector<LandmarkEstimate> e = {{0, {0, 0}, WeightFromValidationError(0.5)},
+                                           {1, {3, 3}, WeightFromValidationError(1.0)}};
+  const auto f = FuseWeighted(e);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_NEAR(f->x(), 1.0, 1e-12);
+  EXPECT_NEAR(f->y(), 1.0, 1e-12);
+}
+
+TEST(Fusion, NoLandmarkNoEstimate) { EXPECT_FALSE(FuseWeighted({}).has_value()); }
+
+TEST(Fusion, PriorGatesOutliersAndFillsEmptyFrames) {
+  FusionOptions o;
+  o.gate_radius = 2.0;
+  o.fill_from_prior = true;
+  const std::vector<LandmarkEstimate> e = {{0, {1, 1}, 1}, {1, {10, 10}, 5}};
+  const auto f = FuseWeighted(e, Eigen::Vector2d(0, 0), o);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_NEAR(f->x(), 1.0, 1e-12);  // the far estimate was gated out despite its weight
+  const auto g = FuseWeighted({}, Eigen::Vector2d(4, 5), o);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_EQ(g->x(), 4);
+}
+
+}  // namespace
+}  // namespace slowmark

@@ -1,0 +1,92 @@
+// Verbs: map (train per-landmark or Fourier-SFA estimators), localize (estimates.csv),
+// evaluate (metrics.json + markdown table), report (plots + report.md).
+#include <cstdio>
+#include <memory>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "core/recording.h"
+#include "localize/evaluation.h"
+#include "localize/localizer.h"
+#include "localize/pipeline.h"
+#include "localize/report.h"
+#include "tools/cli_common.h"
+
+namespace slowmark::cli {
+namespace {
+
+struct MapArgs {
+  std::string recording, out, landmarks, detector;
+  MapOptions options;
+};
+
+void PrintManifest(const MapReport& r, const std::string& out) {
+  std::printf("wrote %s (%s) in %.1f s, peak memory %ld MiB\n", out.c_str(), r.manifest.method.c_str(), r.seconds,
+              r.peak_rss_mb);
+  for (const EstimatorEntry& e : r.manifest.estimators)
+    std::printf("  %-14s validation median %.2f m, mean %.2f m (%ld held-out, %ld training samples), weight %.2f\n",
+                e.name.c_str(), e.report.validation_median, e.report.validation_mean, e.report.validation_samples,
+                e.report.train_samples, e.weight);
+}
+}  // namespace
+
+void AddLocalizeCommand(CLI::App& app) {
+  auto map = std::make_shared<MapArgs>();
+  CLI::App* m = app.add_subcommand("map", "Train position estimators on a mapping recording and write a model folder");
+  m->add_option("--recording", map->recording, "Mapping recording (needs truth poses)")->required();
+  m->add_option("--out", map->out, "Model folder to write")->required();
+  m->add_option("--method", map->options.method, "landmark-sfa (per-landmark SFA) or fourier-sfa (whole-panorama baseline)")
+      ->check(CLI::IsMember({"landmark-sfa", "fourier-sfa"}))->capture_default_str();
+  m->add_option("--landmarks", map->landmarks, "landmarks.json (landmark-sfa)");
+  m->add_option("--detector", map->detector, "Landmark detector folder (landmark-sfa)");
+  m->add_flag("--force", map->options.overwrite, "Replace the model folder if it exists");
+  m->callback([map]() {
+    if (map->options.method != "fourier-sfa")
+      throw UsageError("map --method landmark-sfa is not available yet in this build; use --method fourier-sfa");
+    const Recording rec = ReadRecording(map->recording);
+    PrintManifest(MapFourierSfa(rec, map->options, map->out), map->out);
+  });
+
+  auto loc = std::make_shared<std::array<std::string, 3>>();
+  CLI::App* l = app.add_subcommand("localize", "Estimate the robot's (x, y) in every frame of a recording with a model");
+  l->add_option("--recording", (*loc)[0], "Test recording")->required();
+  l->add_option("--model", (*loc)[1], "Model folder from `slowmark map`")->required();
+  l->add_option("--out", (*loc)[2], "estimates.csv to write")->required();
+  l->callback([loc]() {
+    const Recording rec = ReadRecording((*loc)[0]);
+    const std::vector<Estimate> rows = Localize(rec, (*loc)[1]);
+    WriteEstimates((*loc)[2], rows);
+    std::printf("wrote %s: %zu estimates for %zu frames\n", (*loc)[2].c_str(), rows.size(), rec.frames.size());
+  });
+
+  auto ev = std::make_shared<std::array<std::string, 3>>();
+  CLI::App* e = app.add_subcommand("evaluate", "Compare estimates with the recording's truth: median, mean, p90 error, detection rate");
+  e->add_option("--recording", (*ev)[0], "Test recording with truth")->required();
+  e->add_option("--estimates", (*ev)[1], "estimates.csv")->required();
+  e->add_option("--out", (*ev)[2], "metrics.json to write (a markdown table goes next to it, .md)")->required();
+  e->callback([ev]() {
+    const Recording rec = ReadRecording((*ev)[0]);
+    const Metrics metrics = Evaluate(rec, ReadEstimates((*ev)[1]), (*ev)[1]);
+    const std::string md = MetricsMarkdown(metrics);
+    WriteFileAtomic((*ev)[2], MetricsJson(metrics).dump(2) + "\n");
+    std::filesystem::path md_path = (*ev)[2];
+    md_path.replace_extension(".md");
+    WriteFileAtomic(md_path, md);
+    std::printf("%s\nwrote %s and %s\n", md.c_str(), (*ev)[2].c_str(), md_path.c_str());
+  });
+
+  auto rep = std::make_shared<std::array<std::string, 4>>();
+  CLI::App* r = app.add_subcommand("report", "Write PNG plots and a readable summary (report.md) of a localization run");
+  r->add_option("--recording", (*rep)[0], "Test recording with truth")->required();
+  r->add_option("--estimates", (*rep)[1], "estimates.csv")->required();
+  r->add_option("--out", (*rep)[2], "Folder for the report")->required();
+  r->add_option("--scaling", (*rep)[3], "scaling.json from the scaling experiment (optional)");
+  r->callback([rep]() {
+    const Recording rec = ReadRecording((*rep)[0]);
+    ReportOptions o;
+    o.scaling_json = (*rep)[3];
+    for (const auto& f : WriteReport(rec, ReadEstimates((*rep)[1]), (*rep)[2], o)) std::printf("wrote %s\n", f.c_str());
+  });
+}
+
+}  // namespace slowmark::cli
