@@ -37,6 +37,7 @@ add_subdirectory(core)
 add_subdirectory(sfa)
 add_subdirectory(anchors)
 add_subdirectory(landmarks)
+add_subdirectory(localize)
 add_subdirectory(tools)
 
 if(SLOWMARK_BUILD_TESTS)

@@ -6,9 +6,11 @@ add_executable(slowmark
   cli_anchors.cpp
   cli_common.cpp
   cli_inspect.cpp
+  cli_landmarks.cpp
+  cli_localize.cpp
   cli_reproject.cpp
   cli_sfa.cpp
   cli_simulate.cpp
 )
-target_link_libraries(slowmark PRIVATE slowmark::core slowmark::anchors slowmark::sfa slowmark::simgarden CLI11::CLI11)
+target_link_libraries(slowmark PRIVATE slowmark::core slowmark::anchors slowmark::landmarks slowmark::localize slowmark::sfa slowmark::simgarden CLI11::CLI11)
 target_compile_definitions(slowmark PRIVATE SLOWMARK_VERSION="${PROJECT_VERSION}")

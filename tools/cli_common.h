@@ -13,9 +13,11 @@ namespace slowmark::cli {
 
 void AddSimulateCommand(CLI::App& app);
 void AddInspectCommand(CLI::App& app);
+void AddLocalizeCommand(CLI::App& app);
 void AddReprojectCommand(CLI::App& app);
 void AddSfaCommand(CLI::App& app);
 void AddAnchorsCommand(CLI::App& app);
+void AddLandmarksCommand(CLI::App& app);
 
 // Applies the global --quiet flag to DefaultProgressOptions().
 void SetQuiet(bool quiet);

@@ -22,9 +22,11 @@ int main(int argc, char** argv) {
 
   slowmark::cli::AddSimulateCommand(app);
   slowmark::cli::AddInspectCommand(app);
+  slowmark::cli::AddLocalizeCommand(app);
   slowmark::cli::AddReprojectCommand(app);
   slowmark::cli::AddSfaCommand(app);
   slowmark::cli::AddAnchorsCommand(app);
+  slowmark::cli::AddLandmarksCommand(app);
 
   try {
     app.parse(argc, argv);
