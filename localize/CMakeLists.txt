@@ -5,6 +5,7 @@ slowmark_add_library(localize
     evaluation.cpp
     fourier_sfa.cpp
     fusion.cpp
+    landmark_sfa.cpp
     localization_model.cpp
     localizer.cpp
     pipeline.cpp
@@ -14,5 +15,6 @@ slowmark_add_library(localize
   DEPS
     slowmark::core
     slowmark::sfa
+    slowmark::landmarks
     ${OpenCV_LIBS}
 )

@@ -2,7 +2,15 @@
 
 #include "core/error.h"
 #include "core/options.h"
+#include <map>
+#include <mutex>
+#include <opencv2/core/utility.hpp>
+
+#include "landmarks/detector.h"
+#include "landmarks/views.h"
 #include "localize/fourier_sfa.h"
+#include "localize/fusion.h"
+#include "localize/landmark_sfa.h"
 #include "localize/localization_model.h"
 #include "localize/pipeline.h"
 
@@ -21,6 +29,57 @@ std::vector<Estimate> LocalizeFourier(const Recording& test, const std::filesyst
     rows.push_back({test.frames[i].frame, "fourier-sfa", xy(long(i), 0), xy(long(i), 1), e.weight});
   return rows;
 }
+
+// Detect -> view -> SFA -> regress -> fuse, a batch of frames at a time.
+std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesystem::path& model, const ModelManifest& m,
+                                        const LocalizeOptions& o) {
+  const LandmarkDetector detector = LandmarkDetector::Load(model / m.detector_folder);
+  std::vector<LandmarkSfaEstimator> estimators;
+  std::map<int, size_t> index;
+  for (const EstimatorEntry& e : m.estimators) {
+    index[e.landmark_id] = estimators.size();
+    estimators.push_back(LandmarkSfaEstimator::Load(model / e.folder));
+  }
+  const bool panorama = test.info.camera.type == CameraModelType::kPanorama;
+  std::vector<Estimate> rows;
+  ForEachImageBatch(test, o.batch, [&](size_t first, const std::vector<cv::Mat>& images) {
+    // Per landmark: the views of this batch and the frame (index into the batch) of each.
+    std::vector<std::vector<cv::Mat>> views(estimators.size());
+    std::vector<std::vector<size_t>> owner(estimators.size());
+    std::mutex mutex;
+    cv::parallel_for_(cv::Range(0, int(images.size())), [&](const cv::Range& r) {
+      for (int k = r.start; k < r.end; ++k)
+        for (const LandmarkDetection& d : detector.Detect(images[size_t(k)])) {
+          const auto it = index.find(d.landmark);
+          if (it == index.end()) continue;
+          const LandmarkSfaEstimator& est = estimators[it->second];
+          ViewOptions vo;
+          vo.size = est.view_size();
+          vo.colour = est.colour();
+          cv::Mat view = ExtractView(images[size_t(k)], d.box, est.view_w(), est.view_h(), panorama, vo);
+          std::lock_guard<std::mutex> lock(mutex);
+          views[it->second].push_back(view);
+          owner[it->second].push_back(size_t(k));
+        }
+    });
+    std::vector<std::vector<LandmarkEstimate>> per_frame(images.size());
+    for (size_t e = 0; e < estimators.size(); ++e) {
+      if (views[e].empty()) continue;
+      const RowMatrix xy = estimators[e].Predict(views[e]);
+      for (size_t i = 0; i < owner[e].size(); ++i)
+        per_frame[owner[e][i]].push_back({estimators[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, m.estimators[e].weight});
+    }
+    for (size_t k = 0; k < images.size(); ++k) {
+      const long frame = test.frames[first + k].frame;
+      std::sort(per_frame[k].begin(), per_frame[k].end(),
+                [](const LandmarkEstimate& a, const LandmarkEstimate& b) { return a.landmark < b.landmark; });
+      if (const auto fused = FuseWeighted(per_frame[k])) rows.push_back({frame, "fused", fused->x(), fused->y(), 1.0});
+      for (const LandmarkEstimate& le : per_frame[k])
+        rows.push_back({frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight});
+    }
+  }, "localize");
+  return rows;
+}
 }  // namespace
 
 std::vector<Estimate> Localize(const Recording& test, const std::filesystem::path& model, const LocalizeOptions& o) {
@@ -28,6 +87,7 @@ std::vector<Estimate> Localize(const Recording& test, const std::filesystem::pat
   const ModelManifest m = ReadManifest(model);
   CheckCameraMatches(m, test.info.camera, test.dir.string());
   if (m.method == "fourier-sfa") return LocalizeFourier(test, model, m, o);
+  if (m.method == "landmark-sfa") return LocalizeLandmarks(test, model, m, o);
   throw Error((model / "model.json").string() + ": field 'method': '" + m.method + "' is not supported by this build");
 }
 

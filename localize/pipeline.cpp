@@ -2,12 +2,15 @@
 
 #include <chrono>
 #include <fstream>
+#include <map>
 #include <opencv2/core/utility.hpp>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
+#include "landmarks/detections.h"
+#include "landmarks/landmark_spec.h"
 #include "localize/fusion.h"
 
 namespace slowmark {
@@ -17,6 +20,7 @@ void MapOptions::Check() const {
               "must be landmark-sfa or fourier-sfa", method);
   split.Check();
   fourier.Check();
+  landmark.Check();
   CheckOption(batch >= 1, "MapOptions", "batch", "must be >= 1", batch);
 }
 
@@ -87,6 +91,74 @@ MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, con
   report.manifest.camera = mapping.info.camera;
   report.manifest.options = {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}}};
   report.manifest.estimators.push_back(entry);
+  WriteManifest(dir.path(), report.manifest);
+  dir.Commit();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.peak_rss_mb = PeakRssMb();
+  return report;
+}
+
+namespace {
+RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& frames) {
+  std::map<long, const Pose2*> by_frame;
+  for (const FrameRecord& f : rec.frames) by_frame[f.frame] = &*f.truth;
+  RowMatrix t(long(frames.size()), 2);
+  for (size_t i = 0; i < frames.size(); ++i) t.row(long(i)) << by_frame.at(frames[i])->x, by_frame.at(frames[i])->y;
+  return t;
+}
+}  // namespace
+
+MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& landmarks_json,
+                         const std::filesystem::path& detector_dir, const MapOptions& options,
+                         const std::filesystem::path& out) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  RequireTruth(mapping);
+  const std::vector<LandmarkSpec> specs = ReadLandmarks(landmarks_json);
+  const LandmarkDetector detector = LandmarkDetector::Load(detector_dir);
+  const CameraModel& cam = detector.camera();
+  if (cam.type != mapping.info.camera.type || cam.width != mapping.info.camera.width || cam.height != mapping.info.camera.height)
+    throw Error((detector_dir / "model.json").string() + ": field 'camera': the detector was trained on " +
+                std::to_string(cam.width) + "x" + std::to_string(cam.height) + " images, the recording has " +
+                std::to_string(mapping.info.camera.width) + "x" + std::to_string(mapping.info.camera.height));
+  for (const LandmarkSpec& s : specs) detector.model(s.id);  // every defined landmark has a detector model
+  AtomicDirectory dir(out, options.overwrite);
+  DetectRecordingOptions dro;
+  dro.quiet = DefaultProgressOptions().quiet;
+  const std::vector<DetectionRow> detections = DetectRecording(mapping, detector, dro);
+  ViewOptions vo;
+  vo.size = options.landmark.network.input_width;
+  vo.colour = options.landmark.network.input_channels == 3;
+  vo.quiet = dro.quiet;
+  const std::vector<ViewStream> streams = ExtractViewStreams(mapping, detections, detector, vo);
+  MapReport report;
+  report.manifest.method = "landmark-sfa";
+  report.manifest.camera = mapping.info.camera;
+  const long first = mapping.frames.front().frame;
+  for (const LandmarkSpec& spec : specs) {
+    const ViewStream* stream = nullptr;
+    for (const ViewStream& s : streams)
+      if (s.landmark == spec.id) stream = &s;
+    if (!stream || long(stream->views.size()) < options.landmark.min_views)
+      throw Error(landmarks_json.string() + ": landmark " + std::to_string(spec.id) + " ('" + spec.name + "') was detected in " +
+                  std::to_string(stream ? stream->views.size() : 0) + " frames of " + mapping.dir.string() +
+                  " (at least " + std::to_string(options.landmark.min_views) + " needed): retrain its detector or drop it");
+    const std::vector<bool> mask = ValidationMask(stream->frames, first, long(mapping.frames.size()), options.split);
+    EstimatorEntry entry;
+    entry.name = LandmarkEstimatorName(spec.id);
+    entry.folder = "landmark_" + std::to_string(spec.id);
+    entry.landmark_id = spec.id;
+    std::fprintf(stderr, "training landmark %d (%s) on %zu views\n", spec.id, spec.name.c_str(), stream->views.size());
+    const LandmarkSfaEstimator est =
+        TrainLandmarkSfa(*stream, TargetsOf(mapping, stream->frames), mask, options.landmark, &entry.report);
+    entry.weight = WeightFromValidationError(entry.report.validation_median);
+    est.Save(dir.path() / entry.folder);
+    report.manifest.estimators.push_back(entry);
+  }
+  detector.Save(dir.path() / "detector");
+  report.manifest.detector_folder = "detector";
+  report.manifest.options = {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}},
+                             {"view_size", vo.size}, {"colour", vo.colour}};
   WriteManifest(dir.path(), report.manifest);
   dir.Commit();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -13,6 +13,7 @@
 #include "core/recording.h"
 #include "localize/estimates.h"
 #include "localize/fourier_sfa.h"
+#include "localize/landmark_sfa.h"
 #include "localize/localization_model.h"
 #include "localize/sequences.h"
 
@@ -22,6 +23,7 @@ struct MapOptions {
   std::string method = "landmark-sfa";  // landmark-sfa | fourier-sfa
   SplitOptions split;                   // held-out blocks for the validation errors
   FourierSfaOptions fourier;
+  LandmarkSfaOptions landmark;
   int batch = 128;                      // frames per batch while extracting features
   bool overwrite = false;               // replace an existing model folder
   void Check() const;
@@ -35,6 +37,14 @@ struct MapReport {
 
 // Fourier-SFA mapping. Throws Error (and leaves no model folder) on a recording without truth.
 MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, const std::filesystem::path& out);
+
+// Landmark-SFA mapping: detects the landmarks of landmarks.json in the mapping recording with
+// the detector, extracts their views, trains one estimator per landmark and copies the
+// detector into the model. Throws Error (no model folder left) on a recording without truth,
+// a detector for another camera, or a landmark that is (almost) never detected.
+MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& landmarks_json,
+                         const std::filesystem::path& detector_dir, const MapOptions& options,
+                         const std::filesystem::path& out);
 
 // Calls f(index, image) for every frame, loading and processing in parallel batches.
 void ForEachImageBatch(const Recording& recording, int batch,

@@ -15,6 +15,16 @@
 namespace slowmark::cli {
 namespace {
 
+// Reads one or more estimates.csv files into one list (e.g. landmark-sfa and fourier-sfa runs).
+std::vector<Estimate> ReadAll(const std::vector<std::string>& files) {
+  std::vector<Estimate> all;
+  for (const std::string& f : files) {
+    const std::vector<Estimate> rows = ReadEstimates(f);
+    all.insert(all.end(), rows.begin(), rows.end());
+  }
+  return all;
+}
+
 struct MapArgs {
   std::string recording, out, landmarks, detector;
   MapOptions options;
@@ -41,10 +51,14 @@ void AddLocalizeCommand(CLI::App& app) {
   m->add_option("--detector", map->detector, "Landmark detector folder (landmark-sfa)");
   m->add_flag("--force", map->options.overwrite, "Replace the model folder if it exists");
   m->callback([map]() {
-    if (map->options.method != "fourier-sfa")
-      throw UsageError("map --method landmark-sfa is not available yet in this build; use --method fourier-sfa");
     const Recording rec = ReadRecording(map->recording);
-    PrintManifest(MapFourierSfa(rec, map->options, map->out), map->out);
+    if (map->options.method == "fourier-sfa") {
+      PrintManifest(MapFourierSfa(rec, map->options, map->out), map->out);
+      return;
+    }
+    if (map->landmarks.empty() || map->detector.empty())
+      throw UsageError("map --method landmark-sfa needs --landmarks landmarks.json and --detector DETECTOR");
+    PrintManifest(MapLandmarkSfa(rec, map->landmarks, map->detector, map->options, map->out), map->out);
   });
 
   auto loc = std::make_shared<std::array<std::string, 3>>();
@@ -60,13 +74,14 @@ void AddLocalizeCommand(CLI::App& app) {
   });
 
   auto ev = std::make_shared<std::array<std::string, 3>>();
+  auto ev_files = std::make_shared<std::vector<std::string>>();
   CLI::App* e = app.add_subcommand("evaluate", "Compare estimates with the recording's truth: median, mean, p90 error, detection rate");
   e->add_option("--recording", (*ev)[0], "Test recording with truth")->required();
-  e->add_option("--estimates", (*ev)[1], "estimates.csv")->required();
+  e->add_option("--estimates", *ev_files, "estimates.csv (repeat to merge runs, e.g. landmark-sfa and fourier-sfa)")->required();
   e->add_option("--out", (*ev)[2], "metrics.json to write (a markdown table goes next to it, .md)")->required();
-  e->callback([ev]() {
+  e->callback([ev, ev_files]() {
     const Recording rec = ReadRecording((*ev)[0]);
-    const Metrics metrics = Evaluate(rec, ReadEstimates((*ev)[1]), (*ev)[1]);
+    const Metrics metrics = Evaluate(rec, ReadAll(*ev_files), ev_files->front());
     const std::string md = MetricsMarkdown(metrics);
     WriteFileAtomic((*ev)[2], MetricsJson(metrics).dump(2) + "\n");
     std::filesystem::path md_path = (*ev)[2];
@@ -76,16 +91,17 @@ void AddLocalizeCommand(CLI::App& app) {
   });
 
   auto rep = std::make_shared<std::array<std::string, 4>>();
+  auto rep_files = std::make_shared<std::vector<std::string>>();
   CLI::App* r = app.add_subcommand("report", "Write PNG plots and a readable summary (report.md) of a localization run");
   r->add_option("--recording", (*rep)[0], "Test recording with truth")->required();
-  r->add_option("--estimates", (*rep)[1], "estimates.csv")->required();
+  r->add_option("--estimates", *rep_files, "estimates.csv (repeat to merge runs)")->required();
   r->add_option("--out", (*rep)[2], "Folder for the report")->required();
   r->add_option("--scaling", (*rep)[3], "scaling.json from the scaling experiment (optional)");
-  r->callback([rep]() {
+  r->callback([rep, rep_files]() {
     const Recording rec = ReadRecording((*rep)[0]);
     ReportOptions o;
     o.scaling_json = (*rep)[3];
-    for (const auto& f : WriteReport(rec, ReadEstimates((*rep)[1]), (*rep)[2], o)) std::printf("wrote %s\n", f.c_str());
+    for (const auto& f : WriteReport(rec, ReadAll(*rep_files), (*rep)[2], o)) std::printf("wrote %s\n", f.c_str());
   });
 }
 

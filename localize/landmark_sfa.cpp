@@ -1,0 +1,68 @@
+#include "localize/landmark_sfa.h"
+
+#include "core/error.h"
+#include "core/options.h"
+#include "sfa/model_io.h"
+
+namespace slowmark {
+
+void LandmarkSfaOptions::Check() const {
+  network.Check();
+  regression.Check();
+  CheckOption(min_views >= 10, "LandmarkSfaOptions", "min_views", "must be >= 10", min_views);
+}
+
+LandmarkSfaEstimator::LandmarkSfaEstimator(int landmark, double view_w, double view_h, sfa::HierarchicalNetwork network,
+                                           sfa::RidgeRegressor regressor)
+    : landmark_(landmark), view_w_(view_w), view_h_(view_h), network_(std::move(network)), regressor_(std::move(regressor)) {}
+
+RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, int threads) const {
+  return regressor_.Predict(network_.Execute(views, threads));
+}
+
+void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
+  sfa::ModelWriter w("landmark_sfa_estimator");
+  w.meta()["landmark"] = landmark_;
+  w.meta()["view_box_px"] = {view_w_, view_h_};
+  w.meta()["network"] = network_.Write(w, "network.");
+  w.meta()["regressor"] = regressor_.Write(w, "regressor.");
+  w.Save(dir);
+}
+
+LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir) {
+  const sfa::ModelReader r = sfa::ModelReader::Load(dir);
+  r.RequireType("landmark_sfa_estimator");
+  const auto box = r.Meta<std::vector<double>>(r.meta(), "view_box_px");
+  if (box.size() != 2 || !(box[0] > 0) || !(box[1] > 0))
+    throw Error((dir / "model.json").string() + ": field 'view_box_px': expected [width, height] > 0");
+  return LandmarkSfaEstimator(r.Meta<int>(r.meta(), "landmark"), box[0], box[1],
+                              sfa::HierarchicalNetwork::Read(r, r.Meta<nlohmann::json>(r.meta(), "network"), "network."),
+                              sfa::RidgeRegressor::Read(r, r.Meta<nlohmann::json>(r.meta(), "regressor"), "regressor."));
+}
+
+LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix& targets,
+                                      const std::vector<bool>& mask, const LandmarkSfaOptions& options,
+                                      EstimatorReport* report) {
+  options.Check();
+  if (long(stream.views.size()) < options.min_views)
+    throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + ") was detected in only " +
+                std::to_string(stream.views.size()) + " frames of the mapping recording (at least " +
+                std::to_string(options.min_views) + " are needed): check its detector or drop it from landmarks.json");
+  // Training sequences: the stream's sequences, cut where a held-out block starts or ends.
+  std::vector<std::vector<cv::Mat>> sequences;
+  for (size_t i = 0; i < stream.views.size(); ++i) {
+    if (mask[i]) continue;
+    const bool start = i == 0 || mask[i - 1] || stream.sequences[i] != stream.sequences[i - 1];
+    if (start || sequences.empty()) sequences.emplace_back();
+    sequences.back().push_back(stream.views[i]);
+  }
+  sfa::HierarchyOptions net = options.network;
+  net.input_width = net.input_height = stream.size;
+  net.input_channels = stream.channels;
+  const sfa::HierarchicalNetwork network = sfa::TrainHierarchy(sfa::InMemoryViews(sequences), net);
+  const RowMatrix features = network.Execute(stream.views);
+  sfa::RidgeRegressor reg = FitAndValidate(features, targets, mask, options.regression, report);
+  return LandmarkSfaEstimator(stream.landmark, stream.view_w, stream.view_h, network, std::move(reg));
+}
+
+}  // namespace slowmark

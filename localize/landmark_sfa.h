@@ -1,0 +1,52 @@
+// Per-landmark position estimators (ICIAP §3.3): a hierarchical SFA network learns slow
+// features from one landmark's 120 x 120 views without supervision; a ridge regressor maps
+// them to the robot's (x, y). Each estimator's validation error (held-out blocks of the
+// mapping recording) sets its fusion weight.
+#pragma once
+
+#include <filesystem>
+#include <vector>
+
+#include "landmarks/views.h"
+#include "localize/estimator.h"
+#include "sfa/hierarchy.h"
+
+namespace slowmark {
+
+struct LandmarkSfaOptions {
+  sfa::HierarchyOptions network;       // default: 4 layers on 120 x 120 grey views (sfa/hierarchy.h)
+  sfa::RegressionOptions regression;   // slowest 8 features, quadratic, λ by cross-validation
+  long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
+  void Check() const;
+};
+
+class LandmarkSfaEstimator {
+ public:
+  LandmarkSfaEstimator() = default;
+  LandmarkSfaEstimator(int landmark, double view_w, double view_h, sfa::HierarchicalNetwork network,
+                       sfa::RidgeRegressor regressor);
+  int landmark() const { return landmark_; }
+  double view_w() const { return view_w_; }
+  double view_h() const { return view_h_; }
+  int view_size() const { return network_.options().input_width; }
+  bool colour() const { return network_.options().input_channels == 3; }
+  // Rows of (x, y), m, one per view.
+  RowMatrix Predict(const std::vector<cv::Mat>& views, int threads = 0) const;
+
+  void Save(const std::filesystem::path& dir) const;  // model type "landmark_sfa_estimator"
+  static LandmarkSfaEstimator Load(const std::filesystem::path& dir);
+
+ private:
+  int landmark_ = 0;
+  double view_w_ = 0, view_h_ = 0;  // crop box of the views, px
+  sfa::HierarchicalNetwork network_;
+  sfa::RidgeRegressor regressor_;
+};
+
+// Trains on one landmark's view stream; `targets` are the truth (x, y) of each view's frame;
+// `validation_mask` marks held-out views. Throws Error when there are too few views.
+LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix& targets,
+                                      const std::vector<bool>& validation_mask, const LandmarkSfaOptions& options,
+                                      EstimatorReport* report);
+
+}  // namespace slowmark
