@@ -38,6 +38,7 @@ add_subdirectory(sfa)
 add_subdirectory(anchors)
 add_subdirectory(landmarks)
 add_subdirectory(localize)
+add_subdirectory(localize/binary)
 add_subdirectory(tools)
 
 if(SLOWMARK_BUILD_TESTS)

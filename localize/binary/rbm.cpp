@@ -31,7 +31,7 @@ Eigen::MatrixXd SampleBernoulli(const Eigen::MatrixXd& p, std::mt19937_64& rng) 
 }
 
 std::vector<long> Shuffled(long n, std::mt19937_64& rng) {
-  std::vector<long> order(size_t(n));
+  std::vector<long> order(static_cast<size_t>(n));
   std::iota(order.begin(), order.end(), 0);
   std::shuffle(order.begin(), order.end(), rng);
   return order;

@@ -1,0 +1,25 @@
+# Binary-code retrieval as a coarse prior (issue 6; ICRA 2010; DESIGN.md §5 localize):
+# GIST, semantic hashing (DBN of RBMs), LSH, the code index, binary maps, the particle filter,
+# optical-flow motion bits, bit selection and the BinaryPrior facade used by the fusion.
+# A library of its own (slowmark::binary) inside the localize layer; depends on core and sfa
+# (for the model files of sfa/model_io.h).
+slowmark_add_library(binary
+  SOURCES
+    binary_code.cpp
+    binary_map.cpp
+    binary_prior.cpp
+    bit_selection.cpp
+    code_index.cpp
+    fast_random.cpp
+    gist.cpp
+    lsh.cpp
+    optical_flow_motion.cpp
+    particle_filter.cpp
+    rbm.cpp
+  DEPS
+    slowmark::core
+    slowmark::sfa
+    Eigen3::Eigen
+    ${OpenCV_LIBS}
+    nlohmann_json::nlohmann_json
+)

@@ -1,0 +1,14 @@
+slowmark_add_test(slowmark_binary_tests
+  SOURCES
+    binary_map_test.cpp
+    binary_prior_test.cpp
+    bit_selection_test.cpp
+    code_index_test.cpp
+    gist_test.cpp
+    optical_flow_motion_test.cpp
+    particle_filter_test.cpp
+    rbm_test.cpp
+  DEPS
+    slowmark::binary
+    slowmark::simgarden
+)
