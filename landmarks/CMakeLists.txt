@@ -5,11 +5,13 @@ slowmark_add_library(landmarks
   SOURCES
     array_file.cpp
     define.cpp
+    detections.cpp
     detector.cpp
     hog.cpp
     labels.cpp
     landmark_spec.cpp
     linear_svm.cpp
+    views.cpp
   DEPS
     slowmark::anchors
     slowmark::core

@@ -44,18 +44,18 @@ inline constexpr int kDetectorFormatVersion = 1;
 
 struct DetectorOptions {
   int cell = 4;                       // HOG cell side, px
-  int template_cells = 40;            // template area, cells (the aspect follows the median label)
+  int template_cells = 30;            // template area, cells (the aspect follows the median label)
   int min_template_side = 3;          // cells
   double scale_step = 1.1892;         // pyramid step (2^(1/4))
-  double min_scale_factor = 0.5;      // search boxes down to this × the smallest training box
+  double min_scale_factor = 0.7;      // search boxes down to this × the smallest training box
   double max_scale_factor = 1.5;      // and up to this × the largest
-  double min_level_scale = 0.5;       // at most this much upsampling (level = image / scale)
-  std::vector<double> augment_scales = {0.6};  // extra positives from the frame scaled by these (< 1)
-  int max_positive_frames = 600;      // labelled frames used per landmark (evenly subsampled)
+  double min_level_scale = 1.0;       // smallest level scale (level = image / scale; < 1 upsamples)
+  std::vector<double> augment_scales = {};  // extra positives from the frame scaled by these (< 1)
+  int max_positive_frames = 300;      // labelled frames used per landmark (evenly subsampled)
   int random_negatives = 8;           // random negatives per training frame
   int hard_rounds = 2;                // hard negative mining rounds
   int hard_per_frame = 6;             // hard negatives added per scanned frame and round
-  int mining_frames = 300;            // training frames scanned per round
+  int mining_frames = 150;            // training frames scanned per round
   double negative_iou = 0.3;          // windows below this IoU with the label are negatives
   int validation_every = 5;           // every k-th labelled frame is held out for calibration
   double threshold_quantile = 0.99;   // of the validation frames' best false-window score

@@ -1,5 +1,6 @@
 add_subdirectory(core)
 add_subdirectory(anchors)
+add_subdirectory(landmarks)
 add_subdirectory(sfa)
 add_subdirectory(simgarden)
 add_subdirectory(tools)

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       "hierarchical Slow Feature Analysis and localizes the robot in metres."};
   app.set_version_flag("--version", std::string("slowmark ") + SLOWMARK_VERSION);
   app.require_subcommand(1);
+  app.fallthrough();  // global flags (--quiet) may also follow the verb
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "Print no progress")->configurable(false);
   app.parse_complete_callback([&quiet]() { slowmark::cli::SetQuiet(quiet); });

@@ -1,0 +1,268 @@
+#!/usr/bin/env python3
+"""Accuracy experiment of the anchors and landmarks layers (issue 4 "Done when").
+
+Runs, with the slowmark CLI:
+  1. simulate (when missing) a mapping recording (sim18, random trajectory, anchors on) and two
+     test recordings without anchors (sim18 grid: the mapping condition and a second one);
+  2. slowmark anchors with and without tracker gap filling;
+  3. slowmark landmarks define, mode (a): for each landmark i (next to tag i) one box, drawn in one
+     frame -- the simulator's truth box in the frame where tag i's detection is largest (what a
+     user drawing the box once would do);
+  4. slowmark landmarks label with both anchor files; compares every label with truth.csv;
+  5. slowmark landmarks train on the mapping recording, detect on the test recordings, compares
+     the accepted detections with truth.csv (recall and precision at IoU 0.5, per landmark);
+  6. the detection time per frame on one thread;
+and writes docs/results/landmarks.md and docs/results/landmarks.json.
+
+Definitions (docs/landmarks.md):
+  visible frames  truth.csv rows of the landmark with visible = 1
+  label agreement labels of visible frames with IoU >= 0.5 against the truth box / labels of visible frames
+  label coverage  visible frames with a label / visible frames
+  recall          visible frames with an accepted detection at IoU >= 0.5 / visible frames
+  precision       accepted detections at IoU >= 0.5 against the frame's truth box / accepted detections
+"""
+import argparse
+import csv
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+
+
+def run(cmd, log):
+    print("+", " ".join(cmd), flush=True)
+    log.append(" ".join(cmd))
+    t0 = time.time()
+    subprocess.run(cmd, check=True)
+    return time.time() - t0
+
+
+def iou(a, b, width):
+    """IoU of boxes (x, y, w, h) on a panorama of `width` px (x modulo width)."""
+    def inter_1d(a0, a1, b0, b1):
+        return max(0.0, min(a1, b1) - max(a0, b0))
+    ix = 0.0
+    ax = a[0] % width
+    bx = b[0] % width
+    for shift in (-width, 0.0, width):
+        ix += inter_1d(ax, ax + min(a[2], width), bx + shift, bx + shift + min(b[2], width))
+    iy = inter_1d(a[1], a[1] + a[3], b[1], b[1] + b[3])
+    inter = ix * iy
+    union = a[2] * a[3] + b[2] * b[3] - inter
+    return inter / union if union > 0 else 0.0
+
+
+def read_truth(rec):
+    truth = {}
+    with open(os.path.join(rec, "truth.csv")) as f:
+        for r in csv.DictReader(f):
+            box = tuple(float(r[k]) for k in ("x", "y", "w", "h"))
+            truth[(r["kind"], int(r["id"]), int(r["frame"]))] = (box, r["visible"] == "1")
+    return truth
+
+
+def read_rows(path, key):
+    out = {}
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            out[(int(r[key]), int(r["frame"]))] = (tuple(float(r[k]) for k in ("x", "y", "w", "h")), r)
+    return out
+
+
+def label_figures(labels, truth, landmark, width):
+    visible = [k[2] for k, v in truth.items() if k[0] == "landmark" and k[1] == landmark and v[1]]
+    labelled = [f for f in visible if (landmark, f) in labels]
+    agree = [f for f in labelled if iou(labels[(landmark, f)][0], truth[("landmark", landmark, f)][0], width) >= 0.5]
+    all_labels = [k[1] for k in labels if k[0] == landmark]
+    return {"visible_frames": len(visible), "labels": len(all_labels), "labels_in_visible_frames": len(labelled),
+            "agreeing": len(agree),
+            "agreement": len(agree) / len(labelled) if labelled else 0.0,
+            "coverage": len(labelled) / len(visible) if visible else 0.0,
+            "agreeing_over_visible": len(agree) / len(visible) if visible else 0.0}
+
+
+def detection_figures(dets, truth, landmark, width, bins=(0, 16, 24, 32, 48, 1e9)):
+    visible = [k[2] for k, v in truth.items() if k[0] == "landmark" and k[1] == landmark and v[1]]
+    found = 0
+    per_bin = {}
+    for f in visible:
+        tbox = truth[("landmark", landmark, f)][0]
+        ok = (landmark, f) in dets and iou(dets[(landmark, f)][0], tbox, width) >= 0.5
+        found += ok
+        h = tbox[3]
+        for lo, hi in zip(bins[:-1], bins[1:]):
+            if lo <= h < hi:
+                b = per_bin.setdefault("%g-%g px" % (lo, hi) if hi < 1e9 else ">=%g px" % lo, [0, 0])
+                b[0] += 1
+                b[1] += ok
+    accepted = [k for k in dets if k[0] == landmark]
+    correct = 0
+    for k in accepted:
+        t = truth.get(("landmark", landmark, k[1]))
+        correct += t is not None and iou(dets[k][0], t[0], width) >= 0.5
+    return {"visible_frames": len(visible), "detections": len(accepted), "correct": correct,
+            "recall": found / len(visible) if visible else 0.0,
+            "precision": correct / len(accepted) if accepted else 0.0,
+            "recall_by_truth_height": {k: {"visible": v[0], "recall": v[1] / v[0] if v[0] else 0.0}
+                                       for k, v in per_bin.items()}}
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--slowmark", default="build/bin/slowmark")
+    p.add_argument("--work", default="/tmp/slowmark_landmarks_bench", help="folder for recordings and outputs")
+    p.add_argument("--map-frames", type=int, default=1200)
+    p.add_argument("--samples", type=int, default=1)
+    p.add_argument("--condition", default="sunny")
+    p.add_argument("--other-condition", default="overcast")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--timing-frames", type=int, default=100)
+    p.add_argument("--out", default="docs/results")
+    a = p.parse_args()
+    sm = a.slowmark
+    w = a.work
+    os.makedirs(w, exist_ok=True)
+    log = []
+    recs = {
+        "map": ["--trajectory", "random", "--frames", str(a.map_frames), "--anchors", "on", "--condition", a.condition,
+                "--seed", "11"],
+        "test": ["--trajectory", "grid", "--anchors", "off", "--condition", a.condition, "--seed", "12"],
+        "test_other": ["--trajectory", "grid", "--anchors", "off", "--condition", a.other_condition, "--seed", "13"],
+    }
+    paths = {k: os.path.join(w, k + "_" + (a.condition if k != "test_other" else a.other_condition)) for k in recs}
+    for k, opts in recs.items():
+        if not os.path.exists(os.path.join(paths[k], "frames.csv")):
+            run([sm, "-q", "simulate", "--scene", "sim18", "--samples", str(a.samples), "--out", paths[k]] + opts, log)
+    m = paths["map"]
+    th = ["--threads", str(a.threads)]
+    run([sm, "-q", "anchors", "--recording", m, "--out", os.path.join(w, "anchors.csv")] + th, log)
+    run([sm, "-q", "anchors", "--no-track", "--recording", m, "--out", os.path.join(w, "anchors_detector.csv")] + th, log)
+    truth = read_truth(m)
+    width = json.load(open(os.path.join(m, "recording.json")))["camera"]["width"]
+    anchors = read_rows(os.path.join(w, "anchors.csv"), "id")
+    lm_json = os.path.join(w, "landmarks.json")
+    if os.path.exists(lm_json):
+        os.remove(lm_json)
+    defined = {}
+    for i in (0, 1, 2):
+        best = None
+        for (aid, f), (box, row) in anchors.items():
+            t = truth.get(("landmark", i, f))
+            if aid != i or row["source"] != "detector" or t is None or not t[1]:
+                continue
+            if best is None or box[2] * box[3] > best[1]:
+                best = (f, box[2] * box[3])
+        f = best[0]
+        tb = truth[("landmark", i, f)][0]
+        defined[i] = {"frame": f, "box": tb}
+        run([sm, "-q", "landmarks", "define", "--recording", m, "--anchors", os.path.join(w, "anchors.csv"), "--anchor",
+             str(i), "--id", str(i), "--frame", str(f), "--box", ",".join("%.2f" % v for v in tb), "--out", lm_json,
+             "--append"], log)
+    results = {"labels": {}, "detection": {}}
+    for name, anchors_file in (("tracker", "anchors.csv"), ("detector_only", "anchors_detector.csv")):
+        out = os.path.join(w, "labels_%s.csv" % name)
+        extra = ["--yolo", os.path.join(w, "yolo"), "--coco", os.path.join(w, "coco.json")] if name == "tracker" else []
+        run([sm, "-q", "landmarks", "label", "--recording", m, "--anchors", os.path.join(w, anchors_file), "--landmarks",
+             lm_json, "--out", out] + extra, log)
+        labels = read_rows(out, "landmark")
+        results["labels"][name] = {i: label_figures(labels, truth, i, width) for i in (0, 1, 2)}
+    det = os.path.join(w, "detector")
+    train_s = run([sm, "-q", "landmarks", "train", "--recording", m, "--labels", os.path.join(w, "labels_tracker.csv"),
+                   "--landmarks", lm_json, "--out", det, "--force"] + th, log)
+    for k in ("test", "test_other"):
+        out = os.path.join(w, "detections_%s.csv" % k)
+        run([sm, "-q", "landmarks", "detect", "--recording", paths[k], "--detector", det, "--out", out] + th, log)
+        dets = read_rows(out, "landmark")
+        t = read_truth(paths[k])
+        results["detection"][k] = {i: detection_figures(dets, t, i, width) for i in (0, 1, 2)}
+    # Timing: one thread, the first timing_frames frames of the test recording (JPEG decoding included).
+    tdir = os.path.join(w, "timing_rec")
+    if not os.path.exists(os.path.join(tdir, "frames.csv")):
+        run([sm, "-q", "simulate", "--scene", "sim18", "--samples", str(a.samples), "--trajectory", "grid", "--anchors",
+             "off", "--frames", str(a.timing_frames), "--seed", "12", "--out", tdir], log)
+    secs = run([sm, "-q", "landmarks", "detect", "--recording", tdir, "--detector", det, "--out",
+                os.path.join(w, "timing.csv"), "--threads", "1"], log)
+    results["timing_ms_per_frame"] = 1000 * secs / a.timing_frames
+    results["train_seconds"] = train_s
+    results["defined"] = defined
+    model = json.load(open(os.path.join(det, "model.json")))
+    results["model"] = model["landmarks"]
+    write_report(a, results, log, paths)
+
+
+def cpu_model():
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor()
+
+
+def write_report(a, r, log, paths):
+    os.makedirs(a.out, exist_ok=True)
+    r["date"] = datetime.date.today().isoformat()
+    r["machine"] = {"cpu": cpu_model(), "nproc": os.cpu_count()}
+    r["commands"] = log
+    with open(os.path.join(a.out, "landmarks.json"), "w") as f:
+        json.dump(r, f, indent=1)
+    names = {0: "shed window", 1: "house door", 2: "garden gate"}
+    L = []
+    L.append("# Landmarks: label and detector accuracy (issue 4)\n")
+    L.append("Run on %s, machine: %s, nproc %d. Script: `bench/landmarks_accuracy.py` (all commands below).\n"
+             % (r["date"], r["machine"]["cpu"], r["machine"]["nproc"]))
+    L.append("Recordings: sim18, `--samples %d`; mapping: random trajectory, %d frames, anchors on, %s; tests: grid "
+             "(every 0.5 m), anchors off, %s and %s.\n" % (a.samples, a.map_frames, a.condition, a.condition,
+                                                         a.other_condition))
+    L.append("## Labels (mode (a): one box per landmark, drawn once)\n")
+    L.append("| landmark | visible frames | labels (tracker fill) | agreement IoU>=0.5 | coverage detector only | "
+             "coverage with tracker | agreeing / visible (with tracker) |")
+    L.append("|---|---|---|---|---|---|---|")
+    for i in (0, 1, 2):
+        t = r["labels"]["tracker"][i]
+        d = r["labels"]["detector_only"][i]
+        L.append("| %d %s | %d | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% |" % (
+            i, names[i], t["visible_frames"], t["labels"], 100 * t["agreement"], 100 * d["coverage"],
+            100 * t["coverage"], 100 * t["agreeing_over_visible"]))
+    L.append("\nDetector-only labels: agreement " + ", ".join(
+        "%d: %.1f %%" % (i, 100 * r["labels"]["detector_only"][i]["agreement"]) for i in (0, 1, 2)) + ".\n")
+    for k, title in (("test", a.condition + " (same condition, target >= 95 %)"),
+                     ("test_other", a.other_condition + " (no target)")):
+        L.append("## Detector on the grid test recording without anchors: %s\n" % title)
+        L.append("| landmark | visible frames | accepted detections | recall | precision | recall by truth box height |")
+        L.append("|---|---|---|---|---|---|")
+        for i in (0, 1, 2):
+            d = r["detection"][k][i]
+            bins = "; ".join("%s: %.0f %% of %d" % (b, 100 * v["recall"], v["visible"])
+                             for b, v in d["recall_by_truth_height"].items())
+            L.append("| %d %s | %d | %d | %.1f %% | %.1f %% | %s |" % (i, names[i], d["visible_frames"], d["detections"],
+                                                                   100 * d["recall"], 100 * d["precision"], bins))
+        L.append("")
+    L.append("## Speed\n")
+    L.append("Detection time: %.1f ms per 1440x240 frame for 3 landmarks on one thread (JPEG decoding included; "
+             "target <= 50 ms). Training: %.0f s on %d threads.\n" % (r["timing_ms_per_frame"], r["train_seconds"],
+                                                                      a.threads))
+    L.append("## Detector models\n")
+    L.append("| landmark | template (cells) | box heights in training (px) | threshold | validation recall | "
+             "validation precision |")
+    L.append("|---|---|---|---|---|---|")
+    for m in r["model"]:
+        L.append("| %d | %dx%d | %.0f-%.0f | %.3f | %.1f %% | %.1f %% |" % (
+            m["id"], m["cells"][0], m["cells"][1], m["box_height_range"][0], m["box_height_range"][1], m["threshold"],
+            100 * m["validation"]["recall"], 100 * m["validation"]["precision"]))
+    L.append("\n## Commands\n")
+    L.append("```")
+    L.extend(log)
+    L.append("```")
+    with open(os.path.join(a.out, "landmarks.md"), "w") as f:
+        f.write("\n".join(L) + "\n")
+    print("wrote", os.path.join(a.out, "landmarks.md"))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

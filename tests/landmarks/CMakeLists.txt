@@ -1,0 +1,13 @@
+# Tests of the landmarks layer: specs, define modes, labels and exports, HOG, SVM, array
+# files, the detector, views, and `slowmark landmarks` end to end (synthetic recordings).
+slowmark_add_test(slowmark_landmarks_tests
+  SOURCES
+    cli_landmarks_test.cpp
+    define_labels_test.cpp
+    detector_test.cpp
+    landmark_spec_test.cpp
+    views_test.cpp
+  DEPS
+    slowmark::landmarks
+)
+add_dependencies(slowmark_landmarks_tests slowmark)

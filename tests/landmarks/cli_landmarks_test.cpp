@@ -1,0 +1,95 @@
+// `slowmark landmarks define|label|train|detect|views` end to end on a synthetic recording,
+// and the bad inputs of issue 4 (one clear line, non-zero exit).
+#include <gtest/gtest.h>
+
+#include "landmarks/detections.h"
+#include "landmarks/labels.h"
+#include "landmarks/views.h"
+#include "tests/landmarks/synthetic.h"
+#include "tests/tools/cli_run.h"
+
+namespace slowmark {
+namespace {
+
+using testing::RunSlowmark;
+
+class CliLandmarksTest : public testing::TempDirTest {
+ protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    scene_.frames = 24;
+    rec_ = testing::MakeSyntheticRecording(root_ / "rec", scene_, true, 4);
+    WriteAnchors(root_ / "anchors.csv", testing::SyntheticAnchors(scene_));
+  }
+  std::string P(const std::string& name) const { return "'" + (root_ / name).string() + "'"; }
+  std::string Common() const { return " --recording " + P("rec") + " --anchors " + P("anchors.csv"); }
+  testing::SyntheticScene scene_;
+  Recording rec_;
+};
+
+TEST_F(CliLandmarksTest, DefineLabelTrainDetectViews) {
+  const Box b = testing::TargetBox(scene_, 3);
+  const std::string box = std::to_string(b.x) + "," + std::to_string(b.y) + "," + std::to_string(b.w) + "," +
+                          std::to_string(b.h);
+  auto r = RunSlowmark("-q landmarks define" + Common() + " --anchor 4 --frame 13 --box " + box + " --name target --out " +
+                           P("lm.json"),
+                       root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunSlowmark("-q landmarks define" + Common() + " --anchor 4 --offset below --size 1 --append --out " + P("lm.json"),
+                  root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("landmark 1"), std::string::npos) << r.out;
+  r = RunSlowmark("-q landmarks label" + Common() + " --landmarks " + P("lm.json") + " --out " + P("labels.csv") +
+                      " --yolo " + P("yolo") + " --coco " + P("coco.json"),
+                  root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto labels = ReadLabels(root_ / "labels.csv");
+  EXPECT_EQ(labels.size(), size_t(2 * scene_.frames));
+  EXPECT_TRUE(std::filesystem::exists(root_ / "yolo" / "classes.txt"));
+  EXPECT_TRUE(std::filesystem::exists(root_ / "coco.json"));
+  r = RunSlowmark("-q landmarks train --recording " + P("rec") + " --labels " + P("labels.csv") + " --landmarks " +
+                      P("lm.json") + " --hard-rounds 1 --out " + P("det"),
+                  root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("threshold"), std::string::npos);
+  r = RunSlowmark("-q landmarks detect --recording " + P("rec") + " --detector " + P("det") + " --out " + P("det.csv"),
+                  root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto detections = ReadDetections(root_ / "det.csv");
+  int target_ok = 0;
+  for (const DetectionRow& d : detections)
+    if (d.landmark == 0) target_ok += IoU(d.box, testing::TargetBox(scene_, int(d.frame - 10)), scene_.width) >= 0.5;
+  EXPECT_GE(target_ok, scene_.frames * 3 / 4);
+  r = RunSlowmark("-q landmarks views --recording " + P("rec") + " --detector " + P("det") + " --detections " +
+                      P("det.csv") + " --out " + P("views"),
+                  root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ViewStream s = ReadViewStream(root_ / "views", 0);
+  EXPECT_EQ(s.views.size(), size_t(std::count_if(detections.begin(), detections.end(),
+                                                  [](const DetectionRow& d) { return d.landmark == 0; })));
+}
+
+TEST_F(CliLandmarksTest, BadInputGetsOneClearLine) {
+  auto expect = [&](const std::string& args, const std::string& needle) {
+    const auto r = RunSlowmark(args, root_);
+    EXPECT_NE(r.exit_code, 0) << args;
+    ASSERT_EQ(r.ErrLines().size(), 1u) << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << r.err;
+  };
+  expect("landmarks define" + Common() + " --anchor 7 --offset above --out " + P("lm.json"), "unknown anchor id 7");
+  expect("landmarks define" + Common() + " --anchor 4 --offset above --size 4 --out " + P("lm.json"),
+         "falls outside the image in every");
+  testing::WriteText(root_ / "empty.csv", "frame,landmark,x,y,w,h,source\n");
+  expect("landmarks train --recording " + P("rec") + " --labels " + P("empty.csv") + " --out " + P("d"),
+         "label set is empty");
+  testing::WriteText(root_ / "absent.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,30,20,detector\n77,0,1,2,30,20,detector\n");
+  expect("landmarks train --recording " + P("rec") + " --labels " + P("absent.csv") + " --out " + P("d"),
+         "absent.csv:3: field 'frame': frame 77 is not in the recording");
+  expect("landmarks define" + Common() + " --anchor 4 --out " + P("lm.json"), "exactly one of");
+  const auto help = RunSlowmark("landmarks define --help", root_);
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--auto"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace slowmark

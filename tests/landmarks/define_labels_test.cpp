@@ -1,0 +1,143 @@
+// Defining landmarks (all four modes) and generating, writing and exporting labels.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "landmarks/define.h"
+#include "landmarks/labels.h"
+#include "tests/core/test_dir.h"
+#include "tests/landmarks/synthetic.h"
+
+namespace slowmark {
+namespace {
+
+using testing::SyntheticScene;
+
+class DefineTest : public testing::TempDirTest {
+ protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    rec_ = testing::MakeSyntheticRecording(root_ / "rec", scene_, true);
+    anchors_ = testing::SyntheticAnchors(scene_);
+  }
+  DefineContext Context(int anchor = 4) { return {&rec_, &anchors_, anchor, -1, ""}; }
+  SyntheticScene scene_;
+  Recording rec_;
+  std::vector<AnchorRow> anchors_;
+};
+
+std::string MessageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(DefineOptions, DefaultsPassCheck) {
+  EXPECT_NO_THROW(RandomRegionOptions().Check());
+  EXPECT_NO_THROW(AutoRegionOptions().Check());
+  RandomRegionOptions r;
+  r.max_size = 0.1;
+  EXPECT_THROW(r.Check(), UsageError);
+}
+
+TEST_F(DefineTest, BoxModeLabelsTheDrawnRegionInEveryFrame) {
+  const LandmarkSpec s = DefineFromBox(Context(), 12, testing::TargetBox(scene_, 2));
+  EXPECT_EQ(s.mode, "box");
+  std::vector<LabelRow> labels = GenerateLabels(rec_, anchors_, AppendSpecs({}, {s}));
+  ASSERT_EQ(labels.size(), size_t(scene_.frames));
+  for (const LabelRow& l : labels)
+    EXPECT_GT(IoU(l.box, testing::TargetBox(scene_, int(l.frame - 10)), scene_.width), 0.95) << l.frame;
+}
+
+TEST_F(DefineTest, ClearErrors) {
+  EXPECT_NE(MessageOf([&] { DefineFromOffset(Context(9), "above", 1); }).find("unknown anchor id 9"), std::string::npos);
+  EXPECT_NE(MessageOf([&] { DefineFromBox(Context(), 500, {1, 1, 5, 5}); }).find("frame 500 is not in the recording"),
+            std::string::npos);
+  // Anchors are 17-24 px high in a 120 px image: 3 anchor boxes above is always outside.
+  EXPECT_NE(MessageOf([&] { DefineFromOffset(Context(), "above", 3); }).find("falls outside the image in every"),
+            std::string::npos);
+  LandmarkSpec far = DefineFromOffset(Context(), "left", 1);
+  far.offset_y = -20;
+  EXPECT_NE(MessageOf([&] { GenerateLabels(rec_, anchors_, {far}); }).find("falls outside the image in every"),
+            std::string::npos);
+  LandmarkSpec other = far;
+  other.anchor = 7;
+  EXPECT_NE(MessageOf([&] { GenerateLabels(rec_, anchors_, {other}); }).find("unknown anchor id 7"), std::string::npos);
+}
+
+TEST_F(DefineTest, OffsetModeIsAdjacent) {
+  const LandmarkSpec s = DefineFromOffset(Context(), "left", 1.5);
+  EXPECT_DOUBLE_EQ(s.offset_x, -1.25);
+  EXPECT_DOUBLE_EQ(s.offset_y, 0);
+  EXPECT_DOUBLE_EQ(s.width, 1.5);
+}
+
+TEST_F(DefineTest, RandomRegionsAreReproducibleAndAvoidTheAnchor) {
+  RandomRegionOptions o;
+  o.count = 6;
+  o.random_seed = 42;
+  const auto a = DefineRandom(Context(), o), b = DefineRandom(Context(), o);
+  ASSERT_EQ(a.size(), 6u);
+  for (size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].offset_x, b[k].offset_x);
+    const Box anchor = anchors_[0].box;
+    EXPECT_EQ(IoU(LandmarkBox(a[k], anchor, scene_.width), anchor, scene_.width), 0.0);
+  }
+  const auto ids = AppendSpecs({}, a);
+  EXPECT_EQ(ids.back().id, 5);
+}
+
+TEST_F(DefineTest, AutoPrefersTheUniqueTargetOverRepeatedClutter) {
+  // The target is left of the anchor; the clutter elsewhere is random rectangles.
+  AutoRegionOptions o;
+  o.sample_frames = 6;
+  const AutoChoice c = DefineAuto(Context(), o);
+  EXPECT_GT(c.candidates, 10);
+  EXPECT_GT(c.score, 0.0);
+  EXPECT_LT(c.spec.offset_x, 0) << "picked offset " << c.spec.offset_x << ", " << c.spec.offset_y;
+  // A repeated pattern scores low: a periodic stripe image.
+  cv::Mat stripes(120, 480, CV_8UC1);
+  for (int x = 0; x < 480; ++x) stripes.col(x).setTo((x / 6) % 2 ? 200 : 40);
+  EXPECT_LT(Distinctiveness(stripes, {100, 40, 24, 24}, true, 8), 0.05);
+  cv::Mat unique = stripes.clone();
+  cv::circle(unique, {112, 52}, 9, 120, cv::FILLED);
+  EXPECT_GT(Distinctiveness(unique, {100, 40, 24, 24}, true, 8), 0.2);
+}
+
+TEST_F(DefineTest, LabelsCsvRoundTripAndErrors) {
+  const auto labels = GenerateLabels(rec_, anchors_, AppendSpecs({}, {DefineFromOffset(Context(), "left", 1)}));
+  WriteLabels(root_ / "labels.csv", labels);
+  const auto back = ReadLabels(root_ / "labels.csv");
+  ASSERT_EQ(back.size(), labels.size());
+  EXPECT_NEAR(back[3].box.x, labels[3].box.x, 0.005);
+  testing::WriteText(root_ / "bad.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,3,4,manual\n");
+  EXPECT_NE(MessageOf([&] { ReadLabels(root_ / "bad.csv"); }).find("bad.csv:2: field 'source'"), std::string::npos);
+  testing::WriteText(root_ / "absent.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,3,4,detector\n999,0,1,2,3,4,detector\n");
+  const auto absent = ReadLabels(root_ / "absent.csv");
+  EXPECT_NE(MessageOf([&] { CheckLabelFrames(absent, root_ / "absent.csv", rec_); }).find("absent.csv:3: field 'frame'"),
+            std::string::npos);
+}
+
+TEST_F(DefineTest, YoloAndCocoSplitSeamBoxes) {
+  std::vector<LandmarkSpec> specs(1);
+  specs[0].name = "target";
+  const std::vector<LabelRow> labels = {{10, 0, {470, 20, 20, 10}, AnchorSource::kDetector},
+                                        {11, 0, {100, 20, 20, 10}, AnchorSource::kTracker}};
+  ExportYolo(rec_, labels, specs, root_ / "yolo");
+  EXPECT_EQ(testing::ReadText(root_ / "yolo" / "classes.txt"), "target\n");
+  const std::string first = testing::ReadText(root_ / "yolo" / "labels" / "000010.txt");
+  EXPECT_EQ(std::count(first.begin(), first.end(), '\n'), 2) << first;
+  EXPECT_EQ(testing::ReadText(root_ / "yolo" / "labels" / "000011.txt"), "0 0.229167 0.208333 0.041667 0.083333\n");
+  ExportCoco(rec_, labels, specs, root_ / "coco.json");
+  const auto j = nlohmann::json::parse(testing::ReadText(root_ / "coco.json"));
+  EXPECT_EQ(j["images"].size(), 2u);
+  EXPECT_EQ(j["annotations"].size(), 3u);
+  EXPECT_EQ(j["annotations"][1]["bbox"][2], 10.0);
+}
+
+}  // namespace
+}  // namespace slowmark

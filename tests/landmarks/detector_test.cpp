@@ -1,0 +1,184 @@
+// HOG maps, the linear SVM, array files, and the landmark detector trained on a synthetic
+// recording (also across the seam), with its model files.
+#include "landmarks/detector.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/atomic_file.h"
+#include "core/error.h"
+#include "landmarks/array_file.h"
+#include "landmarks/hog.h"
+#include "landmarks/linear_svm.h"
+#include "tests/core/test_dir.h"
+#include "tests/landmarks/synthetic.h"
+
+namespace slowmark {
+namespace {
+
+using testing::SyntheticScene;
+
+TEST(Hog, PanoramaMapRollsWithTheImage) {
+  cv::Mat image(48, 96, CV_8UC3);
+  cv::randu(image, 0, 255);
+  cv::GaussianBlur(image, image, cv::Size(5, 5), 1.5);
+  cv::Mat rolled;
+  cv::hconcat(image.colRange(88, 96), image.colRange(0, 88), rolled);  // by 8 px = 2 cells
+  const HogMap a = ComputeHog(image, 4, true), b = ComputeHog(rolled, 4, true);
+  ASSERT_EQ(a.cols, 24);
+  double max_diff = 0;
+  for (int r = 0; r < a.rows; ++r)
+    for (int c = 0; c < a.cols; ++c)
+      for (int d = 0; d < kHogDims; ++d) max_diff = std::max(max_diff, double(std::abs(a.At(r, c)[d] - b.At(r, (c + 2) % 24)[d])));
+  EXPECT_LT(max_diff, 1e-5);
+  // A flat image has no gradient energy.
+  const HogMap flat = ComputeHog(cv::Mat(16, 16, CV_8UC1, cv::Scalar(90)), 4, false);
+  for (float v : flat.data) EXPECT_EQ(v, 0.f);
+}
+
+TEST(LinearSvm, SeparatesSeparableData) {
+  std::mt19937 rng(1);
+  std::normal_distribution<float> n(0, 1);
+  std::vector<float> x;
+  std::vector<int> y;
+  for (int i = 0; i < 400; ++i) {
+    const int label = i % 4 == 0 ? 1 : -1;
+    x.push_back(n(rng) + 3 * label);
+    x.push_back(n(rng));
+    y.push_back(label);
+  }
+  LinearSvmOptions o;
+  o.c = 1;
+  const LinearSvm svm = TrainLinearSvm(x, 2, y, o);
+  int errors = 0;
+  for (int i = 0; i < 400; ++i) errors += (svm.Score(&x[size_t(2 * i)]) > 0) != (y[size_t(i)] > 0);
+  EXPECT_LT(errors, 8);
+  EXPECT_GT(svm.w[0], std::abs(svm.w[1]));
+  // The primal objective is (nearly) optimal: ten times more passes do not improve it by 1 %.
+  auto primal = [&](const LinearSvm& s) {
+    const double pos_c = o.c * 300.0 / 100.0;  // balanced: n_neg / n_pos
+    double loss = 0;
+    for (int i = 0; i < 400; ++i)
+      loss += (y[size_t(i)] > 0 ? pos_c : o.c) * std::max(0.0, 1 - y[size_t(i)] * s.Score(&x[size_t(2 * i)]));
+    return 0.5 * (s.w[0] * s.w[0] + s.w[1] * s.w[1] + s.b * s.b) + loss;
+  };
+  LinearSvmOptions longer = o;
+  longer.max_epochs = 600;
+  longer.tolerance = 1e-4;
+  EXPECT_LT(primal(svm), 1.01 * primal(TrainLinearSvm(x, 2, y, longer)));
+  EXPECT_NO_THROW(LinearSvmOptions().Check());
+}
+
+TEST(ArrayFile, RoundTripAndTruncation) {
+  ArrayFileWriter w;
+  w.PutF32("a", {1.5f, -2.f, 3.f, 4.f}, {2, 2});
+  w.PutU8("b", std::string("\x01\x02\x03", 3), {3});
+  w.PutI64("c", {-7, 1LL << 40}, {2});
+  const std::string bytes = w.Serialize();
+  const auto arrays = ParseArrayFile(bytes, "x.bin");
+  EXPECT_EQ(RequireArray(arrays, "a", "f32", {2, 2}, "x.bin").F32()[1], -2.f);
+  EXPECT_EQ(RequireArray(arrays, "c", "i64", {-1}, "x.bin").I64()[1], 1LL << 40);
+  EXPECT_THROW(RequireArray(arrays, "a", "f32", {4}, "x.bin"), Error);
+  for (size_t cut : {size_t(3), size_t(30), bytes.size() - 1}) {
+    try {
+      ParseArrayFile(bytes.substr(0, cut), "x.bin");
+      FAIL() << "no error at " << cut;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("x.bin"), std::string::npos);
+    }
+  }
+  std::string huge = bytes;
+  huge[37 + 5] = char(0x01);  // first dim of "a" (at byte 37) becomes 2^40 + 2
+  EXPECT_THROW(ParseArrayFile(huge, "x.bin"), Error);
+}
+
+class DetectorTest : public testing::TempDirTest {
+ protected:
+  static DetectorOptions Options() {
+    DetectorOptions o;
+    o.quiet = true;
+    o.threads = 2;
+    o.mining_frames = 20;
+    return o;
+  }
+};
+
+TEST(DetectorOptions, DefaultsPassCheck) {
+  EXPECT_NO_THROW(DetectorOptions().Check());
+  DetectorOptions o;
+  o.negative_iou = 0.7;
+  EXPECT_THROW(o.Check(), UsageError);
+}
+
+TEST_F(DetectorTest, FindsTheTargetWithoutTheAnchorAndAcrossTheSeam) {
+  SyntheticScene train;
+  train.frames = 40;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
+  const std::vector<LabelRow> labels = testing::SyntheticLabels(train);
+  TrainReport report;
+  const LandmarkDetector det = TrainDetector(rec, labels, {}, Options(), &report);
+  ASSERT_EQ(det.models().size(), 1u);
+  EXPECT_GT(det.models()[0].validation_recall, 0.7);
+  // Test: other clutter, no anchor, the target sweeping over the seam.
+  SyntheticScene test;
+  test.frames = 16;
+  test.x0 = 380;
+  test.speed = 7;
+  const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
+  int correct = 0, accepted = 0, seam = 0;
+  for (size_t i = 0; i < test_rec.frames.size(); ++i) {
+    const Box truth = testing::TargetBox(test, int(i));
+    const auto found = det.DetectBest(test_rec.LoadImage(i));
+    ASSERT_EQ(found.size(), 1u);
+    accepted += found[0].accepted;
+    const bool ok = found[0].accepted && IoU(found[0].box, truth, test.width) >= 0.5;
+    correct += ok;
+    seam += ok && truth.x + truth.w > test.width;
+  }
+  EXPECT_GE(correct, 14);
+  EXPECT_GE(seam, 2);
+  EXPECT_GE(accepted, correct);
+}
+
+TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
+  SyntheticScene s;
+  s.frames = 12;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "rec", s, true, 2);
+  DetectorOptions o = Options();
+  o.hard_rounds = 1;
+  const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(s, 3), {}, o);
+  det.Save(root_ / "det");
+  const LandmarkDetector back = LandmarkDetector::Load(root_ / "det");
+  const cv::Mat image = rec.LoadImage(5);
+  const auto a = det.DetectBest(image), b = back.DetectBest(image);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(a[0].score, b[0].score);
+  EXPECT_EQ(a[0].box.x, b[0].box.x);
+  EXPECT_EQ(back.model(3).threshold, det.model(3).threshold);
+  // Flip one byte of the weights: the checksum catches it.
+  std::string bytes = ReadFile(root_ / "det" / "weights.bin");
+  bytes[bytes.size() - 3] ^= 0x40;
+  WriteFileAtomic(root_ / "det" / "weights.bin", bytes);
+  EXPECT_THROW(LandmarkDetector::Load(root_ / "det"), Error);
+  EXPECT_THROW(LandmarkDetector::Load(root_ / "nothing"), Error);
+}
+
+TEST_F(DetectorTest, RejectsEmptyAndForeignLabels) {
+  SyntheticScene s;
+  s.frames = 6;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "rec", s, true, 2);
+  EXPECT_THROW(TrainDetector(rec, {}, {}, Options()), Error);
+  std::vector<LabelRow> labels = testing::SyntheticLabels(s);
+  labels.push_back({500, 0, {1, 1, 20, 20}, AnchorSource::kDetector});
+  try {
+    TrainDetector(rec, labels, {}, Options());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 500"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace slowmark

@@ -1,0 +1,267 @@
+// slowmark landmarks define|label|train|detect|views: the minimal-supervision pipeline of
+// ICIAP 2022 §3.1 and §3.3 (landmarks/*.h). docs/landmarks.md describes the files.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "anchors/anchors_csv.h"
+#include "core/error.h"
+#include "core/recording.h"
+#include "landmarks/define.h"
+#include "landmarks/detections.h"
+#include "landmarks/detector.h"
+#include "landmarks/labels.h"
+#include "landmarks/views.h"
+#include "tools/cli_common.h"
+
+namespace slowmark::cli {
+namespace {
+
+Box ParseBox(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream in(text);
+  for (std::string part; std::getline(in, part, ',');) {
+    try {
+      size_t used = 0;
+      v.push_back(std::stod(part, &used));
+      if (used != part.size()) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      throw UsageError("--box: '" + text + "' is not x,y,w,h (pixels)");
+    }
+  }
+  if (v.size() != 4) throw UsageError("--box: '" + text + "' is not x,y,w,h (pixels)");
+  return {v[0], v[1], v[2], v[3]};
+}
+
+// ---------------------------------------------------------------------------------------
+struct DefineArgs {
+  std::string recording, anchors, out, box, offset, name;
+  int anchor = -1, id = -1, random = 0;
+  long frame = -1;
+  double size = 1.0;
+  std::uint64_t seed = 1;
+  bool auto_mode = false, append = false;
+};
+
+void RunDefine(const DefineArgs& a) {
+  const int modes = int(!a.box.empty()) + int(!a.offset.empty()) + int(a.random > 0) + int(a.auto_mode);
+  if (modes != 1) throw UsageError("landmarks define: give exactly one of --box (with --frame), --offset, --random, --auto");
+  if (!a.box.empty() && a.frame < 0) throw UsageError("landmarks define: --box needs --frame F");
+  const Recording recording = ReadRecording(a.recording);
+  const std::vector<AnchorRow> anchors = ReadAnchors(a.anchors);
+  DefineContext c{&recording, &anchors, a.anchor, a.id, a.name};
+  std::vector<LandmarkSpec> added;
+  std::string note;
+  if (!a.box.empty()) {
+    added.push_back(DefineFromBox(c, a.frame, ParseBox(a.box)));
+  } else if (!a.offset.empty()) {
+    added.push_back(DefineFromOffset(c, a.offset, a.size));
+  } else if (a.random > 0) {
+    RandomRegionOptions o;
+    o.count = a.random;
+    o.random_seed = a.seed;
+    added = DefineRandom(c, o);
+  } else {
+    const AutoChoice choice = DefineAuto(c, AutoRegionOptions());
+    added.push_back(choice.spec);
+    note = " (distinctiveness " + std::to_string(choice.score) + " best of " + std::to_string(choice.candidates) +
+           " candidates)";
+  }
+  std::vector<LandmarkSpec> existing;
+  if (a.append && std::filesystem::exists(a.out)) existing = ReadLandmarks(a.out);
+  const std::vector<LandmarkSpec> all = AppendSpecs(existing, added);
+  WriteLandmarks(a.out, all);
+  for (size_t k = existing.size(); k < all.size(); ++k) {
+    const LandmarkSpec& s = all[k];
+    std::cout << "landmark " << s.id << " '" << s.name << "': anchor " << s.anchor << ", offset " << s.offset_x << ", "
+              << s.offset_y << ", size " << s.width << " x " << s.height << " anchor boxes (" << s.mode << ")" << note
+              << "\n";
+  }
+  std::cout << "wrote " << a.out << ": " << all.size() << " landmarks\n";
+}
+
+// ---------------------------------------------------------------------------------------
+struct LabelArgs {
+  std::string recording, anchors, landmarks, out, yolo, coco;
+};
+
+void RunLabel(const LabelArgs& a) {
+  const Recording recording = ReadRecording(a.recording);
+  const std::vector<AnchorRow> anchors = ReadAnchors(a.anchors);
+  const std::vector<LandmarkSpec> specs = ReadLandmarks(a.landmarks);
+  if (specs.empty()) throw Error(a.landmarks + ": no landmarks defined");
+  LabelReport report;
+  const std::vector<LabelRow> labels = GenerateLabels(recording, anchors, specs, &report);
+  WriteLabels(a.out, labels);
+  for (size_t k = 0; k < report.landmarks.size(); ++k)
+    std::cout << "landmark " << report.landmarks[k] << ": " << report.labels[k] << " labels (anchor known in "
+              << report.anchor_frames[k] << " frames, region outside the image in " << report.outside[k] << ")\n";
+  std::cout << "wrote " << a.out << ": " << labels.size() << " labels\n";
+  if (!a.yolo.empty()) {
+    ExportYolo(recording, labels, specs, a.yolo);
+    std::cout << "wrote YOLO labels to " << a.yolo << "\n";
+  }
+  if (!a.coco.empty()) {
+    ExportCoco(recording, labels, specs, a.coco);
+    std::cout << "wrote COCO annotations to " << a.coco << "\n";
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+struct TrainArgs {
+  std::string recording, labels, landmarks, out;
+  DetectorOptions options;
+  bool force = false;
+};
+
+void RunTrain(const TrainArgs& a) {
+  a.options.Check();
+  const Recording recording = ReadRecording(a.recording);
+  const std::vector<LabelRow> labels = ReadLabels(a.labels);
+  if (labels.empty()) throw Error(a.labels + ": the label set is empty (no labels to learn from)");
+  CheckLabelFrames(labels, a.labels, recording);
+  const std::vector<LandmarkSpec> specs = a.landmarks.empty() ? std::vector<LandmarkSpec>{} : ReadLandmarks(a.landmarks);
+  if (std::filesystem::exists(a.out) && !a.force)
+    throw Error(a.out + ": exists (use --force to replace it)");
+  TrainReport report;
+  const LandmarkDetector detector = TrainDetector(recording, labels, specs, a.options, &report);
+  detector.Save(a.out, a.force);
+  for (const LandmarkModel& m : detector.models())
+    std::cout << "landmark " << m.id << ": template " << m.cells_w << "x" << m.cells_h << " cells, " << m.positives
+              << " positives, " << m.negatives << " negatives, threshold " << m.threshold << "; validation ("
+              << m.validation_frames << " frames): recall " << m.validation_recall << ", precision "
+              << m.validation_precision << "\n";
+  std::cout << "wrote " << a.out << " (" << report.seconds << " s)\n";
+}
+
+// ---------------------------------------------------------------------------------------
+struct DetectArgs {
+  std::string recording, detector, out;
+  DetectRecordingOptions options;
+};
+
+void RunDetect(const DetectArgs& a) {
+  const Recording recording = ReadRecording(a.recording);
+  const LandmarkDetector detector = LandmarkDetector::Load(a.detector);
+  const std::vector<DetectionRow> rows = DetectRecording(recording, detector, a.options);
+  WriteDetections(a.out, rows);
+  std::cout << "wrote " << a.out << ": " << rows.size() << " detections over " << recording.frames.size() << " frames\n";
+}
+
+// ---------------------------------------------------------------------------------------
+struct ViewsArgs {
+  std::string recording, detector, detections, out;
+  ViewOptions options;
+};
+
+void RunViews(const ViewsArgs& a) {
+  a.options.Check();
+  const Recording recording = ReadRecording(a.recording);
+  const LandmarkDetector detector = LandmarkDetector::Load(a.detector);
+  std::vector<DetectionRow> detections;
+  if (a.detections.empty()) {
+    DetectRecordingOptions d;
+    d.threads = a.options.threads;
+    detections = DetectRecording(recording, detector, d);
+  } else {
+    detections = ReadDetections(a.detections);
+  }
+  const std::vector<ViewStream> streams = ExtractViewStreams(recording, detections, detector, a.options);
+  WriteViewStreams(a.out, recording, streams);
+  for (const ViewStream& s : streams)
+    std::cout << "landmark " << s.landmark << ": " << s.views.size() << " views in "
+              << (s.sequences.empty() ? 0 : s.sequences.back() + 1) << " sequences (view box " << s.view_w << " x "
+              << s.view_h << " px)\n";
+  std::cout << "wrote " << a.out << "\n";
+}
+
+}  // namespace
+
+void AddLandmarksCommand(CLI::App& app) {
+  CLI::App* group = app.add_subcommand(
+      "landmarks",
+      "Learn landmarks from anchors with minimal supervision (ICIAP 2022 §3.1, §3.3):\n"
+      "define a landmark once, label it in every frame, train a detector, detect, extract views.");
+  group->require_subcommand(1);
+
+  auto d = std::make_shared<DefineArgs>();
+  CLI::App* define = group->add_subcommand(
+      "define",
+      "Set a landmark relative to an anchor, once: (a) --frame F --box x,y,w,h; (c) --offset\n"
+      "above|below|left|right [--size S]; --random N --seed S; (b) --auto (most distinctive region).");
+  define->add_option("--recording", d->recording, "Recording folder")->required();
+  define->add_option("--anchors", d->anchors, "anchors.csv (slowmark anchors)")->required();
+  define->add_option("--anchor", d->anchor, "Anchor id")->required()->check(CLI::NonNegativeNumber);
+  define->add_option("--out", d->out, "landmarks.json to write")->required();
+  define->add_option("--frame", d->frame, "(a) frame id where --box is drawn");
+  define->add_option("--box", d->box, "(a) landmark box in that frame: x,y,w,h pixels");
+  define->add_option("--offset", d->offset, "(c) named fixed offset")->check(CLI::IsMember({"above", "below", "left", "right"}));
+  define->add_option("--size", d->size, "(c) region side, anchor-box units")->capture_default_str();
+  define->add_option("--random", d->random, "N random regions around the anchor")->check(CLI::PositiveNumber);
+  define->add_option("--seed", d->seed, "Random seed for --random")->capture_default_str();
+  define->add_flag("--auto", d->auto_mode, "(b) the most distinctive region around the anchor");
+  define->add_option("--id", d->id, "Landmark id (default: the next free one)");
+  define->add_option("--name", d->name, "Landmark name");
+  define->add_flag("--append", d->append, "Add to an existing landmarks.json");
+  define->callback([d]() { RunDefine(*d); });
+
+  auto l = std::make_shared<LabelArgs>();
+  CLI::App* label = group->add_subcommand(
+      "label", "Label every frame where the landmark's anchor is known and its region lies in the image.\n"
+               "Writes labels.csv: frame,landmark,x,y,w,h,source; optional YOLO and COCO export.");
+  label->add_option("--recording", l->recording, "Recording folder")->required();
+  label->add_option("--anchors", l->anchors, "anchors.csv")->required();
+  label->add_option("--landmarks", l->landmarks, "landmarks.json")->required();
+  label->add_option("--out", l->out, "labels.csv to write")->required();
+  label->add_option("--yolo", l->yolo, "Also export YOLO labels into this folder");
+  label->add_option("--coco", l->coco, "Also export COCO annotations to this JSON file");
+  label->callback([l]() { RunLabel(*l); });
+
+  auto t = std::make_shared<TrainArgs>();
+  CLI::App* train = group->add_subcommand(
+      "train", "Train the landmark detector (HOG + linear SVM per landmark, hard negative mining,\n"
+               "calibrated threshold) from labels.csv. Writes a model folder (model.json + weights.bin).");
+  train->add_option("--recording", t->recording, "Recording folder the labels belong to")->required();
+  train->add_option("--labels", t->labels, "labels.csv")->required();
+  train->add_option("--landmarks", t->landmarks, "landmarks.json (for names)");
+  train->add_option("--out", t->out, "Detector folder to write")->required();
+  train->add_option("--hard-rounds", t->options.hard_rounds, "Hard negative mining rounds")->capture_default_str();
+  train->add_option("--cell", t->options.cell, "HOG cell, px")->capture_default_str();
+  train->add_option("--template-cells", t->options.template_cells, "Template area, cells")->capture_default_str();
+  train->add_option("--svm-c", t->options.svm.c, "SVM C")->capture_default_str();
+  train->add_option("--quantile", t->options.threshold_quantile,
+                    "Threshold = this quantile of the validation frames' best false-window score")
+      ->capture_default_str();
+  train->add_option("--seed", t->options.random_seed, "Random seed (negative sampling)")->capture_default_str();
+  train->add_option("--threads", t->options.threads, "Worker threads (0 = all)")->capture_default_str();
+  train->add_flag("--force", t->force, "Replace the detector folder if it exists");
+  train->callback([t]() { RunTrain(*t); });
+
+  auto x = std::make_shared<DetectArgs>();
+  CLI::App* detect = group->add_subcommand(
+      "detect", "Detect the landmarks in every frame: one best box per landmark per frame, kept when its\n"
+                "score reaches the calibrated threshold. Writes detections.csv: frame,landmark,x,y,w,h,score.");
+  detect->add_option("--recording", x->recording, "Recording folder")->required();
+  detect->add_option("--detector", x->detector, "Detector folder (landmarks train)")->required();
+  detect->add_option("--out", x->out, "detections.csv to write")->required();
+  detect->add_flag("--all", x->options.all, "Also write the best box below the threshold");
+  detect->add_option("--threads", x->options.threads, "Worker threads (0 = all)")->capture_default_str();
+  detect->callback([x]() { RunDetect(*x); });
+
+  auto v = std::make_shared<ViewsArgs>();
+  CLI::App* views = group->add_subcommand(
+      "views", "Extract landmark views (ICIAP §3.3): each detection grown to its landmark's largest\n"
+               "training box, cropped across the seam, resized to 120x120; one view stream per landmark.");
+  views->add_option("--recording", v->recording, "Recording folder")->required();
+  views->add_option("--detector", v->detector, "Detector folder (view box sizes)")->required();
+  views->add_option("--detections", v->detections, "detections.csv (default: detect now)");
+  views->add_option("--out", v->out, "View stream folder to write")->required();
+  views->add_option("--size", v->options.size, "View side, px")->capture_default_str();
+  views->add_flag("--colour", v->options.colour, "BGR views (default grey)");
+  views->add_option("--max-gap", v->options.max_sequence_gap, "Frames between views of one sequence")->capture_default_str();
+  views->add_option("--threads", v->options.threads, "Worker threads (0 = all)")->capture_default_str();
+  views->callback([v]() { RunViews(*v); });
+}
+
+}  // namespace slowmark::cli
