@@ -9,3 +9,11 @@ add_executable(simgarden_bench simgarden_bench.cpp)
 target_link_libraries(simgarden_bench PRIVATE slowmark::simgarden benchmark::benchmark)
 add_executable(simgarden_tag_range simgarden_tag_range.cpp)
 target_link_libraries(simgarden_tag_range PRIVATE slowmark::simgarden slowmark::anchors)
+
+# binary-code prior (issue 6): lookup vs linear scan vs iterative sampling for 10^3..10^7 codes,
+# particle-filter time per viewpoint, GIST/encoding; binary_experiments runs the ICRA 2010
+# accuracy experiments on simulated recordings (bench/binary_experiments.sh).
+add_executable(binary_bench binary_bench.cpp)
+target_link_libraries(binary_bench PRIVATE slowmark::binary benchmark::benchmark)
+add_executable(binary_experiments binary_experiments.cpp)
+target_link_libraries(binary_experiments PRIVATE slowmark::binary)
