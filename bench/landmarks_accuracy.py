@@ -32,9 +32,16 @@ import sys
 import time
 
 
-def run(cmd, log):
+REUSE = False
+
+
+def run(cmd, log, output=None):
+    """Runs a slowmark command; with --reuse, skips it when `output` exists (still logged)."""
     print("+", " ".join(cmd), flush=True)
     log.append(" ".join(cmd))
+    if REUSE and output and os.path.exists(output):
+        print("  (reused existing %s)" % output, flush=True)
+        return None
     t0 = time.time()
     subprocess.run(cmd, check=True)
     return time.time() - t0
@@ -121,7 +128,10 @@ def main():
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--timing-frames", type=int, default=100)
     p.add_argument("--out", default="docs/results")
+    p.add_argument("--reuse", action="store_true", help="skip steps whose output exists (anchors, detector, detections)")
     a = p.parse_args()
+    global REUSE
+    REUSE = a.reuse
     sm = a.slowmark
     w = a.work
     os.makedirs(w, exist_ok=True)
@@ -138,8 +148,10 @@ def main():
             run([sm, "-q", "simulate", "--scene", "sim18", "--samples", str(a.samples), "--out", paths[k]] + opts, log)
     m = paths["map"]
     th = ["--threads", str(a.threads)]
-    run([sm, "-q", "anchors", "--recording", m, "--out", os.path.join(w, "anchors.csv")] + th, log)
-    run([sm, "-q", "anchors", "--no-track", "--recording", m, "--out", os.path.join(w, "anchors_detector.csv")] + th, log)
+    run([sm, "-q", "anchors", "--recording", m, "--out", os.path.join(w, "anchors.csv")] + th, log,
+        os.path.join(w, "anchors.csv"))
+    run([sm, "-q", "anchors", "--no-track", "--recording", m, "--out", os.path.join(w, "anchors_detector.csv")] + th, log,
+        os.path.join(w, "anchors_detector.csv"))
     truth = read_truth(m)
     width = json.load(open(os.path.join(m, "recording.json")))["camera"]["width"]
     anchors = read_rows(os.path.join(w, "anchors.csv"), "id")
@@ -171,11 +183,13 @@ def main():
         results["labels"][name] = {i: label_figures(labels, truth, i, width) for i in (0, 1, 2)}
     det = os.path.join(w, "detector")
     train_s = run([sm, "-q", "landmarks", "train", "--recording", m, "--labels", os.path.join(w, "labels_tracker.csv"),
-                   "--landmarks", lm_json, "--out", det, "--force"] + th, log)
+                   "--landmarks", lm_json, "--out", det, "--force"] + th, log, os.path.join(det, "model.json"))
     for k in ("test", "test_other"):
         out = os.path.join(w, "detections_%s.csv" % k)
-        run([sm, "-q", "landmarks", "detect", "--recording", paths[k], "--detector", det, "--out", out] + th, log)
-        dets = read_rows(out, "landmark")
+        run([sm, "-q", "landmarks", "detect", "--recording", paths[k], "--detector", det, "--out", out, "--all"] + th, log,
+            out)
+        thresholds = {m["id"]: m["threshold"] for m in json.load(open(os.path.join(det, "model.json")))["landmarks"]}
+        dets = {k: v for k, v in read_rows(out, "landmark").items() if float(v[1]["score"]) >= thresholds[k[0]]}
         t = read_truth(paths[k])
         results["detection"][k] = {i: detection_figures(dets, t, i, width) for i in (0, 1, 2)}
     # Timing: one thread, the first timing_frames frames of the test recording (JPEG decoding included).
@@ -244,9 +258,9 @@ def write_report(a, r, log, paths):
                                                                    100 * d["recall"], 100 * d["precision"], bins))
         L.append("")
     L.append("## Speed\n")
+    train = "%.0f s" % r["train_seconds"] if r["train_seconds"] is not None else "not re-measured (--reuse)"
     L.append("Detection time: %.1f ms per 1440x240 frame for 3 landmarks on one thread (JPEG decoding included; "
-             "target <= 50 ms). Training: %.0f s on %d threads.\n" % (r["timing_ms_per_frame"], r["train_seconds"],
-                                                                      a.threads))
+             "target <= 50 ms). Training: %s on %d threads.\n" % (r["timing_ms_per_frame"], train, a.threads))
     L.append("## Detector models\n")
     L.append("| landmark | template (cells) | box heights in training (px) | threshold | validation recall | "
              "validation precision |")
