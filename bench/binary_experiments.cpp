@@ -247,8 +247,8 @@ int main(int argc, char** argv) try {
 
   // --- Success ratio vs bits ---------------------------------------------------------------
   md << "\n## Success ratio vs number of bits (§IV-A, Fig. 5 right)\n\n10,000 particles. "
-        "Cells: success ratio (median final error, m).\n\n| bits | c_L = 2 | c_L = " << best_c
-     << " | bytes per landmark |\n|---|---|---|---|\n";
+        "Cells: success ratio (median final error, m).\n\n| bits | c_L = 2 | c_L = 8"
+        " | bytes per landmark |\n|---|---|---|---|\n";
   J["bits"] = nlohmann::json::array();
   const std::vector<int> bit_counts = quick ? std::vector<int>{16, 32} : std::vector<int>{8, 16, 24, 32, 48, 64};
   for (int k : bit_counts) {
@@ -256,7 +256,7 @@ int main(int argc, char** argv) try {
     const BinaryMap m = LocationMap(map, h);
     const RunSequence s = Sequence(loc, h);
     md << "| " << k << " |";
-    for (double c : {2.0, best_c}) {
+    for (double c : {2.0, 8.0}) {
       LocalizationTaskOptions o = tasks;
       o.filter.c_l = c;
       const TaskReport r = RunLocalizationTasks(m, s, o);

@@ -63,14 +63,14 @@ TaskReport RunLocalizationTasks(const BinaryMap& map, const RunSequence& run,
           const long prev = f - options.viewpoint_stride;
           if (options.use_odometry) {
             motion.odometry_delta = RelativePose(run.odometry[size_t(prev)], run.odometry[size_t(f)]);
-          } else if (!run.moving.empty()) {
-            // Moving when any frame since the previous viewpoint moved.
-            bool any = false, known = false;
-            for (long g = prev + 1; g <= f; ++g)
-              if (run.moving[size_t(g)]) known = true, any = any || *run.moving[size_t(g)];
-            if (known) motion.moving = any;
+            filter.Motion(motion);
+          } else {
+            // One motion-bit step per frame since the previous viewpoint.
+            for (long g = prev + 1; g <= f; ++g) {
+              motion.moving = run.moving.empty() ? std::nullopt : run.moving[size_t(g)];
+              filter.Motion(motion);
+            }
           }
-          filter.Motion(motion);
         }
         filter.Perception(run.codes[size_t(f)]);
         filter.SensorReset(run.codes[size_t(f)]);
