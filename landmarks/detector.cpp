@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
@@ -35,14 +36,22 @@ double Wrap(double x, double width) {
 struct Level {
   double scale = 1;     // nominal: level = image / scale
   double sx = 1, sy = 1;  // original px per level px
+  double y0 = 0;        // original row of the level's first pixel row (the level covers a row band)
   int rows = 0, cols = 0, ext_cols = 0;
   std::vector<float> ext;  // rows × ext_cols × kHogDims
   const float* At(int r, int c) const { return ext.data() + (size_t(r) * ext_cols + c) * kHogDims; }
 };
 
-Level MakeLevel(const cv::Mat& image, double scale, int cell, bool wrap, int max_tw) {
+// The level of rows [y0, y1) of the image (whole rows when y1 <= y0).
+Level MakeLevel(const cv::Mat& full, double scale, int cell, bool wrap, int max_tw, int y0 = 0, int y1 = 0) {
   Level level;
   level.scale = scale;
+  if (y1 <= y0) {
+    y0 = 0;
+    y1 = full.rows;
+  }
+  const cv::Mat image = full.rowRange(y0, y1);
+  level.y0 = y0;
   const int lw = std::max(cell, int(std::lround(image.cols / scale / cell)) * cell);
   const int lh = std::max(cell, int(std::lround(image.rows / scale)));
   cv::Mat resized;
@@ -66,38 +75,87 @@ Level MakeLevel(const cv::Mat& image, double scale, int cell, bool wrap, int max
   return level;
 }
 
-// Template height of a model at a level, in original px.
-double TemplateHeight(const LandmarkModel& m, const Level& level, int cell) { return m.cells_h * cell * level.sy; }
+
+double SmallestAugment(const DetectorOptions& o) {
+  double a = 1;
+  for (double s : o.augment_scales) a = std::min(a, s);
+  return a;
+}
 
 bool ModelUsesScale(const LandmarkModel& m, double scale, const DetectorOptions& o) {
   const double h = m.cells_h * o.cell * scale;  // approximately the template height in px
   const double slack = std::sqrt(o.scale_step);
-  return h >= m.min_box_h * o.min_scale_factor / slack && h <= m.max_box_h * o.max_scale_factor * slack;
+  return h >= m.min_box_h * SmallestAugment(o) * o.min_scale_factor / slack &&
+         h <= m.max_box_h * o.max_scale_factor * slack;
+}
+
+// Row prior (a camera at a fixed height): a box of height h has its centre near row
+// a + b·h, within tolerance + frac·h. Returns the allowed centre rows [lo, hi].
+std::pair<double, double> CentreRange(const LandmarkModel& m, double h, const DetectorOptions& o, int image_rows) {
+  if (!o.row_prior || !(m.prior_tolerance > 0)) return {-1e9, 1e9};
+  const double c = m.prior_a + m.prior_b * h, tol = m.prior_tolerance + o.prior_tolerance_fraction * h;
+  (void)image_rows;
+  return {c - tol, c + tol};
+}
+
+// Original rows a level at `scale` needs for model m (window rows plus 2 cells of context),
+// clamped to the image; empty (first >= second) when no window fits.
+std::pair<int, int> RowBand(const LandmarkModel& m, double scale, const DetectorOptions& o, int image_rows) {
+  const double h = m.cells_h * o.cell * scale;
+  const auto [lo, hi] = CentreRange(m, h, o, image_rows);
+  const double pad = 2 * o.cell * scale + 2;
+  const int y0 = std::max(0, int(std::floor(lo - h / 2 - pad)));
+  const int y1 = std::min(image_rows, int(std::ceil(hi + h / 2 + pad)));
+  return {y0, y1};
 }
 
 Box WindowBox(const LandmarkModel& m, const Level& level, int r, int c, int cell, double pano_width) {
-  Box b{c * cell * level.sx, r * cell * level.sy, m.cells_w * cell * level.sx, m.cells_h * cell * level.sy};
+  Box b{c * cell * level.sx, level.y0 + r * cell * level.sy, m.cells_w * cell * level.sx, m.cells_h * cell * level.sy};
   if (pano_width > 0) b.x = Wrap(b.x, pano_width);
   return b;
 }
 
-// Calls visit(r, c, score) for every window of model m at the level.
-template <typename Visit>
-void Scan(const LandmarkModel& m, const Level& level, bool wrap, Visit&& visit) {
+// Window rows [r0, r1) of model m at the level whose centres obey the row prior.
+std::pair<int, int> WindowRows(const LandmarkModel& m, const Level& level, const DetectorOptions& o, int image_rows) {
   const int rows = level.rows - m.cells_h + 1;
+  const double h = m.cells_h * o.cell * level.sy;
+  const auto [lo, hi] = CentreRange(m, h, o, image_rows);
+  // centre(r) = y0 + (r·cell + cells_h·cell/2)·sy
+  const double step = o.cell * level.sy, off = level.y0 + 0.5 * h;
+  const int r0 = std::max(0, int(std::ceil((lo - off) / step)));
+  const int r1 = std::min(rows, int(std::floor((hi - off) / step)) + 1);
+  return {r0, std::max(r0, r1)};
+}
+
+// Calls visit(r, c, score) for every window of model m at the level within the row prior.
+// The scores are one matrix product per level: P = W (cells_h·cells_w × 31) · F (31 × cells),
+// then score(r, c) = b + Σ_dy,dx P[(dy, dx), (r + dy, c + dx)].
+template <typename Visit>
+void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorOptions& o, int image_rows,
+          Visit&& visit) {
+  const auto [r0, r1] = WindowRows(m, level, o, image_rows);
   const int cols = wrap ? level.cols : level.cols - m.cells_w + 1;
-  if (rows <= 0 || cols <= 0) return;
-  const int row_len = m.cells_w * kHogDims;
-  std::vector<float> scores(size_t(rows) * cols, m.bias);
-  for (int dy = 0; dy < m.cells_h; ++dy) {
-    const Eigen::Map<const Eigen::VectorXf> w(m.weights.data() + size_t(dy) * row_len, row_len);
-    for (int r = 0; r < rows; ++r) {
-      float* out = &scores[size_t(r) * cols];
-      for (int c = 0; c < cols; ++c) out[c] += w.dot(Eigen::Map<const Eigen::VectorXf>(level.At(r + dy, c), row_len));
-    }
+  if (r1 <= r0 || cols <= 0) return;
+  const int taps = m.cells_w * m.cells_h;
+  const int band_rows = r1 - r0 + m.cells_h - 1;
+  const long n = long(band_rows) * level.ext_cols;
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Map<const RowMajor> w(m.weights.data(), taps, kHogDims);
+  const Eigen::Map<const Eigen::MatrixXf> f(level.At(r0, 0), kHogDims, n);
+  thread_local RowMajor p;
+  p.noalias() = w * f;  // taps × n
+  thread_local std::vector<float> scores;
+  scores.assign(size_t(cols), 0.f);
+  for (int r = r0; r < r1; ++r) {
+    std::fill(scores.begin(), scores.end(), m.bias);
+    for (int dy = 0; dy < m.cells_h; ++dy)
+      for (int dx = 0; dx < m.cells_w; ++dx) {
+        const float* src = p.data() + size_t(dy * m.cells_w + dx) * size_t(n) + size_t(r - r0 + dy) * level.ext_cols + dx;
+        float* out = scores.data();
+        for (int c = 0; c < cols; ++c) out[c] += src[c];
+      }
+    for (int c = 0; c < cols; ++c) visit(r, c, scores[size_t(c)]);
   }
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) visit(r, c, scores[size_t(r) * cols + c]);
 }
 
 std::vector<float> Window(const LandmarkModel& m, const Level& level, int r, int c) {
@@ -110,7 +168,7 @@ std::vector<float> Window(const LandmarkModel& m, const Level& level, int r, int
 std::vector<double> ScalesFor(const std::vector<LandmarkModel>& models, const DetectorOptions& o, int image_height) {
   double lo = 1e30, hi = 0;
   for (const LandmarkModel& m : models) {
-    lo = std::min(lo, m.min_box_h * o.min_scale_factor / (m.cells_h * o.cell));
+    lo = std::min(lo, m.min_box_h * SmallestAugment(o) * o.min_scale_factor / (m.cells_h * o.cell));
     hi = std::max(hi, std::min(m.max_box_h * o.max_scale_factor / (m.cells_h * o.cell),
                                double(image_height) / (m.cells_h * o.cell)));
   }
@@ -125,13 +183,31 @@ struct Pyramid {
   std::vector<Level> levels;
 };
 
+// One level per scale that some model uses, covering the union of the models' row bands.
 Pyramid MakePyramid(const cv::Mat& image, const std::vector<double>& scales, const DetectorOptions& o, bool wrap,
-                    int max_tw) {
+                    const std::vector<const LandmarkModel*>& models) {
   Pyramid p;
+  int max_tw = 1;
+  for (const LandmarkModel* m : models) max_tw = std::max(max_tw, m->cells_w);
+  std::vector<std::pair<double, std::pair<int, int>>> wanted;
   for (double s : scales) {
     if (image.rows / s < o.cell * 2 || image.cols / s < o.cell * 2) continue;
-    p.levels.push_back(MakeLevel(image, s, o.cell, wrap, max_tw));
+    int y0 = image.rows, y1 = 0;
+    for (const LandmarkModel* m : models) {
+      if (!ModelUsesScale(*m, s, o)) continue;
+      const auto [a, b] = RowBand(*m, s, o, image.rows);
+      if (b - a < m->cells_h * o.cell * s) continue;
+      y0 = std::min(y0, a);
+      y1 = std::max(y1, b);
+    }
+    if (y1 > y0) wanted.push_back({s, {y0, y1}});
   }
+  p.levels.resize(wanted.size());
+  cv::parallel_for_(cv::Range(0, int(wanted.size())), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k)
+      p.levels[size_t(k)] = MakeLevel(image, wanted[size_t(k)].first, o.cell, wrap, max_tw,
+                                      wanted[size_t(k)].second.first, wanted[size_t(k)].second.second);
+  });
   return p;
 }
 
@@ -143,11 +219,11 @@ struct Best {
 
 // Best window of model m over a pyramid; `exclude` (IoU >= negative_iou) is skipped when given.
 Best BestWindow(const LandmarkModel& m, const Pyramid& p, const DetectorOptions& o, double pano_width,
-                const Box* exclude = nullptr) {
+                int image_rows, const Box* exclude = nullptr) {
   Best best;
   for (const Level& level : p.levels) {
     if (!ModelUsesScale(m, level.scale, o)) continue;
-    Scan(m, level, pano_width > 0, [&](int r, int c, float s) {
+    Scan(m, level, pano_width > 0, o, image_rows, [&](int r, int c, float s) {
       if (s <= best.score) return;
       const Box b = WindowBox(m, level, r, c, o.cell, pano_width);
       if (exclude && IoU(b, *exclude, pano_width) >= o.negative_iou) return;
@@ -180,6 +256,9 @@ void DetectorOptions::Check() const {
   CheckOption(validation_every >= 2, "DetectorOptions", "validation_every", "must be >= 2", validation_every);
   CheckOption(threshold_quantile > 0 && threshold_quantile <= 1, "DetectorOptions", "threshold_quantile",
               "must be in (0, 1]", threshold_quantile);
+  CheckOption(prior_min_tolerance > 0, "DetectorOptions", "prior_min_tolerance", "must be > 0 px", prior_min_tolerance);
+  CheckOption(prior_tolerance_fraction >= 0, "DetectorOptions", "prior_tolerance_fraction", "must be >= 0",
+              prior_tolerance_fraction);
   CheckOption(threads >= 0, "DetectorOptions", "threads", "must be >= 0", threads);
   svm.Check();
 }
@@ -204,12 +283,12 @@ std::vector<LandmarkDetection> LandmarkDetector::DetectBest(const cv::Mat& image
                 ", the detector was trained on " + std::to_string(camera_.width) + "x" + std::to_string(camera_.height));
   const bool wrap = camera_.type == CameraModelType::kPanorama;
   const double pano_width = wrap ? camera_.width : 0.0;
-  int max_tw = 1;
-  for (const LandmarkModel& m : models_) max_tw = std::max(max_tw, m.cells_w);
-  const Pyramid pyramid = MakePyramid(image, LevelScales(), options_, wrap, max_tw);
+  std::vector<const LandmarkModel*> models;
+  for (const LandmarkModel& m : models_) models.push_back(&m);
+  const Pyramid pyramid = MakePyramid(image, LevelScales(), options_, wrap, models);
   std::vector<LandmarkDetection> out;
   for (const LandmarkModel& m : models_) {
-    const Best best = BestWindow(m, pyramid, options_, pano_width);
+    const Best best = BestWindow(m, pyramid, options_, pano_width, image.rows);
     if (!best.found) continue;
     out.push_back({m.id, best.box, best.score, best.score >= m.threshold});
   }
@@ -242,6 +321,9 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"negative_iou", o.negative_iou},
           {"validation_every", o.validation_every},
           {"threshold_quantile", o.threshold_quantile},
+          {"row_prior", o.row_prior},
+          {"prior_min_tolerance", o.prior_min_tolerance},
+          {"prior_tolerance_fraction", o.prior_tolerance_fraction},
           {"svm", {{"c", o.svm.c}, {"positive_weight", o.svm.positive_weight}, {"max_epochs", o.svm.max_epochs},
                    {"tolerance", o.svm.tolerance}, {"bias_feature", o.svm.bias_feature}}},
           {"random_seed", o.random_seed}};
@@ -275,6 +357,9 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.negative_iou = JsonGet<double>(j, "negative_iou", where);
   o.validation_every = JsonGet<int>(j, "validation_every", where);
   o.threshold_quantile = JsonGet<double>(j, "threshold_quantile", where);
+  o.row_prior = JsonGet<bool>(j, "row_prior", where);
+  o.prior_min_tolerance = JsonGet<double>(j, "prior_min_tolerance", where);
+  o.prior_tolerance_fraction = JsonGet<double>(j, "prior_tolerance_fraction", where);
   const nlohmann::json svm = JsonGet<nlohmann::json>(j, "svm", where);
   o.svm.c = JsonGet<double>(svm, "c", where + " svm");
   o.svm.positive_weight = JsonGet<double>(svm, "positive_weight", where + " svm");
@@ -306,6 +391,7 @@ void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) co
                          {"box_height_range", {m.min_box_h, m.max_box_h}},
                          {"max_box_width", m.max_box_w},
                          {"view_box", {m.view_w, m.view_h}},
+                         {"row_prior", {m.prior_a, m.prior_b, m.prior_tolerance}},
                          {"positives", m.positives},
                          {"negatives", m.negatives},
                          {"validation", {{"frames", m.validation_frames},
@@ -338,7 +424,8 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
   if (!j.is_object() || j.value("format", "") != kFormat)
     throw Error(manifest + ": field 'format': not a landmark detector (expected \"" + std::string(kFormat) + "\")");
   if (JsonGet<int>(j, "format_version", manifest) != kDetectorFormatVersion)
-    throw Error(manifest + ": field 'format_version': must be " + std::to_string(kDetectorFormatVersion));
+    throw Error(manifest + ": field 'format_version': must be " + std::to_string(kDetectorFormatVersion) + ", found " +
+                j.at("format_version").dump() + " (a model from another slowmark version: train it again)");
   const DetectorOptions options = OptionsFromJson(JsonGet<nlohmann::json>(j, "options", manifest), manifest + " options");
   const CameraModel camera = CameraModel::FromJson(JsonGet<nlohmann::json>(j, "camera", manifest), manifest);
   const std::string weights_file = (dir / kWeightsFile).string();
@@ -375,6 +462,12 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
     if (view.size() != 2 || !(view[0] > 0) || !(view[1] > 0)) throw Error(where + ": field 'view_box': must be [w, h] px > 0");
     m.view_w = view[0];
     m.view_h = view[1];
+    const auto prior = JsonGet<std::vector<double>>(l, "row_prior", where);
+    if (prior.size() != 3 || !std::isfinite(prior[0]) || !std::isfinite(prior[1]) || !(prior[2] >= 0))
+      throw Error(where + ": field 'row_prior': must be [a, b, tolerance] (centre row = a + b * height, px)");
+    m.prior_a = prior[0];
+    m.prior_b = prior[1];
+    m.prior_tolerance = prior[2];
     m.positives = JsonGet<long>(l, "positives", where);
     m.negatives = JsonGet<long>(l, "negatives", where);
     const nlohmann::json v = JsonGet<nlohmann::json>(l, "validation", where);
@@ -413,6 +506,7 @@ class ModelTrainer {
   }
 
   LandmarkModel Train() {
+    FitPrior();
     SplitFrames();
     CollectInitial();
     Fit();
@@ -427,8 +521,19 @@ class ModelTrainer {
  private:
   std::vector<double> Scales(double image_height) const { return ScalesFor({m_}, o_, int(image_height)); }
 
-  Pyramid PyramidOf(const cv::Mat& image) const {
-    return MakePyramid(image, Scales(image.rows), o_, wrap_, m_.cells_w);
+  Pyramid PyramidOf(const cv::Mat& image) const { return MakePyramid(image, Scales(image.rows), o_, wrap_, {&m_}); }
+
+  // The scale of the level set closest to a template height h (px); 0 when none is within a step.
+  double ScaleFor(double h, int image_rows) const {
+    double best = 0, best_err = 1e30;
+    for (double s : Scales(image_rows)) {
+      const double err = std::abs(std::log(m_.cells_h * o_.cell * s / h));
+      if (err < best_err) {
+        best_err = err;
+        best = s;
+      }
+    }
+    return best_err <= std::log(o_.scale_step) ? best : 0.0;
   }
 
   void SplitFrames() {
@@ -437,29 +542,59 @@ class ModelTrainer {
     if (train_.empty()) std::swap(train_, validation_);
   }
 
-  // The window of the level and position closest to `box` (nullopt when none fits).
-  std::optional<std::vector<float>> Positive(const Pyramid& p, const Box& box) const {
-    const Level* best = nullptr;
-    double best_err = 1e30;
-    for (const Level& level : p.levels) {
-      if (!ModelUsesScale(m_, level.scale, o_)) continue;
-      const double err = std::abs(std::log(TemplateHeight(m_, level, o_.cell) / box.h));
-      if (err < best_err) {
-        best_err = err;
-        best = &level;
-      }
-    }
-    if (!best || best_err > std::log(o_.scale_step)) return std::nullopt;
-    const double cx = box.CenterX() / (o_.cell * best->sx) - 0.5 * m_.cells_w;
-    const double cy = box.CenterY() / (o_.cell * best->sy) - 0.5 * m_.cells_h;
+  // The window closest to `box` at the level (of the detection level set) closest to its
+  // height, computed on the rows around the box only (nullopt when none fits).
+  std::optional<std::vector<float>> Positive(const cv::Mat& image, const Box& box) const {
+    const double s = ScaleFor(box.h, image.rows);
+    if (!(s > 0)) return std::nullopt;
+    const double pad = (2 + m_.cells_h) * o_.cell * s;
+    const int y0 = std::max(0, int(std::floor(box.CenterY() - pad)));
+    const int y1 = std::min(image.rows, int(std::ceil(box.CenterY() + pad)));
+    const Level level = MakeLevel(image, s, o_.cell, wrap_, m_.cells_w, y0, y1);
+    const double cx = box.CenterX() / (o_.cell * level.sx) - 0.5 * m_.cells_w;
+    const double cy = (box.CenterY() - level.y0) / (o_.cell * level.sy) - 0.5 * m_.cells_h;
     int c = int(std::lround(cx)), r = int(std::lround(cy));
-    if (r < 0 || r + m_.cells_h > best->rows) return std::nullopt;
+    if (r < 0 || r + m_.cells_h > level.rows) return std::nullopt;
     if (wrap_) {
-      c = ((c % best->cols) + best->cols) % best->cols;
-    } else if (c < 0 || c + m_.cells_w > best->cols) {
+      c = ((c % level.cols) + level.cols) % level.cols;
+    } else if (c < 0 || c + m_.cells_w > level.cols) {
       return std::nullopt;
     }
-    return Window(m_, *best, r, c);
+    return Window(m_, level, r, c);
+  }
+
+  // Fits the row prior (centre row = a + b·height) to the labels, robustly.
+  void FitPrior() {
+    std::vector<std::pair<double, double>> pts;
+    for (const auto& f : frames_) pts.push_back({f.second.h, f.second.CenterY()});
+    auto fit = [&](const std::vector<std::pair<double, double>>& v) {
+      double mx = 0, my = 0;
+      for (const auto& [h, c] : v) mx += h, my += c;
+      mx /= double(v.size());
+      my /= double(v.size());
+      double sxx = 0, sxy = 0;
+      for (const auto& [h, c] : v) sxx += (h - mx) * (h - mx), sxy += (h - mx) * (c - my);
+      m_.prior_b = sxx > 1e-6 * double(v.size()) ? sxy / sxx : 0.0;
+      m_.prior_a = my - m_.prior_b * mx;
+    };
+    auto sigma = [&](const std::vector<std::pair<double, double>>& v) {
+      std::vector<double> r;
+      for (const auto& [h, c] : v) r.push_back(std::abs(c - m_.prior_a - m_.prior_b * h));
+      std::nth_element(r.begin(), r.begin() + long(r.size() / 2), r.end());
+      return 1.4826 * r[r.size() / 2];
+    };
+    fit(pts);
+    const double s0 = std::max(1.0, sigma(pts));
+    std::vector<std::pair<double, double>> inliers;
+    for (const auto& p : pts)
+      if (std::abs(p.second - m_.prior_a - m_.prior_b * p.first) <= 3 * s0) inliers.push_back(p);
+    if (inliers.size() >= 3) fit(inliers);
+    m_.prior_tolerance = std::max(o_.prior_min_tolerance, 3 * sigma(inliers.size() >= 3 ? inliers : pts));
+  }
+
+  bool FitsPrior(const Box& box) const {
+    const auto [lo, hi] = CentreRange(m_, box.h, o_, 0);
+    return box.CenterY() >= lo && box.CenterY() <= hi;
   }
 
   void CollectInitial() {
@@ -469,23 +604,26 @@ class ModelTrainer {
       const auto& [index, box] = train_[size_t(k)];
       const cv::Mat image = rec_.LoadImage(index);
       const Pyramid p = PyramidOf(image);
-      if (auto f = Positive(p, box)) per_frame[size_t(k)].Add(*f, 1);
-      for (double a : o_.augment_scales) {
-        cv::Mat small;
-        cv::resize(image, small, cv::Size(), a, a, cv::INTER_AREA);
-        const Box sbox{box.x * small.cols / image.cols, box.y * small.rows / image.rows, box.w * small.cols / image.cols,
-                       box.h * small.rows / image.rows};
-        if (sbox.h < m_.min_box_h * o_.min_scale_factor) continue;
-        const Pyramid sp = MakePyramid(small, Scales(small.rows), o_, wrap_, m_.cells_w);
-        if (auto f = Positive(sp, sbox)) per_frame[size_t(k)].Add(*f, 1);
+      if (FitsPrior(box)) {
+        if (auto f = Positive(image, box)) per_frame[size_t(k)].Add(*f, 1);
+        for (double a : o_.augment_scales) {
+          // A far view: the frame shrunk by a (area averaging), the box with it.
+          cv::Mat small;
+          cv::resize(image, small, cv::Size(), a, a, cv::INTER_AREA);
+          const Box sbox{box.x * small.cols / image.cols, box.y * small.rows / image.rows,
+                         box.w * small.cols / image.cols, box.h * small.rows / image.rows};
+          if (auto f = Positive(small, sbox)) per_frame[size_t(k)].Add(*f, 1);
+        }
       }
       std::mt19937_64 rng(o_.random_seed * 7919 + index);
-      for (int n = 0, tries = 0; n < o_.random_negatives && tries < 50 * o_.random_negatives; ++tries) {
+      for (int n = 0, tries = 0; !p.levels.empty() && n < o_.random_negatives && tries < 50 * o_.random_negatives;
+           ++tries) {
         const Level& level = p.levels[rng() % p.levels.size()];
         if (!ModelUsesScale(m_, level.scale, o_)) continue;
-        const int rows = level.rows - m_.cells_h + 1, cols = wrap_ ? level.cols : level.cols - m_.cells_w + 1;
-        if (rows <= 0 || cols <= 0) continue;
-        const int r = int(rng() % unsigned(rows)), c = int(rng() % unsigned(cols));
+        const auto [r0, r1] = WindowRows(m_, level, o_, image.rows);
+        const int cols = wrap_ ? level.cols : level.cols - m_.cells_w + 1;
+        if (r1 <= r0 || cols <= 0) continue;
+        const int r = r0 + int(rng() % unsigned(r1 - r0)), c = int(rng() % unsigned(cols));
         if (IoU(WindowBox(m_, level, r, c, o_.cell, pano_width_), box, pano_width_) >= o_.negative_iou) continue;
         per_frame[size_t(k)].Add(Window(m_, level, r, c), -1);
         ++n;
@@ -522,7 +660,8 @@ class ModelTrainer {
                       long(order.size()), ProgressFor());
     ParallelTasks(int(order.size()), o_.threads, [&](int k) {
       const auto& [index, box] = train_[order[size_t(k)]];
-      const Pyramid p = PyramidOf(rec_.LoadImage(index));
+      const cv::Mat image = rec_.LoadImage(index);
+      const Pyramid p = PyramidOf(image);
       struct Hit {
         float score;
         const Level* level;
@@ -532,7 +671,7 @@ class ModelTrainer {
       std::vector<Hit> hits;
       for (const Level& level : p.levels) {
         if (!ModelUsesScale(m_, level.scale, o_)) continue;
-        Scan(m_, level, wrap_, [&](int r, int c, float s) {
+        Scan(m_, level, wrap_, o_, image.rows, [&](int r, int c, float s) {
           if (s > -1.0f) hits.push_back({s, &level, r, c, {}});
         });
       }
@@ -563,9 +702,10 @@ class ModelTrainer {
     Progress progress("train landmark " + std::to_string(m_.id) + ": calibration", long(frames.size()), ProgressFor());
     ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
       const auto& [index, box] = frames[size_t(k)];
-      const Pyramid p = PyramidOf(rec_.LoadImage(index));
-      const Best best = BestWindow(m_, p, o_, pano_width_);
-      const Best wrong = BestWindow(m_, p, o_, pano_width_, &box);
+      const cv::Mat image = rec_.LoadImage(index);
+      const Pyramid p = PyramidOf(image);
+      const Best best = BestWindow(m_, p, o_, pano_width_, image.rows);
+      const Best wrong = BestWindow(m_, p, o_, pano_width_, image.rows, &box);
       best_score[size_t(k)] = best.score;
       correct[size_t(k)] = best.found && IoU(best.box, box, pano_width_) >= 0.5;
       false_score[size_t(k)] = wrong.found ? wrong.score : -1e30;

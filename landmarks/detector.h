@@ -8,6 +8,12 @@
 // aspect from the median training box); on a panorama the windows wrap around the seam, so a
 // landmark crossing it is found whole. The result is one best box per landmark per frame with
 // its SVM score; it is accepted when the score reaches the landmark's calibrated threshold.
+// Row prior (row_prior): the camera rides at a fixed height, so a landmark's box centre row is
+// close to a + b·(box height) (a: the horizon, b: the landmark's height over the camera in box
+// heights); a and b are fitted robustly to the training labels, and each level only computes
+// HOG on, and scans, the rows where some model's windows of that size may lie. Levels below
+// scale 1 (min_level_scale) upsample the image so that boxes of 10-20 px are searched.
+// Scoring is one matrix product per level and model (W · F over the level's band).
 //
 // Training, per landmark: labelled frames are split into training and validation frames
 // (every k-th). Positives are the windows of the pyramid level and position closest to each
@@ -21,8 +27,8 @@
 // threshold is its `threshold_quantile` quantile, so about (1 − quantile) of such frames give
 // a false detection. Validation recall and precision at that threshold go in the model.
 //
-// Model folder (DESIGN.md §4): model.json (format "slowmark-landmark-detector", version 1,
-// the options, per landmark its template, threshold, box sizes, validation figures, and the
+// Model folder (DESIGN.md §4): model.json (format "slowmark-landmark-detector", version 2,
+// the options, per landmark its template, threshold, box sizes, row prior, validation figures, and the
 // byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (landmarks/array_file.h:
 // per landmark "w<id>" f32 cells_h × cells_w × 31 and "b<id>" f32 1). Saved atomically.
 #pragma once
@@ -40,7 +46,7 @@
 
 namespace slowmark {
 
-inline constexpr int kDetectorFormatVersion = 1;
+inline constexpr int kDetectorFormatVersion = 2;
 
 struct DetectorOptions {
   int cell = 4;                       // HOG cell side, px
@@ -49,8 +55,11 @@ struct DetectorOptions {
   double scale_step = 1.1892;         // pyramid step (2^(1/4))
   double min_scale_factor = 0.7;      // search boxes down to this × the smallest training box
   double max_scale_factor = 1.5;      // and up to this × the largest
-  double min_level_scale = 1.0;       // smallest level scale (level = image / scale; < 1 upsamples)
-  std::vector<double> augment_scales = {};  // extra positives from the frame scaled by these (< 1)
+  double min_level_scale = 0.5;       // smallest level scale (level = image / scale; < 1 upsamples)
+  std::vector<double> augment_scales = {0.3, 0.45, 0.65};  // extra positives from the frame scaled by these (< 1)
+  bool row_prior = true;              // search only rows where a box of that height occurs (fixed camera height)
+  double prior_min_tolerance = 6;     // px: least allowed deviation of a box centre from the prior row
+  double prior_tolerance_fraction = 0.3;  // plus this × the box height
   int max_positive_frames = 300;      // labelled frames used per landmark (evenly subsampled)
   int random_negatives = 8;           // random negatives per training frame
   int hard_rounds = 2;                // hard negative mining rounds
@@ -83,6 +92,9 @@ struct LandmarkModel {
   double min_box_h = 0, max_box_h = 0;  // training label heights, px
   double max_box_w = 0;           // largest training label width, px (views)
   double view_w = 0, view_h = 0;  // view box: the largest training box size (ICIAP §3.3)
+  // Row prior: a box of height h (px) has its centre at row prior_a + prior_b·h, within
+  // prior_tolerance + prior_tolerance_fraction·h px (fitted robustly to the training labels).
+  double prior_a = 0, prior_b = 0, prior_tolerance = 0;
   // Validation (held-out labelled frames) at the threshold.
   long validation_frames = 0;
   double validation_recall = 0, validation_precision = 0;

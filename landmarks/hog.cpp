@@ -32,9 +32,40 @@ cv::Mat PadColumns(const cv::Mat& image, int pad, bool wrap_x) {
   return out;
 }
 
+// Orientation bin (0..17) and magnitude of every integer gradient (gx, gy) in [-255, 255]²,
+// tabulated once (the same arithmetic as the per-pixel search it replaces, so the features
+// are unchanged): the 9 unit vectors' largest |dot product| picks the bin, its sign the half.
+struct GradientTable {
+  static constexpr int kSide = 511;
+  std::vector<unsigned char> bin;
+  std::vector<float> magnitude;
+  GradientTable() : bin(size_t(kSide) * kSide), magnitude(size_t(kSide) * kSide) {
+    static const Orientations kO;
+    for (int gy = -255; gy <= 255; ++gy)
+      for (int gx = -255; gx <= 255; ++gx) {
+        const float dx = float(gx), dy = float(gy);
+        float best_dot = 0;
+        int b = 0;
+        for (int o = 0; o < 9; ++o) {
+          const float d = kO.ux[o] * dx + kO.uy[o] * dy;
+          if (d > best_dot) {
+            best_dot = d;
+            b = o;
+          } else if (-d > best_dot) {
+            best_dot = -d;
+            b = o + 9;
+          }
+        }
+        const size_t i = size_t(gy + 255) * kSide + size_t(gx + 255);
+        bin[i] = (unsigned char)b;
+        magnitude[i] = std::sqrt(dx * dx + dy * dy);
+      }
+  }
+};
+
 // 18-bin histograms per cell, with bilinear spatial interpolation.
 std::vector<float> CellHistograms(const cv::Mat& image, int cell, int rows, int cols) {
-  static const Orientations kO;
+  static const GradientTable kTable;
   std::vector<float> hist(size_t(rows) * cols * 18, 0.f);
   const int channels = image.channels();
   const int height = image.rows, width = image.cols;
@@ -46,11 +77,11 @@ std::vector<float> CellHistograms(const cv::Mat& image, int cell, int rows, int 
     const int iy = int(std::floor(yp));
     const float vy1 = yp - iy, vy0 = 1 - vy1;
     for (int x = 1; x < width - 1; ++x) {
-      float best = -1, dx = 0, dy = 0;
+      int best = -1, dx = 0, dy = 0;
       for (int ch = 0; ch < channels; ++ch) {
-        const float gx = float(mid[(x + 1) * channels + ch]) - float(mid[(x - 1) * channels + ch]);
-        const float gy = float(down[x * channels + ch]) - float(up[x * channels + ch]);
-        const float m = gx * gx + gy * gy;
+        const int gx = int(mid[(x + 1) * channels + ch]) - int(mid[(x - 1) * channels + ch]);
+        const int gy = int(down[x * channels + ch]) - int(up[x * channels + ch]);
+        const int m = gx * gx + gy * gy;
         if (m > best) {
           best = m;
           dx = gx;
@@ -58,19 +89,9 @@ std::vector<float> CellHistograms(const cv::Mat& image, int cell, int rows, int 
         }
       }
       if (best <= 0) continue;
-      const float magnitude = std::sqrt(best);
-      float best_dot = 0;
-      int bin = 0;
-      for (int o = 0; o < 9; ++o) {
-        const float d = kO.ux[o] * dx + kO.uy[o] * dy;
-        if (d > best_dot) {
-          best_dot = d;
-          bin = o;
-        } else if (-d > best_dot) {
-          best_dot = -d;
-          bin = o + 9;
-        }
-      }
+      const size_t t = size_t(dy + 255) * GradientTable::kSide + size_t(dx + 255);
+      const float magnitude = kTable.magnitude[t];
+      const int bin = kTable.bin[t];
       const float xp = (x + 0.5f) / cell - 0.5f;
       const int ix = int(std::floor(xp));
       const float vx1 = xp - ix, vx0 = 1 - vx1;
