@@ -64,9 +64,10 @@ struct GradientTable {
 };
 
 // 18-bin histograms per cell, with bilinear spatial interpolation.
-std::vector<float> CellHistograms(const cv::Mat& image, int cell, int rows, int cols) {
+// `hist` is reused between calls (no fresh pages per pyramid level).
+void CellHistograms(const cv::Mat& image, int cell, int rows, int cols, std::vector<float>& hist) {
   static const GradientTable kTable;
-  std::vector<float> hist(size_t(rows) * cols * 18, 0.f);
+  hist.assign(size_t(rows) * cols * 18, 0.f);
   const int channels = image.channels();
   const int height = image.rows, width = image.cols;
   for (int y = 1; y < height - 1; ++y) {
@@ -104,7 +105,6 @@ std::vector<float> CellHistograms(const cv::Mat& image, int cell, int rows, int 
       add(iy + 1, ix + 1, vy1 * vx1);
     }
   }
-  return hist;
 }
 
 }  // namespace
@@ -118,9 +118,10 @@ HogMap ComputeHog(const cv::Mat& image, int cell, bool wrap_x) {
   const int pad = kPadCells * cell;
   const cv::Mat padded = PadColumns(cropped, pad, wrap_x);
   const int cols = out_cols + 2 * kPadCells, rows = out_rows;
-  const std::vector<float> hist = CellHistograms(padded, cell, rows, cols);
+  thread_local std::vector<float> hist, energy;
+  CellHistograms(padded, cell, rows, cols, hist);
   // Gradient energy per cell (contrast-insensitive), for the block norms.
-  std::vector<float> energy(size_t(rows) * cols, 0.f);
+  energy.assign(size_t(rows) * cols, 0.f);
   for (size_t i = 0; i < energy.size(); ++i) {
     const float* h = &hist[i * 18];
     float e = 0;
