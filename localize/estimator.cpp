@@ -4,6 +4,21 @@
 
 namespace slowmark {
 
+AreaBounds AreaBounds::Of(const RowMatrix& t, double margin) {
+  AreaBounds b;
+  if (t.rows() == 0) return b;
+  b.min_x = t.col(0).minCoeff() - margin;
+  b.max_x = t.col(0).maxCoeff() + margin;
+  b.min_y = t.col(1).minCoeff() - margin;
+  b.max_y = t.col(1).maxCoeff() + margin;
+  return b;
+}
+
+void AreaBounds::Clamp(RowMatrix* xy) const {
+  xy->col(0) = xy->col(0).cwiseMax(min_x).cwiseMin(max_x);
+  xy->col(1) = xy->col(1).cwiseMax(min_y).cwiseMin(max_y);
+}
+
 RowMatrix SelectRows(const RowMatrix& samples, const std::vector<bool>& mask, bool keep) {
   long n = 0;
   for (bool m : mask) n += m == keep;
@@ -44,7 +59,9 @@ sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& t
                 "(record longer, or the landmark is rarely detected)");
   sfa::RegressionReport rr;
   sfa::RidgeRegressor reg = sfa::TrainRegressor(train_x, train_y, options, &rr);
-  const Eigen::VectorXd val_err = sfa::RowErrors(reg.Predict(val_x), val_y);
+  RowMatrix val_pred = reg.Predict(val_x);
+  AreaBounds::Of(targets).Clamp(&val_pred);
+  const Eigen::VectorXd val_err = sfa::RowErrors(val_pred, val_y);
   report->train_samples = train_x.rows();
   report->validation_samples = val_x.rows();
   report->train_median = rr.train_median_error;

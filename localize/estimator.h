@@ -19,6 +19,15 @@ struct EstimatorReport {
   double lambda = 0;             // chosen ridge strength
 };
 
+// The mapped area: the bounding box of the training targets grown by `margin` metres.
+// Estimators clamp their predictions to it — a regressor extrapolating a never-seen view to
+// a point outside the garden is always wrong.
+struct AreaBounds {
+  double min_x = -1e9, min_y = -1e9, max_x = 1e9, max_y = 1e9;  // m
+  static AreaBounds Of(const RowMatrix& targets, double margin = 0.5);
+  void Clamp(RowMatrix* xy) const;
+};
+
 // Rows of `samples` whose mask entry equals `keep`.
 RowMatrix SelectRows(const RowMatrix& samples, const std::vector<bool>& mask, bool keep);
 

@@ -1,6 +1,7 @@
 #include "localize/fourier_sfa.h"
 
 #include "core/error.h"
+#include "localize/landmark_sfa.h"
 #include "sfa/model_io.h"
 
 namespace slowmark {
@@ -53,7 +54,9 @@ RowMatrix FourierSfaEstimator::Predict(const std::vector<cv::Mat>& panoramas) co
 }
 
 RowMatrix FourierSfaEstimator::PredictFromFeatures(const RowMatrix& fourier) const {
-  return regressor_.Predict(SlowFeatures(fourier));
+  RowMatrix xy = regressor_.Predict(SlowFeatures(fourier));
+  bounds_.Clamp(&xy);
+  return xy;
 }
 
 void FourierSfaEstimator::Save(const std::filesystem::path& dir) const {
@@ -63,6 +66,7 @@ void FourierSfaEstimator::Save(const std::filesystem::path& dir) const {
                          {"rows", f.rows}, {"grey", f.grey}};
   for (size_t i = 0; i < nodes_.size(); ++i) w.meta()["nodes"].push_back(nodes_[i].Write(w, "node" + std::to_string(i) + "."));
   w.meta()["regressor"] = regressor_.Write(w, "regressor.");
+  w.meta()["area_m"] = {bounds_.min_x, bounds_.min_y, bounds_.max_x, bounds_.max_y};
   w.Save(dir);
 }
 
@@ -80,7 +84,9 @@ FourierSfaEstimator FourierSfaEstimator::Load(const std::filesystem::path& dir) 
   for (size_t i = 0; i < nj.size(); ++i) nodes.push_back(sfa::SfaNode::Read(r, nj[i], "node" + std::to_string(i) + "."));
   o.nodes.resize(nodes.size());
   sfa::RidgeRegressor reg = sfa::RidgeRegressor::Read(r, r.Meta<nlohmann::json>(r.meta(), "regressor"), "regressor.");
-  return FourierSfaEstimator(o, std::move(nodes), std::move(reg));
+  FourierSfaEstimator est(o, std::move(nodes), std::move(reg));
+  est.set_bounds(ReadArea(r));
+  return est;
 }
 
 FourierSfaEstimator TrainFourierSfa(const RowMatrix& fourier, const std::vector<long>& frames,
@@ -96,7 +102,9 @@ FourierSfaEstimator TrainFourierSfa(const RowMatrix& fourier, const std::vector<
     x = nodes.back().Apply(x);
   }
   sfa::RidgeRegressor reg = FitAndValidate(x, targets, mask, options.regression, report);
-  return FourierSfaEstimator(options, std::move(nodes), std::move(reg));
+  FourierSfaEstimator est(options, std::move(nodes), std::move(reg));
+  est.set_bounds(AreaBounds::Of(targets));
+  return est;
 }
 
 }  // namespace slowmark

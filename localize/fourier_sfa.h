@@ -39,6 +39,10 @@ class FourierSfaEstimator {
   FourierSfaOptions options_;
   std::vector<sfa::SfaNode> nodes_;
   sfa::RidgeRegressor regressor_;
+  AreaBounds bounds_;  // predictions are clamped to the mapped area
+ public:
+  void set_bounds(const AreaBounds& b) { bounds_ = b; }
+  const AreaBounds& bounds() const { return bounds_; }
 };
 
 // Trains on the Fourier features of the mapping panoramas (one row per frame; `frames` are

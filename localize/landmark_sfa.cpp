@@ -17,7 +17,9 @@ LandmarkSfaEstimator::LandmarkSfaEstimator(int landmark, double view_w, double v
     : landmark_(landmark), view_w_(view_w), view_h_(view_h), network_(std::move(network)), regressor_(std::move(regressor)) {}
 
 RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, int threads) const {
-  return regressor_.Predict(network_.Execute(views, threads));
+  RowMatrix xy = regressor_.Predict(network_.Execute(views, threads));
+  bounds_.Clamp(&xy);
+  return xy;
 }
 
 void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
@@ -26,6 +28,7 @@ void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
   w.meta()["view_box_px"] = {view_w_, view_h_};
   w.meta()["network"] = network_.Write(w, "network.");
   w.meta()["regressor"] = regressor_.Write(w, "regressor.");
+  w.meta()["area_m"] = {bounds_.min_x, bounds_.min_y, bounds_.max_x, bounds_.max_y};
   w.Save(dir);
 }
 
@@ -35,9 +38,18 @@ LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir
   const auto box = r.Meta<std::vector<double>>(r.meta(), "view_box_px");
   if (box.size() != 2 || !(box[0] > 0) || !(box[1] > 0))
     throw Error((dir / "model.json").string() + ": field 'view_box_px': expected [width, height] > 0");
-  return LandmarkSfaEstimator(r.Meta<int>(r.meta(), "landmark"), box[0], box[1],
-                              sfa::HierarchicalNetwork::Read(r, r.Meta<nlohmann::json>(r.meta(), "network"), "network."),
-                              sfa::RidgeRegressor::Read(r, r.Meta<nlohmann::json>(r.meta(), "regressor"), "regressor."));
+  LandmarkSfaEstimator est(r.Meta<int>(r.meta(), "landmark"), box[0], box[1],
+                           sfa::HierarchicalNetwork::Read(r, r.Meta<nlohmann::json>(r.meta(), "network"), "network."),
+                           sfa::RidgeRegressor::Read(r, r.Meta<nlohmann::json>(r.meta(), "regressor"), "regressor."));
+  est.set_bounds(ReadArea(r));
+  return est;
+}
+
+AreaBounds ReadArea(const sfa::ModelReader& r) {
+  const auto a = r.Meta<std::vector<double>>(r.meta(), "area_m");
+  if (a.size() != 4 || !(a[2] >= a[0]) || !(a[3] >= a[1]))
+    throw Error((r.dir() / "model.json").string() + ": field 'area_m': expected [min_x, min_y, max_x, max_y]");
+  return {a[0], a[1], a[2], a[3]};
 }
 
 LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix& targets,
@@ -62,7 +74,9 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
   const sfa::HierarchicalNetwork network = sfa::TrainHierarchy(sfa::InMemoryViews(sequences), net);
   const RowMatrix features = network.Execute(stream.views);
   sfa::RidgeRegressor reg = FitAndValidate(features, targets, mask, options.regression, report);
-  return LandmarkSfaEstimator(stream.landmark, stream.view_w, stream.view_h, network, std::move(reg));
+  LandmarkSfaEstimator est(stream.landmark, stream.view_w, stream.view_h, network, std::move(reg));
+  est.set_bounds(AreaBounds::Of(targets));
+  return est;
 }
 
 }  // namespace slowmark

@@ -41,7 +41,14 @@ class LandmarkSfaEstimator {
   double view_w_ = 0, view_h_ = 0;  // crop box of the views, px
   sfa::HierarchicalNetwork network_;
   sfa::RidgeRegressor regressor_;
+  AreaBounds bounds_;  // predictions are clamped to the mapped area
+ public:
+  void set_bounds(const AreaBounds& b) { bounds_ = b; }
+  const AreaBounds& bounds() const { return bounds_; }
 };
+
+// The "area_m" field of an estimator's model.json (shared by the estimator types).
+AreaBounds ReadArea(const sfa::ModelReader& reader);
 
 // Trains on one landmark's view stream; `targets` are the truth (x, y) of each view's frame;
 // `validation_mask` marks held-out views. Throws Error when there are too few views.

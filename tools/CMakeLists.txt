@@ -1,10 +1,16 @@
 # The garden simulator library (tools/simgarden) and the slowmark CLI.
 add_subdirectory(simgarden)
 
+# The whole pipeline on a simulated garden (`slowmark demo`, the integration test).
+add_library(slowmark_demo STATIC demo_pipeline.cpp)
+target_include_directories(slowmark_demo PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(slowmark_demo PUBLIC slowmark::localize slowmark::landmarks slowmark::anchors slowmark::simgarden)
+
 add_executable(slowmark
   slowmark_main.cpp
   cli_anchors.cpp
   cli_common.cpp
+  cli_demo.cpp
   cli_inspect.cpp
   cli_landmarks.cpp
   cli_localize.cpp
@@ -12,5 +18,5 @@ add_executable(slowmark
   cli_sfa.cpp
   cli_simulate.cpp
 )
-target_link_libraries(slowmark PRIVATE slowmark::core slowmark::anchors slowmark::landmarks slowmark::localize slowmark::sfa slowmark::simgarden CLI11::CLI11)
+target_link_libraries(slowmark PRIVATE slowmark_demo slowmark::core slowmark::anchors slowmark::landmarks slowmark::localize slowmark::sfa slowmark::simgarden CLI11::CLI11)
 target_compile_definitions(slowmark PRIVATE SLOWMARK_VERSION="${PROJECT_VERSION}")

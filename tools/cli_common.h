@@ -12,6 +12,7 @@
 namespace slowmark::cli {
 
 void AddSimulateCommand(CLI::App& app);
+void AddDemoCommand(CLI::App& app);
 void AddInspectCommand(CLI::App& app);
 void AddLocalizeCommand(CLI::App& app);
 void AddReprojectCommand(CLI::App& app);

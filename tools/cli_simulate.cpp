@@ -1,5 +1,4 @@
-// Verbs: simulate (render a garden recording), preview (contact sheet + map of a recording),
-// demo (the README's main job: simulate a small garden, preview it, summarize).
+// Verbs: simulate (render a garden recording), preview (contact sheet + map of a recording).
 #include <cstdio>
 #include <memory>
 
@@ -80,39 +79,6 @@ void AddSimulateCommand(CLI::App& app) {
     for (const auto& p : sim::WritePreview(rec, *preview_out, {})) std::printf("wrote %s\n", p.c_str());
   });
 
-  auto demo = std::make_shared<SimulateArgs>();
-  demo->options.scene = "small";
-  demo->options.frames = 300;
-  demo->out = "demo";
-  CLI::App* d = app.add_subcommand("demo", "The main job: simulate a small garden, preview it and summarize");
-  AddSimulateOptions(d, demo.get());
-  d->add_option("--out", demo->out, "Output folder (recording in <out>/mapping, preview in <out>/preview)")
-      ->capture_default_str();
-  d->callback([demo]() {
-    Finalize(demo.get());
-    demo->options.overwrite = true;
-    const std::filesystem::path out = demo->out;
-    const std::string rec_dir = (out / "mapping").string();
-    const sim::SimulateReport r = sim::Simulate(demo->options, rec_dir);
-    PrintReport(r, rec_dir);
-    const Recording rec = ReadRecording(rec_dir);
-    const auto files = sim::WritePreview(rec, out / "preview", {});
-    std::string md = "# slowmark demo\n\nScene `" + demo->options.scene + "`, trajectory `" +
-                     demo->options.trajectory + "`, condition `" + demo->options.condition + "`, seed " +
-                     std::to_string(demo->options.random_seed) + ".\n\n";
-    char line[256];
-    std::snprintf(line, sizeof(line), "- %d frames at %.0f Hz, path %.1f m, rendered in %.1f s\n", r.frames,
-                  demo->options.frame_rate, r.path_length, r.seconds);
-    md += line;
-    for (size_t i = 0; i < r.tag_visible_frames.size(); ++i) {
-      std::snprintf(line, sizeof(line), "- tag %zu visible in %d frames, landmark %zu in %d frames\n", i,
-                    r.tag_visible_frames[i], i, r.landmark_visible_frames[i]);
-      md += line;
-    }
-    md += "\n![contact sheet](preview/contact_sheet.png)\n\n![map](preview/map.png)\n";
-    WriteFileAtomic(out / "summary.md", md);
-    std::printf("preview: %s, %s\nsummary: %s\n", files[0].c_str(), files[1].c_str(), (out / "summary.md").c_str());
-  });
 }
 
 }  // namespace slowmark::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   app.parse_complete_callback([&quiet]() { slowmark::cli::SetQuiet(quiet); });
 
   slowmark::cli::AddSimulateCommand(app);
+  slowmark::cli::AddDemoCommand(app);
   slowmark::cli::AddInspectCommand(app);
   slowmark::cli::AddLocalizeCommand(app);
   slowmark::cli::AddReprojectCommand(app);

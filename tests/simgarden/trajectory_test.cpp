@@ -50,7 +50,9 @@ TEST(Trajectory, EveryKindStaysInFreeSpaceAtMowerSpeed) {
     int outside = 0;
     for (size_t k = 0; k < poses.size(); ++k) {
       if (!scene.IsFree({poses[k].x, poses[k].y}, 0.5 * o.robot_radius)) ++outside;
-      if (k > 0) EXPECT_LE(std::hypot(poses[k].x - poses[k - 1].x, poses[k].y - poses[k - 1].y), step * 1.01) << kind;
+      if (k > 0) {
+        EXPECT_LE(std::hypot(poses[k].x - poses[k - 1].x, poses[k].y - poses[k - 1].y), step * 1.01) << kind;
+      }
     }
     EXPECT_EQ(outside, 0) << kind;
   }

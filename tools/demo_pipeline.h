@@ -1,0 +1,40 @@
+// The whole slowmark pipeline on a simulated garden, as `slowmark demo` runs it (README):
+//   simulate a mapping recording with anchors and a test recording without them -> preview ->
+//   anchors -> define one landmark per anchor -> label -> train the landmark detector ->
+//   map (landmark-SFA and the Fourier-SFA baseline) -> localize -> evaluate -> report.
+// The demo plays the user once: it "draws" each landmark's box in one frame — the frame where
+// the landmark's tag is detected largest, with the box taken from the simulator's truth — which
+// is the single manual step of the method (ICIAP §3.1, mode (a)).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "localize/evaluation.h"
+
+namespace slowmark {
+
+struct DemoOptions {
+  std::string scene = "small";
+  int mapping_frames = 1500;           // random traversal with anchors
+  std::string test_trajectory = "grid";
+  int test_frames = 0;                 // 0 = every grid position
+  std::string condition = "sunny";
+  uint64_t random_seed = 1;
+  int samples = 1;                     // simulator supersampling (1 = fast)
+  bool fourier_baseline = true;        // also map and localize with Fourier-SFA
+  void Check() const;
+};
+
+struct DemoResult {
+  Metrics metrics;
+  std::string table;                   // markdown, ICIAP Table 1 layout
+  std::vector<std::pair<std::string, double>> stage_seconds;
+  std::filesystem::path report;        // report.md
+};
+
+// Runs everything into `out` (replacing it). Throws Error on any failing stage.
+DemoResult RunDemo(const DemoOptions& options, const std::filesystem::path& out);
+
+}  // namespace slowmark
