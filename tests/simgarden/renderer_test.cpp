@@ -86,14 +86,21 @@ TEST(Renderer, ConditionsChangeTheLight) {
   SensorOptions sensor;
   sensor.noise = false;
   std::vector<double> mean;
+  std::vector<cv::Mat> images;
   for (const std::string& c : ConditionNames()) {
     const Renderer r(s, MakeLighting(c));
-    mean.push_back(cv::mean(r.Develop(r.RenderRadiance(camera, pose, 0, 1), sensor))[0]);
+    images.push_back(r.Develop(r.RenderRadiance(camera, pose, 0, 1), sensor));
+    const cv::Scalar m = cv::mean(images.back());
+    mean.push_back((m[0] + m[1] + m[2]) / 3);
   }
-  // sunny, overcast, evening, dusk: dusk is the darkest, and no two look the same.
+  // sunny, overcast, evening, dusk: dusk is the darkest, and no two look alike (mean absolute
+  // difference per pixel and channel of at least 3 levels of 255).
   EXPECT_LT(mean[3], std::min({mean[0], mean[1], mean[2]}));
-  for (size_t i = 0; i < mean.size(); ++i)
-    for (size_t j = i + 1; j < mean.size(); ++j) EXPECT_GT(std::abs(mean[i] - mean[j]), 1.0) << i << " " << j;
+  for (size_t i = 0; i < images.size(); ++i)
+    for (size_t j = i + 1; j < images.size(); ++j) {
+      const double mad = cv::norm(images[i], images[j], cv::NORM_L1) / double(images[i].total() * 3);
+      EXPECT_GT(mad, 3.0) << ConditionNames()[i] << " vs " << ConditionNames()[j];
+    }
 }
 
 }  // namespace
