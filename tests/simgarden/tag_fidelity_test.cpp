@@ -107,6 +107,7 @@ TEST(TagFidelity, LibapriltagFindsRenderedTagsAndTruthCornersAgree) {
   }
   for (const auto& [cells, counts] : by_cells)
     std::printf("px/cell %d: detected %d of %d\n", cells, counts.first, counts.second);
+  std::printf("qualifying views: %d, detected: %d, worst corner error %.2f px\n", qualifying, detected, worst_corner);
   ASSERT_GE(qualifying, 10) << "too few views qualify to judge the detection rate";
   EXPECT_GE(double(detected) / qualifying, 0.90) << detected << " of " << qualifying;
   EXPECT_LE(worst_corner, 2.0);
