@@ -16,5 +16,6 @@ slowmark_add_library(localize
     slowmark::core
     slowmark::sfa
     slowmark::landmarks
+    slowmark::binary
     ${OpenCV_LIBS}
 )

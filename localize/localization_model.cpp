@@ -46,6 +46,7 @@ void WriteManifest(const fs::path& dir, const ModelManifest& m) {
   j["camera"] = m.camera.ToJson();
   j["options"] = m.options;
   j["detector"] = m.detector_folder;
+  j["prior"] = m.prior_folder;
   j["estimators"] = nlohmann::json::array();
   for (const EstimatorEntry& e : m.estimators)
     j["estimators"].push_back({{"name", e.name}, {"folder", e.folder}, {"landmark_id", e.landmark_id},
@@ -76,6 +77,7 @@ ModelManifest ReadManifest(const fs::path& dir) {
   m.camera = CameraModel::FromJson(Field<nlohmann::json>(j, "camera", file), file);
   m.options = Field<nlohmann::json>(j, "options", file);
   m.detector_folder = Field<std::string>(j, "detector", file);
+  m.prior_folder = j.contains("prior") ? Field<std::string>(j, "prior", file) : "";
   for (const auto& e : Field<nlohmann::json>(j, "estimators", file)) {
     EstimatorEntry x;
     x.name = Field<std::string>(e, "name", file);

@@ -35,6 +35,7 @@ struct ModelManifest {
   nlohmann::json options = nlohmann::json::object();
   std::vector<EstimatorEntry> estimators;
   std::string detector_folder;  // "" when the method needs none
+  std::string prior_folder;     // the binary-code prior (ICRA 2010), "" when not built
 };
 
 // Writes model.json into `dir`, computing the checksum of every file under it.

@@ -3,12 +3,14 @@
 #include "core/error.h"
 #include "core/options.h"
 #include <map>
+#include <optional>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 
 #include "landmarks/detector.h"
 #include "landmarks/views.h"
 #include "localize/fourier_sfa.h"
+#include "localize/binary/binary_prior.h"
 #include "localize/fusion.h"
 #include "localize/landmark_sfa.h"
 #include "localize/localization_model.h"
@@ -16,7 +18,10 @@
 
 namespace slowmark {
 
-void LocalizeOptions::Check() const { CheckOption(batch >= 1, "LocalizeOptions", "batch", "must be >= 1", batch); }
+void LocalizeOptions::Check() const {
+  CheckOption(batch >= 1, "LocalizeOptions", "batch", "must be >= 1", batch);
+  CheckOption(gate_radius > 0, "LocalizeOptions", "gate_radius", "must be > 0 m", gate_radius);
+}
 
 namespace {
 std::vector<Estimate> LocalizeFourier(const Recording& test, const std::filesystem::path& model, const ModelManifest& m,
@@ -41,6 +46,19 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
     estimators.push_back(LandmarkSfaEstimator::Load(model / e.folder));
   }
   const bool panorama = test.info.camera.type == CameraModelType::kPanorama;
+  std::optional<binary::BinaryPrior> prior;
+  std::optional<binary::BinaryPriorTracker> tracker;
+  if (o.prior) {
+    if (m.prior_folder.empty())
+      throw Error((model / "model.json").string() + ": field 'prior': the model has no binary prior (map with --prior binary)");
+    prior = binary::BinaryPrior::Load(model / m.prior_folder);
+    tracker.emplace(*prior);
+  }
+  FusionOptions fusion;
+  if (o.prior) {
+    fusion.gate_radius = o.gate_radius;
+    fusion.fill_from_prior = true;
+  }
   std::vector<Estimate> rows;
   ForEachImageBatch(test, o.batch, [&](size_t first, const std::vector<cv::Mat>& images) {
     // Per landmark: the views of this batch and the frame (index into the batch) of each.
@@ -73,7 +91,15 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
       const long frame = test.frames[first + k].frame;
       std::sort(per_frame[k].begin(), per_frame[k].end(),
                 [](const LandmarkEstimate& a, const LandmarkEstimate& b) { return a.landmark < b.landmark; });
-      if (const auto fused = FuseWeighted(per_frame[k])) rows.push_back({frame, "fused", fused->x(), fused->y(), 1.0});
+      std::optional<Eigen::Vector2d> prior_xy;
+      if (tracker) {  // frames in order: the particle filter is sequential
+        if (const auto p = tracker->Update(images[k], test.frames[first + k].odom)) {
+          prior_xy = p->position;
+          rows.push_back({frame, "prior", p->position.x(), p->position.y(), 1.0 / std::max(p->spread, 0.1)});
+        }
+      }
+      if (const auto fused = FuseWeighted(per_frame[k], prior_xy, fusion))
+        rows.push_back({frame, "fused", fused->x(), fused->y(), 1.0});
       for (const LandmarkEstimate& le : per_frame[k])
         rows.push_back({frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight});
     }

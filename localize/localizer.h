@@ -15,6 +15,10 @@ namespace slowmark {
 
 struct LocalizeOptions {
   int batch = 64;  // frames per batch
+  // Use the model's binary-code prior (ICRA 2010): it writes "prior" rows, gates landmark
+  // estimates farther than gate_radius from it, and fills frames where no landmark is seen.
+  bool prior = false;
+  double gate_radius = 3.0;  // m
   void Check() const;
 };
 

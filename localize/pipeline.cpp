@@ -11,6 +11,7 @@
 #include "core/progress.h"
 #include "landmarks/detections.h"
 #include "landmarks/landmark_spec.h"
+#include "localize/binary/binary_prior.h"
 #include "localize/fusion.h"
 
 namespace slowmark {
@@ -156,6 +157,11 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
     report.manifest.estimators.push_back(entry);
   }
   detector.Save(dir.path() / "detector");
+  if (options.binary_prior) {
+    std::fprintf(stderr, "training the binary-code prior\n");
+    binary::BinaryPrior::Train(mapping, binary::BinaryPriorOptions()).Save(dir.path() / "binary_prior");
+    report.manifest.prior_folder = "binary_prior";
+  }
   report.manifest.detector_folder = "detector";
   report.manifest.options = {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}},
                              {"view_size", vo.size}, {"colour", vo.colour}};

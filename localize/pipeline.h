@@ -25,6 +25,7 @@ struct MapOptions {
   FourierSfaOptions fourier;
   LandmarkSfaOptions landmark;
   int batch = 128;                      // frames per batch while extracting features
+  bool binary_prior = false;            // also build the binary-code prior (issue 6, ICRA 2010)
   bool overwrite = false;               // replace an existing model folder
   void Check() const;
 };

@@ -50,7 +50,11 @@ void AddLocalizeCommand(CLI::App& app) {
   m->add_option("--landmarks", map->landmarks, "landmarks.json (landmark-sfa)");
   m->add_option("--detector", map->detector, "Landmark detector folder (landmark-sfa)");
   m->add_flag("--force", map->options.overwrite, "Replace the model folder if it exists");
-  m->callback([map]() {
+  auto map_prior = std::make_shared<std::string>();
+  m->add_option("--prior", *map_prior, "Also build a coarse prior: binary (GIST codes + particle filter, landmark-sfa)")
+      ->check(CLI::IsMember({"binary"}));
+  m->callback([map, map_prior]() {
+    map->options.binary_prior = *map_prior == "binary";
     const Recording rec = ReadRecording(map->recording);
     if (map->options.method == "fourier-sfa") {
       PrintManifest(MapFourierSfa(rec, map->options, map->out), map->out);
@@ -66,9 +70,16 @@ void AddLocalizeCommand(CLI::App& app) {
   l->add_option("--recording", (*loc)[0], "Test recording")->required();
   l->add_option("--model", (*loc)[1], "Model folder from `slowmark map`")->required();
   l->add_option("--out", (*loc)[2], "estimates.csv to write")->required();
-  l->callback([loc]() {
+  auto loc_prior = std::make_shared<std::string>();
+  auto loc_options = std::make_shared<LocalizeOptions>();
+  l->add_option("--prior", *loc_prior, "Use the model's coarse prior: binary (gates outliers, fills frames without landmarks)")
+      ->check(CLI::IsMember({"binary"}));
+  l->add_option("--gate", loc_options->gate_radius, "With --prior: drop landmark estimates farther than this from the prior, m")
+      ->capture_default_str();
+  l->callback([loc, loc_prior, loc_options]() {
     const Recording rec = ReadRecording((*loc)[0]);
-    const std::vector<Estimate> rows = Localize(rec, (*loc)[1]);
+    loc_options->prior = *loc_prior == "binary";
+    const std::vector<Estimate> rows = Localize(rec, (*loc)[1], *loc_options);
     WriteEstimates((*loc)[2], rows);
     std::printf("wrote %s: %zu estimates for %zu frames\n", (*loc)[2].c_str(), rows.size(), rec.frames.size());
   });
