@@ -1,5 +1,6 @@
 #include "localize/plot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -105,10 +106,17 @@ void Figure::ErrorBars(const std::vector<double>& xs, const std::vector<double>&
 }
 
 void Figure::Legend() {
+  // Sized to the longest label so nothing is clipped at the plot's right edge.
+  int text_w = 0;
+  for (const auto& entry : legend_) {
+    int base = 0;
+    text_w = std::max(text_w, cv::getTextSize(entry.first, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &base).width);
+  }
+  const int box_w = text_w + 44;
+  const int x = std::max(area_.x + 4, area_.x + area_.width - box_w - 6);
   int y = area_.y + 18;
-  const int x = area_.x + area_.width - 190;
   for (const auto& [label, color] : legend_) {
-    cv::rectangle(image_, cv::Rect(x - 6, y - 13, 190, 20), cv::Scalar(255, 255, 255), -1);
+    cv::rectangle(image_, cv::Rect(x - 6, y - 13, box_w, 20), cv::Scalar(255, 255, 255), -1);
     cv::line(image_, {x, y - 4}, {x + 22, y - 4}, color, 3, cv::LINE_AA);
     DrawText(image_, label, {x + 30, y}, 0.45);
     y += 20;
