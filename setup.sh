@@ -33,8 +33,9 @@ fi
 
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release \
   -DSLOWMARK_BUILD_BENCH="${SLOWMARK_BUILD_BENCH:-OFF}" >/dev/null
-set +o pipefail
+# grep finds nothing to print (exit 1) when everything is built already: judge cmake alone.
+set +e +o pipefail
 cmake --build build -j"$(nproc)" -- --no-print-directory | grep -v -E '^\[ *[0-9]+%\] Built target'
 status=${PIPESTATUS[0]}
-set -o pipefail
+set -e -o pipefail
 if [ "$status" -ne 0 ]; then echo "setup: build failed" >&2; exit "$status"; fi
