@@ -1,9 +1,8 @@
 # The landmarks layer (DESIGN.md §5): landmark specs (landmarks.json) and the ways to define
 # them, labels from anchors (labels.csv, YOLO / COCO export), the HOG + linear SVM landmark
-# detector with hard negative mining, and 120x120 landmark views. Depends on anchors, core.
+# detector with hard negative mining, and 120x120 landmark views. Depends on anchors, core, sfa (model_io: the binary array files).
 slowmark_add_library(landmarks
   SOURCES
-    array_file.cpp
     define.cpp
     detections.cpp
     detector.cpp
@@ -15,6 +14,7 @@ slowmark_add_library(landmarks
   DEPS
     slowmark::anchors
     slowmark::core
+    slowmark::sfa
     Eigen3::Eigen
     ${OpenCV_LIBS}
     nlohmann_json::nlohmann_json

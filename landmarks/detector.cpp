@@ -16,7 +16,7 @@
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
-#include "landmarks/array_file.h"
+#include "sfa/model_io.h"
 #include "landmarks/hog.h"
 
 namespace slowmark {
@@ -31,20 +31,32 @@ double Wrap(double x, double width) {
   return x >= width ? x - width : x;
 }
 
-// One pyramid level: the image scaled by 1 / scale, its HOG map, and the map extended by
-// wrapped columns (panoramas) so every window is contiguous in memory.
+// Colour per cell (ColourDims() channels after the 31 HOG ones): the mean colour of the cell's
+// pixels as chromaticity b = B / S, r = R / S (S = B + G + R + 3) and brightness S / 768.
+constexpr int kColourDims = 3;
+
+int CellDims(const DetectorOptions& o) { return kHogDims + (o.colour ? kColourDims : 0); }
+
+// One pyramid level: the image resized so that one cell of `cell` level px covers cell_x ×
+// cell_y original px, its HOG map (plus colour), and the map extended by wrapped columns
+// (panoramas) so every window is contiguous in memory. Scales below 1 use cells of half the
+// side on a smaller resize instead of upsampling the image (4× fewer pixels at scale 0.5).
 struct Level {
-  double scale = 1;     // nominal: level = image / scale
-  double sx = 1, sy = 1;  // original px per level px
-  double y0 = 0;        // original row of the level's first pixel row (the level covers a row band)
-  int rows = 0, cols = 0, ext_cols = 0;
-  std::vector<float> ext;  // rows × ext_cols × kHogDims
-  const float* At(int r, int c) const { return ext.data() + (size_t(r) * ext_cols + c) * kHogDims; }
+  double scale = 1;       // nominal: one cell covers cell · scale original px
+  double cell_x = 1, cell_y = 1;  // original px per cell
+  double y0 = 0;          // original row of the level's first pixel row (the level covers a row band)
+  int rows = 0, cols = 0, ext_cols = 0, dims = kHogDims;
+  std::vector<float> ext;  // rows × ext_cols × dims
+  const float* At(int r, int c) const { return ext.data() + (size_t(r) * ext_cols + c) * dims; }
 };
 
-// The level of rows [y0, y1) of the image (whole rows when y1 <= y0).
-Level MakeLevel(const cv::Mat& full, double scale, int cell, bool wrap, int max_tw, int y0 = 0, int y1 = 0) {
-  Level level;
+// The cell side used at `scale` for option cell `cell`: half of it below scale 1 (when even).
+int LevelCell(double scale, int cell) { return scale < 1 && cell % 2 == 0 && cell >= 4 ? cell / 2 : cell; }
+
+// Fills `level` (its buffers are reused) with the level of rows [y0, y1) of the image (whole
+// rows when y1 <= y0).
+void MakeLevel(const cv::Mat& full, double scale, const DetectorOptions& o, bool wrap, int max_tw, Level& level,
+               int y0 = 0, int y1 = 0) {
   level.scale = scale;
   if (y1 <= y0) {
     y0 = 0;
@@ -52,29 +64,50 @@ Level MakeLevel(const cv::Mat& full, double scale, int cell, bool wrap, int max_
   }
   const cv::Mat image = full.rowRange(y0, y1);
   level.y0 = y0;
-  const int lw = std::max(cell, int(std::lround(image.cols / scale / cell)) * cell);
-  const int lh = std::max(cell, int(std::lround(image.rows / scale)));
-  cv::Mat resized;
-  if (lw == image.cols && lh == image.rows) {
-    resized = image;
-  } else {
-    cv::resize(image, resized, cv::Size(lw, lh), 0, 0, scale > 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  const int cell = LevelCell(scale, o.cell);
+  const double f = double(cell) / (o.cell * scale);  // level px per original px
+  const int lw = std::max(cell, int(std::lround(image.cols * f / cell)) * cell);
+  const int lh = std::max(cell, int(std::lround(image.rows * f)));
+  thread_local cv::Mat resized;
+  cv::Mat src = image;
+  if (lw != image.cols || lh != image.rows) {
+    cv::resize(image, resized, cv::Size(lw, lh), 0, 0, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    src = resized;
   }
-  const HogMap map = ComputeHog(resized, cell, wrap);
-  level.sx = double(image.cols) / lw;
-  level.sy = double(image.rows) / lh;
+  thread_local HogMap map;
+  ComputeHog(src, cell, wrap, &map);
+  level.cell_x = cell * double(image.cols) / lw;
+  level.cell_y = cell * double(image.rows) / lh;
   level.rows = map.rows;
   level.cols = map.cols;
+  level.dims = CellDims(o);
+  thread_local cv::Mat colour;
+  if (o.colour) {
+    const cv::Mat cells = src(cv::Rect(0, 0, map.cols * cell, map.rows * cell));
+    cv::resize(cells, colour, cv::Size(map.cols, map.rows), 0, 0, cv::INTER_AREA);
+  }
   level.ext_cols = wrap ? map.cols + max_tw - 1 : map.cols;
-  level.ext.resize(size_t(level.rows) * level.ext_cols * kHogDims);
+  level.ext.resize(size_t(level.rows) * level.ext_cols * level.dims);
   for (int r = 0; r < level.rows; ++r)
     for (int c = 0; c < level.ext_cols; ++c) {
-      const float* src = map.At(r, c % map.cols);
-      std::copy(src, src + kHogDims, level.ext.begin() + long((size_t(r) * level.ext_cols + c) * kHogDims));
+      const int mc = c % map.cols;
+      const float* hog = map.At(r, mc);
+      float* out = level.ext.data() + (size_t(r) * level.ext_cols + c) * level.dims;
+      std::copy(hog, hog + kHogDims, out);
+      if (!o.colour) continue;
+      float b, g, red;
+      if (colour.channels() == 3) {
+        const cv::Vec3b v = colour.at<cv::Vec3b>(r, mc);
+        b = v[0], g = v[1], red = v[2];
+      } else {
+        b = g = red = colour.at<uchar>(r, mc);
+      }
+      const float sum = b + g + red + 3;
+      out[kHogDims] = b / sum;
+      out[kHogDims + 1] = red / sum;
+      out[kHogDims + 2] = sum / 768.f;
     }
-  return level;
 }
-
 
 double SmallestAugment(const DetectorOptions& o) {
   double a = 1;
@@ -109,8 +142,8 @@ std::pair<int, int> RowBand(const LandmarkModel& m, double scale, const Detector
   return {y0, y1};
 }
 
-Box WindowBox(const LandmarkModel& m, const Level& level, int r, int c, int cell, double pano_width) {
-  Box b{c * cell * level.sx, level.y0 + r * cell * level.sy, m.cells_w * cell * level.sx, m.cells_h * cell * level.sy};
+Box WindowBox(const LandmarkModel& m, const Level& level, int r, int c, double pano_width) {
+  Box b{c * level.cell_x, level.y0 + r * level.cell_y, m.cells_w * level.cell_x, m.cells_h * level.cell_y};
   if (pano_width > 0) b.x = Wrap(b.x, pano_width);
   return b;
 }
@@ -118,10 +151,10 @@ Box WindowBox(const LandmarkModel& m, const Level& level, int r, int c, int cell
 // Window rows [r0, r1) of model m at the level whose centres obey the row prior.
 std::pair<int, int> WindowRows(const LandmarkModel& m, const Level& level, const DetectorOptions& o, int image_rows) {
   const int rows = level.rows - m.cells_h + 1;
-  const double h = m.cells_h * o.cell * level.sy;
+  const double h = m.cells_h * level.cell_y;
   const auto [lo, hi] = CentreRange(m, h, o, image_rows);
   // centre(r) = y0 + (r·cell + cells_h·cell/2)·sy
-  const double step = o.cell * level.sy, off = level.y0 + 0.5 * h;
+  const double step = level.cell_y, off = level.y0 + 0.5 * h;
   const int r0 = std::max(0, int(std::ceil((lo - off) / step)));
   const int r1 = std::min(rows, int(std::floor((hi - off) / step)) + 1);
   return {r0, std::max(r0, r1)};
@@ -140,8 +173,9 @@ void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorO
   const int band_rows = r1 - r0 + m.cells_h - 1;
   const long n = long(band_rows) * level.ext_cols;
   using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const Eigen::Map<const RowMajor> w(m.weights.data(), taps, kHogDims);
-  const Eigen::Map<const Eigen::MatrixXf> f(level.At(r0, 0), kHogDims, n);
+  SLOWMARK_CHECK(m.weights.size() == size_t(taps) * size_t(level.dims)) << "model and level feature sizes differ";
+  const Eigen::Map<const RowMajor> w(m.weights.data(), taps, level.dims);
+  const Eigen::Map<const Eigen::MatrixXf> f(level.At(r0, 0), level.dims, n);
   thread_local RowMajor p;
   p.noalias() = w * f;  // taps × n
   thread_local std::vector<float> scores;
@@ -160,8 +194,8 @@ void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorO
 
 std::vector<float> Window(const LandmarkModel& m, const Level& level, int r, int c) {
   std::vector<float> x;
-  x.reserve(size_t(m.cells_w) * m.cells_h * kHogDims);
-  for (int dy = 0; dy < m.cells_h; ++dy) x.insert(x.end(), level.At(r + dy, c), level.At(r + dy, c) + m.cells_w * kHogDims);
+  x.reserve(size_t(m.cells_w) * m.cells_h * level.dims);
+  for (int dy = 0; dy < m.cells_h; ++dy) x.insert(x.end(), level.At(r + dy, c), level.At(r + dy, c) + m.cells_w * level.dims);
   return x;
 }
 
@@ -184,9 +218,9 @@ struct Pyramid {
 };
 
 // One level per scale that some model uses, covering the union of the models' row bands.
-Pyramid MakePyramid(const cv::Mat& image, const std::vector<double>& scales, const DetectorOptions& o, bool wrap,
-                    const std::vector<const LandmarkModel*>& models) {
-  Pyramid p;
+// Fills `p`, reusing its buffers (no fresh pages per frame when p is kept between frames).
+void MakePyramid(const cv::Mat& image, const std::vector<double>& scales, const DetectorOptions& o, bool wrap,
+                 const std::vector<const LandmarkModel*>& models, Pyramid& p) {
   int max_tw = 1;
   for (const LandmarkModel* m : models) max_tw = std::max(max_tw, m->cells_w);
   std::vector<std::pair<double, std::pair<int, int>>> wanted;
@@ -205,10 +239,9 @@ Pyramid MakePyramid(const cv::Mat& image, const std::vector<double>& scales, con
   p.levels.resize(wanted.size());
   cv::parallel_for_(cv::Range(0, int(wanted.size())), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k)
-      p.levels[size_t(k)] = MakeLevel(image, wanted[size_t(k)].first, o.cell, wrap, max_tw,
-                                      wanted[size_t(k)].second.first, wanted[size_t(k)].second.second);
+      MakeLevel(image, wanted[size_t(k)].first, o, wrap, max_tw, p.levels[size_t(k)], wanted[size_t(k)].second.first,
+                wanted[size_t(k)].second.second);
   });
-  return p;
 }
 
 struct Best {
@@ -225,7 +258,7 @@ Best BestWindow(const LandmarkModel& m, const Pyramid& p, const DetectorOptions&
     if (!ModelUsesScale(m, level.scale, o)) continue;
     Scan(m, level, pano_width > 0, o, image_rows, [&](int r, int c, float s) {
       if (s <= best.score) return;
-      const Box b = WindowBox(m, level, r, c, o.cell, pano_width);
+      const Box b = WindowBox(m, level, r, c, pano_width);
       if (exclude && IoU(b, *exclude, pano_width) >= o.negative_iou) return;
       best = {s, b, true};
     });
@@ -285,7 +318,8 @@ std::vector<LandmarkDetection> LandmarkDetector::DetectBest(const cv::Mat& image
   const double pano_width = wrap ? camera_.width : 0.0;
   std::vector<const LandmarkModel*> models;
   for (const LandmarkModel& m : models_) models.push_back(&m);
-  const Pyramid pyramid = MakePyramid(image, LevelScales(), options_, wrap, models);
+  thread_local Pyramid pyramid;
+  MakePyramid(image, LevelScales(), options_, wrap, models, pyramid);
   std::vector<LandmarkDetection> out;
   for (const LandmarkModel& m : models_) {
     const Best best = BestWindow(m, pyramid, options_, pano_width, image.rows);
@@ -322,6 +356,7 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"validation_every", o.validation_every},
           {"threshold_quantile", o.threshold_quantile},
           {"row_prior", o.row_prior},
+          {"colour", o.colour},
           {"prior_min_tolerance", o.prior_min_tolerance},
           {"prior_tolerance_fraction", o.prior_tolerance_fraction},
           {"svm", {{"c", o.svm.c}, {"positive_weight", o.svm.positive_weight}, {"max_epochs", o.svm.max_epochs},
@@ -358,6 +393,7 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.validation_every = JsonGet<int>(j, "validation_every", where);
   o.threshold_quantile = JsonGet<double>(j, "threshold_quantile", where);
   o.row_prior = JsonGet<bool>(j, "row_prior", where);
+  o.colour = JsonGet<bool>(j, "colour", where);
   o.prior_min_tolerance = JsonGet<double>(j, "prior_min_tolerance", where);
   o.prior_tolerance_fraction = JsonGet<double>(j, "prior_tolerance_fraction", where);
   const nlohmann::json svm = JsonGet<nlohmann::json>(j, "svm", where);
@@ -378,11 +414,11 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
 }  // namespace
 
 void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) const {
-  ArrayFileWriter arrays;
+  sfa::TypedArrayWriter arrays;
   nlohmann::json landmarks = nlohmann::json::array();
   for (const LandmarkModel& m : models_) {
     arrays.PutF32("w" + std::to_string(m.id), m.weights,
-                  {std::uint64_t(m.cells_h), std::uint64_t(m.cells_w), std::uint64_t(kHogDims)});
+                  {std::uint64_t(m.cells_h), std::uint64_t(m.cells_w), std::uint64_t(CellDims(options_))});
     arrays.PutF32("b" + std::to_string(m.id), {m.bias}, {1});
     landmarks.push_back({{"id", m.id},
                          {"name", m.name},
@@ -405,7 +441,7 @@ void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) co
                       {"camera", camera_.ToJson()},
                       {"options", OptionsJson(options_)},
                       {"landmarks", landmarks},
-                      {"files", {{kWeightsFile, {{"bytes", bytes.size()}, {"fnv1a64", Fnv1a64Hex(bytes)}}}}}};
+                      {"files", {{kWeightsFile, {{"bytes", bytes.size()}, {"fnv1a64", sfa::Fnv1a64Hex(bytes)}}}}}};
   AtomicDirectory folder(dir, overwrite);
   WriteFileAtomic(folder.path() / kWeightsFile, bytes);
   WriteFileAtomic(folder.path() / "model.json", j.dump(2) + "\n");
@@ -435,9 +471,9 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
   if (JsonGet<std::uint64_t>(entry, "bytes", manifest) != bytes.size())
     throw Error(weights_file + ": size " + std::to_string(bytes.size()) + " bytes differs from model.json's " +
                 entry["bytes"].dump() + " (truncated or replaced?)");
-  if (JsonGet<std::string>(entry, "fnv1a64", manifest) != Fnv1a64Hex(bytes))
+  if (JsonGet<std::string>(entry, "fnv1a64", manifest) != sfa::Fnv1a64Hex(bytes))
     throw Error(weights_file + ": checksum mismatch (corrupted or edited)");
-  const auto arrays = ParseArrayFile(bytes, weights_file);
+  const auto arrays = sfa::ParseTypedArrays(bytes, weights_file);
   std::vector<LandmarkModel> models;
   std::set<int> ids;
   for (const nlohmann::json& l : JsonGet<nlohmann::json>(j, "landmarks", manifest)) {
@@ -474,8 +510,8 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
     m.validation_frames = JsonGet<long>(v, "frames", where);
     m.validation_recall = JsonGet<double>(v, "recall", where);
     m.validation_precision = JsonGet<double>(v, "precision", where);
-    m.weights = RequireArray(arrays, "w" + std::to_string(m.id), "f32", {m.cells_h, m.cells_w, kHogDims}, weights_file).F32();
-    m.bias = RequireArray(arrays, "b" + std::to_string(m.id), "f32", {1}, weights_file).F32()[0];
+    m.weights = sfa::RequireArray(arrays, "w" + std::to_string(m.id), "f32", {m.cells_h, m.cells_w, CellDims(options)}, weights_file).F32();
+    m.bias = sfa::RequireArray(arrays, "b" + std::to_string(m.id), "f32", {1}, weights_file).F32()[0];
     models.push_back(std::move(m));
   }
   if (models.empty()) throw Error(manifest + ": field 'landmarks': no landmark models");
@@ -502,7 +538,7 @@ class ModelTrainer {
       : rec_(rec), o_(o), m_(std::move(model)), frames_(std::move(frames)) {
     wrap_ = rec.info.camera.type == CameraModelType::kPanorama;
     pano_width_ = wrap_ ? rec.info.camera.width : 0.0;
-    dims_ = m_.cells_w * m_.cells_h * kHogDims;
+    dims_ = m_.cells_w * m_.cells_h * CellDims(o_);
   }
 
   LandmarkModel Train() {
@@ -521,7 +557,11 @@ class ModelTrainer {
  private:
   std::vector<double> Scales(double image_height) const { return ScalesFor({m_}, o_, int(image_height)); }
 
-  Pyramid PyramidOf(const cv::Mat& image) const { return MakePyramid(image, Scales(image.rows), o_, wrap_, {&m_}); }
+  Pyramid PyramidOf(const cv::Mat& image) const {
+    Pyramid p;
+    MakePyramid(image, Scales(image.rows), o_, wrap_, {&m_}, p);
+    return p;
+  }
 
   // The scale of the level set closest to a template height h (px); 0 when none is within a step.
   double ScaleFor(double h, int image_rows) const {
@@ -550,9 +590,10 @@ class ModelTrainer {
     const double pad = (2 + m_.cells_h) * o_.cell * s;
     const int y0 = std::max(0, int(std::floor(box.CenterY() - pad)));
     const int y1 = std::min(image.rows, int(std::ceil(box.CenterY() + pad)));
-    const Level level = MakeLevel(image, s, o_.cell, wrap_, m_.cells_w, y0, y1);
-    const double cx = box.CenterX() / (o_.cell * level.sx) - 0.5 * m_.cells_w;
-    const double cy = (box.CenterY() - level.y0) / (o_.cell * level.sy) - 0.5 * m_.cells_h;
+    Level level;
+    MakeLevel(image, s, o_, wrap_, m_.cells_w, level, y0, y1);
+    const double cx = box.CenterX() / level.cell_x - 0.5 * m_.cells_w;
+    const double cy = (box.CenterY() - level.y0) / level.cell_y - 0.5 * m_.cells_h;
     int c = int(std::lround(cx)), r = int(std::lround(cy));
     if (r < 0 || r + m_.cells_h > level.rows) return std::nullopt;
     if (wrap_) {
@@ -624,7 +665,7 @@ class ModelTrainer {
         const int cols = wrap_ ? level.cols : level.cols - m_.cells_w + 1;
         if (r1 <= r0 || cols <= 0) continue;
         const int r = r0 + int(rng() % unsigned(r1 - r0)), c = int(rng() % unsigned(cols));
-        if (IoU(WindowBox(m_, level, r, c, o_.cell, pano_width_), box, pano_width_) >= o_.negative_iou) continue;
+        if (IoU(WindowBox(m_, level, r, c, pano_width_), box, pano_width_) >= o_.negative_iou) continue;
         per_frame[size_t(k)].Add(Window(m_, level, r, c), -1);
         ++n;
       }
@@ -679,7 +720,7 @@ class ModelTrainer {
       std::vector<Box> chosen;
       for (Hit& h : hits) {
         if (int(chosen.size()) >= o_.hard_per_frame) break;
-        h.box = WindowBox(m_, *h.level, h.r, h.c, o_.cell, pano_width_);
+        h.box = WindowBox(m_, *h.level, h.r, h.c, pano_width_);
         if (IoU(h.box, box, pano_width_) >= o_.negative_iou) continue;
         bool near = false;
         for (const Box& b : chosen) near = near || IoU(b, h.box, pano_width_) > 0.5;

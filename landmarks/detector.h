@@ -29,8 +29,10 @@
 //
 // Model folder (DESIGN.md §4): model.json (format "slowmark-landmark-detector", version 2,
 // the options, per landmark its template, threshold, box sizes, row prior, validation figures, and the
-// byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (landmarks/array_file.h:
-// per landmark "w<id>" f32 cells_h × cells_w × 31 and "b<id>" f32 1). Saved atomically.
+// byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (sfa/model_io.h typed arrays:
+// per landmark "w<id>" f32 cells_h × cells_w × dims and "b<id>" f32 1; dims = 31 HOG + 3 colour
+// when options.colour). Saved atomically. Version 3 (colour, half cells below scale 1, typed
+// arrays); older models are refused with a message to train again.
 #pragma once
 
 #include <cstdint>
@@ -46,7 +48,7 @@
 
 namespace slowmark {
 
-inline constexpr int kDetectorFormatVersion = 2;
+inline constexpr int kDetectorFormatVersion = 3;
 
 struct DetectorOptions {
   int cell = 4;                       // HOG cell side, px
@@ -58,6 +60,7 @@ struct DetectorOptions {
   double min_level_scale = 0.5;       // smallest level scale (level = image / scale; < 1 upsamples)
   std::vector<double> augment_scales = {0.3, 0.45, 0.65};  // extra positives from the frame scaled by these (< 1)
   bool row_prior = true;              // search only rows where a box of that height occurs (fixed camera height)
+  bool colour = true;                 // 3 colour channels per cell after the 31 HOG ones (mean chromaticity, brightness)
   double prior_min_tolerance = 6;     // px: least allowed deviation of a box centre from the prior row
   double prior_tolerance_fraction = 0.3;  // plus this × the box height
   int max_positive_frames = 300;      // labelled frames used per landmark (evenly subsampled)

@@ -63,20 +63,21 @@ struct GradientTable {
   }
 };
 
-// 18-bin histograms per cell, with bilinear spatial interpolation.
-// `hist` is reused between calls (no fresh pages per pyramid level).
-void CellHistograms(const cv::Mat& image, int cell, int rows, int cols, std::vector<float>& hist) {
+// Orientation bin (0..17, 255 = no gradient) and magnitude of every pixel of `image` (the
+// colour channel with the largest gradient). Row 0, the last row and the outer columns get no
+// gradient. The buffers are reused.
+void PixelGradients(const cv::Mat& image, std::vector<unsigned char>& bins, std::vector<float>& mags) {
   static const GradientTable kTable;
-  hist.assign(size_t(rows) * cols * 18, 0.f);
   const int channels = image.channels();
   const int height = image.rows, width = image.cols;
+  bins.assign(size_t(height) * width, 255);
+  mags.resize(size_t(height) * width);
   for (int y = 1; y < height - 1; ++y) {
     const uchar* up = image.ptr<uchar>(y - 1);
     const uchar* mid = image.ptr<uchar>(y);
     const uchar* down = image.ptr<uchar>(y + 1);
-    const float yp = (y + 0.5f) / cell - 0.5f;
-    const int iy = int(std::floor(yp));
-    const float vy1 = yp - iy, vy0 = 1 - vy1;
+    unsigned char* bin_row = bins.data() + size_t(y) * width;
+    float* mag_row = mags.data() + size_t(y) * width;
     for (int x = 1; x < width - 1; ++x) {
       int best = -1, dx = 0, dy = 0;
       for (int ch = 0; ch < channels; ++ch) {
@@ -91,35 +92,51 @@ void CellHistograms(const cv::Mat& image, int cell, int rows, int cols, std::vec
       }
       if (best <= 0) continue;
       const size_t t = size_t(dy + 255) * GradientTable::kSide + size_t(dx + 255);
-      const float magnitude = kTable.magnitude[t];
-      const int bin = kTable.bin[t];
-      const float xp = (x + 0.5f) / cell - 0.5f;
-      const int ix = int(std::floor(xp));
-      const float vx1 = xp - ix, vx0 = 1 - vx1;
-      auto add = [&](int r, int c, float w) {
-        if (r >= 0 && r < rows && c >= 0 && c < cols) hist[(size_t(r) * cols + c) * 18 + bin] += w * magnitude;
-      };
-      add(iy, ix, vy0 * vx0);
-      add(iy, ix + 1, vy0 * vx1);
-      add(iy + 1, ix, vy1 * vx0);
-      add(iy + 1, ix + 1, vy1 * vx1);
+      bin_row[x] = kTable.bin[t];
+      mag_row[x] = kTable.magnitude[t];
     }
   }
 }
 
-}  // namespace
+// 18-bin histograms per cell (cell_h rows high, cell_w px wide, possibly fractional, the
+// first cell starting at column x0 of the gradient image), with bilinear spatial
+// interpolation. `hist` is reused between calls (no fresh pages per pyramid level).
+void CellHistograms(const std::vector<unsigned char>& bins, const std::vector<float>& mags, int width, int height,
+                    int cell_h, double cell_w, double x0, int rows, int cols, std::vector<float>& hist) {
+  hist.assign(size_t(rows) * cols * 18, 0.f);
+  const float inv_w = float(1.0 / cell_w);
+  for (int y = 1; y < height - 1; ++y) {
+    const unsigned char* bin_row = bins.data() + size_t(y) * width;
+    const float* mag_row = mags.data() + size_t(y) * width;
+    const float yp = (y + 0.5f) / cell_h - 0.5f;
+    const int iy = int(std::floor(yp));
+    const float vy1 = yp - iy, vy0 = 1 - vy1;
+    const bool row0 = iy >= 0 && iy < rows, row1 = iy + 1 >= 0 && iy + 1 < rows;
+    float* h0 = hist.data() + size_t(std::max(iy, 0)) * cols * 18;
+    float* h1 = hist.data() + size_t(std::min(iy + 1, rows - 1)) * cols * 18;
+    for (int x = 1; x < width - 1; ++x) {
+      const int bin = bin_row[x];
+      if (bin == 255) continue;
+      const float magnitude = mag_row[x];
+      const float xp = float((x - x0 + 0.5) * inv_w) - 0.5f;
+      const int ix = int(std::floor(xp));
+      const float vx1 = xp - ix, vx0 = 1 - vx1;
+      if (ix >= 0 && ix < cols) {
+        if (row0) h0[size_t(ix) * 18 + bin] += vy0 * vx0 * magnitude;
+        if (row1) h1[size_t(ix) * 18 + bin] += vy1 * vx0 * magnitude;
+      }
+      if (ix + 1 >= 0 && ix + 1 < cols) {
+        if (row0) h0[size_t(ix + 1) * 18 + bin] += vy0 * vx1 * magnitude;
+        if (row1) h1[size_t(ix + 1) * 18 + bin] += vy1 * vx1 * magnitude;
+      }
+    }
+  }
+}
 
-HogMap ComputeHog(const cv::Mat& image, int cell, bool wrap_x) {
-  SLOWMARK_CHECK(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3)) << "8-bit grey or BGR";
-  SLOWMARK_CHECK(cell >= 2) << cell;
-  const int out_cols = image.cols / cell, out_rows = image.rows / cell;
-  SLOWMARK_CHECK(out_cols >= 1 && out_rows >= 1) << "image smaller than a cell";
-  const cv::Mat cropped = image(cv::Rect(0, 0, out_cols * cell, out_rows * cell));
-  const int pad = kPadCells * cell;
-  const cv::Mat padded = PadColumns(cropped, pad, wrap_x);
-  const int cols = out_cols + 2 * kPadCells, rows = out_rows;
-  thread_local std::vector<float> hist, energy;
-  CellHistograms(padded, cell, rows, cols, hist);
+// Block normalization of the histograms (rows × (out_cols + 2 kPadCells) cells) into `map`.
+void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogMap& map) {
+  const int cols = out_cols + 2 * kPadCells;
+  thread_local std::vector<float> energy;
   // Gradient energy per cell (contrast-insensitive), for the block norms.
   energy.assign(size_t(rows) * cols, 0.f);
   for (size_t i = 0; i < energy.size(); ++i) {
@@ -133,12 +150,11 @@ HogMap ComputeHog(const cv::Mat& image, int cell, bool wrap_x) {
     c = std::clamp(c, 0, cols - 1);
     return energy[size_t(r) * cols + c];
   };
-  HogMap map;
-  map.rows = out_rows;
+  map.rows = rows;
   map.cols = out_cols;
-  map.data.assign(size_t(out_rows) * out_cols * kHogDims, 0.f);
+  map.data.resize(size_t(rows) * out_cols * kHogDims);
   constexpr float kEps = 1e-4f;
-  for (int r = 0; r < out_rows; ++r)
+  for (int r = 0; r < rows; ++r)
     for (int c = 0; c < out_cols; ++c) {
       const int pc = c + kPadCells;
       float n[4];
@@ -166,7 +182,44 @@ HogMap ComputeHog(const cv::Mat& image, int cell, bool wrap_x) {
       }
       for (int b = 0; b < 4; ++b) f[27 + b] = 0.2357f * texture[b];
     }
+}
+
+}  // namespace
+
+HogMap ComputeHog(const cv::Mat& image, int cell, bool wrap_x) {
+  HogMap map;
+  ComputeHog(image, cell, wrap_x, &map);
   return map;
+}
+
+void ComputeHog(const cv::Mat& image, int cell, bool wrap_x, HogMap* out) {
+  SLOWMARK_CHECK(cell >= 2) << cell;
+  SLOWMARK_CHECK(image.cols >= cell) << "image smaller than a cell";
+  std::vector<HogMap> maps(1);
+  std::swap(maps[0], *out);
+  ComputeHogMaps(image.colRange(0, image.cols / cell * cell), cell, wrap_x, {image.cols / cell}, &maps);
+  std::swap(maps[0], *out);
+}
+
+void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vector<int>& cols, std::vector<HogMap>* out) {
+  SLOWMARK_CHECK(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3)) << "8-bit grey or BGR";
+  SLOWMARK_CHECK(cell >= 2) << cell;
+  const int out_rows = image.rows / cell;
+  SLOWMARK_CHECK(out_rows >= 1 && image.cols >= cell) << "image smaller than a cell";
+  for (int c : cols) SLOWMARK_CHECK(c >= 1 && c >= image.cols / cell) << "cells across: " << c;
+  const cv::Mat cropped = image.rowRange(0, out_rows * cell);
+  const int pad = kPadCells * cell;
+  const cv::Mat padded = PadColumns(cropped, pad, wrap_x);
+  thread_local std::vector<unsigned char> bins;
+  thread_local std::vector<float> mags, hist;
+  PixelGradients(padded, bins, mags);
+  out->resize(cols.size());
+  for (size_t i = 0; i < cols.size(); ++i) {
+    const double cell_w = double(image.cols) / cols[i];
+    CellHistograms(bins, mags, padded.cols, padded.rows, cell, cell_w, pad - kPadCells * cell_w,
+                   out_rows, cols[i] + 2 * kPadCells, hist);
+    Normalize(hist, out_rows, cols[i], (*out)[i]);
+  }
 }
 
 std::vector<float> HogWindow(const HogMap& map, int r0, int c0, int rows, int cols, bool wrap_x) {

@@ -11,7 +11,7 @@
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
-#include "landmarks/array_file.h"
+#include "sfa/model_io.h"
 
 namespace slowmark {
 namespace {
@@ -148,7 +148,7 @@ void WriteViewStreams(const std::filesystem::path& dir, const Recording& recordi
   int channels = streams.empty() ? 1 : streams.front().channels;
   for (const ViewStream& s : streams) {
     const size_t n = s.views.size();
-    ArrayFileWriter arrays;
+    sfa::TypedArrayWriter arrays;
     std::vector<std::int64_t> frames(s.frames.begin(), s.frames.end()), sequences(s.sequences.begin(), s.sequences.end());
     std::vector<float> boxes;
     for (const Box& b : s.boxes) boxes.insert(boxes.end(), {float(b.x), float(b.y), float(b.w), float(b.h)});
@@ -173,7 +173,7 @@ void WriteViewStreams(const std::filesystem::path& dir, const Recording& recordi
                          {"views", n},
                          {"sequences", s.sequences.empty() ? 0 : s.sequences.back() + 1},
                          {"bytes", bytes.size()},
-                         {"fnv1a64", Fnv1a64Hex(bytes)}});
+                         {"fnv1a64", sfa::Fnv1a64Hex(bytes)}});
   }
   const nlohmann::json j = {{"format", kFormat},          {"format_version", kViewsFormatVersion},
                             {"recording", recording.dir.string()}, {"size", size},
@@ -194,7 +194,8 @@ nlohmann::json ReadManifest(const std::filesystem::path& dir) {
   if (!j.is_object() || j.value("format", "") != kFormat)
     throw Error(file + ": field 'format': not a view stream folder (expected \"" + std::string(kFormat) + "\")");
   if (!j.contains("format_version") || !j["format_version"].is_number_integer() || j["format_version"] != kViewsFormatVersion)
-    throw Error(file + ": field 'format_version': must be " + std::to_string(kViewsFormatVersion));
+    throw Error(file + ": field 'format_version': must be " + std::to_string(kViewsFormatVersion) +
+                " (views from another slowmark version: run slowmark landmarks views again)");
   if (!j.contains("landmarks") || !j["landmarks"].is_array()) throw Error(file + ": field 'landmarks': missing array");
   return j;
 }
@@ -234,14 +235,14 @@ ViewStream ReadViewStream(const std::filesystem::path& dir, int landmark) {
   const std::string bytes = ReadFile(path);
   if (entry->value("bytes", std::uint64_t(0)) != bytes.size())
     throw Error(file + ": size " + std::to_string(bytes.size()) + " bytes differs from views.json (truncated?)");
-  if (entry->value("fnv1a64", std::string()) != Fnv1a64Hex(bytes)) throw Error(file + ": checksum mismatch");
-  const auto arrays = ParseArrayFile(bytes, file);
-  const long n = long(RequireArray(arrays, "frames", "i64", {-1}, file).shape[0]);
-  const auto frames = RequireArray(arrays, "frames", "i64", {n}, file).I64();
-  const auto sequences = RequireArray(arrays, "sequences", "i64", {n}, file).I64();
-  const auto boxes = RequireArray(arrays, "boxes", "f32", {n, 4}, file).F32();
-  s.scores = RequireArray(arrays, "scores", "f32", {n}, file).F32();
-  const Array& views = RequireArray(arrays, "views", "u8", {n, s.size, s.size, s.channels}, file);
+  if (entry->value("fnv1a64", std::string()) != sfa::Fnv1a64Hex(bytes)) throw Error(file + ": checksum mismatch");
+  const auto arrays = sfa::ParseTypedArrays(bytes, file);
+  const long n = long(sfa::RequireArray(arrays, "frames", "i64", {-1}, file).shape[0]);
+  const auto frames = sfa::RequireArray(arrays, "frames", "i64", {n}, file).I64();
+  const auto sequences = sfa::RequireArray(arrays, "sequences", "i64", {n}, file).I64();
+  const auto boxes = sfa::RequireArray(arrays, "boxes", "f32", {n, 4}, file).F32();
+  s.scores = sfa::RequireArray(arrays, "scores", "f32", {n}, file).F32();
+  const sfa::TypedArray& views = sfa::RequireArray(arrays, "views", "u8", {n, s.size, s.size, s.channels}, file);
   const size_t view_bytes = size_t(s.size) * size_t(s.size) * size_t(s.channels);
   for (long i = 0; i < n; ++i) {
     if (i > 0 && (frames[size_t(i)] <= frames[size_t(i - 1)] || sequences[size_t(i)] < sequences[size_t(i - 1)]))

@@ -8,10 +8,10 @@
 // panorama; rows above or below the image repeat the edge row) and resized to size × size
 // (INTER_AREA when shrinking). Grey by default (the SFA network's default input), or BGR.
 //
-// A view stream folder (format "slowmark-landmark-views", version 1):
+// A view stream folder (format "slowmark-landmark-views", version 2):
 //   views.json          manifest: the recording, view size, channels, and per landmark its
 //                       file, view box, count, sequence count, byte size and FNV-1a-64 checksum
-//   landmark_<id>.bin   landmarks/array_file.h arrays, one entry per view in frame order:
+//   landmark_<id>.bin   sfa/model_io.h typed arrays (version 2), one entry per view in frame order:
 //                         "frames"    i64 [N]        frame ids of the recording
 //                         "sequences" i64 [N]        sequence index (0, 1, ...): a new sequence
 //                                                    starts where consecutive views are more
@@ -34,7 +34,7 @@
 
 namespace slowmark {
 
-inline constexpr int kViewsFormatVersion = 1;
+inline constexpr int kViewsFormatVersion = 2;  // 1: arrays in the retired landmarks array format
 
 struct ViewOptions {
   int size = 120;              // view side, px

@@ -22,6 +22,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/error.h"
 
@@ -82,6 +84,45 @@ class ModelReader {
 
 // Reads the type field of <dir>/model.json without loading the arrays (for dispatch).
 std::string PeekModelType(const std::filesystem::path& dir);
+
+// Typed arrays: the arrays.bin format version 2, for files that are not float64 matrices
+// (the landmarks layer's detector weights and view streams). Same file header as above with
+// version 2; per array: u32 name length (1..255), name bytes, char[4] scalar type ("f64\0",
+// "f32\0", "u8\0\0" or "i64\0"), u32 rank (1..4), rank × u64 dims, then the values in
+// row-major order (IEEE-754, bytes, or two's-complement int64). ParseTypedArrays also reads
+// version 1 files (each matrix as an f64 array of rank 2), and ModelReader::ParseArrays reads
+// version 2 files whose arrays are all f64 of rank 1 or 2: one reader for both versions.
+inline constexpr std::uint32_t kTypedArraysVersion = 2;
+
+struct TypedArray {
+  std::string type;                  // "f64", "f32", "u8" or "i64"
+  std::vector<std::uint64_t> shape;  // 1..4 dims
+  std::string bytes;                 // raw values, row-major
+  std::uint64_t Count() const;       // product of shape
+  std::vector<float> F32() const;    // values (type must be f32)
+  std::vector<std::int64_t> I64() const;  // values (type must be i64)
+};
+
+// Collects typed arrays in insertion order and serializes them (version 2).
+class TypedArrayWriter {
+ public:
+  void PutF32(const std::string& name, const std::vector<float>& values, const std::vector<std::uint64_t>& shape);
+  void PutU8(const std::string& name, const std::string& bytes, const std::vector<std::uint64_t>& shape);
+  void PutI64(const std::string& name, const std::vector<std::int64_t>& values, const std::vector<std::uint64_t>& shape);
+  std::string Serialize() const;
+
+ private:
+  void Put(const std::string& name, TypedArray array);  // InternalError on a duplicate or bad shape
+  std::vector<std::pair<std::string, TypedArray>> arrays_;
+};
+
+// Parses array file bytes of version 1 or 2; `where` (the file name) is named in errors.
+std::map<std::string, TypedArray> ParseTypedArrays(const std::string& bytes, const std::string& where);
+// The named array of the expected type and shape (a dim < 0 matches any size); throws Error.
+const TypedArray& RequireArray(const std::map<std::string, TypedArray>& arrays, const std::string& name,
+                               const std::string& type, const std::vector<long>& shape, const std::string& where);
+// Fnv1a64 as 16 lowercase hex digits (the manifests' checksum).
+std::string Fnv1a64Hex(const std::string& bytes);
 
 template <typename T>
 T ModelReader::Meta(const nlohmann::json& object, const std::string& key) const {

@@ -1,5 +1,5 @@
-# Tests of the landmarks layer: specs, define modes, labels and exports, HOG, SVM, array
-# files, the detector, views, and `slowmark landmarks` end to end (synthetic recordings).
+# Tests of the landmarks layer: specs, define modes, labels and exports, HOG, SVM, binary
+# arrays, the detector, views, and `slowmark landmarks` end to end (synthetic recordings).
 slowmark_add_test(slowmark_landmarks_tests
   SOURCES
     cli_landmarks_test.cpp
@@ -9,5 +9,6 @@ slowmark_add_test(slowmark_landmarks_tests
     views_test.cpp
   DEPS
     slowmark::landmarks
+    slowmark::sfa
 )
 add_dependencies(slowmark_landmarks_tests slowmark)
