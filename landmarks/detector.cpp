@@ -37,12 +37,16 @@ constexpr int kColourDims = 3;
 
 int CellDims(const DetectorOptions& o) { return kHogDims + (o.colour ? kColourDims : 0); }
 
-// One pyramid level: the image resized so that one cell of `cell` level px covers cell_x ×
-// cell_y original px, its HOG map (plus colour), and the map extended by wrapped columns
-// (panoramas) so every window is contiguous in memory. Scales below 1 use cells of half the
-// side on a smaller resize instead of upsampling the image (4× fewer pixels at scale 0.5).
+// One pyramid level: the image resized so that one cell of `cell` level px high covers
+// cell_y original px, its HOG map (plus colour) with cells cell_x original px wide, and the
+// map extended by wrapped columns (panoramas) so every window is contiguous in memory.
+// Scales below 1 use cells of half the side on a smaller resize instead of upsampling the
+// image (4× fewer pixels at scale 0.5). A stretched level (stretch k > 1) has cells k times
+// narrower than high: a box k times narrower than the template (an oblique view) fills the
+// template there.
 struct Level {
-  double scale = 1;       // nominal: one cell covers cell · scale original px
+  double scale = 1;       // nominal: one cell is cell · scale original px high
+  double stretch = 1;     // cell height / cell width (in original px)
   double cell_x = 1, cell_y = 1;  // original px per cell
   double y0 = 0;          // original row of the level's first pixel row (the level covers a row band)
   int rows = 0, cols = 0, ext_cols = 0, dims = kHogDims;
@@ -53,39 +57,10 @@ struct Level {
 // The cell side used at `scale` for option cell `cell`: half of it below scale 1 (when even).
 int LevelCell(double scale, int cell) { return scale < 1 && cell % 2 == 0 && cell >= 4 ? cell / 2 : cell; }
 
-// Fills `level` (its buffers are reused) with the level of rows [y0, y1) of the image (whole
-// rows when y1 <= y0).
-void MakeLevel(const cv::Mat& full, double scale, const DetectorOptions& o, bool wrap, int max_tw, Level& level,
-               int y0 = 0, int y1 = 0) {
-  level.scale = scale;
-  if (y1 <= y0) {
-    y0 = 0;
-    y1 = full.rows;
-  }
-  const cv::Mat image = full.rowRange(y0, y1);
-  level.y0 = y0;
-  const int cell = LevelCell(scale, o.cell);
-  const double f = double(cell) / (o.cell * scale);  // level px per original px
-  const int lw = std::max(cell, int(std::lround(image.cols * f / cell)) * cell);
-  const int lh = std::max(cell, int(std::lround(image.rows * f)));
-  thread_local cv::Mat resized;
-  cv::Mat src = image;
-  if (lw != image.cols || lh != image.rows) {
-    cv::resize(image, resized, cv::Size(lw, lh), 0, 0, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
-    src = resized;
-  }
-  thread_local HogMap map;
-  ComputeHog(src, cell, wrap, &map);
-  level.cell_x = cell * double(image.cols) / lw;
-  level.cell_y = cell * double(image.rows) / lh;
+// Copies a HOG map (and the colour of its cells) into a level's extended feature map.
+void FillLevel(const HogMap& map, const cv::Mat& colour, bool use_colour, bool wrap, int max_tw, Level& level) {
   level.rows = map.rows;
   level.cols = map.cols;
-  level.dims = CellDims(o);
-  thread_local cv::Mat colour;
-  if (o.colour) {
-    const cv::Mat cells = src(cv::Rect(0, 0, map.cols * cell, map.rows * cell));
-    cv::resize(cells, colour, cv::Size(map.cols, map.rows), 0, 0, cv::INTER_AREA);
-  }
   level.ext_cols = wrap ? map.cols + max_tw - 1 : map.cols;
   level.ext.resize(size_t(level.rows) * level.ext_cols * level.dims);
   for (int r = 0; r < level.rows; ++r)
@@ -94,7 +69,7 @@ void MakeLevel(const cv::Mat& full, double scale, const DetectorOptions& o, bool
       const float* hog = map.At(r, mc);
       float* out = level.ext.data() + (size_t(r) * level.ext_cols + c) * level.dims;
       std::copy(hog, hog + kHogDims, out);
-      if (!o.colour) continue;
+      if (!use_colour) continue;
       float b, g, red;
       if (colour.channels() == 3) {
         const cv::Vec3b v = colour.at<cv::Vec3b>(r, mc);
@@ -107,6 +82,60 @@ void MakeLevel(const cv::Mat& full, double scale, const DetectorOptions& o, bool
       out[kHogDims + 1] = red / sum;
       out[kHogDims + 2] = sum / 768.f;
     }
+}
+
+// Fills levels[i] (buffers reused) with the level of rows [y0, y1) of the image (whole rows
+// when y1 <= y0) at `scale` and horizontal stretch stretches[i], from one resize and one
+// gradient pass.
+void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& stretches, const DetectorOptions& o,
+                bool wrap, int max_tw, Level* levels, int y0 = 0, int y1 = 0) {
+  if (y1 <= y0) {
+    y0 = 0;
+    y1 = full.rows;
+  }
+  const cv::Mat image = full.rowRange(y0, y1);
+  const int cell = LevelCell(scale, o.cell);
+  const double f = double(cell) / (o.cell * scale);  // level px per original px
+  const int lw = std::max(cell, int(std::lround(image.cols * f / cell)) * cell);
+  const int lh = std::max(cell, int(std::lround(image.rows * f)));
+  thread_local cv::Mat resized;
+  cv::Mat src = image;
+  if (lw != image.cols || lh != image.rows) {
+    cv::resize(image, resized, cv::Size(lw, lh), 0, 0, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    src = resized;
+  }
+  std::vector<int> cols;
+  for (double k : stretches) cols.push_back(std::max(lw / cell, int(std::lround(lw / cell * k))));
+  thread_local std::vector<HogMap> maps;
+  ComputeHogMaps(src, cell, wrap, cols, &maps);
+  thread_local cv::Mat colour;
+  for (size_t i = 0; i < stretches.size(); ++i) {
+    Level& level = levels[i];
+    level.scale = scale;
+    level.y0 = y0;
+    level.cell_x = double(image.cols) / cols[i];
+    level.cell_y = cell * double(image.rows) / lh;
+    level.stretch = level.cell_y / level.cell_x;
+    level.dims = CellDims(o);
+    if (o.colour) {
+      const cv::Mat cells = src.rowRange(0, maps[i].rows * cell);
+      cv::resize(cells, colour, cv::Size(maps[i].cols, maps[i].rows), 0, 0, cv::INTER_AREA);
+    }
+    FillLevel(maps[i], colour, o.colour, wrap, max_tw, level);
+  }
+}
+
+// The stretches searched at `scale`: 1, and the others at every stretch_scale_every-th
+// scale of the pyramid's grid (min_level_scale · scale_step^i).
+// A stretch k is also skipped where its cells would be narrower than min_stretched_cell
+// original px (finer than the image resolves).
+std::vector<double> StretchesAt(double scale, const DetectorOptions& o) {
+  const long i = std::lround(std::log(scale / o.min_level_scale) / std::log(o.scale_step));
+  std::vector<double> out = {1.0};
+  if (i % o.stretch_scale_every != 0) return out;
+  for (double k : o.stretch)
+    if (k > 1 && o.cell * scale / k >= o.min_stretched_cell) out.push_back(k);
+  return out;
 }
 
 double SmallestAugment(const DetectorOptions& o) {
@@ -176,7 +205,9 @@ void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorO
   SLOWMARK_CHECK(m.weights.size() == size_t(taps) * size_t(level.dims)) << "model and level feature sizes differ";
   const Eigen::Map<const RowMajor> w(m.weights.data(), taps, level.dims);
   const Eigen::Map<const Eigen::MatrixXf> f(level.At(r0, 0), level.dims, n);
-  thread_local RowMajor p;
+  thread_local std::vector<float> product;  // grows only: no fresh pages per level
+  if (product.size() < size_t(taps) * size_t(n)) product.resize(size_t(taps) * size_t(n));
+  Eigen::Map<RowMajor> p(product.data(), taps, n);
   p.noalias() = w * f;  // taps × n
   thread_local std::vector<float> scores;
   scores.assign(size_t(cols), 0.f);
@@ -236,11 +267,13 @@ void MakePyramid(const cv::Mat& image, const std::vector<double>& scales, const 
     }
     if (y1 > y0) wanted.push_back({s, {y0, y1}});
   }
-  p.levels.resize(wanted.size());
+  std::vector<size_t> first(wanted.size() + 1, 0);
+  for (size_t k = 0; k < wanted.size(); ++k) first[k + 1] = first[k] + StretchesAt(wanted[k].first, o).size();
+  p.levels.resize(first.back());
   cv::parallel_for_(cv::Range(0, int(wanted.size())), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k)
-      MakeLevel(image, wanted[size_t(k)].first, o, wrap, max_tw, p.levels[size_t(k)], wanted[size_t(k)].second.first,
-                wanted[size_t(k)].second.second);
+      MakeLevels(image, wanted[size_t(k)].first, StretchesAt(wanted[size_t(k)].first, o), o, wrap, max_tw,
+                 &p.levels[first[size_t(k)]], wanted[size_t(k)].second.first, wanted[size_t(k)].second.second);
   });
 }
 
@@ -279,6 +312,14 @@ void DetectorOptions::Check() const {
   CheckOption(min_level_scale >= 0.25, "DetectorOptions", "min_level_scale", "must be >= 0.25", min_level_scale);
   for (double a : augment_scales)
     CheckOption(a > 0.1 && a < 1, "DetectorOptions", "augment_scales", "must be in (0.1, 1)", a);
+  CheckOption(min_stretched_cell > 0, "DetectorOptions", "min_stretched_cell", "must be > 0 px", min_stretched_cell);
+  CheckOption(stretch_scale_every >= 1, "DetectorOptions", "stretch_scale_every", "must be >= 1",
+              stretch_scale_every);
+  CheckOption(!stretch.empty() && stretch[0] == 1, "DetectorOptions", "stretch", "must start with 1",
+              stretch.empty() ? 0.0 : stretch[0]);
+  for (size_t i = 1; i < stretch.size(); ++i)
+    CheckOption(stretch[i] > stretch[i - 1] && stretch[i] <= 8, "DetectorOptions", "stretch",
+                "must increase, each <= 8", stretch[i]);
   CheckOption(max_positive_frames >= 5, "DetectorOptions", "max_positive_frames", "must be >= 5", max_positive_frames);
   CheckOption(random_negatives >= 1, "DetectorOptions", "random_negatives", "must be >= 1", random_negatives);
   CheckOption(hard_rounds >= 0, "DetectorOptions", "hard_rounds", "must be >= 0", hard_rounds);
@@ -347,6 +388,9 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"max_scale_factor", o.max_scale_factor},
           {"min_level_scale", o.min_level_scale},
           {"augment_scales", o.augment_scales},
+          {"stretch", o.stretch},
+          {"stretch_scale_every", o.stretch_scale_every},
+          {"min_stretched_cell", o.min_stretched_cell},
           {"max_positive_frames", o.max_positive_frames},
           {"random_negatives", o.random_negatives},
           {"hard_rounds", o.hard_rounds},
@@ -384,6 +428,10 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.max_scale_factor = JsonGet<double>(j, "max_scale_factor", where);
   o.min_level_scale = JsonGet<double>(j, "min_level_scale", where);
   o.augment_scales = JsonGet<std::vector<double>>(j, "augment_scales", where);
+  // Models of the first format 3 commit have no stretched levels.
+  o.stretch = j.contains("stretch") ? JsonGet<std::vector<double>>(j, "stretch", where) : std::vector<double>{1.0};
+  o.stretch_scale_every = j.contains("stretch_scale_every") ? JsonGet<int>(j, "stretch_scale_every", where) : 1;
+  o.min_stretched_cell = j.contains("min_stretched_cell") ? JsonGet<double>(j, "min_stretched_cell", where) : 1.0;
   o.max_positive_frames = JsonGet<int>(j, "max_positive_frames", where);
   o.random_negatives = JsonGet<int>(j, "random_negatives", where);
   o.hard_rounds = JsonGet<int>(j, "hard_rounds", where);
@@ -563,17 +611,20 @@ class ModelTrainer {
     return p;
   }
 
-  // The scale of the level set closest to a template height h (px); 0 when none is within a step.
-  double ScaleFor(double h, int image_rows) const {
+  // The scale of the level set with stretch k closest to a template height h (px); 0 when
+  // none is within a step (stretch_scale_every steps for k > 1).
+  double ScaleFor(double h, int image_rows, double k) const {
     double best = 0, best_err = 1e30;
     for (double s : Scales(image_rows)) {
+      const auto ks = StretchesAt(s, o_);
+      if (std::find(ks.begin(), ks.end(), k) == ks.end()) continue;
       const double err = std::abs(std::log(m_.cells_h * o_.cell * s / h));
       if (err < best_err) {
         best_err = err;
         best = s;
       }
     }
-    return best_err <= std::log(o_.scale_step) ? best : 0.0;
+    return best_err <= std::log(o_.scale_step) * (k > 1 ? o_.stretch_scale_every : 1) ? best : 0.0;
   }
 
   void SplitFrames() {
@@ -582,16 +633,29 @@ class ModelTrainer {
     if (train_.empty()) std::swap(train_, validation_);
   }
 
+  // The stretch (of the options) closest to the one that gives `box` the template's aspect.
+  double StretchFor(const Box& box) const {
+    const double want = (double(m_.cells_w) / m_.cells_h) / (box.w / box.h);
+    double best = 1, best_err = 1e30;
+    for (double k : o_.stretch)
+      if (std::abs(std::log(k / want)) < best_err) {
+        best_err = std::abs(std::log(k / want));
+        best = k;
+      }
+    return best;
+  }
+
   // The window closest to `box` at the level (of the detection level set) closest to its
   // height, computed on the rows around the box only (nullopt when none fits).
   std::optional<std::vector<float>> Positive(const cv::Mat& image, const Box& box) const {
-    const double s = ScaleFor(box.h, image.rows);
+    const double k = StretchFor(box);
+    const double s = ScaleFor(box.h, image.rows, k);
     if (!(s > 0)) return std::nullopt;
     const double pad = (2 + m_.cells_h) * o_.cell * s;
     const int y0 = std::max(0, int(std::floor(box.CenterY() - pad)));
     const int y1 = std::min(image.rows, int(std::ceil(box.CenterY() + pad)));
     Level level;
-    MakeLevel(image, s, o_, wrap_, m_.cells_w, level, y0, y1);
+    MakeLevels(image, s, {k}, o_, wrap_, m_.cells_w, &level, y0, y1);
     const double cx = box.CenterX() / level.cell_x - 0.5 * m_.cells_w;
     const double cy = (box.CenterY() - level.y0) / level.cell_y - 0.5 * m_.cells_h;
     int c = int(std::lround(cx)), r = int(std::lround(cy));
@@ -647,6 +711,14 @@ class ModelTrainer {
       const Pyramid p = PyramidOf(image);
       if (FitsPrior(box)) {
         if (auto f = Positive(image, box)) per_frame[size_t(k)].Add(*f, 1);
+        for (double st : o_.stretch) {
+          // An oblique view: the frame compressed horizontally by st, the box with it.
+          if (!(st > 1)) continue;
+          cv::Mat narrow;
+          cv::resize(image, narrow, cv::Size(int(std::lround(image.cols / st)), image.rows), 0, 0, cv::INTER_AREA);
+          const double fx = double(narrow.cols) / image.cols;
+          if (auto f = Positive(narrow, {box.x * fx, box.y, box.w * fx, box.h})) per_frame[size_t(k)].Add(*f, 1);
+        }
         for (double a : o_.augment_scales) {
           // A far view: the frame shrunk by a (area averaging), the box with it.
           cv::Mat small;

@@ -59,6 +59,11 @@ struct DetectorOptions {
   double max_scale_factor = 1.5;      // and up to this × the largest
   double min_level_scale = 0.5;       // smallest level scale (level = image / scale; < 1 upsamples)
   std::vector<double> augment_scales = {0.3, 0.45, 0.65};  // extra positives from the frame scaled by these (< 1)
+  std::vector<double> stretch = {1, 1.6, 2.6, 4.2};  // horizontal stretches searched (>= 1, first 1): boxes this many times
+                                                // narrower than the template (oblique views); positives also from
+                                                // the frame compressed horizontally by each
+  int stretch_scale_every = 2;        // stretches > 1 only at every n-th pyramid scale (speed)
+  double min_stretched_cell = 1.0;    // px: no stretch whose cells would be narrower than this (original px)
   bool row_prior = true;              // search only rows where a box of that height occurs (fixed camera height)
   bool colour = true;                 // 3 colour channels per cell after the 31 HOG ones (mean chromaticity, brightness)
   double prior_min_tolerance = 6;     // px: least allowed deviation of a box centre from the prior row

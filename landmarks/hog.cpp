@@ -134,9 +134,10 @@ void CellHistograms(const std::vector<unsigned char>& bins, const std::vector<fl
 }
 
 // Block normalization of the histograms (rows × (out_cols + 2 kPadCells) cells) into `map`.
+// Each 2 × 2-cell block's inverse norm is computed once and shared by its four cells.
 void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogMap& map) {
   const int cols = out_cols + 2 * kPadCells;
-  thread_local std::vector<float> energy;
+  thread_local std::vector<float> energy, inv_norm;
   // Gradient energy per cell (contrast-insensitive), for the block norms.
   energy.assign(size_t(rows) * cols, 0.f);
   for (size_t i = 0; i < energy.size(); ++i) {
@@ -150,19 +151,23 @@ void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogMap& m
     c = std::clamp(c, 0, cols - 1);
     return energy[size_t(r) * cols + c];
   };
+  // Block (br, bc) covers cells (br - 1 .. br, bc - 1 .. bc), br in 0..rows, bc in 0..cols.
+  constexpr float kEps = 1e-4f;
+  const int bcols = cols + 1;
+  inv_norm.resize(size_t(rows + 1) * bcols);
+  for (int br = 0; br <= rows; ++br)
+    for (int bc = 0; bc < bcols; ++bc)
+      inv_norm[size_t(br) * bcols + bc] =
+          1.f / std::sqrt(E(br - 1, bc - 1) + E(br, bc - 1) + E(br - 1, bc) + E(br, bc) + kEps);
   map.rows = rows;
   map.cols = out_cols;
   map.data.resize(size_t(rows) * out_cols * kHogDims);
-  constexpr float kEps = 1e-4f;
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < out_cols; ++c) {
       const int pc = c + kPadCells;
-      float n[4];
-      int k = 0;
-      for (int dr = -1; dr <= 0; ++dr)
-        for (int dc = -1; dc <= 0; ++dc)
-          n[k++] = 1.f / std::sqrt(E(r + dr, pc + dc) + E(r + dr + 1, pc + dc) + E(r + dr, pc + dc + 1) +
-                                   E(r + dr + 1, pc + dc + 1) + kEps);
+      // The blocks around cell (r, pc), in the order (dr, dc) = (-1,-1), (-1,0), (0,-1), (0,0).
+      const float n[4] = {inv_norm[size_t(r) * bcols + pc], inv_norm[size_t(r) * bcols + pc + 1],
+                          inv_norm[size_t(r + 1) * bcols + pc], inv_norm[size_t(r + 1) * bcols + pc + 1]};
       const float* h = &hist[(size_t(r) * cols + pc) * 18];
       float* f = &map.data[(size_t(r) * out_cols + c) * kHogDims];
       float texture[4] = {0, 0, 0, 0};
@@ -213,7 +218,7 @@ void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vect
   thread_local std::vector<unsigned char> bins;
   thread_local std::vector<float> mags, hist;
   PixelGradients(padded, bins, mags);
-  out->resize(cols.size());
+  if (out->size() < cols.size()) out->resize(cols.size());  // never shrinks: the maps' buffers are reused
   for (size_t i = 0; i < cols.size(); ++i) {
     const double cell_w = double(image.cols) / cols[i];
     CellHistograms(bins, mags, padded.cols, padded.rows, cell, cell_w, pad - kPadCells * cell_w,

@@ -34,7 +34,8 @@ void ComputeHog(const cv::Mat& image, int cell, bool wrap_x, HogMap* out);
 // Maps of horizontally stretched cells from one gradient pass: map i has cols[i] cells across
 // the whole image width (cells of image.cols / cols[i] px, possibly fractional, and `cell` px
 // high), so a box k times narrower than a template appears at the template's aspect when
-// cols[i] = k · image.cols / cell. Every cols[i] >= image.cols / cell. Reuses out's buffers.
+// cols[i] = k · image.cols / cell. Every cols[i] >= image.cols / cell. Fills (*out)[0 ..
+// cols.size()), reusing out's buffers; out is never shrunk.
 void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vector<int>& cols, std::vector<HogMap>* out);
 
 // The cells [r0, r0+rows) × [c0, c0+cols) of a map as one vector (columns taken modulo the

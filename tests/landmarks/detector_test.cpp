@@ -167,6 +167,35 @@ TEST_F(DetectorTest, FindsTheTargetWithoutTheAnchorAndAcrossTheSeam) {
   EXPECT_GE(accepted, correct);
 }
 
+// An oblique view (the target 2.6 times narrower than in training) is found with its narrow
+// box on a stretched level; without stretched levels the box stays too wide (IoU < 0.5).
+TEST_F(DetectorTest, StretchedLevelsFindNarrowViews) {
+  SyntheticScene train;
+  train.frames = 40;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
+  const std::vector<LabelRow> labels = testing::SyntheticLabels(train);
+  SyntheticScene test;
+  test.frames = 16;
+  test.aspect = 1.4 / 2.6;
+  const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
+  auto found_narrow = [&](const DetectorOptions& o) {
+    const LandmarkDetector det = TrainDetector(rec, labels, {}, o);
+    int correct = 0;
+    for (size_t i = 0; i < test_rec.frames.size(); ++i) {
+      const auto found = det.DetectBest(test_rec.LoadImage(i));
+      correct += !found.empty() && IoU(found[0].box, testing::TargetBox(test, int(i)), test.width) >= 0.5;
+    }
+    return correct;
+  };
+  DetectorOptions stretched = Options();
+  stretched.stretch = {1, 1.6, 2.6};
+  stretched.stretch_scale_every = 1;
+  DetectorOptions plain = Options();
+  plain.stretch = {1};
+  EXPECT_GE(found_narrow(stretched), 12);
+  EXPECT_EQ(found_narrow(plain), 0);
+}
+
 TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   SyntheticScene s;
   s.frames = 12;

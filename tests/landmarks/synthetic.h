@@ -17,13 +17,14 @@ struct SyntheticScene {
   int width = 480, height = 120, frames = 30;
   double x0 = 100, speed = 9;   // target left edge in frame 0, px per frame
   double min_h = 28, max_h = 40;  // target height range, px
+  double aspect = 1.4;            // target width / height (smaller: an oblique view)
 };
 
 inline Box TargetBox(const SyntheticScene& s, int k) {
   const double h = s.min_h + (s.max_h - s.min_h) * (0.5 + 0.5 * std::sin(k * 0.4));
   double x = std::fmod(s.x0 + s.speed * k, double(s.width));
   if (x < 0) x += s.width;
-  return {x, 50 - 0.5 * h, 1.4 * h, h};
+  return {x, 50 - 0.5 * h, s.aspect * h, h};
 }
 // The anchor: a square right of the target, as tall as 0.6 target heights.
 inline Box AnchorBox(const SyntheticScene& s, int k) {
