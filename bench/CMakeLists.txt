@@ -17,3 +17,10 @@ add_executable(binary_bench binary_bench.cpp)
 target_link_libraries(binary_bench PRIVATE slowmark::binary benchmark::benchmark)
 add_executable(binary_experiments binary_experiments.cpp)
 target_link_libraries(binary_experiments PRIVATE slowmark::binary)
+
+# localize (issue 5): Fourier-SFA configurations on one mapping and one test recording.
+add_executable(fourier_sfa_tuning fourier_sfa_tuning.cpp)
+target_link_libraries(fourier_sfa_tuning PRIVATE slowmark::localize)
+# localize (issue 5): landmark-SFA configurations on views cut at the simulator's truth boxes.
+add_executable(landmark_sfa_tuning landmark_sfa_tuning.cpp)
+target_link_libraries(landmark_sfa_tuning PRIVATE slowmark::localize)

@@ -68,7 +68,7 @@ sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& t
   report->validation_median = sfa::Median(val_err);
   report->validation_mean = val_err.mean();
   report->lambda = rr.lambda;
-  return reg;
+  return sfa::FitRidge(features, targets, options.num_features, options.degree, rr.lambda);
 }
 
 }  // namespace slowmark

@@ -37,7 +37,10 @@ std::vector<RowMatrix> TrainingSequences(const RowMatrix& samples, const std::ve
                                          const std::vector<bool>& validation_mask);
 
 // Fits on rows with mask == false (λ by cross-validation among them), reports the error on
-// rows with mask == true. Throws Error when either side has too few samples.
+// rows with mask == true, then refits the regressor on all rows at the chosen λ (the returned
+// model; the features' network never saw the held-out rows, the final regressor does, so the
+// reported validation error is slightly pessimistic). Throws Error when either side has too
+// few samples.
 sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
                                    const std::vector<bool>& validation_mask, const sfa::RegressionOptions& options,
                                    EstimatorReport* report);

@@ -19,13 +19,20 @@ std::vector<sfa::SfaNodeOptions> FourierSfaOptions::DefaultNodes() {
   a.reduce_dim = 16;
   a.output_dim = 16;
   a.degree = 2;
-  a.noise_std = 0.05;
+  a.noise_std = 0.01;
   a.clip = 4;
   sfa::SfaNodeOptions b = a;
   b.reduce_dim = 0;
-  b.output_dim = 12;
+  b.output_dim = 16;
   b.random_seed = 2;
   return {a, b};
+}
+
+sfa::RegressionOptions FourierSfaOptions::DefaultRegression() {
+  sfa::RegressionOptions r;
+  r.num_features = 16;
+  r.degree = 3;
+  return r;
 }
 
 void FourierSfaOptions::Check() const {

@@ -6,6 +6,19 @@
 
 namespace slowmark {
 
+sfa::HierarchyOptions LandmarkSfaOptions::DefaultNetwork() {
+  sfa::HierarchyOptions o;
+  for (auto& layer : o.layers) layer.node.noise_std = 0.01;
+  return o;
+}
+
+sfa::RegressionOptions LandmarkSfaOptions::DefaultRegression() {
+  sfa::RegressionOptions r;
+  r.num_features = 16;
+  r.degree = 3;
+  return r;
+}
+
 void LandmarkSfaOptions::Check() const {
   network.Check();
   regression.Check();

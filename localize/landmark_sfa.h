@@ -14,10 +14,19 @@
 namespace slowmark {
 
 struct LandmarkSfaOptions {
-  sfa::HierarchyOptions network;       // default: 4 layers on 120 x 120 grey views (sfa/hierarchy.h)
-  sfa::RegressionOptions regression;   // slowest 8 features, quadratic, λ by cross-validation
+  sfa::HierarchyOptions network = DefaultNetwork();
+  sfa::RegressionOptions regression = DefaultRegression();
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
   void Check() const;
+  // The 4 layers of sfa/hierarchy.h on 120 x 120 grey views, with training noise 0.01 (not
+  // 0.05) on every expansion.
+  static sfa::HierarchyOptions DefaultNetwork();
+  // All 16 slow features, cubic expansion, λ by cross-validation.
+  static sfa::RegressionOptions DefaultRegression();
+  // Both chosen with bench/landmark_sfa_tuning (views at the truth boxes, sim18, 6000 random
+  // mapping frames, the 0.5 m test grid): test medians 1.00 / 0.95 / 2.55 m for the three
+  // landmarks against 2.77 / 4.35 / 2.17 m with 8 quadratic features and noise 0.05
+  // (docs/results/sfa_tuning.md).
 };
 
 class LandmarkSfaEstimator {
