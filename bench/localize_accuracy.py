@@ -1,0 +1,273 @@
+#!/usr/bin/env python3
+"""Localization accuracy benchmarks (issue 5, item 8; issue 6, section 6).
+
+Two settings, each run end to end through the `slowmark` command line:
+
+  table1    ICIAP Table 1 on sim18: a random mapping traversal with anchors, a test grid
+            (every 0.5 m, ~1190 positions) without anchors, same condition, 3 landmarks.
+  temporal  ICIAP Table 2 (temporal generalization) on small and big: mapping on the border
+            run under sunny with anchors; tests on the border run under overcast and evening
+            with --dynamic (people, moved furniture), without anchors. Landmarks alone are
+            compared with landmarks plus the binary-code prior (issue 6).
+
+Every stage is timed (wall and CPU time, peak resident memory of the child process). The
+pipeline is: simulate -> anchors -> define (one box per landmark, drawn once: the truth box
+in the frame where the landmark's tag is detected largest, as `slowmark demo` does) ->
+label -> train the detector -> map (landmark-SFA with the binary prior; Fourier-SFA) ->
+localize -> evaluate -> report. Results go to docs/results/localize_<setting>.md and .json.
+
+Example:
+  python3 bench/localize_accuracy.py --setting table1 --map-frames 6000 --work /tmp/loc_t1
+"""
+import argparse
+import datetime
+import json
+import math
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import landmarks_accuracy as la  # noqa: E402  (read_truth, read_rows, cpu_model)
+
+LOG = []
+
+
+def run(cmd, output=None, reuse=False):
+    """Runs cmd; returns {wall_s, cpu_s, peak_mib}, or None when reused."""
+    if reuse and output and os.path.exists(output):
+        return None
+    LOG.append(" ".join(cmd))
+    print("+", " ".join(cmd), flush=True)
+    t0 = time.time()
+    p = subprocess.Popen(cmd)
+    _, status, ru = os.wait4(p.pid, 0)
+    wall = time.time() - t0
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        sys.exit("command failed (exit %d): %s" % (code, " ".join(cmd)))
+    return {"wall_s": wall, "cpu_s": ru.ru_utime + ru.ru_stime, "peak_mib": ru.ru_maxrss / 1024.0}
+
+
+def simulate(a, scene, out, opts):
+    if not os.path.exists(os.path.join(out, "frames.csv")):
+        run([a.slowmark, "-q", "simulate", "--scene", scene, "--samples", str(a.samples), "--out", out, "--force"]
+            + opts)
+
+
+def define_landmarks(a, mapping, anchors_csv, out):
+    """Mode (a) once per landmark: the truth box where the landmark's tag is detected largest."""
+    truth = la.read_truth(mapping)
+    anchors = la.read_rows(anchors_csv, "id")
+    if os.path.exists(out):
+        os.remove(out)
+    ids = sorted({k[1] for k in truth if k[0] == "landmark"})
+    defined = {}
+    for i in ids:
+        best = None
+        for (aid, f), (box, row) in anchors.items():
+            t = truth.get(("landmark", i, f))
+            if aid != i or row["source"] != "detector" or t is None or not t[1]:
+                continue
+            if best is None or box[2] * box[3] > best[1]:
+                best = (f, box[2] * box[3])
+        if best is None:
+            print("landmark %d: its tag is never detected together with a visible landmark; skipped" % i)
+            continue
+        tb = truth[("landmark", i, best[0])][0]
+        defined[i] = {"frame": best[0], "box": tb}
+        run([a.slowmark, "-q", "landmarks", "define", "--recording", mapping, "--anchors", anchors_csv, "--anchor",
+             str(i), "--id", str(i), "--frame", str(best[0]), "--box", ",".join("%.2f" % v for v in tb), "--out", out,
+             "--append"])
+    return defined
+
+
+def positions(recording):
+    xs, ys = [], []
+    with open(os.path.join(recording, "frames.csv")) as f:
+        head = f.readline().strip().split(",")
+        ix, iy = head.index("x"), head.index("y")
+        for line in f:
+            v = line.strip().split(",")
+            xs.append(float(v[ix]))
+            ys.append(float(v[iy]))
+    return xs, ys
+
+
+def centre_baseline(mapping, test):
+    """Median error on `test` of always answering the centre of the mapped area (the bounding
+    box of the mapping recording's truth), and the number of test frames."""
+    mx, my = positions(mapping)
+    cx, cy = (min(mx) + max(mx)) / 2, (min(my) + max(my)) / 2
+    xs, ys = positions(test)
+    return statistics.median(math.hypot(x - cx, y - cy) for x, y in zip(xs, ys)), len(xs)
+
+
+def evaluate(a, test, estimates, out):
+    run([a.slowmark, "-q", "evaluate", "--recording", test, "--estimates"] + estimates + ["--out", out])
+    return json.load(open(out))
+
+
+def pipeline(a, scene, mapping, tests, work):
+    """Runs everything after simulation for one mapping recording and its test recordings."""
+    th = ["--threads", str(a.threads)]
+    r = {"scene": scene, "stages": {}, "tests": {}}
+    anchors = os.path.join(work, "anchors.csv")
+    r["stages"]["anchors"] = run([a.slowmark, "-q", "anchors", "--recording", mapping, "--out", anchors] + th, anchors,
+                                 a.reuse)
+    lm = os.path.join(work, "landmarks.json")
+    if not (a.reuse and os.path.exists(lm)):
+        r["defined"] = define_landmarks(a, mapping, anchors, lm)
+    labels = os.path.join(work, "labels.csv")
+    r["stages"]["label"] = run([a.slowmark, "-q", "landmarks", "label", "--recording", mapping, "--anchors", anchors,
+                                "--landmarks", lm, "--out", labels], labels, a.reuse)
+    det = os.path.join(work, "detector")
+    r["stages"]["train_detector"] = run([a.slowmark, "-q", "landmarks", "train", "--recording", mapping, "--labels",
+                                         labels, "--landmarks", lm, "--out", det, "--force"] + th,
+                                        os.path.join(det, "model.json"), a.reuse)
+    model = os.path.join(work, "model")
+    r["stages"]["map_landmark_sfa"] = run([a.slowmark, "-q", "map", "--recording", mapping, "--landmarks", lm,
+                                           "--detector", det, "--prior", "binary", "--out", model, "--force"],
+                                          os.path.join(model, "model.json"), a.reuse)
+    fmodel = os.path.join(work, "model_fourier")
+    r["stages"]["map_fourier_sfa"] = run([a.slowmark, "-q", "map", "--method", "fourier-sfa", "--recording", mapping,
+                                          "--out", fmodel, "--force"], os.path.join(fmodel, "model.json"), a.reuse)
+    r["model"] = json.load(open(os.path.join(model, "model.json")))["estimators"]
+    for name, test in tests.items():
+        t = {"frames": None}
+        out = lambda s: os.path.join(work, "%s_%s" % (name, s))  # noqa: E731
+        t["localize"] = run([a.slowmark, "-q", "localize", "--recording", test, "--model", model, "--out",
+                             out("landmarks.csv")], out("landmarks.csv"), a.reuse)
+        t["localize_prior"] = run([a.slowmark, "-q", "localize", "--recording", test, "--model", model, "--prior",
+                                   "binary", "--gate", str(a.gate), "--out", out("prior.csv")], out("prior.csv"),
+                                  a.reuse)
+        t["localize_fourier"] = run([a.slowmark, "-q", "localize", "--recording", test, "--model", fmodel, "--out",
+                                     out("fourier.csv")], out("fourier.csv"), a.reuse)
+        t["metrics"] = evaluate(a, test, [out("landmarks.csv"), out("fourier.csv")], out("metrics.json"))
+        t["metrics_prior"] = evaluate(a, test, [out("prior.csv")], out("metrics_prior.json"))
+        t["centre_median_m"], t["frames"] = centre_baseline(mapping, test)
+        run([a.slowmark, "-q", "report", "--recording", test, "--estimates", out("landmarks.csv"), out("fourier.csv"),
+             "--out", out("report")])
+        r["tests"][name] = t
+    return r
+
+
+def table1(a):
+    w = a.work
+    os.makedirs(w, exist_ok=True)
+    mapping = os.path.join(w, "map_random_sunny")
+    test = os.path.join(w, "test_grid_sunny")
+    simulate(a, "sim18", mapping, ["--trajectory", "random", "--frames", str(a.map_frames), "--anchors", "on",
+                                   "--condition", "sunny", "--seed", "21"])
+    simulate(a, "sim18", test, ["--trajectory", "grid", "--anchors", "off", "--condition", "sunny", "--seed", "12"])
+    return {"sim18": pipeline(a, "sim18", mapping, {"grid_sunny": test}, w)}
+
+
+def temporal(a):
+    results = {}
+    for scene in a.scenes.split(","):
+        w = os.path.join(a.work, scene)
+        os.makedirs(w, exist_ok=True)
+        mapping = os.path.join(w, "map_border_sunny")
+        frames = a.map_frames if a.map_frames else 0
+        simulate(a, scene, mapping, ["--trajectory", "border", "--frames", str(frames), "--anchors", "on",
+                                     "--condition", "sunny", "--seed", "31"])
+        tests = {}
+        for i, cond in enumerate(("overcast", "evening")):
+            tests[cond] = os.path.join(w, "test_border_%s_dynamic" % cond)
+            simulate(a, scene, tests[cond], ["--trajectory", "border", "--frames", str(a.test_frames), "--anchors",
+                                             "off", "--condition", cond, "--dynamic", "--seed", str(32 + i)])
+        results[scene] = pipeline(a, scene, mapping, tests, w)
+    return results
+
+
+def fmt_m(e):
+    return "%.2f m [%.0f %%]" % (e["median_m"], 100 * e["detection_rate"])
+
+
+def table(results):
+    L = []
+    for scene, r in results.items():
+        ids = sorted(e["landmark_id"] for e in r["model"] if e["landmark_id"] >= 0)
+        L.append("### %s\n" % scene)
+        L.append("| test | " + " | ".join("landmark %d" % i for i in ids) +
+                 " | combined | combined + prior | prior alone | Fourier-SFA | always the mapped centre |")
+        L.append("|---|" + "---|" * (len(ids) + 5))
+        for name, t in r["tests"].items():
+            est = {e["estimator"]: e for e in t["metrics"]["estimators"]}
+            estp = {e["estimator"]: e for e in t["metrics_prior"]["estimators"]}
+            cells = [fmt_m(est["landmark/%d" % i]) if "landmark/%d" % i in est else "-" for i in ids]
+            cells.append(fmt_m(est["fused"]) if "fused" in est else "-")
+            cells.append(fmt_m(estp["fused"]) if "fused" in estp else "-")
+            cells.append(fmt_m(estp["prior"]) if "prior" in estp else "-")
+            cells.append(fmt_m(est["fourier-sfa"]) if "fourier-sfa" in est else "-")
+            cells.append("%.2f m" % t["centre_median_m"])
+            L.append("| %s | %s |" % (name, " | ".join(cells)))
+        L.append("\nEach cell: median Euclidean error [share of test frames with an estimate]. Mean and p90 per "
+                 "estimator are in the .json.\n")
+        L.append("| stage | wall | CPU | peak memory |")
+        L.append("|---|---|---|---|")
+        for stage, s in r["stages"].items():
+            if s:
+                L.append("| %s | %.0f s | %.0f s | %.0f MiB |" % (stage, s["wall_s"], s["cpu_s"], s["peak_mib"]))
+        for name, t in r["tests"].items():
+            s = t["localize"]
+            if s:
+                L.append("| localize %s (%d frames, landmarks) | %.0f s (%.1f frames/s) | %.0f s | %.0f MiB |" % (
+                    name, t["frames"], s["wall_s"], t["frames"] / s["wall_s"], s["cpu_s"], s["peak_mib"]))
+        L.append("")
+        L.append("| estimator | validation median | weight | training views |")
+        L.append("|---|---|---|---|")
+        for e in r["model"]:
+            L.append("| %s | %.2f m | %.3f | %d |" % (e["name"], e["validation_median_m"], e["weight"],
+                                                     e["train_samples"] + e["validation_samples"]))
+        L.append("")
+    return L
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--setting", choices=("table1", "temporal"), required=True)
+    p.add_argument("--slowmark", default="build/bin/slowmark")
+    p.add_argument("--work", default=None, help="folder for recordings and outputs (default /tmp/slowmark_<setting>)")
+    p.add_argument("--map-frames", type=int, default=None,
+                   help="mapping frames (table1 default 6000; temporal default 0 = one border lap)")
+    p.add_argument("--test-frames", type=int, default=0, help="temporal: frames per test run (0: one border lap)")
+    p.add_argument("--scenes", default="small,big", help="temporal: scenes, comma separated")
+    p.add_argument("--samples", type=int, default=1)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--gate", type=float, default=3.0, help="prior gate radius, m")
+    p.add_argument("--out", default="docs/results")
+    p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
+    a = p.parse_args()
+    a.work = a.work or "/tmp/slowmark_" + a.setting
+    if a.map_frames is None:
+        a.map_frames = 6000 if a.setting == "table1" else 0
+    commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
+    results = table1(a) if a.setting == "table1" else temporal(a)
+    doc = {"setting": a.setting, "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
+           "machine": {"cpu": la.cpu_model(), "nproc": os.cpu_count()},
+           "commit": commit,
+           "options": vars(a), "results": results, "commands": LOG}
+    os.makedirs(a.out, exist_ok=True)
+    base = os.path.join(a.out, "localize_" + a.setting)
+    with open(base + ".json.tmp", "w") as f:
+        json.dump(doc, f, indent=1)
+    os.replace(base + ".json.tmp", base + ".json")
+    L = ["# Localization: %s setting\n" % a.setting,
+         "Run finished %s (UTC), tree at start: %s, machine: %s, nproc %d. Script: `bench/localize_accuracy.py %s`.\n" % (
+             doc["date"], doc["commit"], doc["machine"]["cpu"], doc["machine"]["nproc"],
+             " ".join(sys.argv[1:]))]
+    L += table(results)
+    L += ["## Commands\n", "```"] + LOG + ["```"]
+    with open(base + ".md.tmp", "w") as f:
+        f.write("\n".join(L) + "\n")
+    os.replace(base + ".md.tmp", base + ".md")
+    print("wrote", base + ".md")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
