@@ -4,6 +4,7 @@ slowmark_add_test(slowmark_localize_tests
     fusion_test.cpp
     evaluation_test.cpp
     fourier_pipeline_test.cpp
+    landmark_pipeline_test.cpp
   DEPS
     slowmark::localize
     slowmark::simgarden
