@@ -14,11 +14,16 @@
 // HOG on, and scans, the rows where some model's windows of that size may lie. Levels below
 // scale 1 (min_level_scale) upsample the image so that boxes of 10-20 px are searched.
 // Scoring is one matrix product per level and model (W · F over the level's band).
+// Features per cell: the 31 HOG values and, with `colour`, 3 colour values (kHogDims + 3).
+// Levels below scale 1 use half-side cells on a smaller resize (never an upsampled image at
+// scale >= 0.5). Stretched levels (`stretch` k > 1): cells k times narrower than high, so a
+// box k times narrower than the template (an oblique view) is found with its narrow width.
 //
 // Training, per landmark: labelled frames are split into training and validation frames
 // (every k-th). Positives are the windows of the pyramid level and position closest to each
-// label (exactly the features detection sees), plus the same from copies of the frame scaled
-// down by augment_scales (far-away views). Negatives start as random windows with IoU <
+// label (exactly the features detection sees, at the stretch closest to the label's aspect),
+// plus the same from copies of the frame scaled down by augment_scales (far-away views) and
+// compressed horizontally by each stretch (oblique views). Negatives start as random windows with IoU <
 // negative_iou against the label; then `hard_rounds` rounds each scan training frames, add
 // the highest-scoring windows that miss the label, and retrain. Negatives are only taken in
 // frames where the label is known: other frames may show the landmark without a label.
