@@ -11,8 +11,8 @@
 // Row prior (row_prior): the camera rides at a fixed height, so a landmark's box centre row is
 // close to a + b·(box height) (a: the horizon, b: the landmark's height over the camera in box
 // heights); a and b are fitted robustly to the training labels, and each level only computes
-// HOG on, and scans, the rows where some model's windows of that size may lie. Levels below
-// scale 1 (min_level_scale) upsample the image so that boxes of 10-20 px are searched.
+// HOG on, and scans, the rows where some model's windows of that size may lie. Levels down to
+// min_level_scale (below 1) search boxes of 12-24 px.
 // Scoring is one matrix product per level and model (W · F over the level's band).
 // Features per cell: the 31 HOG values and, with `colour`, 3 colour values (kHogDims + 3).
 // Levels below scale 1 use half-side cells on a smaller resize (never an upsampled image at
@@ -62,7 +62,8 @@ struct DetectorOptions {
   double scale_step = 1.1892;         // pyramid step (2^(1/4))
   double min_scale_factor = 0.7;      // search boxes down to this × the smallest training box
   double max_scale_factor = 1.5;      // and up to this × the largest
-  double min_level_scale = 0.5;       // smallest level scale (level = image / scale; < 1 upsamples)
+  double min_level_scale = 0.5;       // smallest level scale (a cell covers cell · scale px; below 1 half-side
+                                      // cells on a smaller resize, below 0.5 the image is upsampled)
   std::vector<double> augment_scales = {0.3, 0.45, 0.65};  // extra positives from the frame scaled by these (< 1)
   std::vector<double> stretch = {1, 1.6, 2.6, 4.2};  // horizontal stretches searched (>= 1, first 1): boxes this many times
                                                 // narrower than the template (oblique views); positives also from
