@@ -131,7 +131,8 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
       const double w = 1.0 / std::max(report.validation_median, 1e-3);
       for (size_t k = 0; k < eval[i].frames.size(); ++k) {
-        auto& f = fused[eval[i].frames[k]];
+        auto it = fused.try_emplace(eval[i].frames[k], Eigen::Vector2d::Zero(), 0.0).first;
+        auto& f = it->second;
         f.first += w * Eigen::Vector2d(pred(long(k), 0), pred(long(k), 1));
         f.second += w;
       }

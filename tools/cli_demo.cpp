@@ -24,9 +24,13 @@ void AddDemoCommand(CLI::App& app) {
       ->check(CLI::IsMember({"sunny", "overcast", "evening", "dusk"}))->capture_default_str();
   d->add_option("--seed", o->random_seed, "Random seed")->capture_default_str();
   d->add_option("--samples", o->samples, "Simulator supersampling per pixel side")->capture_default_str();
+  d->add_option("--width", o->width, "Panorama width, px (height = width / 6; smaller is faster, tags decode less far)")
+      ->capture_default_str();
+  d->add_flag("!--no-prior", o->binary_prior, "Skip the binary-code prior (GIST codes + particle filter)");
   d->callback([o, out]() {
     const DemoResult r = RunDemo(*o, *out);
-    std::printf("\n%s\n", r.table.c_str());
+    std::printf("\nLandmarks alone:\n%s\n", r.table.c_str());
+    if (o->binary_prior) std::printf("With the binary-code prior:\n%s\n", r.table_prior.c_str());
     double total = 0;
     for (const auto& [name, s] : r.stage_seconds) total += s;
     std::printf("total %.0f s; report: %s\nsummary: %s/summary.md\n", total, r.report.c_str(), out->c_str());

@@ -62,6 +62,8 @@ Recording Simulate(const DemoOptions& o, const std::string& trajectory, int fram
   so.condition = o.condition;
   so.random_seed = seed;
   so.samples = o.samples;
+  so.width = o.width;
+  so.height = o.width / 6;
   so.overwrite = true;
   sim::Simulate(so, dir);
   return ReadRecording(dir);
@@ -98,6 +100,7 @@ void DemoOptions::Check() const {
   CheckOption(mapping_frames >= 200, "DemoOptions", "mapping_frames", "must be >= 200", mapping_frames);
   CheckOption(test_frames >= 0, "DemoOptions", "test_frames", "must be >= 0", test_frames);
   CheckOption(samples >= 1 && samples <= 4, "DemoOptions", "samples", "must be 1..4", samples);
+  CheckOption(width >= 360 && width % 6 == 0, "DemoOptions", "width", "must be >= 360 and a multiple of 6", width);
 }
 
 DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
@@ -133,9 +136,20 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
   });
   MapOptions mo;
   mo.overwrite = true;
-  t.Run("map (landmark-SFA)", [&] { MapLandmarkSfa(mapping, out / "landmarks.json", out / "detector", mo, out / "model"); });
+  mo.binary_prior = o.binary_prior;
+  t.Run(o.binary_prior ? "map (landmark-SFA + binary prior)" : "map (landmark-SFA)",
+        [&] { MapLandmarkSfa(mapping, out / "landmarks.json", out / "detector", mo, out / "model"); });
   std::vector<Estimate> estimates = t.Run("localize (landmark-SFA)", [&] { return Localize(test, out / "model"); });
   WriteEstimates(out / "estimates.csv", estimates);
+  if (o.binary_prior) {
+    LocalizeOptions lo;
+    lo.prior = true;
+    const auto with_prior = t.Run("localize (landmark-SFA + prior)", [&] { return Localize(test, out / "model", lo); });
+    WriteEstimates(out / "estimates_prior.csv", with_prior);
+    result.metrics_prior = Evaluate(test, with_prior);
+    result.table_prior = MetricsMarkdown(result.metrics_prior);
+    WriteReport(test, with_prior, out / "report_prior");
+  }
   if (o.fourier_baseline) {
     mo.method = "fourier-sfa";
     t.Run("map (Fourier-SFA)", [&] { MapFourierSfa(mapping, mo, out / "model_fourier"); });
@@ -152,7 +166,11 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
   std::string md = "# slowmark demo\n\nScene `" + o.scene + "`, condition `" + o.condition + "`, seed " +
                    std::to_string(o.random_seed) + ": a " + std::to_string(mapping.frames.size()) +
                    "-frame mapping run with anchors, a " + std::to_string(test.frames.size()) + "-frame `" +
-                   o.test_trajectory + "` test run without them.\n\n" + result.table + "\n| stage | seconds |\n|---|---|\n";
+                   o.test_trajectory + "` test run without them.\n\n" + result.table + "\n";
+  if (o.binary_prior)
+    md += "With the binary-code prior (gate " + FormatFixed(LocalizeOptions().gate_radius, 1) +
+          " m; report: [report_prior/report.md](report_prior/report.md)):\n\n" + result.table_prior + "\n";
+  md += "| stage | seconds |\n|---|---|\n";
   for (const auto& [name, s] : result.stage_seconds) md += "| " + name + " | " + FormatFixed(s, 1) + " |\n";
   md += "\nReport: [report/report.md](report/report.md). Preview: [preview/contact_sheet.png](preview/contact_sheet.png), "
         "[preview/map.png](preview/map.png).\n";

@@ -1,7 +1,8 @@
 // The whole slowmark pipeline on a simulated garden, as `slowmark demo` runs it (README):
 //   simulate a mapping recording with anchors and a test recording without them -> preview ->
 //   anchors -> define one landmark per anchor -> label -> train the landmark detector ->
-//   map (landmark-SFA and the Fourier-SFA baseline) -> localize -> evaluate -> report.
+//   map (landmark-SFA with the binary-code prior, and the Fourier-SFA baseline) -> localize
+//   (landmarks alone, and landmarks gated and filled by the prior) -> evaluate -> report.
 // The demo plays the user once: it "draws" each landmark's box in one frame — the frame where
 // the landmark's tag is detected largest, with the box taken from the simulator's truth — which
 // is the single manual step of the method (ICIAP §3.1, mode (a)).
@@ -23,13 +24,17 @@ struct DemoOptions {
   std::string condition = "sunny";
   uint64_t random_seed = 1;
   int samples = 1;                     // simulator supersampling (1 = fast)
+  int width = 1440;                    // panorama width, px (height = width / 6)
   bool fourier_baseline = true;        // also map and localize with Fourier-SFA
+  bool binary_prior = true;            // also build the binary-code prior and localize with it
   void Check() const;
 };
 
 struct DemoResult {
   Metrics metrics;
   std::string table;                   // markdown, ICIAP Table 1 layout
+  Metrics metrics_prior;               // landmarks with the binary prior (when binary_prior)
+  std::string table_prior;
   std::vector<std::pair<std::string, double>> stage_seconds;
   std::filesystem::path report;        // report.md
 };
