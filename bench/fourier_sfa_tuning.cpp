@@ -31,8 +31,9 @@ FourierSfaOptions WithNodes(int reduce, int mid, int out, double noise, int regr
   o.nodes[0].noise_std = noise;
   o.nodes[1].output_dim = out;
   o.nodes[1].noise_std = noise;
-  o.regression.num_features = regression_features;
-  o.regression.degree = degree;
+  o.regression.resize(1);
+  o.regression[0].num_features = regression_features;
+  o.regression[0].degree = degree;
   return o;
 }
 

@@ -34,8 +34,9 @@ struct Config {
 
 LandmarkSfaOptions With(int regression_features, int degree, double noise) {
   LandmarkSfaOptions o;
-  o.regression.num_features = regression_features;
-  o.regression.degree = degree;
+  o.regression.resize(1);
+  o.regression[0].num_features = regression_features;
+  o.regression[0].degree = degree;
   for (auto& l : o.network.layers) l.node.noise_std = noise;
   o.network.threads = 2;
   return o;

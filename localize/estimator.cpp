@@ -50,25 +50,35 @@ std::vector<RowMatrix> TrainingSequences(const RowMatrix& samples, const std::ve
 }
 
 sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
-                                   const std::vector<bool>& mask, const sfa::RegressionOptions& options,
+                                   const std::vector<bool>& mask, const std::vector<sfa::RegressionOptions>& candidates,
                                    EstimatorReport* report) {
+  if (candidates.empty()) throw Error("FitAndValidate: no regression candidate");
   const RowMatrix train_x = SelectRows(features, mask, false), train_y = SelectRows(targets, mask, false);
   const RowMatrix val_x = SelectRows(features, mask, true), val_y = SelectRows(targets, mask, true);
   if (val_x.rows() < 5)
     throw Error("only " + std::to_string(val_x.rows()) + " held-out samples: too few to estimate a validation error "
                 "(record longer, or the landmark is rarely detected)");
-  sfa::RegressionReport rr;
-  sfa::RidgeRegressor reg = sfa::TrainRegressor(train_x, train_y, options, &rr);
-  RowMatrix val_pred = reg.Predict(val_x);
-  AreaBounds::Of(targets).Clamp(&val_pred);
-  const Eigen::VectorXd val_err = sfa::RowErrors(val_pred, val_y);
-  report->train_samples = train_x.rows();
-  report->validation_samples = val_x.rows();
-  report->train_median = rr.train_median_error;
-  report->validation_median = sfa::Median(val_err);
-  report->validation_mean = val_err.mean();
-  report->lambda = rr.lambda;
-  return sfa::FitRidge(features, targets, options.num_features, options.degree, rr.lambda);
+  const AreaBounds area = AreaBounds::Of(targets);
+  bool first = true;
+  for (const sfa::RegressionOptions& candidate : candidates) {
+    sfa::RegressionReport rr;
+    const sfa::RidgeRegressor reg = sfa::TrainRegressor(train_x, train_y, candidate, &rr);
+    RowMatrix val_pred = reg.Predict(val_x);
+    area.Clamp(&val_pred);
+    const Eigen::VectorXd val_err = sfa::RowErrors(val_pred, val_y);
+    const double median = sfa::Median(val_err);
+    if (!first && median >= report->validation_median) continue;
+    first = false;
+    report->train_samples = train_x.rows();
+    report->validation_samples = val_x.rows();
+    report->train_median = rr.train_median_error;
+    report->validation_median = median;
+    report->validation_mean = val_err.mean();
+    report->lambda = rr.lambda;
+    report->num_features = candidate.num_features;
+    report->degree = candidate.degree;
+  }
+  return sfa::FitRidge(features, targets, report->num_features, report->degree, report->lambda);
 }
 
 }  // namespace slowmark

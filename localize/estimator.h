@@ -17,6 +17,8 @@ struct EstimatorReport {
   double validation_median = 0;  // m, on the held-out blocks
   double validation_mean = 0;    // m
   double lambda = 0;             // chosen ridge strength
+  int num_features = 0;          // chosen regression candidate: slow features used
+  int degree = 0;                // and their expansion degree
 };
 
 // The mapped area: the bounding box of the training targets grown by `margin` metres.
@@ -36,13 +38,17 @@ RowMatrix SelectRows(const RowMatrix& samples, const std::vector<bool>& mask, bo
 std::vector<RowMatrix> TrainingSequences(const RowMatrix& samples, const std::vector<long>& frames,
                                          const std::vector<bool>& validation_mask);
 
-// Fits on rows with mask == false (λ by cross-validation among them), reports the error on
-// rows with mask == true, then refits the regressor on all rows at the chosen λ (the returned
-// model; the features' network never saw the held-out rows, the final regressor does, so the
-// reported validation error is slightly pessimistic). Throws Error when either side has too
-// few samples.
+// Fits each candidate on rows with mask == false (λ by cross-validation among them), keeps
+// the candidate with the smallest median error on rows with mask == true and reports that
+// error, then refits the kept candidate on all rows at its λ (the returned model; the
+// features' network never saw the held-out rows, the final regressor does). Choosing among a
+// few candidates on the held-out rows makes the reported error slightly optimistic; refitting
+// makes it slightly pessimistic. Candidates matter because the best expansion depends on the
+// amount of data: a cubic expansion of 16 slow features wins with thousands of views and
+// overfits with a hundred (docs/results/sfa_tuning.md). Throws Error when either side has too
+// few samples or there is no candidate.
 sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
-                                   const std::vector<bool>& validation_mask, const sfa::RegressionOptions& options,
-                                   EstimatorReport* report);
+                                   const std::vector<bool>& validation_mask,
+                                   const std::vector<sfa::RegressionOptions>& candidates, EstimatorReport* report);
 
 }  // namespace slowmark

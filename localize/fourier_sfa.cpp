@@ -28,18 +28,14 @@ std::vector<sfa::SfaNodeOptions> FourierSfaOptions::DefaultNodes() {
   return {a, b};
 }
 
-sfa::RegressionOptions FourierSfaOptions::DefaultRegression() {
-  sfa::RegressionOptions r;
-  r.num_features = 16;
-  r.degree = 3;
-  return r;
-}
+std::vector<sfa::RegressionOptions> FourierSfaOptions::DefaultRegressions() { return RegressionCandidates(); }
 
 void FourierSfaOptions::Check() const {
   fourier.Check();
   if (nodes.empty()) throw UsageError("FourierSfaOptions.nodes: needs at least one node");
   for (const auto& n : nodes) n.Check();
-  regression.Check();
+  if (regression.empty()) throw UsageError("FourierSfaOptions.regression: needs at least one candidate");
+  for (const auto& r : regression) r.Check();
 }
 
 FourierSfaEstimator::FourierSfaEstimator(FourierSfaOptions options, std::vector<sfa::SfaNode> nodes,

@@ -15,13 +15,13 @@ namespace slowmark {
 struct FourierSfaOptions {
   sfa::FourierOptions fourier = DefaultFourier();
   std::vector<sfa::SfaNodeOptions> nodes = DefaultNodes();  // applied in order
-  sfa::RegressionOptions regression = DefaultRegression();
+  std::vector<sfa::RegressionOptions> regression = DefaultRegressions();  // candidates (estimator.h)
   void Check() const;
   static sfa::FourierOptions DefaultFourier();          // 8 frequencies on 30 resampled grey rows
   // 240 -> SFA 16 -> quad (152) -> 16; 16 -> quad -> 16; training noise 0.01 on both expansions.
   static std::vector<sfa::SfaNodeOptions> DefaultNodes();
-  // All 16 slow features, cubic expansion (969 terms), λ by cross-validation.
-  static sfa::RegressionOptions DefaultRegression();
+  // The landmark estimators' candidates (landmark_sfa.h): 16 cubic, 16 quadratic, 8 quadratic.
+  static std::vector<sfa::RegressionOptions> DefaultRegressions();
   // These defaults were chosen with bench/fourier_sfa_tuning on sim18 (6000 random mapping
   // frames, the 0.5 m test grid): test median 1.13 m, against 2.78 m for the first defaults
   // (8 features, quadratic, noise 0.05, 12 outputs); see docs/results/sfa_tuning.md.

@@ -12,16 +12,23 @@ sfa::HierarchyOptions LandmarkSfaOptions::DefaultNetwork() {
   return o;
 }
 
-sfa::RegressionOptions LandmarkSfaOptions::DefaultRegression() {
-  sfa::RegressionOptions r;
-  r.num_features = 16;
-  r.degree = 3;
-  return r;
+std::vector<sfa::RegressionOptions> RegressionCandidates() {
+  std::vector<sfa::RegressionOptions> out;
+  for (const auto& [features, degree] : std::vector<std::pair<int, int>>{{16, 3}, {16, 2}, {8, 2}}) {
+    sfa::RegressionOptions r;
+    r.num_features = features;
+    r.degree = degree;
+    out.push_back(r);
+  }
+  return out;
 }
+
+std::vector<sfa::RegressionOptions> LandmarkSfaOptions::DefaultRegressions() { return RegressionCandidates(); }
 
 void LandmarkSfaOptions::Check() const {
   network.Check();
-  regression.Check();
+  if (regression.empty()) throw UsageError("LandmarkSfaOptions.regression: needs at least one candidate");
+  for (const auto& r : regression) r.Check();
   CheckOption(min_views >= 10, "LandmarkSfaOptions", "min_views", "must be >= 10", min_views);
 }
 

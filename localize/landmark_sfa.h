@@ -15,14 +15,15 @@ namespace slowmark {
 
 struct LandmarkSfaOptions {
   sfa::HierarchyOptions network = DefaultNetwork();
-  sfa::RegressionOptions regression = DefaultRegression();
+  std::vector<sfa::RegressionOptions> regression = DefaultRegressions();  // candidates (estimator.h)
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
   void Check() const;
   // The 4 layers of sfa/hierarchy.h on 120 x 120 grey views, with training noise 0.01 (not
   // 0.05) on every expansion.
   static sfa::HierarchyOptions DefaultNetwork();
-  // All 16 slow features, cubic expansion, λ by cross-validation.
-  static sfa::RegressionOptions DefaultRegression();
+  // Candidates, the best on the held-out blocks is kept: all 16 slow features cubic, 16
+  // quadratic, the slowest 8 quadratic; λ by cross-validation for each.
+  static std::vector<sfa::RegressionOptions> DefaultRegressions();
   // Both chosen with bench/landmark_sfa_tuning (views at the truth boxes, sim18, 6000 random
   // mapping frames, the 0.5 m test grid): test medians 1.00 / 0.95 / 2.55 m for the three
   // landmarks against 2.77 / 4.35 / 2.17 m with 8 quadratic features and noise 0.05
@@ -58,6 +59,9 @@ class LandmarkSfaEstimator {
 
 // The "area_m" field of an estimator's model.json (shared by the estimator types).
 AreaBounds ReadArea(const sfa::ModelReader& reader);
+
+// The regression candidates both estimator types try by default (see DefaultRegressions).
+std::vector<sfa::RegressionOptions> RegressionCandidates();
 
 // Trains on one landmark's view stream; `targets` are the truth (x, y) of each view's frame;
 // `validation_mask` marks held-out views. Throws Error when there are too few views.
