@@ -9,3 +9,11 @@ slowmark_add_test(slowmark_cli_tests
     slowmark::core
 )
 add_dependencies(slowmark_cli_tests slowmark)
+
+# The reduced pipeline end to end (issue 5): RunDemo on a 720 x 120 small garden.
+slowmark_add_test(slowmark_demo_tests
+  SOURCES
+    demo_pipeline_test.cpp
+  DEPS
+    slowmark_demo
+)
