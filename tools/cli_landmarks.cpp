@@ -234,6 +234,11 @@ void AddLandmarksCommand(CLI::App& app) {
                     "Threshold = this quantile of the validation frames' best false-window score")
       ->capture_default_str();
   train->add_option("--seed", t->options.random_seed, "Random seed (negative sampling)")->capture_default_str();
+  train->add_option("--stretch", t->options.stretch,
+                    "Horizontal stretches searched, first 1 (oblique views; '--stretch 1' is about twice as fast)")
+      ->delimiter(',')
+      ->capture_default_str();
+  train->add_flag("!--no-colour", t->options.colour, "HOG only, no colour values per cell");
   train->add_option("--threads", t->options.threads, "Worker threads (0 = all)")->capture_default_str();
   train->add_flag("--force", t->force, "Replace the detector folder if it exists");
   train->callback([t]() { RunTrain(*t); });
