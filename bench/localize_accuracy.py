@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Localization accuracy benchmarks (issue 5, item 8; issue 6, section 6).
 
-Two settings, each run end to end through the `slowmark` command line:
+Three settings, each run end to end through the `slowmark` command line:
 
   table1    ICIAP Table 1 on sim18: a random mapping traversal with anchors, a test grid
             (every 0.5 m, ~1190 positions) without anchors, same condition, 3 landmarks.
@@ -9,6 +9,10 @@ Two settings, each run end to end through the `slowmark` command line:
             run under sunny with anchors; tests on the border run under overcast and evening
             with --dynamic (people, moved furniture), without anchors. Landmarks alone are
             compared with landmarks plus the binary-code prior (issue 6).
+  scaling   ICIAP §4.3 / Fig. 4 on small: ten random landmarks around one anchor (the anchor
+            with the most detector rows; `landmarks define --random 10`), a random mapping
+            traversal with anchors, a test grid without; the median error against the number of
+            landmarks over 50 random orders (`evaluate --scaling`), plotted by `report --scaling`.
 
 Every stage is timed (wall and CPU time, peak resident memory of the child process). The
 pipeline is: simulate -> anchors -> define (one box per landmark, drawn once: the truth box
@@ -184,6 +188,91 @@ def temporal(a):
     return results
 
 
+def busiest_anchor(anchors_csv):
+    counts = {}
+    for (aid, _), (_, row) in la.read_rows(anchors_csv, "id").items():
+        if row["source"] == "detector":
+            counts[aid] = counts.get(aid, 0) + 1
+    return max(sorted(counts), key=lambda k: counts[k])
+
+
+def scaling(a):
+    w = os.path.join(a.work, "small")
+    os.makedirs(w, exist_ok=True)
+    mapping = os.path.join(w, "map_random_sunny")
+    test = os.path.join(w, "test_grid_sunny")
+    simulate(a, "small", mapping, ["--trajectory", "random", "--frames", str(a.map_frames), "--anchors", "on",
+                                   "--condition", "sunny", "--seed", "41"])
+    simulate(a, "small", test, ["--trajectory", "grid", "--anchors", "off", "--condition", "sunny", "--seed", "42"])
+    th = ["--threads", str(a.threads)]
+    r = {"scene": "small", "stages": {}, "tests": {}}
+    anchors = os.path.join(w, "anchors.csv")
+    r["stages"]["anchors"] = run([a.slowmark, "-q", "anchors", "--recording", mapping, "--out", anchors] + th, anchors,
+                                 a.reuse)
+    r["anchor"] = busiest_anchor(anchors)
+    lm = os.path.join(w, "landmarks.json")
+    run([a.slowmark, "-q", "landmarks", "define", "--recording", mapping, "--anchors", anchors, "--anchor",
+         str(r["anchor"]), "--random", str(a.landmarks), "--seed", "7", "--out", lm], lm, a.reuse)
+    labels = os.path.join(w, "labels.csv")
+    r["stages"]["label"] = run([a.slowmark, "-q", "landmarks", "label", "--recording", mapping, "--anchors", anchors,
+                                "--landmarks", lm, "--out", labels], labels, a.reuse)
+    det = os.path.join(w, "detector")
+    r["stages"]["train_detector"] = run([a.slowmark, "-q", "landmarks", "train", "--recording", mapping, "--labels",
+                                         labels, "--landmarks", lm, "--out", det, "--force"] + th,
+                                        os.path.join(det, "model.json"), a.reuse)
+    model = os.path.join(w, "model")
+    r["stages"]["map_landmark_sfa"] = run([a.slowmark, "-q", "map", "--recording", mapping, "--landmarks", lm,
+                                           "--detector", det, "--out", model, "--force"],
+                                          os.path.join(model, "model.json"), a.reuse)
+    r["model"] = json.load(open(os.path.join(model, "model.json")))["estimators"]
+    est = os.path.join(w, "grid_landmarks.csv")
+    t = {"localize": run([a.slowmark, "-q", "localize", "--recording", test, "--model", model, "--out", est], est,
+                         a.reuse)}
+    sc = os.path.join(w, "scaling.json")
+    run([a.slowmark, "-q", "evaluate", "--recording", test, "--estimates", est, "--scaling", sc, "--permutations",
+         str(a.permutations), "--out", os.path.join(w, "grid_metrics.json")])
+    t["metrics"] = json.load(open(os.path.join(w, "grid_metrics.json")))
+    t["scaling"] = json.load(open(sc))
+    t["centre_median_m"], t["frames"] = centre_baseline(mapping, test)
+    rep = os.path.join(w, "report")
+    run([a.slowmark, "-q", "report", "--recording", test, "--estimates", est, "--scaling", sc, "--out", rep])
+    os.makedirs(a.images, exist_ok=True)
+    shutil.copy(os.path.join(rep, "scaling.png"), os.path.join(a.images, "scaling_small.png"))
+    r["tests"]["grid_sunny"] = t
+    return {"small": r}
+
+
+def scaling_table(results):
+    r = results["small"]
+    t = r["tests"]["grid_sunny"]
+    L = ["### small: %d random landmarks around anchor %d, test grid (%d frames)\n" % (
+        len(t["scaling"]["landmarks"]), r["anchor"], t["frames"])]
+    L.append("| landmarks | median error (median over %d orders) | 25-75 %% over orders | frames with an estimate |"
+             % t["scaling"]["permutations"])
+    L.append("|---|---|---|---|")
+    for p in t["scaling"]["points"]:
+        L.append("| %d | %.2f m | %.2f-%.2f m | %.0f %% |" % (p["landmarks"], p["median_m"], p["p25_m"], p["p75_m"],
+                                                           100 * p["coverage"]))
+    L.append("\nAlways answering the centre of the mapped area: %.2f m.\n" % t["centre_median_m"])
+    L.append("![scaling](../images/scaling_small.png)\n")
+    L.append("| estimator | validation median | weight | training views | test median [detection rate] |")
+    L.append("|---|---|---|---|---|")
+    est = {e["estimator"]: e for e in t["metrics"]["estimators"]}
+    for e in r["model"]:
+        m = est.get("landmark/%d" % e["landmark_id"])
+        L.append("| %s | %.2f m | %.3f | %d | %s |" % (e["name"], e["validation_median_m"], e["weight"],
+                                                    e["train_samples"] + e["validation_samples"],
+                                                    fmt_m(m) if m else "never detected"))
+    L.append("")
+    L.append("| stage | wall | CPU | peak memory |")
+    L.append("|---|---|---|---|")
+    for stage, s in list(r["stages"].items()) + [("localize (%d frames)" % t["frames"], t["localize"])]:
+        if s:
+            L.append("| %s | %.0f s | %.0f s | %.0f MiB |" % (stage, s["wall_s"], s["cpu_s"], s["peak_mib"]))
+    L.append("")
+    return L
+
+
 def fmt_m(e):
     return "%.2f m [%.0f %%]" % (e["median_m"], 100 * e["detection_rate"])
 
@@ -230,24 +319,27 @@ def table(results):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--setting", choices=("table1", "temporal"), required=True)
+    p.add_argument("--setting", choices=("table1", "temporal", "scaling"), required=True)
     p.add_argument("--slowmark", default="build/bin/slowmark")
     p.add_argument("--work", default=None, help="folder for recordings and outputs (default /tmp/slowmark_<setting>)")
     p.add_argument("--map-frames", type=int, default=None,
-                   help="mapping frames (table1 default 6000; temporal default 0 = one border lap)")
+                   help="mapping frames (table1 default 6000; temporal default 0 = one border lap; scaling 2000)")
     p.add_argument("--test-frames", type=int, default=0, help="temporal: frames per test run (0: one border lap)")
     p.add_argument("--scenes", default="small,big", help="temporal: scenes, comma separated")
     p.add_argument("--samples", type=int, default=1)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--gate", type=float, default=3.0, help="prior gate radius, m")
+    p.add_argument("--landmarks", type=int, default=10, help="scaling: random landmarks around the anchor")
+    p.add_argument("--permutations", type=int, default=50, help="scaling: random landmark orders")
     p.add_argument("--out", default="docs/results")
+    p.add_argument("--images", default="docs/images", help="scaling: where scaling_small.png is copied")
     p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
     a = p.parse_args()
     a.work = a.work or "/tmp/slowmark_" + a.setting
     if a.map_frames is None:
-        a.map_frames = 6000 if a.setting == "table1" else 0
+        a.map_frames = {"table1": 6000, "temporal": 0, "scaling": 2000}[a.setting]
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
-    results = table1(a) if a.setting == "table1" else temporal(a)
+    results = {"table1": table1, "temporal": temporal, "scaling": scaling}[a.setting](a)
     doc = {"setting": a.setting, "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
            "machine": {"cpu": la.cpu_model(), "nproc": os.cpu_count()},
            "commit": commit,
@@ -261,7 +353,7 @@ def main():
          "Run finished %s (UTC), tree at start: %s, machine: %s, nproc %d. Script: `bench/localize_accuracy.py %s`.\n" % (
              doc["date"], doc["commit"], doc["machine"]["cpu"], doc["machine"]["nproc"],
              " ".join(sys.argv[1:]))]
-    L += table(results)
+    L += scaling_table(results) if a.setting == "scaling" else table(results)
     L += ["## Commands\n", "```"] + LOG + ["```"]
     with open(base + ".md.tmp", "w") as f:
         f.write("\n".join(L) + "\n")

@@ -11,6 +11,7 @@ slowmark_add_library(localize
     pipeline.cpp
     plot.cpp
     report.cpp
+    scaling.cpp
     sequences.cpp
   DEPS
     slowmark::core

@@ -10,6 +10,7 @@
 #include "localize/localizer.h"
 #include "localize/pipeline.h"
 #include "localize/report.h"
+#include "localize/scaling.h"
 #include "tools/cli_common.h"
 
 namespace slowmark::cli {
@@ -90,9 +91,21 @@ void AddLocalizeCommand(CLI::App& app) {
   e->add_option("--recording", (*ev)[0], "Test recording with truth")->required();
   e->add_option("--estimates", *ev_files, "estimates.csv (repeat to merge runs, e.g. landmark-sfa and fourier-sfa)")->required();
   e->add_option("--out", (*ev)[2], "metrics.json to write (a markdown table goes next to it, .md)")->required();
-  e->callback([ev, ev_files]() {
+  auto scaling = std::make_shared<ScalingOptions>();
+  e->add_option("--scaling", (*ev)[1],
+                "Also run the scaling experiment (ICIAP 4.3): write scaling.json here (median error against the "
+                "number of landmarks, over random orders of the landmarks in the estimates)");
+  e->add_option("--permutations", scaling->permutations, "With --scaling: random landmark orders")->capture_default_str();
+  e->add_option("--seed", scaling->seed, "With --scaling: seed of the orders")->capture_default_str();
+  e->callback([ev, ev_files, scaling]() {
     const Recording rec = ReadRecording((*ev)[0]);
-    const Metrics metrics = Evaluate(rec, ReadAll(*ev_files), ev_files->front());
+    const std::vector<Estimate> rows = ReadAll(*ev_files);
+    if (!(*ev)[1].empty()) {  // first, so that bad options fail before anything is written
+      const ScalingCurve curve = ComputeScaling(rec, rows, *scaling, ev_files->front());
+      WriteFileAtomic((*ev)[1], ScalingJson(curve, *scaling).dump(2) + "\n");
+      std::printf("%s\nwrote %s\n", ScalingMarkdown(curve).c_str(), (*ev)[1].c_str());
+    }
+    const Metrics metrics = Evaluate(rec, rows, ev_files->front());
     const std::string md = MetricsMarkdown(metrics);
     WriteFileAtomic((*ev)[2], MetricsJson(metrics).dump(2) + "\n");
     std::filesystem::path md_path = (*ev)[2];
