@@ -1,7 +1,8 @@
-# End-to-end tests of the slowmark CLI verbs (inspect, reproject, simulate, preview):
+# End-to-end tests of the slowmark CLI verbs (inspect, reproject, simulate, preview, evaluate):
 # they run the built binary from SLOWMARK_BIN.
 slowmark_add_test(slowmark_cli_tests
   SOURCES
+    cli_evaluate_test.cpp
     cli_inspect_test.cpp
     cli_reproject_test.cpp
     cli_simulate_test.cpp
