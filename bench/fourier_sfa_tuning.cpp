@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
   const Recording test = ReadRecording(argv[2]);
   const std::vector<long> frames = FrameIds(mapping);
   const RowMatrix targets = Truth(mapping), test_truth = Truth(test);
-  const std::vector<bool> mask = ValidationMask(frames, frames.front(), long(frames.size()), SplitOptions());
+  const std::vector<bool> mask = ValidationMask(frames.size(), SplitOptions());
   std::map<std::string, std::pair<RowMatrix, RowMatrix>> features;
   std::printf("| configuration | train median | validation median | test median | test mean |\n|---|---|---|---|---|\n");
   for (const Config& c : Configs()) {

@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
     for (size_t i = 0; i < train.size(); ++i) {
       const ViewStream& s = train[i];
       const std::vector<bool> mask =
-          ValidationMask(s.frames, mapping.frames.front().frame, long(mapping.frames.size()), SplitOptions());
+          ValidationMask(s.frames.size(), SplitOptions());
       EstimatorReport report;
       const LandmarkSfaEstimator est = TrainLandmarkSfa(s, TargetsOf(mapping, s.frames), mask, c.options, &report);
       const RowMatrix pred = est.Predict(eval[i].views, 2);

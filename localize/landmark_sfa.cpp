@@ -93,7 +93,13 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
   net.input_channels = stream.channels;
   const sfa::HierarchicalNetwork network = sfa::TrainHierarchy(sfa::InMemoryViews(sequences), net);
   const RowMatrix features = network.Execute(stream.views);
-  sfa::RidgeRegressor reg = FitAndValidate(features, targets, mask, options.regression, report);
+  sfa::RidgeRegressor reg = [&] {
+    try {
+      return FitAndValidate(features, targets, mask, options.regression, report);
+    } catch (const Error& e) {
+      throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
+    }
+  }();
   LandmarkSfaEstimator est(stream.landmark, stream.view_w, stream.view_h, network, std::move(reg));
   est.set_bounds(AreaBounds::Of(targets));
   return est;

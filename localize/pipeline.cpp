@@ -79,7 +79,7 @@ MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, con
   AtomicDirectory dir(out, options.overwrite);
   std::vector<long> frames;
   for (const FrameRecord& f : mapping.frames) frames.push_back(f.frame);
-  const std::vector<bool> mask = ValidationMask(frames, frames.front(), long(frames.size()), options.split);
+  const std::vector<bool> mask = ValidationMask(frames.size(), options.split);
   const RowMatrix fourier = RecordingFourierFeatures(mapping, options.fourier.fourier, options.batch);
   EstimatorEntry entry;
   entry.name = "fourier-sfa";
@@ -135,7 +135,6 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   MapReport report;
   report.manifest.method = "landmark-sfa";
   report.manifest.camera = mapping.info.camera;
-  const long first = mapping.frames.front().frame;
   for (const LandmarkSpec& spec : specs) {
     const ViewStream* stream = nullptr;
     for (const ViewStream& s : streams)
@@ -144,7 +143,7 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
       throw Error(landmarks_json.string() + ": landmark " + std::to_string(spec.id) + " ('" + spec.name + "') was detected in " +
                   std::to_string(stream ? stream->views.size() : 0) + " frames of " + mapping.dir.string() +
                   " (at least " + std::to_string(options.landmark.min_views) + " needed): retrain its detector or drop it");
-    const std::vector<bool> mask = ValidationMask(stream->frames, first, long(mapping.frames.size()), options.split);
+    const std::vector<bool> mask = ValidationMask(stream->frames.size(), options.split);
     EstimatorEntry entry;
     entry.name = LandmarkEstimatorName(spec.id);
     entry.folder = "landmark_" + std::to_string(spec.id);

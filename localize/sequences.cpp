@@ -21,13 +21,11 @@ std::vector<std::pair<size_t, size_t>> ConsecutiveRuns(const std::vector<long>& 
   return runs;
 }
 
-std::vector<bool> ValidationMask(const std::vector<long>& frames, long first_frame, long total_frames,
-                                 const SplitOptions& options) {
+std::vector<bool> ValidationMask(size_t samples, const SplitOptions& options) {
   options.Check();
-  std::vector<bool> mask(frames.size(), false);
-  const double block = double(std::max(1L, total_frames)) / options.blocks;
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const int b = std::min(options.blocks - 1, int((frames[i] - first_frame) / block));
+  std::vector<bool> mask(samples, false);
+  for (size_t i = 0; i < samples; ++i) {
+    const int b = int(i * size_t(options.blocks) / samples);
     mask[i] = b % options.validation_every == options.validation_every / 2;
   }
   return mask;

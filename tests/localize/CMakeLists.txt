@@ -3,6 +3,7 @@ slowmark_add_test(slowmark_localize_tests
     estimates_test.cpp
     fusion_test.cpp
     scaling_test.cpp
+    sequences_test.cpp
     evaluation_test.cpp
     fourier_pipeline_test.cpp
     landmark_pipeline_test.cpp
