@@ -222,9 +222,11 @@ def scaling(a):
                                         os.path.join(det, "model.json"), a.reuse)
     model = os.path.join(w, "model")
     r["stages"]["map_landmark_sfa"] = run([a.slowmark, "-q", "map", "--recording", mapping, "--landmarks", lm,
-                                           "--detector", det, "--out", model, "--force"],
+                                           "--detector", det, "--drop-undetected", "--out", model, "--force"],
                                           os.path.join(model, "model.json"), a.reuse)
-    r["model"] = json.load(open(os.path.join(model, "model.json")))["estimators"]
+    manifest = json.load(open(os.path.join(model, "model.json")))
+    r["model"] = manifest["estimators"]
+    r["dropped"] = manifest["options"].get("dropped_landmarks", [])
     est = os.path.join(w, "grid_landmarks.csv")
     t = {"localize": run([a.slowmark, "-q", "localize", "--recording", test, "--model", model, "--out", est], est,
                          a.reuse)}
@@ -253,6 +255,9 @@ def scaling_table(results):
     for p in t["scaling"]["points"]:
         L.append("| %d | %.2f m | %.2f-%.2f m | %.0f %% |" % (p["landmarks"], p["median_m"], p["p25_m"], p["p75_m"],
                                                            100 * p["coverage"]))
+    if r["dropped"]:
+        L.append("\nDropped by `map --drop-undetected` (detected in fewer than 50 mapping frames): " +
+                 ", ".join("landmark %d (%d views)" % (d["landmark"], d["views"]) for d in r["dropped"]) + ".")
     L.append("\nAlways answering the centre of the mapped area: %.2f m.\n" % t["centre_median_m"])
     L.append("![scaling](../images/scaling_small.png)\n")
     L.append("| estimator | validation median | weight | training views | test median [detection rate] |")

@@ -135,11 +135,19 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   MapReport report;
   report.manifest.method = "landmark-sfa";
   report.manifest.camera = mapping.info.camera;
+  nlohmann::json dropped = nlohmann::json::array();
   for (const LandmarkSpec& spec : specs) {
     const ViewStream* stream = nullptr;
     for (const ViewStream& s : streams)
       if (s.landmark == spec.id) stream = &s;
-    if (!stream || long(stream->views.size()) < options.landmark.min_views)
+    const size_t views = stream ? stream->views.size() : 0;
+    if (long(views) < options.landmark.min_views && options.drop_undetected) {
+      std::fprintf(stderr, "warning: landmark %d (%s) was detected in only %zu frames (at least %ld needed): dropped\n",
+                   spec.id, spec.name.c_str(), views, options.landmark.min_views);
+      dropped.push_back({{"landmark", spec.id}, {"views", views}});
+      continue;
+    }
+    if (long(views) < options.landmark.min_views)
       throw Error(landmarks_json.string() + ": landmark " + std::to_string(spec.id) + " ('" + spec.name + "') was detected in " +
                   std::to_string(stream ? stream->views.size() : 0) + " frames of " + mapping.dir.string() +
                   " (at least " + std::to_string(options.landmark.min_views) + " needed): retrain its detector or drop it");
@@ -155,6 +163,9 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
     est.Save(dir.path() / entry.folder);
     report.manifest.estimators.push_back(entry);
   }
+  if (report.manifest.estimators.empty())
+    throw Error(landmarks_json.string() + ": every landmark was detected in fewer than " +
+                std::to_string(options.landmark.min_views) + " frames of " + mapping.dir.string() + ": nothing to map");
   detector.Save(dir.path() / "detector");
   if (options.binary_prior) {
     std::fprintf(stderr, "training the binary-code prior\n");
@@ -163,7 +174,7 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   }
   report.manifest.detector_folder = "detector";
   report.manifest.options = {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}},
-                             {"view_size", vo.size}, {"colour", vo.colour}};
+                             {"view_size", vo.size}, {"colour", vo.colour}, {"dropped_landmarks", dropped}};
   WriteManifest(dir.path(), report.manifest);
   dir.Commit();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -27,6 +27,9 @@ struct MapOptions {
   int batch = 128;                      // frames per batch while extracting features
   bool binary_prior = false;            // also build the binary-code prior (issue 6, ICRA 2010)
   bool overwrite = false;               // replace an existing model folder
+  // Skip (with a warning, listed in model.json options.dropped_landmarks) a landmark detected in
+  // fewer than landmark.min_views frames instead of failing; map still fails when none is left.
+  bool drop_undetected = false;
   void Check() const;
 };
 
@@ -42,7 +45,8 @@ MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, con
 // Landmark-SFA mapping: detects the landmarks of landmarks.json in the mapping recording with
 // the detector, extracts their views, trains one estimator per landmark and copies the
 // detector into the model. Throws Error (no model folder left) on a recording without truth,
-// a detector for another camera, or a landmark that is (almost) never detected.
+// a detector for another camera, or a landmark that is (almost) never detected (unless
+// options.drop_undetected, then only when no landmark is left).
 MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& landmarks_json,
                          const std::filesystem::path& detector_dir, const MapOptions& options,
                          const std::filesystem::path& out);

@@ -51,6 +51,8 @@ void AddLocalizeCommand(CLI::App& app) {
   m->add_option("--landmarks", map->landmarks, "landmarks.json (landmark-sfa)");
   m->add_option("--detector", map->detector, "Landmark detector folder (landmark-sfa)");
   m->add_flag("--force", map->options.overwrite, "Replace the model folder if it exists");
+  m->add_flag("--drop-undetected", map->options.drop_undetected,
+              "Skip, with a warning, landmarks detected in too few mapping frames instead of failing");
   auto map_prior = std::make_shared<std::string>();
   m->add_option("--prior", *map_prior, "Also build a coarse prior: binary (GIST codes + particle filter, landmark-sfa)")
       ->check(CLI::IsMember({"binary"}));

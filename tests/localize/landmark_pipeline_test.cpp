@@ -70,6 +70,15 @@ TEST_F(LandmarkPipelineTest, LandmarkNeverDetectedFailsAndLeavesNoModel) {
     EXPECT_NE(m.find("detected in"), std::string::npos) << m;
   }
   for (const auto& name : Entries()) EXPECT_EQ(name.find("model"), std::string::npos) << name;
+  // --drop-undetected skips it; with no landmark left, mapping still fails and writes nothing.
+  mo.drop_undetected = true;
+  try {
+    MapLandmarkSfa(mapping, root_ / "landmarks.json", root_ / "detector", mo, root_ / "model");
+    FAIL() << "mapping with every landmark dropped must fail";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("nothing to map"), std::string::npos) << e.what();
+  }
+  for (const auto& name : Entries()) EXPECT_EQ(name.find("model"), std::string::npos) << name;
 }
 
 }  // namespace
