@@ -4,6 +4,7 @@
 slowmark_add_library(landmarks
   SOURCES
     define.cpp
+    detection_sheet.cpp
     detections.cpp
     detector.cpp
     hog.cpp

@@ -154,13 +154,14 @@ cv::Mat ScalingPlot(const std::filesystem::path& file) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(file.string() + ": not valid JSON: " + e.what());
   }
-  std::vector<double> n, med, lo, hi;
+  std::vector<double> n, med, lo, hi, coverage;
   try {
     for (const auto& p : j.at("points")) {
       n.push_back(p.at("landmarks").get<double>());
       med.push_back(p.at("median_m").get<double>());
       lo.push_back(p.at("p25_m").get<double>());
       hi.push_back(p.at("p75_m").get<double>());
+      coverage.push_back(p.contains("coverage") ? p.at("coverage").get<double>() : -1);
     }
   } catch (const nlohmann::json::exception& e) {
     throw Error(file.string() + ": field 'points': " + e.what());
@@ -176,6 +177,17 @@ cv::Mat ScalingPlot(const std::filesystem::path& file) {
   fig.ErrorBars(n, lo, hi, SeriesColor(0));
   fig.Line(n, med, SeriesColor(0), 2, "median over permutations (bars: 25-75 %)");
   fig.Points(n, med, SeriesColor(0), 4);
+  bool labelled = false;
+  for (size_t i = 0; i < n.size(); ++i) {
+    if (coverage[i] < 0) continue;
+    const cv::Point2f at = fig.ToPixel(n[i], hi[i]);
+    DrawText(fig.image(), FormatFixed(100 * coverage[i], 0) + " %", {int(at.x) - 14, int(at.y) - 8}, 0.45,
+             cv::Scalar(90, 90, 90));
+    labelled = true;
+  }
+  if (labelled)
+    DrawText(fig.image(), "labels: share of frames with an estimate", {fig.plot_area().x + 10, fig.plot_area().br().y - 12},
+             0.45, cv::Scalar(90, 90, 90));
   fig.Legend();
   return fig.image();
 }

@@ -6,9 +6,11 @@
 #include <sstream>
 
 #include "anchors/anchors_csv.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/recording.h"
 #include "landmarks/define.h"
+#include "landmarks/detection_sheet.h"
 #include "landmarks/detections.h"
 #include "landmarks/detector.h"
 #include "landmarks/labels.h"
@@ -137,16 +139,23 @@ void RunTrain(const TrainArgs& a) {
 
 // ---------------------------------------------------------------------------------------
 struct DetectArgs {
-  std::string recording, detector, out;
+  std::string recording, detector, out, sheet;
   DetectRecordingOptions options;
+  DetectionSheetOptions sheet_options;
 };
 
 void RunDetect(const DetectArgs& a) {
+  a.sheet_options.Check();
   const Recording recording = ReadRecording(a.recording);
   const LandmarkDetector detector = LandmarkDetector::Load(a.detector);
   const std::vector<DetectionRow> rows = DetectRecording(recording, detector, a.options);
   WriteDetections(a.out, rows);
   std::cout << "wrote " << a.out << ": " << rows.size() << " detections over " << recording.frames.size() << " frames\n";
+  if (a.sheet.empty()) return;
+  const std::filesystem::path truth_csv = recording.dir / "truth.csv";
+  const std::vector<TruthRow> truth = std::filesystem::exists(truth_csv) ? ReadTruth(truth_csv) : std::vector<TruthRow>{};
+  WriteImageAtomic(a.sheet, DetectionSheet(recording, rows, truth, a.sheet_options));
+  std::cout << "wrote " << a.sheet << " (" << a.sheet_options.frames << " frames; white: truth boxes)\n";
 }
 
 // ---------------------------------------------------------------------------------------
@@ -252,6 +261,9 @@ void AddLandmarksCommand(CLI::App& app) {
   detect->add_option("--out", x->out, "detections.csv to write")->required();
   detect->add_flag("--all", x->options.all, "Also write the best box below the threshold");
   detect->add_option("--threads", x->options.threads, "Worker threads (0 = all)")->capture_default_str();
+  detect->add_option("--sheet", x->sheet, "Also draw the detections on evenly spaced frames into this PNG "
+                                          "(with the truth boxes in white when the recording has truth.csv)");
+  detect->add_option("--sheet-frames", x->sheet_options.frames, "Frames on the --sheet")->capture_default_str();
   detect->callback([x]() { RunDetect(*x); });
 
   auto v = std::make_shared<ViewsArgs>();

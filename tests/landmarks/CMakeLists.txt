@@ -4,6 +4,7 @@ slowmark_add_test(slowmark_landmarks_tests
   SOURCES
     cli_landmarks_test.cpp
     define_labels_test.cpp
+    detection_sheet_test.cpp
     detector_test.cpp
     landmark_spec_test.cpp
     views_test.cpp
