@@ -115,16 +115,16 @@ def evaluate(a, test, estimates, out):
     return json.load(open(out))
 
 
-def pipeline(a, scene, mapping, tests, work):
-    """Runs everything after simulation for one mapping recording and its test recordings."""
+def learn_landmarks(a, scene, mapping, work, define):
+    """anchors -> define(r, anchors_csv, landmarks_json) -> label -> train the detector.
+    Returns the result dict (stage times), landmarks.json and the detector folder."""
     th = ["--threads", str(a.threads)]
     r = {"scene": scene, "stages": {}, "tests": {}}
     anchors = os.path.join(work, "anchors.csv")
     r["stages"]["anchors"] = run([a.slowmark, "-q", "anchors", "--recording", mapping, "--out", anchors] + th, anchors,
                                  a.reuse)
     lm = os.path.join(work, "landmarks.json")
-    if not (a.reuse and os.path.exists(lm)):
-        r["defined"] = define_landmarks(a, mapping, anchors, lm)
+    define(r, anchors, lm)
     labels = os.path.join(work, "labels.csv")
     r["stages"]["label"] = run([a.slowmark, "-q", "landmarks", "label", "--recording", mapping, "--anchors", anchors,
                                 "--landmarks", lm, "--out", labels], labels, a.reuse)
@@ -132,6 +132,16 @@ def pipeline(a, scene, mapping, tests, work):
     r["stages"]["train_detector"] = run([a.slowmark, "-q", "landmarks", "train", "--recording", mapping, "--labels",
                                          labels, "--landmarks", lm, "--out", det, "--force"] + th,
                                         os.path.join(det, "model.json"), a.reuse)
+    return r, lm, det
+
+
+def pipeline(a, scene, mapping, tests, work):
+    """Runs everything after simulation for one mapping recording and its test recordings."""
+    def define(r, anchors, lm):
+        if not (a.reuse and os.path.exists(lm)):
+            r["defined"] = define_landmarks(a, mapping, anchors, lm)
+
+    r, lm, det = learn_landmarks(a, scene, mapping, work, define)
     model = os.path.join(work, "model")
     r["stages"]["map_landmark_sfa"] = run([a.slowmark, "-q", "map", "--recording", mapping, "--landmarks", lm,
                                            "--detector", det, "--prior", "binary", "--out", model, "--force"],
@@ -204,22 +214,12 @@ def scaling(a):
     simulate(a, "small", mapping, ["--trajectory", "random", "--frames", str(a.map_frames), "--anchors", "on",
                                    "--condition", "sunny", "--seed", "41"])
     simulate(a, "small", test, ["--trajectory", "grid", "--anchors", "off", "--condition", "sunny", "--seed", "42"])
-    th = ["--threads", str(a.threads)]
-    r = {"scene": "small", "stages": {}, "tests": {}}
-    anchors = os.path.join(w, "anchors.csv")
-    r["stages"]["anchors"] = run([a.slowmark, "-q", "anchors", "--recording", mapping, "--out", anchors] + th, anchors,
-                                 a.reuse)
-    r["anchor"] = busiest_anchor(anchors)
-    lm = os.path.join(w, "landmarks.json")
-    run([a.slowmark, "-q", "landmarks", "define", "--recording", mapping, "--anchors", anchors, "--anchor",
-         str(r["anchor"]), "--random", str(a.landmarks), "--seed", "7", "--out", lm], lm, a.reuse)
-    labels = os.path.join(w, "labels.csv")
-    r["stages"]["label"] = run([a.slowmark, "-q", "landmarks", "label", "--recording", mapping, "--anchors", anchors,
-                                "--landmarks", lm, "--out", labels], labels, a.reuse)
-    det = os.path.join(w, "detector")
-    r["stages"]["train_detector"] = run([a.slowmark, "-q", "landmarks", "train", "--recording", mapping, "--labels",
-                                         labels, "--landmarks", lm, "--out", det, "--force"] + th,
-                                        os.path.join(det, "model.json"), a.reuse)
+    def define(r, anchors, lm):
+        r["anchor"] = busiest_anchor(anchors)
+        run([a.slowmark, "-q", "landmarks", "define", "--recording", mapping, "--anchors", anchors, "--anchor",
+             str(r["anchor"]), "--random", str(a.landmarks), "--seed", "7", "--out", lm], lm, a.reuse)
+
+    r, lm, det = learn_landmarks(a, "small", mapping, w, define)
     model = os.path.join(w, "model")
     r["stages"]["map_landmark_sfa"] = run([a.slowmark, "-q", "map", "--recording", mapping, "--landmarks", lm,
                                            "--detector", det, "--drop-undetected", "--out", model, "--force"],
