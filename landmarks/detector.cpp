@@ -13,10 +13,12 @@
 
 #include "anchors/parallel_for.h"
 #include "core/atomic_file.h"
+#include "core/cpu_dispatch.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
 #include "sfa/model_io.h"
+#include "sfa/simd_kernels.h"
 #include "landmarks/hog.h"
 
 namespace slowmark {
@@ -192,6 +194,11 @@ std::pair<int, int> WindowRows(const LandmarkModel& m, const Level& level, const
 // Calls visit(r, c, score) for every window of model m at the level within the row prior.
 // The scores are one matrix product per level: P = W (cells_h·cells_w × 31) · F (31 × cells),
 // then score(r, c) = b + Σ_dy,dx P[(dy, dx), (r + dy, c + dx)].
+// out[i] += src[i], i < n: the window scores' shift-and-add over the template's cells.
+SLOWMARK_AVX2_CLONES void AddTo(float* out, const float* src, int n) {
+  for (int i = 0; i < n; ++i) out[i] += src[i];
+}
+
 template <typename Visit>
 void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorOptions& o, int image_rows,
           Visit&& visit) {
@@ -208,16 +215,18 @@ void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorO
   thread_local std::vector<float> product;  // grows only: no fresh pages per level
   if (product.size() < size_t(taps) * size_t(n)) product.resize(size_t(taps) * size_t(n));
   Eigen::Map<RowMajor> p(product.data(), taps, n);
-  p.noalias() = w * f;  // taps × n
+  if (sfa::simd::Available())  // the same product with AVX2 + FMA (sfa/simd_kernels.h)
+    sfa::simd::MatMulF(m.weights.data(), taps, level.dims, level.At(r0, 0), n, product.data());
+  else
+    p.noalias() = w * f;  // taps × n
   thread_local std::vector<float> scores;
   scores.assign(size_t(cols), 0.f);
   for (int r = r0; r < r1; ++r) {
     std::fill(scores.begin(), scores.end(), m.bias);
     for (int dy = 0; dy < m.cells_h; ++dy)
       for (int dx = 0; dx < m.cells_w; ++dx) {
-        const float* src = p.data() + size_t(dy * m.cells_w + dx) * size_t(n) + size_t(r - r0 + dy) * level.ext_cols + dx;
-        float* out = scores.data();
-        for (int c = 0; c < cols; ++c) out[c] += src[c];
+        AddTo(scores.data(), p.data() + size_t(dy * m.cells_w + dx) * size_t(n) + size_t(r - r0 + dy) * level.ext_cols + dx,
+              cols);
       }
     for (int c = 0; c < cols; ++c) visit(r, c, scores[size_t(c)]);
   }

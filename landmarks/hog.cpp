@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/cpu_dispatch.h"
 #include "core/error.h"
 
 namespace slowmark {
@@ -66,7 +67,7 @@ struct GradientTable {
 // Orientation bin (0..17, 255 = no gradient) and magnitude of every pixel of `image` (the
 // colour channel with the largest gradient). Row 0, the last row and the outer columns get no
 // gradient. The buffers are reused.
-void PixelGradients(const cv::Mat& image, std::vector<unsigned char>& bins, std::vector<float>& mags) {
+SLOWMARK_AVX2_CLONES void PixelGradients(const cv::Mat& image, std::vector<unsigned char>& bins, std::vector<float>& mags) {
   static const GradientTable kTable;
   const int channels = image.channels();
   const int height = image.rows, width = image.cols;
@@ -101,7 +102,7 @@ void PixelGradients(const cv::Mat& image, std::vector<unsigned char>& bins, std:
 // 18-bin histograms per cell (cell_h rows high, cell_w px wide, possibly fractional, the
 // first cell starting at column x0 of the gradient image), with bilinear spatial
 // interpolation. `hist` is reused between calls (no fresh pages per pyramid level).
-void CellHistograms(const std::vector<unsigned char>& bins, const std::vector<float>& mags, int width, int height,
+SLOWMARK_AVX2_CLONES void CellHistograms(const std::vector<unsigned char>& bins, const std::vector<float>& mags, int width, int height,
                     int cell_h, double cell_w, double x0, int rows, int cols, std::vector<float>& hist) {
   hist.assign(size_t(rows) * cols * 18, 0.f);
   const float inv_w = float(1.0 / cell_w);
@@ -135,7 +136,7 @@ void CellHistograms(const std::vector<unsigned char>& bins, const std::vector<fl
 
 // Block normalization of the histograms (rows × (out_cols + 2 kPadCells) cells) into `map`.
 // Each 2 × 2-cell block's inverse norm is computed once and shared by its four cells.
-void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogMap& map) {
+SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogMap& map) {
   const int cols = out_cols + 2 * kPadCells;
   thread_local std::vector<float> energy, inv_norm;
   // Gradient energy per cell (contrast-insensitive), for the block norms.
@@ -170,22 +171,20 @@ void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogMap& m
                           inv_norm[size_t(r + 1) * bcols + pc], inv_norm[size_t(r + 1) * bcols + pc + 1]};
       const float* h = &hist[(size_t(r) * cols + pc) * 18];
       float* f = &map.data[(size_t(r) * out_cols + c) * kHogDims];
-      float texture[4] = {0, 0, 0, 0};
-      for (int o = 0; o < 18; ++o) {
-        float sum = 0;
-        for (int b = 0; b < 4; ++b) {
-          const float v = std::min(h[o] * n[b], 0.2f);
-          sum += v;
-          texture[b] += v;
-        }
-        f[o] = 0.5f * sum;
+      // Loops over the orientations innermost (they vectorize); every sum is taken in the same
+      // order as a block-by-block reading of the formulas, so the result does not depend on it.
+      float sensitive[18] = {0}, insensitive[9] = {0}, v[18], u[9];
+      for (int o = 0; o < 9; ++o) u[o] = h[o] + h[o + 9];
+      for (int b = 0; b < 4; ++b) {
+        for (int o = 0; o < 18; ++o) v[o] = std::min(h[o] * n[b], 0.2f);
+        for (int o = 0; o < 18; ++o) sensitive[o] += v[o];
+        float texture = 0;
+        for (int o = 0; o < 18; ++o) texture += v[o];
+        f[27 + b] = 0.2357f * texture;
+        for (int o = 0; o < 9; ++o) insensitive[o] += std::min(u[o] * n[b], 0.2f);
       }
-      for (int o = 0; o < 9; ++o) {
-        float sum = 0;
-        for (int b = 0; b < 4; ++b) sum += std::min((h[o] + h[o + 9]) * n[b], 0.2f);
-        f[18 + o] = 0.5f * sum;
-      }
-      for (int b = 0; b < 4; ++b) f[27 + b] = 0.2357f * texture[b];
+      for (int o = 0; o < 18; ++o) f[o] = 0.5f * sensitive[o];
+      for (int o = 0; o < 9; ++o) f[18 + o] = 0.5f * insensitive[o];
     }
 }
 
