@@ -191,14 +191,14 @@ std::pair<int, int> WindowRows(const LandmarkModel& m, const Level& level, const
   return {r0, std::max(r0, r1)};
 }
 
-// Calls visit(r, c, score) for every window of model m at the level within the row prior.
-// The scores are one matrix product per level: P = W (cells_h·cells_w × 31) · F (31 × cells),
-// then score(r, c) = b + Σ_dy,dx P[(dy, dx), (r + dy, c + dx)].
 // out[i] += src[i], i < n: the window scores' shift-and-add over the template's cells.
 SLOWMARK_AVX2_CLONES void AddTo(float* out, const float* src, int n) {
   for (int i = 0; i < n; ++i) out[i] += src[i];
 }
 
+// Calls visit(r, c, score) for every window of model m at the level within the row prior.
+// The scores are one matrix product per level: P = W (cells_h·cells_w × 31) · F (31 × cells),
+// then score(r, c) = b + Σ_dy,dx P[(dy, dx), (r + dy, c + dx)].
 template <typename Visit>
 void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorOptions& o, int image_rows,
           Visit&& visit) {
