@@ -12,6 +12,7 @@ slowmark_add_library(landmarks
     landmark_spec.cpp
     linear_svm.cpp
     views.cpp
+    window_scores.cpp
   DEPS
     slowmark::anchors
     slowmark::core

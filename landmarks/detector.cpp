@@ -1,6 +1,5 @@
 #include "landmarks/detector.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,13 +12,12 @@
 
 #include "anchors/parallel_for.h"
 #include "core/atomic_file.h"
-#include "core/cpu_dispatch.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
 #include "sfa/model_io.h"
-#include "sfa/simd_kernels.h"
 #include "landmarks/hog.h"
+#include "landmarks/window_scores.h"
 
 namespace slowmark {
 namespace {
@@ -86,6 +84,31 @@ void FillLevel(const HogMap& map, const cv::Mat& colour, bool use_colour, bool w
     }
 }
 
+// Downscaling a level by f < 1 px per px: first by the largest integer factor q <= 1/f that
+// divides the image width (mean of q × q blocks, cv::resize's fast INTER_AREA path), then by
+// the rest (f·q in (0.5, 1]) with the generic area resampling. The same area averaging up to
+// where the cell borders fall within a block, and much cheaper: the generic path's cost grows
+// with the source size, and the large scales used to resample the whole band at full size.
+int PreDecimation(double f, int width) {
+  int q = f < 1 ? int(std::floor(1 / f + 1e-9)) : 1;
+  while (q > 1 && width % q != 0) --q;
+  return q;
+}
+
+// Grows the row band [y0, y1) of an image of `rows` rows to a multiple of q rows (down when
+// there is room, else up; cropped at the bottom only when the image is shorter than that).
+void AlignBand(int q, int rows, int& y0, int& y1) {
+  const int need = (q - (y1 - y0) % q) % q;
+  if (need == 0) return;
+  if (y1 + need <= rows) {
+    y1 += need;
+  } else if (y0 - need >= 0) {
+    y0 -= need;
+  } else {
+    y1 -= (y1 - y0) % q;
+  }
+}
+
 // Fills levels[i] (buffers reused) with the level of rows [y0, y1) of the image (whole rows
 // when y1 <= y0) at `scale` and horizontal stretch stretches[i], from one resize and one
 // gradient pass.
@@ -95,15 +118,21 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
     y0 = 0;
     y1 = full.rows;
   }
-  const cv::Mat image = full.rowRange(y0, y1);
   const int cell = LevelCell(scale, o.cell);
   const double f = double(cell) / (o.cell * scale);  // level px per original px
+  const int q = PreDecimation(f, full.cols);
+  AlignBand(q, full.rows, y0, y1);
+  const cv::Mat image = full.rowRange(y0, y1);
   const int lw = std::max(cell, int(std::lround(image.cols * f / cell)) * cell);
   const int lh = std::max(cell, int(std::lround(image.rows * f)));
-  thread_local cv::Mat resized;
+  thread_local cv::Mat decimated, resized;
   cv::Mat src = image;
-  if (lw != image.cols || lh != image.rows) {
-    cv::resize(image, resized, cv::Size(lw, lh), 0, 0, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  if (q > 1) {  // cv::resize's fast path for exact integer factors (block means)
+    cv::resize(image, decimated, cv::Size(image.cols / q, image.rows / q), 0, 0, cv::INTER_AREA);
+    src = decimated;
+  }
+  if (lw != src.cols || lh != src.rows) {
+    cv::resize(src, resized, cv::Size(lw, lh), 0, 0, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
     src = resized;
   }
   std::vector<int> cols;
@@ -191,43 +220,22 @@ std::pair<int, int> WindowRows(const LandmarkModel& m, const Level& level, const
   return {r0, std::max(r0, r1)};
 }
 
-// out[i] += src[i], i < n: the window scores' shift-and-add over the template's cells.
-SLOWMARK_AVX2_CLONES void AddTo(float* out, const float* src, int n) {
-  for (int i = 0; i < n; ++i) out[i] += src[i];
-}
-
-// Calls visit(r, c, score) for every window of model m at the level within the row prior.
-// The scores are one matrix product per level: P = W (cells_h·cells_w × 31) · F (31 × cells),
-// then score(r, c) = b + Σ_dy,dx P[(dy, dx), (r + dy, c + dx)].
+// Calls visit(r, c, score) for every window of model m at the level within the row prior,
+// one row of windows at a time (landmarks/window_scores.h).
 template <typename Visit>
 void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorOptions& o, int image_rows,
           Visit&& visit) {
   const auto [r0, r1] = WindowRows(m, level, o, image_rows);
   const int cols = wrap ? level.cols : level.cols - m.cells_w + 1;
   if (r1 <= r0 || cols <= 0) return;
-  const int taps = m.cells_w * m.cells_h;
-  const int band_rows = r1 - r0 + m.cells_h - 1;
-  const long n = long(band_rows) * level.ext_cols;
-  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  SLOWMARK_CHECK(m.weights.size() == size_t(taps) * size_t(level.dims)) << "model and level feature sizes differ";
-  const Eigen::Map<const RowMajor> w(m.weights.data(), taps, level.dims);
-  const Eigen::Map<const Eigen::MatrixXf> f(level.At(r0, 0), level.dims, n);
-  thread_local std::vector<float> product;  // grows only: no fresh pages per level
-  if (product.size() < size_t(taps) * size_t(n)) product.resize(size_t(taps) * size_t(n));
-  Eigen::Map<RowMajor> p(product.data(), taps, n);
-  if (sfa::simd::Available())  // the same product with AVX2 + FMA (sfa/simd_kernels.h)
-    sfa::simd::MatMulF(m.weights.data(), taps, level.dims, level.At(r0, 0), n, product.data());
-  else
-    p.noalias() = w * f;  // taps × n
+  SLOWMARK_CHECK(m.weights.size() == size_t(m.cells_w) * m.cells_h * size_t(level.dims))
+      << "model and level feature sizes differ";
   thread_local std::vector<float> scores;
-  scores.assign(size_t(cols), 0.f);
+  if (scores.size() < size_t(cols)) scores.resize(size_t(cols));
+  const size_t row_stride = size_t(level.ext_cols) * level.dims;
   for (int r = r0; r < r1; ++r) {
-    std::fill(scores.begin(), scores.end(), m.bias);
-    for (int dy = 0; dy < m.cells_h; ++dy)
-      for (int dx = 0; dx < m.cells_w; ++dx) {
-        AddTo(scores.data(), p.data() + size_t(dy * m.cells_w + dx) * size_t(n) + size_t(r - r0 + dy) * level.ext_cols + dx,
-              cols);
-      }
+    WindowScoresRow(m.weights.data(), m.cells_w, m.cells_h, level.dims, m.bias, level.At(r, 0), row_stride, cols,
+                    scores.data());
     for (int c = 0; c < cols; ++c) visit(r, c, scores[size_t(c)]);
   }
 }

@@ -13,7 +13,7 @@
 // heights); a and b are fitted robustly to the training labels, and each level only computes
 // HOG on, and scans, the rows where some model's windows of that size may lie. Levels down to
 // min_level_scale (below 1) search boxes of 12-24 px.
-// Scoring is one matrix product per level and model (W · F over the level's band).
+// Scoring: each row of windows directly on the level's feature map (landmarks/window_scores.h).
 // Features per cell: the 31 HOG values and, with `colour`, 3 colour values (kHogDims + 3).
 // Levels below scale 1 use half-side cells on a smaller resize (never an upsampled image at
 // scale >= 0.5). Stretched levels (`stretch` k > 1): cells k times narrower than high, so a

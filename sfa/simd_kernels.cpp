@@ -39,14 +39,6 @@ void MatMul(const double* x, long n, long d, long ldx, const double* w, long k, 
   c.noalias() = a * b;
 }
 
-void MatMulF(const float* a, long m, long k, const float* b, long n, float* c) {
-  using RowF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const Eigen::Map<const RowF> lhs(a, m, k);
-  const Eigen::Map<const Eigen::MatrixXf> rhs(b, k, n);
-  Eigen::Map<RowF> out(c, m, n);
-  out.noalias() = lhs * rhs;
-}
-
 }  // namespace slowmark::sfa::simd
 
 #else  // kernels not compiled: callers use their portable code
@@ -55,7 +47,6 @@ namespace slowmark::sfa::simd {
 bool Available() { return false; }
 void AddGramLower(const double*, long, long, long, double*, long) {}
 void MatMul(const double*, long, long, long, const double*, long, long, double*, long) {}
-void MatMulF(const float*, long, long, const float*, long, float*) {}
 }  // namespace slowmark::sfa::simd
 
 #endif

@@ -17,8 +17,4 @@ void AddGramLower(const double* x, long n, long d, long ldx, double* sum, long l
 // y n × k row-major (row stride ldy).
 void MatMul(const double* x, long n, long d, long ldx, const double* w, long k, long ldw, double* y, long ldy);
 
-// Single precision, for the landmark detector's window scores: c = a·b with a m × k row-major
-// (contiguous), b k × n column-major (contiguous), c m × n row-major (contiguous).
-void MatMulF(const float* a, long m, long k, const float* b, long n, float* c);
-
 }  // namespace slowmark::sfa::simd
