@@ -49,39 +49,61 @@ struct Level {
   double stretch = 1;     // cell height / cell width (in original px)
   double cell_x = 1, cell_y = 1;  // original px per cell
   double y0 = 0;          // original row of the level's first pixel row (the level covers a row band)
-  int rows = 0, cols = 0, ext_cols = 0, dims = kHogDims;
-  std::vector<float> ext;  // rows × ext_cols × dims
-  const float* At(int r, int c) const { return ext.data() + (size_t(r) * ext_cols + c) * dims; }
+  HogMap map;             // HOG (+ colour) per cell, stride CellDims; ext_cols − cols wrapped columns
+  int rows() const { return map.rows; }
+  int cols() const { return map.cols; }
+  const float* At(int r, int c) const { return map.At(r, c); }
 };
 
 // The cell side used at `scale` for option cell `cell`: half of it below scale 1 (when even).
 int LevelCell(double scale, int cell) { return scale < 1 && cell % 2 == 0 && cell >= 4 ? cell / 2 : cell; }
 
-// Copies a HOG map (and the colour of its cells) into a level's extended feature map.
-void FillLevel(const HogMap& map, const cv::Mat& colour, bool use_colour, bool wrap, int max_tw, Level& level) {
-  level.rows = map.rows;
-  level.cols = map.cols;
-  level.ext_cols = wrap ? map.cols + max_tw - 1 : map.cols;
-  level.ext.resize(size_t(level.rows) * level.ext_cols * level.dims);
-  for (int r = 0; r < level.rows; ++r)
-    for (int c = 0; c < level.ext_cols; ++c) {
-      const int mc = c % map.cols;
-      const float* hog = map.At(r, mc);
-      float* out = level.ext.data() + (size_t(r) * level.ext_cols + c) * level.dims;
-      std::copy(hog, hog + kHogDims, out);
-      if (!use_colour) continue;
-      float b, g, red;
-      if (colour.channels() == 3) {
-        const cv::Vec3b v = colour.at<cv::Vec3b>(r, mc);
-        b = v[0], g = v[1], red = v[2];
-      } else {
-        b = g = red = colour.at<uchar>(r, mc);
-      }
-      const float sum = b + g + red + 3;
-      out[kHogDims] = b / sum;
-      out[kHogDims + 1] = red / sum;
-      out[kHogDims + 2] = sum / 768.f;
+// Column prefix sums of each cell row of an 8-bit BGR or grey image, per channel (grey: one):
+// prefix[(r · (width + 1) + x) · channels + ch] = Σ of channel ch over columns < x and rows
+// [r · cell, (r + 1) · cell). The area mean of any cell of any width is two lookups away.
+void CellRowPrefix(const cv::Mat& image, int cell, int rows, std::vector<int>& prefix) {
+  const int ch = image.channels(), width = image.cols;
+  prefix.assign(size_t(rows) * (width + 1) * ch, 0);
+  thread_local std::vector<int> sums;
+  for (int r = 0; r < rows; ++r) {
+    sums.assign(size_t(width) * ch, 0);
+    for (int y = r * cell; y < (r + 1) * cell; ++y) {
+      const uchar* p = image.ptr<uchar>(y);
+      for (int i = 0; i < width * ch; ++i) sums[size_t(i)] += p[i];
     }
+    int* out = prefix.data() + size_t(r) * (width + 1) * ch;
+    for (int x = 0; x < width; ++x)
+      for (int k = 0; k < ch; ++k) out[(x + 1) * ch + k] = out[x * ch + k] + sums[size_t(x) * ch + k];
+  }
+}
+
+// Writes the 3 colour values of every cell of `map` (cells of width / map.cols px, possibly
+// fractional, `cell` rows) after its HOG values: b / (b + g + r + 3), r / (b + g + r + 3) and
+// (b + g + r + 3) / 768 of the cell's mean colour. The means are area means (a partly covered
+// column counts by its covered part) rounded to integers: what cv::resize INTER_AREA gives.
+void FillColour(const std::vector<int>& prefix, int width, int channels, int cell, HogMap& map) {
+  const double cell_w = double(width) / map.cols, inv_area = 1.0 / (cell_w * cell);
+  for (int r = 0; r < map.rows; ++r) {
+    const int* row = prefix.data() + size_t(r) * (width + 1) * channels;
+    // Σ over columns [0, t) of channel k, t fractional.
+    auto integral = [&](double t, int k) {
+      const int x = std::min(width - 1, int(t));
+      return row[x * channels + k] + (t - x) * (row[(x + 1) * channels + k] - row[x * channels + k]);
+    };
+    for (int c = 0; c < map.cols; ++c) {
+      const double a = c * cell_w, b = std::min(double(width), (c + 1) * cell_w);
+      float mean[3];
+      for (int k = 0; k < 3; ++k) {
+        const int kk = channels == 3 ? k : 0;
+        mean[k] = float(cvRound((integral(b, kk) - integral(a, kk)) * inv_area));
+      }
+      const float sum = mean[0] + mean[1] + mean[2] + 3;
+      float* out = map.At(r, c) + kHogDims;
+      out[0] = mean[0] / sum;
+      out[1] = mean[2] / sum;
+      out[2] = sum / 768.f;
+    }
+  }
 }
 
 // Downscaling a level by f < 1 px per px: first by the largest integer factor q <= 1/f that
@@ -137,22 +159,22 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
   }
   std::vector<int> cols;
   for (double k : stretches) cols.push_back(std::max(lw / cell, int(std::lround(lw / cell * k))));
-  thread_local std::vector<HogMap> maps;
-  ComputeHogMaps(src, cell, wrap, cols, &maps);
-  thread_local cv::Mat colour;
+  thread_local std::vector<HogMap> maps;  // the levels' own maps, swapped in and out (no copies)
+  maps.resize(stretches.size());
+  for (size_t i = 0; i < stretches.size(); ++i) std::swap(maps[i], levels[i].map);
+  ComputeHogMaps(src, cell, wrap, cols, &maps, {CellDims(o), wrap ? max_tw - 1 : 0});
+  thread_local std::vector<int> prefix;
+  if (o.colour) CellRowPrefix(src, cell, maps[0].rows, prefix);
   for (size_t i = 0; i < stretches.size(); ++i) {
     Level& level = levels[i];
+    std::swap(maps[i], level.map);
     level.scale = scale;
     level.y0 = y0;
     level.cell_x = double(image.cols) / cols[i];
     level.cell_y = cell * double(image.rows) / lh;
     level.stretch = level.cell_y / level.cell_x;
-    level.dims = CellDims(o);
-    if (o.colour) {
-      const cv::Mat cells = src.rowRange(0, maps[i].rows * cell);
-      cv::resize(cells, colour, cv::Size(maps[i].cols, maps[i].rows), 0, 0, cv::INTER_AREA);
-    }
-    FillLevel(maps[i], colour, o.colour, wrap, max_tw, level);
+    if (o.colour) FillColour(prefix, src.cols, src.channels(), cell, level.map);
+    FillExtension(&level.map);
   }
 }
 
@@ -210,7 +232,7 @@ Box WindowBox(const LandmarkModel& m, const Level& level, int r, int c, double p
 
 // Window rows [r0, r1) of model m at the level whose centres obey the row prior.
 std::pair<int, int> WindowRows(const LandmarkModel& m, const Level& level, const DetectorOptions& o, int image_rows) {
-  const int rows = level.rows - m.cells_h + 1;
+  const int rows = level.rows() - m.cells_h + 1;
   const double h = m.cells_h * level.cell_y;
   const auto [lo, hi] = CentreRange(m, h, o, image_rows);
   // centre(r) = y0 + (r·cell + cells_h·cell/2)·sy
@@ -226,15 +248,15 @@ template <typename Visit>
 void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorOptions& o, int image_rows,
           Visit&& visit) {
   const auto [r0, r1] = WindowRows(m, level, o, image_rows);
-  const int cols = wrap ? level.cols : level.cols - m.cells_w + 1;
+  const int cols = wrap ? level.cols() : level.cols() - m.cells_w + 1;
   if (r1 <= r0 || cols <= 0) return;
-  SLOWMARK_CHECK(m.weights.size() == size_t(m.cells_w) * m.cells_h * size_t(level.dims))
+  SLOWMARK_CHECK(m.weights.size() == size_t(m.cells_w) * m.cells_h * size_t(level.map.stride))
       << "model and level feature sizes differ";
   thread_local std::vector<float> scores;
   if (scores.size() < size_t(cols)) scores.resize(size_t(cols));
-  const size_t row_stride = size_t(level.ext_cols) * level.dims;
+  const size_t row_stride = size_t(level.map.ext_cols) * level.map.stride;
   for (int r = r0; r < r1; ++r) {
-    WindowScoresRow(m.weights.data(), m.cells_w, m.cells_h, level.dims, m.bias, level.At(r, 0), row_stride, cols,
+    WindowScoresRow(m.weights.data(), m.cells_w, m.cells_h, level.map.stride, m.bias, level.At(r, 0), row_stride, cols,
                     scores.data());
     for (int c = 0; c < cols; ++c) visit(r, c, scores[size_t(c)]);
   }
@@ -242,8 +264,8 @@ void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorO
 
 std::vector<float> Window(const LandmarkModel& m, const Level& level, int r, int c) {
   std::vector<float> x;
-  x.reserve(size_t(m.cells_w) * m.cells_h * level.dims);
-  for (int dy = 0; dy < m.cells_h; ++dy) x.insert(x.end(), level.At(r + dy, c), level.At(r + dy, c) + m.cells_w * level.dims);
+  x.reserve(size_t(m.cells_w) * m.cells_h * level.map.stride);
+  for (int dy = 0; dy < m.cells_h; ++dy) x.insert(x.end(), level.At(r + dy, c), level.At(r + dy, c) + m.cells_w * level.map.stride);
   return x;
 }
 
@@ -676,10 +698,10 @@ class ModelTrainer {
     const double cx = box.CenterX() / level.cell_x - 0.5 * m_.cells_w;
     const double cy = (box.CenterY() - level.y0) / level.cell_y - 0.5 * m_.cells_h;
     int c = int(std::lround(cx)), r = int(std::lround(cy));
-    if (r < 0 || r + m_.cells_h > level.rows) return std::nullopt;
+    if (r < 0 || r + m_.cells_h > level.rows()) return std::nullopt;
     if (wrap_) {
-      c = ((c % level.cols) + level.cols) % level.cols;
-    } else if (c < 0 || c + m_.cells_w > level.cols) {
+      c = ((c % level.cols()) + level.cols()) % level.cols();
+    } else if (c < 0 || c + m_.cells_w > level.cols()) {
       return std::nullopt;
     }
     return Window(m_, level, r, c);
@@ -751,7 +773,7 @@ class ModelTrainer {
         const Level& level = p.levels[rng() % p.levels.size()];
         if (!ModelUsesScale(m_, level.scale, o_)) continue;
         const auto [r0, r1] = WindowRows(m_, level, o_, image.rows);
-        const int cols = wrap_ ? level.cols : level.cols - m_.cells_w + 1;
+        const int cols = wrap_ ? level.cols() : level.cols() - m_.cells_w + 1;
         if (r1 <= r0 || cols <= 0) continue;
         const int r = r0 + int(rng() % unsigned(r1 - r0)), c = int(rng() % unsigned(cols));
         if (IoU(WindowBox(m_, level, r, c, pano_width_), box, pano_width_) >= o_.negative_iou) continue;

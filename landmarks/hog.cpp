@@ -136,7 +136,8 @@ SLOWMARK_AVX2_CLONES void CellHistograms(const std::vector<unsigned char>& bins,
 
 // Block normalization of the histograms (rows × (out_cols + 2 kPadCells) cells) into `map`.
 // Each 2 × 2-cell block's inverse norm is computed once and shared by its four cells.
-SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogMap& map) {
+SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogLayout layout,
+                                    HogMap& map) {
   const int cols = out_cols + 2 * kPadCells;
   thread_local std::vector<float> energy, inv_norm;
   // Gradient energy per cell (contrast-insensitive), for the block norms.
@@ -162,7 +163,9 @@ SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, in
           1.f / std::sqrt(E(br - 1, bc - 1) + E(br, bc - 1) + E(br - 1, bc) + E(br, bc) + kEps);
   map.rows = rows;
   map.cols = out_cols;
-  map.data.resize(size_t(rows) * out_cols * kHogDims);
+  map.stride = layout.stride;
+  map.ext_cols = out_cols + layout.extra_cols;
+  map.data.resize(size_t(rows) * map.ext_cols * map.stride);
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < out_cols; ++c) {
       const int pc = c + kPadCells;
@@ -170,7 +173,7 @@ SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, in
       const float n[4] = {inv_norm[size_t(r) * bcols + pc], inv_norm[size_t(r) * bcols + pc + 1],
                           inv_norm[size_t(r + 1) * bcols + pc], inv_norm[size_t(r + 1) * bcols + pc + 1]};
       const float* h = &hist[(size_t(r) * cols + pc) * 18];
-      float* f = &map.data[(size_t(r) * out_cols + c) * kHogDims];
+      float* f = map.At(r, c);
       // Loops over the orientations innermost (they vectorize); every sum is taken in the same
       // order as a block-by-block reading of the formulas, so the result does not depend on it.
       float sensitive[18] = {0}, insensitive[9] = {0}, v[18], u[9];
@@ -205,8 +208,10 @@ void ComputeHog(const cv::Mat& image, int cell, bool wrap_x, HogMap* out) {
   std::swap(maps[0], *out);
 }
 
-void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vector<int>& cols, std::vector<HogMap>* out) {
+void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vector<int>& cols, std::vector<HogMap>* out,
+                    HogLayout layout) {
   SLOWMARK_CHECK(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3)) << "8-bit grey or BGR";
+  SLOWMARK_CHECK(layout.stride >= kHogDims && layout.extra_cols >= 0) << "HOG layout";
   SLOWMARK_CHECK(cell >= 2) << cell;
   const int out_rows = image.rows / cell;
   SLOWMARK_CHECK(out_rows >= 1 && image.cols >= cell) << "image smaller than a cell";
@@ -222,8 +227,16 @@ void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vect
     const double cell_w = double(image.cols) / cols[i];
     CellHistograms(bins, mags, padded.cols, padded.rows, cell, cell_w, pad - kPadCells * cell_w,
                    out_rows, cols[i] + 2 * kPadCells, hist);
-    Normalize(hist, out_rows, cols[i], (*out)[i]);
+    Normalize(hist, out_rows, cols[i], layout, (*out)[i]);
   }
+}
+
+void FillExtension(HogMap* map) {
+  for (int r = 0; r < map->rows; ++r)
+    for (int c = map->cols; c < map->ext_cols; ++c) {
+      const float* from = map->At(r, c % map->cols);
+      std::copy(from, from + map->stride, map->At(r, c));
+    }
 }
 
 std::vector<float> HogWindow(const HogMap& map, int r0, int c0, int rows, int cols, bool wrap_x) {

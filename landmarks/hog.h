@@ -22,8 +22,19 @@ inline constexpr int kHogDims = 31;
 
 struct HogMap {
   int rows = 0, cols = 0;       // cells
-  std::vector<float> data;      // rows × cols × kHogDims, row-major
-  const float* At(int r, int c) const { return data.data() + (size_t(r) * cols + c) * kHogDims; }
+  int stride = kHogDims;        // floats per cell: the kHogDims features, then the caller's own (e.g. colour)
+  int ext_cols = 0;             // cells stored per row, >= cols: cells cols.. repeat cells 0.. (FillExtension)
+  std::vector<float> data;      // rows × ext_cols × stride, row-major
+  const float* At(int r, int c) const { return data.data() + (size_t(r) * ext_cols + c) * stride; }
+  float* At(int r, int c) { return data.data() + (size_t(r) * ext_cols + c) * stride; }
+};
+
+// How ComputeHogMaps lays out its maps: `stride` floats per cell (>= kHogDims; the HOG values
+// first, the rest left for the caller) and `extra_cols` cells per row after the map's own
+// (filled by FillExtension). Writing the caller's layout directly saves a copy of every map.
+struct HogLayout {
+  int stride = kHogDims;
+  int extra_cols = 0;
 };
 
 // The feature map of an 8-bit grey or BGR image whose size is a multiple of `cell` (extra
@@ -36,7 +47,11 @@ void ComputeHog(const cv::Mat& image, int cell, bool wrap_x, HogMap* out);
 // high), so a box k times narrower than a template appears at the template's aspect when
 // cols[i] = k · image.cols / cell. Every cols[i] >= image.cols / cell. Fills (*out)[0 ..
 // cols.size()), reusing out's buffers; out is never shrunk.
-void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vector<int>& cols, std::vector<HogMap>* out);
+void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vector<int>& cols, std::vector<HogMap>* out,
+                    HogLayout layout = {});
+// Copies cells [0, ext_cols − cols) of every row, all `stride` floats, to cells [cols, ext_cols):
+// on a panorama a window starting near the right edge then reads contiguous memory.
+void FillExtension(HogMap* map);
 
 // The cells [r0, r0+rows) × [c0, c0+cols) of a map as one vector (columns taken modulo the
 // map's width when wrap_x, else they must be inside).
