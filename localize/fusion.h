@@ -5,7 +5,9 @@
 //
 // Optional gating (the binary-code prior, ICRA 2010 / issue 6): estimates farther than
 // `gate_radius` metres from a prior position are dropped before averaging; when all are dropped
-// or none was seen, the prior itself fills the frame if `fill_from_prior` is set.
+// or none was seen, the prior itself fills the frame if `fill_from_prior` is set. With
+// `prior_weight` > 0 the prior also takes part in the average with that weight (1/m, like the
+// landmarks' 1 / validation error; the localizer gives it 1 / the particles' spread).
 #pragma once
 
 #include <Eigen/Core>
@@ -23,6 +25,7 @@ struct LandmarkEstimate {
 struct FusionOptions {
   double gate_radius = 0;       // m; 0 = no gating
   bool fill_from_prior = false; // use the prior where no landmark survives
+  double prior_weight = 0;      // 1/m; > 0: the prior is averaged in with this weight
   void Check() const;
 };
 

@@ -92,13 +92,17 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
       std::sort(per_frame[k].begin(), per_frame[k].end(),
                 [](const LandmarkEstimate& a, const LandmarkEstimate& b) { return a.landmark < b.landmark; });
       std::optional<Eigen::Vector2d> prior_xy;
+      double prior_weight = 0;
       if (tracker) {  // frames in order: the particle filter is sequential
         if (const auto p = tracker->Update(images[k], test.frames[first + k].odom)) {
           prior_xy = p->position;
-          rows.push_back({frame, "prior", p->position.x(), p->position.y(), 1.0 / std::max(p->spread, 0.1)});
+          prior_weight = 1.0 / std::max(p->spread, 0.1);
+          rows.push_back({frame, "prior", p->position.x(), p->position.y(), prior_weight});
         }
       }
-      if (const auto fused = FuseWeighted(per_frame[k], prior_xy, fusion))
+      FusionOptions frame_fusion = fusion;
+      if (prior_xy && o.prior_votes) frame_fusion.prior_weight = prior_weight;
+      if (const auto fused = FuseWeighted(per_frame[k], prior_xy, frame_fusion))
         rows.push_back({frame, "fused", fused->x(), fused->y(), 1.0});
       for (const LandmarkEstimate& le : per_frame[k])
         rows.push_back({frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight});

@@ -17,8 +17,10 @@ struct LocalizeOptions {
   int batch = 64;  // frames per batch
   // Use the model's binary-code prior (ICRA 2010): it writes "prior" rows, gates landmark
   // estimates farther than gate_radius from it, and fills frames where no landmark is seen.
+  // With prior_votes it also joins the fused average, weight 1 / its spread (m, at least 0.1).
   bool prior = false;
   double gate_radius = 3.0;  // m
+  bool prior_votes = true;
   void Check() const;
 };
 

@@ -79,6 +79,8 @@ void AddLocalizeCommand(CLI::App& app) {
       ->check(CLI::IsMember({"binary"}));
   l->add_option("--gate", loc_options->gate_radius, "With --prior: drop landmark estimates farther than this from the prior, m")
       ->capture_default_str();
+  l->add_flag("!--prior-no-vote", loc_options->prior_votes,
+              "With --prior: only gate and fill; by default the prior also joins the fused average (weight 1 / its spread)");
   l->callback([loc, loc_prior, loc_options]() {
     const Recording rec = ReadRecording((*loc)[0]);
     loc_options->prior = *loc_prior == "binary";

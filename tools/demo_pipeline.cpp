@@ -169,7 +169,7 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
                    o.test_trajectory + "` test run without them.\n\n" + result.table + "\n";
   if (o.binary_prior)
     md += "With the binary-code prior (gate " + FormatFixed(LocalizeOptions().gate_radius, 1) +
-          " m; report: [report_prior/report.md](report_prior/report.md)):\n\n" + result.table_prior + "\n";
+          " m, the prior averaged in with weight 1 / its spread; report: [report_prior/report.md](report_prior/report.md)):\n\n" + result.table_prior + "\n";
   md += "| stage | seconds |\n|---|---|\n";
   for (const auto& [name, s] : result.stage_seconds) md += "| " + name + " | " + FormatFixed(s, 1) + " |\n";
   md += "\nReport: [report/report.md](report/report.md). Preview: [preview/contact_sheet.png](preview/contact_sheet.png), "

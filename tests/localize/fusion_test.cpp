@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/error.h"
+
 namespace slowmark {
 namespace {
 
@@ -30,6 +32,26 @@ TEST(Fusion, PriorGatesOutliersAndFillsEmptyFrames) {
   const auto g = FuseWeighted({}, Eigen::Vector2d(4, 5), o);
   ASSERT_TRUE(g.has_value());
   EXPECT_EQ(g->x(), 4);
+}
+
+TEST(Fusion, VotingPriorIsAveragedInWithItsWeight) {
+  FusionOptions o;
+  o.gate_radius = 5.0;
+  o.fill_from_prior = true;
+  o.prior_weight = 3.0;
+  // Landmarks at x = 1 (weight 1) and x = 2 (weight 2), the prior at x = 0 with weight 3:
+  // (1·1 + 2·2 + 3·0) / 6; the y coordinates likewise.
+  const std::vector<LandmarkEstimate> e = {{0, {1, 4}, 1}, {1, {2, 1}, 2}};
+  const auto f = FuseWeighted(e, Eigen::Vector2d(0, 1), o);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_NEAR(f->x(), 5.0 / 6, 1e-12);
+  EXPECT_NEAR(f->y(), (4.0 + 2.0 + 3.0) / 6, 1e-12);
+  // A gated-out landmark does not vote; the prior still fills an empty frame alone.
+  const auto g = FuseWeighted({{0, {20, 20}, 10}}, Eigen::Vector2d(0, 1), o);
+  ASSERT_TRUE(g.has_value());
+  EXPECT_NEAR(g->x(), 0, 1e-12);
+  o.prior_weight = -1;
+  EXPECT_THROW(FuseWeighted(e, Eigen::Vector2d(0, 1), o), Error);
 }
 
 }  // namespace
