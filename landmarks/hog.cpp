@@ -174,20 +174,22 @@ SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, in
                           inv_norm[size_t(r + 1) * bcols + pc], inv_norm[size_t(r + 1) * bcols + pc + 1]};
       const float* h = &hist[(size_t(r) * cols + pc) * 18];
       float* f = map.At(r, c);
-      // Loops over the orientations innermost (they vectorize); every sum is taken in the same
-      // order as a block-by-block reading of the formulas, so the result does not depend on it.
-      float sensitive[18] = {0}, insensitive[9] = {0}, v[18], u[9];
-      for (int o = 0; o < 9; ++o) u[o] = h[o] + h[o + 9];
+      // The 18 contrast-sensitive and 9 insensitive values side by side, padded to 32 floats:
+      // every loop below is a few full AVX vectors. The texture sums (over the 18 sensitive
+      // values of a block) are taken as a short tree, not a chain of 18 dependent adds.
+      alignas(32) float x[32], acc[32] = {0};
+      for (int o = 0; o < 18; ++o) x[o] = h[o];
+      for (int o = 0; o < 9; ++o) x[18 + o] = h[o] + h[o + 9];
+      for (int o = 27; o < 32; ++o) x[o] = 0;
       for (int b = 0; b < 4; ++b) {
-        for (int o = 0; o < 18; ++o) v[o] = std::min(h[o] * n[b], 0.2f);
-        for (int o = 0; o < 18; ++o) sensitive[o] += v[o];
-        float texture = 0;
-        for (int o = 0; o < 18; ++o) texture += v[o];
-        f[27 + b] = 0.2357f * texture;
-        for (int o = 0; o < 9; ++o) insensitive[o] += std::min(u[o] * n[b], 0.2f);
+        alignas(32) float v[32];
+        for (int o = 0; o < 32; ++o) v[o] = std::min(x[o] * n[b], 0.2f);
+        for (int o = 0; o < 32; ++o) acc[o] += v[o];
+        float t[8];
+        for (int o = 0; o < 8; ++o) t[o] = v[o] + v[o + 8];
+        f[27 + b] = 0.2357f * ((((t[0] + t[4]) + (t[1] + t[5])) + ((t[2] + t[6]) + (t[3] + t[7]))) + (v[16] + v[17]));
       }
-      for (int o = 0; o < 18; ++o) f[o] = 0.5f * sensitive[o];
-      for (int o = 0; o < 9; ++o) f[18 + o] = 0.5f * insensitive[o];
+      for (int o = 0; o < 27; ++o) f[o] = 0.5f * acc[o];
     }
 }
 
