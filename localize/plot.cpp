@@ -105,7 +105,7 @@ void Figure::ErrorBars(const std::vector<double>& xs, const std::vector<double>&
   }
 }
 
-void Figure::Legend() {
+void Figure::Legend(Corner corner) {
   // Sized to the longest label so nothing is clipped at the plot's right edge.
   int text_w = 0;
   for (const auto& entry : legend_) {
@@ -114,7 +114,7 @@ void Figure::Legend() {
   }
   const int box_w = text_w + 44;
   const int x = std::max(area_.x + 4, area_.x + area_.width - box_w - 6);
-  int y = area_.y + 18;
+  int y = corner == Corner::kTopRight ? area_.y + 18 : area_.br().y - 20 * int(legend_.size()) + 8;
   for (const auto& [label, color] : legend_) {
     cv::rectangle(image_, cv::Rect(x - 6, y - 13, box_w, 20), cv::Scalar(255, 255, 255), -1);
     cv::line(image_, {x, y - 4}, {x + 22, y - 4}, color, 3, cv::LINE_AA);

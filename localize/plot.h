@@ -29,7 +29,10 @@ class Figure {
   // Vertical error bars (e.g. spread over permutations).
   void ErrorBars(const std::vector<double>& xs, const std::vector<double>& lo, const std::vector<double>& hi,
                  const cv::Scalar& color);
-  void Legend();
+  // The legend in a corner of the plot area, where the curves leave room (an error CDF: the
+  // bottom right; a curve falling from the left: the top right).
+  enum class Corner { kTopRight, kBottomRight };
+  void Legend(Corner corner = Corner::kTopRight);
   cv::Mat& image() { return image_; }
   cv::Rect plot_area() const { return area_; }
 

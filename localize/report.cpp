@@ -110,7 +110,7 @@ cv::Mat CdfPlot(const Metrics& metrics) {
     fig.Line(xs, ys, SeriesColor(i++), m.estimator == "fused" ? 3 : 2,
              m.estimator + " (median " + FormatFixed(m.median, 2) + " m)");
   }
-  fig.Legend();
+  fig.Legend(Figure::Corner::kBottomRight);  // CDFs rise on the left and run along the top
   return fig.image();
 }
 
