@@ -149,7 +149,7 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
     }
     if (long(views) < options.landmark.min_views)
       throw Error(landmarks_json.string() + ": landmark " + std::to_string(spec.id) + " ('" + spec.name + "') was detected in " +
-                  std::to_string(stream ? stream->views.size() : 0) + " frames of " + mapping.dir.string() +
+                  std::to_string(views) + " frames of " + mapping.dir.string() +
                   " (at least " + std::to_string(options.landmark.min_views) + " needed): retrain its detector or drop it");
     const std::vector<bool> mask = ValidationMask(stream->frames.size(), options.split);
     EstimatorEntry entry;

@@ -247,6 +247,9 @@ void AddLandmarksCommand(CLI::App& app) {
                     "Horizontal stretches searched, first 1 (oblique views; '--stretch 1' is about twice as fast)")
       ->delimiter(',')
       ->capture_default_str();
+  train->add_option("--stretch-every", t->options.stretch_scale_every,
+                    "Stretches > 1 only at every n-th pyramid scale (larger: faster, coarser in scale)")
+      ->capture_default_str();
   train->add_flag("!--no-colour", t->options.colour, "HOG only, no colour values per cell");
   train->add_option("--threads", t->options.threads, "Worker threads (0 = all)")->capture_default_str();
   train->add_flag("--force", t->force, "Replace the detector folder if it exists");
