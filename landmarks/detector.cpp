@@ -108,9 +108,9 @@ void FillColour(const std::vector<int>& prefix, int width, int channels, int cel
 
 // Downscaling a level by f < 1 px per px: first by the largest integer factor q <= 1/f that
 // divides the image width (mean of q × q blocks, cv::resize's fast INTER_AREA path), then by
-// the rest (f·q in (0.5, 1]) with the generic area resampling. The same area averaging up to
-// where the cell borders fall within a block, and much cheaper: the generic path's cost grows
-// with the source size, and the large scales used to resample the whole band at full size.
+// the rest (f·q in (0.5, 1]) bilinearly. OpenCV's generic area resampling cost 1-2 ms per
+// level, whatever the output size; bilinear sampling at factors above 0.5 skips no pixel row
+// or column entirely, and on sim18 the detector was as accurate (docs/results/landmarks.md).
 int PreDecimation(double f, int width) {
   int q = f < 1 ? int(std::floor(1 / f + 1e-9)) : 1;
   while (q > 1 && width % q != 0) --q;
@@ -154,7 +154,7 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
     src = decimated;
   }
   if (lw != src.cols || lh != src.rows) {
-    cv::resize(src, resized, cv::Size(lw, lh), 0, 0, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::resize(src, resized, cv::Size(lw, lh), 0, 0, cv::INTER_LINEAR);
     src = resized;
   }
   std::vector<int> cols;

@@ -65,7 +65,7 @@ struct DetectorOptions {
   double min_level_scale = 0.5;       // smallest level scale (a cell covers cell · scale px; below 1 half-side
                                       // cells on a smaller resize, below 0.5 the image is upsampled)
   std::vector<double> augment_scales = {0.3, 0.45, 0.65};  // extra positives from the frame scaled by these (< 1)
-  std::vector<double> stretch = {1, 1.6, 2.6, 4.2};  // horizontal stretches searched (>= 1, first 1): boxes this many times
+  std::vector<double> stretch = {1, 1.8, 3.2};  // horizontal stretches searched (>= 1, first 1): boxes this many times
                                                 // narrower than the template (oblique views); positives also from
                                                 // the frame compressed horizontally by each
   int stretch_scale_every = 2;        // stretches > 1 only at every n-th pyramid scale (speed)
