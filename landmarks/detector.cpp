@@ -83,20 +83,33 @@ void CellRowPrefix(const cv::Mat& image, int cell, int rows, std::vector<int>& p
 // column counts by its covered part) rounded to integers: what cv::resize INTER_AREA gives.
 void FillColour(const std::vector<int>& prefix, int width, int channels, int cell, HogMap& map) {
   const double cell_w = double(width) / map.cols, inv_area = 1.0 / (cell_w * cell);
+  // Cell borders t_c = c · cell_w (c = 0..cols, the last clamped to the width): the prefix
+  // column below each and the fraction beyond it, the same for every row.
+  thread_local std::vector<int> column;
+  thread_local std::vector<double> fraction, integral;
+  column.resize(size_t(map.cols) + 1);
+  fraction.resize(size_t(map.cols) + 1);
+  integral.resize((size_t(map.cols) + 1) * 3);
+  for (int c = 0; c <= map.cols; ++c) {
+    const double t = std::min(double(width), c * cell_w);
+    column[size_t(c)] = std::min(width - 1, int(t));
+    fraction[size_t(c)] = t - column[size_t(c)];
+  }
   for (int r = 0; r < map.rows; ++r) {
     const int* row = prefix.data() + size_t(r) * (width + 1) * channels;
-    // Σ over columns [0, t) of channel k, t fractional.
-    auto integral = [&](double t, int k) {
-      const int x = std::min(width - 1, int(t));
-      return row[x * channels + k] + (t - x) * (row[(x + 1) * channels + k] - row[x * channels + k]);
-    };
-    for (int c = 0; c < map.cols; ++c) {
-      const double a = c * cell_w, b = std::min(double(width), (c + 1) * cell_w);
-      float mean[3];
+    // Σ over columns [0, t_c) of each channel (grey: the one channel three times).
+    for (int c = 0; c <= map.cols; ++c) {
+      const int x = column[size_t(c)];
       for (int k = 0; k < 3; ++k) {
         const int kk = channels == 3 ? k : 0;
-        mean[k] = float(cvRound((integral(b, kk) - integral(a, kk)) * inv_area));
+        integral[size_t(c) * 3 + k] =
+            row[x * channels + kk] + fraction[size_t(c)] * (row[(x + 1) * channels + kk] - row[x * channels + kk]);
       }
+    }
+    for (int c = 0; c < map.cols; ++c) {
+      float mean[3];
+      for (int k = 0; k < 3; ++k)
+        mean[k] = float(cvRound((integral[size_t(c + 1) * 3 + k] - integral[size_t(c) * 3 + k]) * inv_area));
       const float sum = mean[0] + mean[1] + mean[2] + 3;
       float* out = map.At(r, c) + kHogDims;
       out[0] = mean[0] / sum;
