@@ -5,9 +5,11 @@ Runs, with the slowmark CLI:
   1. simulate (when missing) a mapping recording (sim18, random trajectory, anchors on) and two
      test recordings without anchors (sim18 grid: the mapping condition and a second one);
   2. slowmark anchors with and without tracker gap filling;
-  3. slowmark landmarks define, mode (a): for each landmark i (next to tag i) one box, drawn in one
-     frame -- the simulator's truth box in the frame where tag i's detection is largest (what a
-     user drawing the box once would do);
+  3. slowmark landmarks define, mode (a): for each landmark i (next to tag i) boxes drawn in
+     --define-boxes frames (default 5) -- the simulator's truth box in the frame where tag i's
+     detection is largest, in each of that many consecutive slices of the recording (what a
+     user drawing a box in a few clear frames would do; 1 = the paper's single box, drawn where
+     the tag is detected largest);
   4. slowmark landmarks label with both anchor files; compares every label with truth.csv;
   5. slowmark landmarks train on the mapping recording, detect on the test recordings, compares
      the accepted detections with truth.csv (recall and precision at IoU 0.5, per landmark);
@@ -117,6 +119,43 @@ def detection_figures(dets, truth, landmark, width, bins=(0, 16, 24, 32, 48, 1e9
                                        for k, v in per_bin.items()}}
 
 
+def drawing_frames(anchors, truth, landmark, boxes, height):
+    """The frames where a user draws the landmark's box: the recording's frames where the tag is
+    detected while the landmark is in full view (visible, its box inside the image's `height`
+    rows: a user does not draw a box the image cuts), cut into `boxes` consecutive slices, and in
+    each the frame of the largest detection (one box: the largest over the whole recording)."""
+    def in_view(f):  # visible and not cut by the image's top or bottom edge
+        box, visible = truth.get(("landmark", landmark, f), ((0, 0, 0, 0), False))
+        return visible and box[1] >= 1 and box[1] + box[3] <= height - 1
+    frames = sorted(f for (aid, f), (box, row) in anchors.items()
+                    if aid == landmark and row["source"] == "detector" and in_view(f))
+    area = {f: anchors[(landmark, f)][0][2] * anchors[(landmark, f)][0][3] for f in frames}
+    picks = []
+    for k in range(boxes):
+        part = frames[k * len(frames) // boxes:(k + 1) * len(frames) // boxes]
+        if part:
+            picks.append(max(part, key=lambda f: area[f]))
+    return picks
+
+
+def define_command(sm, mapping, anchors_csv, anchors, truth, landmark, boxes, out):
+    """The `slowmark landmarks define` command, mode (a), with the truth boxes in the drawing
+    frames, and {"frames": [...], "boxes": [...]}; (None, None) when the tag is never detected
+    next to the visible landmark."""
+    height = json.load(open(os.path.join(mapping, "recording.json")))["camera"]["height"]
+    picks = drawing_frames(anchors, truth, landmark, boxes, height)
+    if not picks:
+        return None, None
+    cmd = [sm, "-q", "landmarks", "define", "--recording", mapping, "--anchors", anchors_csv, "--anchor", str(landmark),
+           "--id", str(landmark), "--out", out, "--append"]
+    drawn = []
+    for f in picks:
+        tb = truth[("landmark", landmark, f)][0]
+        drawn.append(tb)
+        cmd += ["--frame", str(f), "--box", ",".join("%.2f" % v for v in tb)]
+    return cmd, {"frames": picks, "boxes": drawn}
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--slowmark", default="build/bin/slowmark")
@@ -127,6 +166,8 @@ def main():
     p.add_argument("--other-condition", default="overcast")
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--timing-frames", type=int, default=100)
+    p.add_argument("--define-boxes", type=int, default=5,
+                   help="boxes drawn per landmark (one per slice of the recording; 1: the paper's single box)")
     p.add_argument("--out", default="docs/results")
     p.add_argument("--reuse", action="store_true", help="skip steps whose output exists (anchors, detector, detections)")
     a = p.parse_args()
@@ -160,19 +201,8 @@ def main():
         os.remove(lm_json)
     defined = {}
     for i in (0, 1, 2):
-        best = None
-        for (aid, f), (box, row) in anchors.items():
-            t = truth.get(("landmark", i, f))
-            if aid != i or row["source"] != "detector" or t is None or not t[1]:
-                continue
-            if best is None or box[2] * box[3] > best[1]:
-                best = (f, box[2] * box[3])
-        f = best[0]
-        tb = truth[("landmark", i, f)][0]
-        defined[i] = {"frame": f, "box": tb}
-        run([sm, "-q", "landmarks", "define", "--recording", m, "--anchors", os.path.join(w, "anchors.csv"), "--anchor",
-             str(i), "--id", str(i), "--frame", str(f), "--box", ",".join("%.2f" % v for v in tb), "--out", lm_json,
-             "--append"], log)
+        cmd, defined[i] = define_command(sm, m, os.path.join(w, "anchors.csv"), anchors, truth, i, a.define_boxes, lm_json)
+        run(cmd, log)
     results = {"labels": {}, "detection": {}}
     for name, anchors_file in (("tracker", "anchors.csv"), ("detector_only", "anchors_detector.csv")):
         out = os.path.join(w, "labels_%s.csv" % name)

@@ -15,8 +15,9 @@ Three settings, each run end to end through the `slowmark` command line:
             landmarks over 50 random orders (`evaluate --scaling`), plotted by `report --scaling`.
 
 Every stage is timed (wall and CPU time, peak resident memory of the child process). The
-pipeline is: simulate -> anchors -> define (one box per landmark, drawn once: the truth box
-in the frame where the landmark's tag is detected largest, as `slowmark demo` does) ->
+pipeline is: simulate -> anchors -> define (boxes drawn in --define-boxes frames per landmark,
+default 5: the truth box where the landmark's tag is detected largest in each of 5 consecutive
+slices of the mapping run, as `slowmark demo` does; 1 = the paper's single box) ->
 label -> train the detector -> map (landmark-SFA with the binary prior; Fourier-SFA) ->
 localize -> evaluate -> report. Results go to docs/results/localize_<setting>.md and .json.
 
@@ -63,7 +64,7 @@ def simulate(a, scene, out, opts):
 
 
 def define_landmarks(a, mapping, anchors_csv, out):
-    """Mode (a) once per landmark: the truth box where the landmark's tag is detected largest."""
+    """Mode (a) per landmark: the truth boxes in --define-boxes frames (la.drawing_frames)."""
     truth = la.read_truth(mapping)
     anchors = la.read_rows(anchors_csv, "id")
     if os.path.exists(out):
@@ -71,21 +72,12 @@ def define_landmarks(a, mapping, anchors_csv, out):
     ids = sorted({k[1] for k in truth if k[0] == "landmark"})
     defined = {}
     for i in ids:
-        best = None
-        for (aid, f), (box, row) in anchors.items():
-            t = truth.get(("landmark", i, f))
-            if aid != i or row["source"] != "detector" or t is None or not t[1]:
-                continue
-            if best is None or box[2] * box[3] > best[1]:
-                best = (f, box[2] * box[3])
-        if best is None:
+        cmd, d = la.define_command(a.slowmark, mapping, anchors_csv, anchors, truth, i, a.define_boxes, out)
+        if cmd is None:
             print("landmark %d: its tag is never detected together with a visible landmark; skipped" % i)
             continue
-        tb = truth[("landmark", i, best[0])][0]
-        defined[i] = {"frame": best[0], "box": tb}
-        run([a.slowmark, "-q", "landmarks", "define", "--recording", mapping, "--anchors", anchors_csv, "--anchor",
-             str(i), "--id", str(i), "--frame", str(best[0]), "--box", ",".join("%.2f" % v for v in tb), "--out", out,
-             "--append"])
+        defined[i] = d
+        run(cmd)
     return defined
 
 
@@ -339,6 +331,8 @@ def main():
     p.add_argument("--out", default="docs/results")
     p.add_argument("--images", default="docs/images", help="scaling: where scaling_small.png is copied")
     p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
+    p.add_argument("--define-boxes", type=int, default=5,
+                   help="boxes drawn per landmark (one per slice of the mapping run; 1: the paper's single box)")
     a = p.parse_args()
     a.work = a.work or "/tmp/slowmark_" + a.setting
     if a.map_frames is None:

@@ -83,6 +83,28 @@ cv::Mat CropWrapped(const cv::Mat& grey, int x, int y, int w, int h, bool panora
   return out;
 }
 
+// The anchor's box in frame `frame` (a frame id); Error when the recording lacks the frame
+// or the anchor is not known there.
+const Box& AnchorBoxIn(const DefineContext& c, const std::vector<AnchorRow>& rows, long frame) {
+  const bool in_recording = std::any_of(c.recording->frames.begin(), c.recording->frames.end(),
+                                        [frame](const FrameRecord& f) { return f.frame == frame; });
+  if (!in_recording) throw Error("frame " + std::to_string(frame) + " is not in the recording " + c.recording->dir.string());
+  const auto row = std::find_if(rows.begin(), rows.end(), [frame](const AnchorRow& a) { return a.frame == frame; });
+  if (row == rows.end())
+    throw Error("anchor " + std::to_string(c.anchor) + " is not known in frame " + std::to_string(frame) +
+                " (it is in " + std::to_string(rows.size()) + " frames, the first " + std::to_string(rows.front().frame) + ")");
+  return row->box;
+}
+
+// Median (the mean of the middle two for an even count).
+double MedianOf(std::vector<double> v) {
+  SLOWMARK_CHECK(!v.empty()) << "median of nothing";
+  const size_t m = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + m, v.end());
+  if (v.size() % 2) return v[m];
+  return 0.5 * (v[m] + *std::max_element(v.begin(), v.begin() + m));
+}
+
 }  // namespace
 
 void RandomRegionOptions::Check() const {
@@ -106,18 +128,46 @@ void AutoRegionOptions::Check() const {
 }
 
 LandmarkSpec DefineFromBox(const DefineContext& c, long frame, const Box& box) {
+  return DefineFromBoxes(c, {{frame, box}});
+}
+
+LandmarkSpec DefineFromBoxes(const DefineContext& c, const std::vector<DrawnBox>& drawn) {
+  if (drawn.empty()) throw UsageError("--box: at least one box (with its --frame) is needed");
   const std::vector<AnchorRow> rows = RowsOf(c);
-  const bool in_recording = std::any_of(c.recording->frames.begin(), c.recording->frames.end(),
-                                        [frame](const FrameRecord& f) { return f.frame == frame; });
-  if (!in_recording) throw Error("frame " + std::to_string(frame) + " is not in the recording " + c.recording->dir.string());
-  if (box.w <= 0 || box.h <= 0) throw UsageError("--box: width and height must be > 0 px");
-  const auto row = std::find_if(rows.begin(), rows.end(), [frame](const AnchorRow& a) { return a.frame == frame; });
-  if (row == rows.end())
-    throw Error("anchor " + std::to_string(c.anchor) + " is not known in frame " + std::to_string(frame) +
-                " (it is in " + std::to_string(rows.size()) + " frames, the first " + std::to_string(rows.front().frame) + ")");
-  LandmarkSpec s = Named(SpecFromBoxes(row->box, box, PanoramaWidth(*c.recording)), c, "box", 0);
-  s.defined = {{"frame", frame}, {"box", {box.x, box.y, box.w, box.h}},
-               {"anchor_box", {row->box.x, row->box.y, row->box.w, row->box.h}}};
+  std::vector<double> ox, oy, log_w, log_h;
+  nlohmann::json frames = nlohmann::json::array(), boxes = nlohmann::json::array(), anchor_boxes = nlohmann::json::array();
+  for (const DrawnBox& d : drawn) {
+    const Box& anchor_box = AnchorBoxIn(c, rows, d.frame);
+    if (d.box.w <= 0 || d.box.h <= 0) throw UsageError("--box: width and height must be > 0 px");
+    const LandmarkSpec one = SpecFromBoxes(anchor_box, d.box, PanoramaWidth(*c.recording));
+    ox.push_back(one.offset_x);
+    oy.push_back(one.offset_y);
+    log_w.push_back(std::log(one.width));
+    log_h.push_back(std::log(one.height));
+    frames.push_back(d.frame);
+    boxes.push_back({d.box.x, d.box.y, d.box.w, d.box.h});
+    anchor_boxes.push_back({anchor_box.x, anchor_box.y, anchor_box.w, anchor_box.h});
+  }
+  LandmarkSpec s;
+  s.offset_x = MedianOf(ox);
+  s.offset_y = MedianOf(oy);
+  s.width = std::exp(MedianOf(log_w));
+  s.height = std::exp(MedianOf(log_h));
+  s = Named(s, c, "box", 0);
+  if (drawn.size() == 1) {
+    s.defined = {{"frame", frames[0]}, {"box", boxes[0]}, {"anchor_box", anchor_boxes[0]}};
+  } else {
+    double offset_spread = 0, size_spread = 0;
+    for (size_t i = 0; i < drawn.size(); ++i) {
+      offset_spread = std::max({offset_spread, std::abs(ox[i] - s.offset_x), std::abs(oy[i] - s.offset_y)});
+      size_spread = std::max({size_spread, std::abs(log_w[i] - std::log(s.width)), std::abs(log_h[i] - std::log(s.height))});
+    }
+    s.defined = {{"frames", frames},
+                 {"boxes", boxes},
+                 {"anchor_boxes", anchor_boxes},
+                 {"offset_spread", offset_spread},
+                 {"size_spread", std::exp(size_spread)}};
+  }
   RequireSomewhereInImage(s, rows, c);
   return s;
 }

@@ -1,5 +1,6 @@
 // Setting a landmark spec once (ICIAP 2022 §3.1, the ways a) to c); DESIGN.md §5):
 //   (a) DefineFromBox     a box drawn in one frame, relative to the anchor's box in that frame
+//       DefineFromBoxes   boxes drawn in a few frames: the medians of their offsets and sizes
 //   (c) DefineFromOffset  a named fixed offset: the region adjacent to the anchor above,
 //                         below, left or right of it, `size` anchor boxes large
 //       DefineRandom      N random regions around the anchor (the scaling experiment, §4.3)
@@ -42,6 +43,21 @@ struct DefineContext {
 
 // (a) `box_in_image` drawn in frame `frame` (a frame id).
 LandmarkSpec DefineFromBox(const DefineContext& context, long frame, const Box& box_in_image);
+
+// (a) from boxes drawn in several frames: each box gives an offset and a size relative to the
+// anchor's box in its frame, and the spec takes their medians (sizes: the median of the log
+// ratios). Why: one frame's box carries that view's landmark-to-anchor ratio, which varies with
+// the viewpoint by 10-20 % (perspective on an oblique wall); a close view, where a user would
+// naturally draw, is the most extreme one (docs/results/landmarks.md, session 5). With one box
+// this is DefineFromBox. Errors as DefineFromBox, for each box. The provenance ("defined")
+// keeps every box and how far the boxes disagree: "offset_spread", the largest distance of a
+// box's centre offset from the median (anchor-box units), and "size_spread", the largest
+// factor between a box's size ratio and the median's (1 = all agree).
+struct DrawnBox {
+  long frame = 0;  // frame id
+  Box box;         // pixels, in that frame
+};
+LandmarkSpec DefineFromBoxes(const DefineContext& context, const std::vector<DrawnBox>& drawn);
 
 // (c) `where` = above | below | left | right; `size` = side in anchor-box units (> 0).
 LandmarkSpec DefineFromOffset(const DefineContext& context, const std::string& where, double size);

@@ -38,25 +38,44 @@ Box ParseBox(const std::string& text) {
 
 // ---------------------------------------------------------------------------------------
 struct DefineArgs {
-  std::string recording, anchors, out, box, offset, name;
+  std::string recording, anchors, out, offset, name;
+  std::vector<std::string> boxes;
   int anchor = -1, id = -1, random = 0;
-  long frame = -1;
+  std::vector<long> frames;
   double size = 1.0;
   std::uint64_t seed = 1;
   bool auto_mode = false, append = false;
 };
 
 void RunDefine(const DefineArgs& a) {
-  const int modes = int(!a.box.empty()) + int(!a.offset.empty()) + int(a.random > 0) + int(a.auto_mode);
+  const int modes = int(!a.boxes.empty()) + int(!a.offset.empty()) + int(a.random > 0) + int(a.auto_mode);
   if (modes != 1) throw UsageError("landmarks define: give exactly one of --box (with --frame), --offset, --random, --auto");
-  if (!a.box.empty() && a.frame < 0) throw UsageError("landmarks define: --box needs --frame F");
+  if (a.boxes.size() != a.frames.size())
+    throw UsageError("landmarks define: " + std::to_string(a.boxes.size()) + " --box but " +
+                     std::to_string(a.frames.size()) + " --frame: give one --frame F per --box, in the same order");
   const Recording recording = ReadRecording(a.recording);
   const std::vector<AnchorRow> anchors = ReadAnchors(a.anchors);
   DefineContext c{&recording, &anchors, a.anchor, a.id, a.name};
   std::vector<LandmarkSpec> added;
   std::string note;
-  if (!a.box.empty()) {
-    added.push_back(DefineFromBox(c, a.frame, ParseBox(a.box)));
+  if (!a.boxes.empty()) {
+    std::vector<DrawnBox> drawn;
+    for (size_t i = 0; i < a.boxes.size(); ++i) {
+      drawn.push_back({a.frames[i], ParseBox(a.boxes[i])});
+      const Box& b = drawn.back().box;
+      if (b.y < 1 || b.y + b.h > recording.info.camera.height - 1)
+        std::cerr << "warning: the box in frame " << a.frames[i] << " touches the image's top or bottom edge: if the "
+                  << "image cuts the landmark there, its offset and size come out wrong; draw it where it is in full view\n";
+    }
+    added.push_back(DefineFromBoxes(c, drawn));
+    if (drawn.size() > 1) {
+      const LandmarkSpec& s = added.back();
+      note = " (medians of " + std::to_string(drawn.size()) + " boxes)";
+      const double offset_spread = s.defined["offset_spread"], size_spread = s.defined["size_spread"];
+      if (offset_spread > 0.5 || size_spread > 1.3)
+        std::cerr << "warning: the boxes disagree (a centre " << offset_spread << " anchor boxes from the median, a size "
+                  << size_spread << "x off it): check that each box is drawn on the same region\n";
+    }
   } else if (!a.offset.empty()) {
     added.push_back(DefineFromOffset(c, a.offset, a.size));
   } else if (a.random > 0) {
@@ -203,8 +222,14 @@ void AddLandmarksCommand(CLI::App& app) {
   define->add_option("--anchors", d->anchors, "anchors.csv (slowmark anchors)")->required();
   define->add_option("--anchor", d->anchor, "Anchor id")->required()->check(CLI::NonNegativeNumber);
   define->add_option("--out", d->out, "landmarks.json to write")->required();
-  define->add_option("--frame", d->frame, "(a) frame id where --box is drawn");
-  define->add_option("--box", d->box, "(a) landmark box in that frame: x,y,w,h pixels");
+  define->add_option("--frame", d->frames, "(a) frame id where --box is drawn (repeat with --box for several frames)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  define->add_option("--box", d->boxes,
+                     "(a) landmark box in that frame: x,y,w,h pixels. Boxes drawn in several frames (--frame F1 --box B1\n"
+                     "--frame F2 --box B2 ...) give the medians of their offsets and sizes: steadier labels than one view")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   define->add_option("--offset", d->offset, "(c) named fixed offset")->check(CLI::IsMember({"above", "below", "left", "right"}));
   define->add_option("--size", d->size, "(c) region side, anchor-box units")->capture_default_str();
   define->add_option("--random", d->random, "N random regions around the anchor")->check(CLI::PositiveNumber);

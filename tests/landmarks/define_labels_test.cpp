@@ -53,6 +53,30 @@ TEST_F(DefineTest, BoxModeLabelsTheDrawnRegionInEveryFrame) {
     EXPECT_GT(IoU(l.box, testing::TargetBox(scene_, int(l.frame - 10)), scene_.width), 0.95) << l.frame;
 }
 
+TEST_F(DefineTest, SeveralBoxesTakeTheMedianAndOutvoteABadOne) {
+  Box bad = testing::TargetBox(scene_, 8);
+  bad = {bad.x - 0.4 * bad.w, bad.y - 0.4 * bad.h, 1.8 * bad.w, 1.8 * bad.h};  // drawn far too large
+  const LandmarkSpec s = DefineFromBoxes(
+      Context(), {{12, testing::TargetBox(scene_, 2)}, {18, bad}, {21, testing::TargetBox(scene_, 11)}});
+  EXPECT_EQ(s.mode, "box");
+  ASSERT_TRUE(s.defined.contains("frames"));
+  EXPECT_EQ(s.defined["frames"].size(), 3u);
+  EXPECT_EQ(s.defined["anchor_boxes"].size(), 3u);
+  EXPECT_NEAR(double(s.defined["size_spread"]), 1.8, 0.1);  // the bad box
+  for (const LabelRow& l : GenerateLabels(rec_, anchors_, AppendSpecs({}, {s})))
+    EXPECT_GT(IoU(l.box, testing::TargetBox(scene_, int(l.frame - 10)), scene_.width), 0.95) << l.frame;
+  // One box alone is DefineFromBox, with its one-frame provenance.
+  const LandmarkSpec one = DefineFromBoxes(Context(), {{12, testing::TargetBox(scene_, 2)}});
+  const LandmarkSpec same = DefineFromBox(Context(), 12, testing::TargetBox(scene_, 2));
+  EXPECT_DOUBLE_EQ(one.offset_x, same.offset_x);
+  EXPECT_DOUBLE_EQ(one.height, same.height);
+  EXPECT_EQ(one.defined, same.defined);
+  EXPECT_NE(MessageOf([&] { DefineFromBoxes(Context(), {{12, testing::TargetBox(scene_, 2)}, {500, {1, 1, 5, 5}}}); })
+                .find("frame 500 is not in the recording"),
+            std::string::npos);
+  EXPECT_NE(MessageOf([&] { DefineFromBoxes(Context(), {}); }).find("at least one box"), std::string::npos);
+}
+
 TEST_F(DefineTest, ClearErrors) {
   EXPECT_NE(MessageOf([&] { DefineFromOffset(Context(9), "above", 1); }).find("unknown anchor id 9"), std::string::npos);
   EXPECT_NE(MessageOf([&] { DefineFromBox(Context(), 500, {1, 1, 5, 5}); }).find("frame 500 is not in the recording"),
