@@ -263,7 +263,8 @@ def write_report(a, r, log, paths):
     L.append("Recordings: sim18, `--samples %d`; mapping: random trajectory, %d frames, anchors on, %s; tests: grid "
              "(every 0.5 m), anchors off, %s and %s.\n" % (a.samples, a.map_frames, a.condition, a.condition,
                                                          a.other_condition))
-    L.append("## Labels (mode (a): one box per landmark, drawn once)\n")
+    L.append("## Labels (mode (a): %s)\n" % ("one box per landmark, drawn once" if a.define_boxes == 1 else
+                                         "boxes drawn in %d frames per landmark, medians" % a.define_boxes))
     L.append("| landmark | visible frames | labels (tracker fill) | agreement IoU>=0.5 | coverage detector only | "
              "coverage with tracker | agreeing / visible (with tracker) |")
     L.append("|---|---|---|---|---|---|---|")
