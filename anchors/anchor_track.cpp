@@ -244,6 +244,8 @@ std::vector<AnchorRow> DetectAnchors(const Recording& recording, const AnchorDet
       for (const AnchorDetection& d : detector.Detect(image, panorama)) {
         AnchorRow row{recording.frames[size_t(i)].frame, d.id, d.box, AnchorSource::kDetector, d.score};
         if (panorama) row.box.x = WrapX(row.box.x, recording.info.camera.width);
+        row.corners = d.corners;
+        for (Eigen::Vector2d& c : *row.corners) c.x() += row.box.x - d.box.x;  // wrapped like the box
         auto it = best.find(d.id);
         if (it == best.end() || it->second.score < row.score) best[d.id] = row;
       }

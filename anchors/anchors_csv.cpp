@@ -1,6 +1,8 @@
 #include "anchors/anchors_csv.h"
 
 #include <algorithm>
+#include <cmath>
+#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/csv.h"
@@ -8,16 +10,38 @@
 
 namespace slowmark {
 namespace {
-const std::vector<std::string> kAnchorColumns = {"frame", "id", "x", "y", "w", "h", "source", "score"};
+const std::vector<std::string> kAnchorColumns = {"frame", "id", "x", "y", "w", "h", "source", "score", "corners"};
+constexpr size_t kRequiredColumns = 8;  // corners is optional
+constexpr const char* kHeaderText = "frame,id,x,y,w,h,source,score[,corners]";
 
 void CheckAnchorHeader(const CsvReader& csv) {
   const auto& header = csv.header();
-  for (size_t i = 0; i < kAnchorColumns.size(); ++i)
+  for (size_t i = 0; i < kRequiredColumns; ++i)
     if (i >= header.size() || header[i] != kAnchorColumns[i])
-      ThrowAt(csv.path(), 1, kAnchorColumns[i], "missing column (the header is frame,id,x,y,w,h,source,score)");
+      ThrowAt(csv.path(), 1, kAnchorColumns[i], std::string("missing column (the header is ") + kHeaderText + ")");
+  if (header.size() > kRequiredColumns && header[kRequiredColumns] != kAnchorColumns[kRequiredColumns])
+    ThrowAt(csv.path(), 1, header[kRequiredColumns], std::string("unknown column (the header is ") + kHeaderText + ")");
   if (header.size() > kAnchorColumns.size())
-    ThrowAt(csv.path(), 1, header[kAnchorColumns.size()],
-            "unknown or extra column (the header is frame,id,x,y,w,h,source,score)");
+    ThrowAt(csv.path(), 1, header[kAnchorColumns.size()], std::string("extra column (the header is ") + kHeaderText + ")");
+}
+
+std::optional<std::array<Eigen::Vector2d, 4>> ParseCorners(const CsvReader& csv, size_t row) {
+  if (csv.header().size() <= kRequiredColumns || csv.Field(row, kRequiredColumns).empty()) return std::nullopt;
+  std::istringstream in(csv.Field(row, kRequiredColumns));
+  std::array<double, 8> v;
+  for (double& x : v)
+    if (!(in >> x) || !std::isfinite(x)) csv.Fail(row, kRequiredColumns, "must be 8 numbers \"x0 y0 ... x3 y3\" or empty");
+  std::string rest;
+  if (in >> rest) csv.Fail(row, kRequiredColumns, "must be 8 numbers \"x0 y0 ... x3 y3\" or empty");
+  return std::array<Eigen::Vector2d, 4>{{{v[0], v[1]}, {v[2], v[3]}, {v[4], v[5]}, {v[6], v[7]}}};
+}
+
+std::string FormatCorners(const std::optional<std::array<Eigen::Vector2d, 4>>& corners) {
+  if (!corners) return "";
+  std::string s;
+  for (const Eigen::Vector2d& c : *corners)
+    s += (s.empty() ? "" : " ") + FormatFixed(c.x(), 2) + " " + FormatFixed(c.y(), 2);
+  return s;
 }
 
 AnchorRow ParseAnchorRow(const CsvReader& csv, size_t row) {
@@ -39,6 +63,7 @@ AnchorRow ParseAnchorRow(const CsvReader& csv, size_t row) {
     csv.Fail(row, 6, "must be 'detector' or 'tracker' (got '" + source + "')");
   }
   a.score = csv.Number(row, 7);
+  a.corners = ParseCorners(csv, row);
   return a;
 }
 
@@ -57,7 +82,7 @@ std::string AnchorsCsv(std::vector<AnchorRow> rows) {
   for (const AnchorRow& r : rows)
     csv.AddRow({std::to_string(r.frame), std::to_string(r.id), FormatFixed(r.box.x, 2),
                 FormatFixed(r.box.y, 2), FormatFixed(r.box.w, 2), FormatFixed(r.box.h, 2),
-                ToString(r.source), FormatFixed(r.score, 3)});
+                ToString(r.source), FormatFixed(r.score, 3), FormatCorners(r.corners)});
   return csv.str();
 }
 

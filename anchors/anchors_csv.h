@@ -10,10 +10,18 @@
 //   score    detector rows: the detector's confidence (AprilTag decision margin);
 //            tracker rows: the IoU in [0, 1] between the fill's last tracked box and the
 //            detection that closes the gap (0 for a fill past the last detection)
+//   corners  (optional column, written by slowmark since session 5) detector rows: the tag's four
+//            outer corners in pixels, "x0 y0 x1 y1 x2 y2 x3 y3" (the detector's order; x unwrapped
+//            like the box's, so a seam-crossing tag may have x >= width); empty for tracker
+//            rows. Labels use them to place a landmark on the tag's wall (landmarks/wall_model.h).
+//            Files with the 8-column header (no corners) are still read.
 // Rows are in increasing (frame, id) order; (frame, id) is unique.
 #pragma once
 
+#include <Eigen/Core>
+#include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +39,7 @@ struct AnchorRow {
   Box box;  // pixels
   AnchorSource source = AnchorSource::kDetector;
   double score = 0;
+  std::optional<std::array<Eigen::Vector2d, 4>> corners;  // pixels; detector rows only
 };
 
 // Header + rows (boxes with 2 decimals, score with 3), sorted by (frame, id).

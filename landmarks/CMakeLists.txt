@@ -9,9 +9,11 @@ slowmark_add_library(landmarks
     detector.cpp
     hog.cpp
     labels.cpp
+    landmark_region.cpp
     landmark_spec.cpp
     linear_svm.cpp
     views.cpp
+    wall_model.cpp
     window_scores.cpp
   DEPS
     slowmark::anchors

@@ -11,6 +11,7 @@
 #include "anchors/parallel_for.h"
 #include "core/error.h"
 #include "core/options.h"
+#include "landmarks/landmark_region.h"
 
 namespace slowmark {
 namespace {
@@ -37,9 +38,12 @@ std::vector<AnchorRow> RowsOf(const DefineContext& c) {
 
 double InImageFraction(const LandmarkSpec& spec, const std::vector<AnchorRow>& rows, const Recording& rec) {
   const CameraModel& cam = rec.info.camera;
+  const AnchorCorners corners(rows);
   long inside = 0;
-  for (const AnchorRow& a : rows)
-    inside += BoxInImage(LandmarkBox(spec, a.box, PanoramaWidth(rec)), cam.width, cam.height, IsPanorama(rec));
+  for (const AnchorRow& a : rows) {
+    const std::optional<Box> box = LandmarkBoxInFrame(spec, a, corners, cam);
+    inside += box && BoxInImage(*box, cam.width, cam.height, IsPanorama(rec));
+  }
   return double(inside) / double(rows.size());
 }
 
@@ -85,7 +89,7 @@ cv::Mat CropWrapped(const cv::Mat& grey, int x, int y, int w, int h, bool panora
 
 // The anchor's box in frame `frame` (a frame id); Error when the recording lacks the frame
 // or the anchor is not known there.
-const Box& AnchorBoxIn(const DefineContext& c, const std::vector<AnchorRow>& rows, long frame) {
+const AnchorRow& AnchorRowIn(const DefineContext& c, const std::vector<AnchorRow>& rows, long frame) {
   const bool in_recording = std::any_of(c.recording->frames.begin(), c.recording->frames.end(),
                                         [frame](const FrameRecord& f) { return f.frame == frame; });
   if (!in_recording) throw Error("frame " + std::to_string(frame) + " is not in the recording " + c.recording->dir.string());
@@ -93,7 +97,7 @@ const Box& AnchorBoxIn(const DefineContext& c, const std::vector<AnchorRow>& row
   if (row == rows.end())
     throw Error("anchor " + std::to_string(c.anchor) + " is not known in frame " + std::to_string(frame) +
                 " (it is in " + std::to_string(rows.size()) + " frames, the first " + std::to_string(rows.front().frame) + ")");
-  return row->box;
+  return *row;
 }
 
 // Median (the mean of the middle two for an even count).
@@ -134,12 +138,29 @@ LandmarkSpec DefineFromBox(const DefineContext& c, long frame, const Box& box) {
 LandmarkSpec DefineFromBoxes(const DefineContext& c, const std::vector<DrawnBox>& drawn) {
   if (drawn.empty()) throw UsageError("--box: at least one box (with its --frame) is needed");
   const std::vector<AnchorRow> rows = RowsOf(c);
+  const CameraModel& camera = c.recording->info.camera;
+  // The wall geometry when every drawn frame has the tag's corners (detector rows).
+  std::vector<std::optional<TagWall>> walls;
+  for (const DrawnBox& d : drawn) {
+    const AnchorRow& row = AnchorRowIn(c, rows, d.frame);
+    walls.push_back(c.wall_geometry && row.corners ? FitWall(camera, *row.corners) : std::nullopt);
+  }
+  bool wall = std::all_of(walls.begin(), walls.end(), [](const auto& w) { return w.has_value(); });
   std::vector<double> ox, oy, log_w, log_h;
   nlohmann::json frames = nlohmann::json::array(), boxes = nlohmann::json::array(), anchor_boxes = nlohmann::json::array();
-  for (const DrawnBox& d : drawn) {
-    const Box& anchor_box = AnchorBoxIn(c, rows, d.frame);
+  for (size_t i = 0; i < drawn.size() && wall; ++i)
+    wall = WallRegionOfBox(camera, *walls[i], drawn[i].box).has_value();
+  for (size_t i = 0; i < drawn.size(); ++i) {
+    const DrawnBox& d = drawn[i];
+    const Box& anchor_box = AnchorRowIn(c, rows, d.frame).box;
     if (d.box.w <= 0 || d.box.h <= 0) throw UsageError("--box: width and height must be > 0 px");
-    const LandmarkSpec one = SpecFromBoxes(anchor_box, d.box, PanoramaWidth(*c.recording));
+    LandmarkSpec one;
+    if (wall) {
+      const std::array<double, 4> r = *WallRegionOfBox(camera, *walls[i], d.box);
+      one.offset_x = r[0], one.offset_y = r[1], one.width = r[2], one.height = r[3];
+    } else {
+      one = SpecFromBoxes(anchor_box, d.box, PanoramaWidth(*c.recording));
+    }
     ox.push_back(one.offset_x);
     oy.push_back(one.offset_y);
     log_w.push_back(std::log(one.width));
@@ -154,6 +175,7 @@ LandmarkSpec DefineFromBoxes(const DefineContext& c, const std::vector<DrawnBox>
   s.width = std::exp(MedianOf(log_w));
   s.height = std::exp(MedianOf(log_h));
   s = Named(s, c, "box", 0);
+  s.geometry = wall ? "wall" : "box";
   if (drawn.size() == 1) {
     s.defined = {{"frame", frames[0]}, {"box", boxes[0]}, {"anchor_box", anchor_boxes[0]}};
   } else {

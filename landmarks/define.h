@@ -39,6 +39,9 @@ struct DefineContext {
   int anchor = 0;        // anchor id
   int id = -1;           // landmark id (< 0: the caller assigns the next free one)
   std::string name;      // landmark name (empty: "<mode> <n> of anchor <a>")
+  // (a) only: measure the drawn boxes on the tag's wall ("wall" geometry, landmark_region.h)
+  // when every drawn frame has the tag's corners; false = anchor-box units (the paper's).
+  bool wall_geometry = true;
 };
 
 // (a) `box_in_image` drawn in frame `frame` (a frame id).
@@ -49,7 +52,9 @@ LandmarkSpec DefineFromBox(const DefineContext& context, long frame, const Box& 
 // ratios). Why: one frame's box carries that view's landmark-to-anchor ratio, which varies with
 // the viewpoint by 10-20 % (perspective on an oblique wall); a close view, where a user would
 // naturally draw, is the most extreme one (docs/results/landmarks.md, session 5). With one box
-// this is DefineFromBox. Errors as DefineFromBox, for each box. The provenance ("defined")
+// this is DefineFromBox. With context.wall_geometry and the tag's corners in every drawn frame
+// the offsets and sizes are measured on the tag's wall (tag sides, spec.geometry = "wall"),
+// else in anchor-box units. Errors as DefineFromBox, for each box. The provenance ("defined")
 // keeps every box and how far the boxes disagree: "offset_spread", the largest distance of a
 // box's centre offset from the median (anchor-box units), and "size_spread", the largest
 // factor between a box's size ratio and the median's (1 = all agree).

@@ -8,6 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "landmarks/landmark_region.h"
 
 namespace slowmark {
 namespace {
@@ -46,6 +47,7 @@ std::vector<LabelRow> GenerateLabels(const Recording& recording, const std::vect
                   ") is not in the recording " + recording.dir.string());
     by_id[a.id].push_back(&a);
   }
+  const AnchorCorners corners(anchors);
   LabelReport r;
   std::vector<LabelRow> labels;
   for (const LandmarkSpec& spec : specs) {
@@ -55,12 +57,12 @@ std::vector<LabelRow> GenerateLabels(const Recording& recording, const std::vect
                   " (anchors.csv has no row for it)");
     long count = 0, outside = 0;
     for (const AnchorRow* a : it->second) {
-      const Box box = LandmarkBox(spec, a->box, panorama ? camera.width : 0.0);
-      if (!BoxInImage(box, camera.width, camera.height, panorama)) {
+      const std::optional<Box> region = LandmarkBoxInFrame(spec, *a, corners, camera);
+      if (!region || !BoxInImage(*region, camera.width, camera.height, panorama)) {
         ++outside;
         continue;
       }
-      labels.push_back({a->frame, spec.id, box, a->source});
+      labels.push_back({a->frame, spec.id, *region, a->source});
       ++count;
     }
     if (count == 0)

@@ -114,14 +114,17 @@ nlohmann::json ToJson(const std::vector<LandmarkSpec>& specs) {
   j["format"] = "slowmark-landmarks";
   j["format_version"] = kLandmarksFormatVersion;
   j["landmarks"] = nlohmann::json::array();
-  for (const LandmarkSpec& s : specs)
-    j["landmarks"].push_back({{"id", s.id},
-                              {"name", s.name},
-                              {"anchor", s.anchor},
-                              {"offset", {s.offset_x, s.offset_y}},
-                              {"size", {s.width, s.height}},
-                              {"mode", s.mode},
-                              {"defined", s.defined}});
+  for (const LandmarkSpec& s : specs) {
+    nlohmann::json o = {{"id", s.id},
+                        {"name", s.name},
+                        {"anchor", s.anchor},
+                        {"offset", {s.offset_x, s.offset_y}},
+                        {"size", {s.width, s.height}},
+                        {"mode", s.mode},
+                        {"defined", s.defined}};
+    if (s.geometry != "box") o["geometry"] = s.geometry;
+    j["landmarks"].push_back(o);
+  }
   return j;
 }
 
@@ -167,6 +170,9 @@ std::vector<LandmarkSpec> ReadLandmarks(const std::filesystem::path& path) {
     s.mode = o.contains("mode") ? Get<std::string>(o, "mode", file, text, i) : "box";
     if (!kModes.count(s.mode))
       ThrowAt(file, FieldLine(text, i, "mode"), prefix + "mode", "must be box, offset, random or auto");
+    s.geometry = o.contains("geometry") ? Get<std::string>(o, "geometry", file, text, i) : "box";
+    if (s.geometry != "box" && s.geometry != "wall")
+      ThrowAt(file, FieldLine(text, i, "geometry"), prefix + "geometry", "must be box or wall");
     if (o.contains("defined")) s.defined = o["defined"];
     specs.push_back(s);
   }

@@ -13,6 +13,8 @@
 //    "landmarks": [{"id": 0, "name": "shed window", "anchor": 0,
 //                   "offset": [-1.9, -0.1], "size": [2.6, 1.4],
 //                   "mode": "box", "defined": {...how it was set...}}, ...]}
+//   optional "geometry": "box" (default) | "wall" (offset and size in tag sides on the tag's
+//   wall, landmarks/landmark_region.h);
 //   id unique (>= 0); anchor >= 0; size > 0; mode one of box | offset | random | auto;
 //   "defined" is free form provenance (frame, drawn box, offset name, seed, auto score).
 #pragma once
@@ -37,6 +39,9 @@ struct LandmarkSpec {
   double width = 1;          // anchor widths
   double height = 1;         // anchor heights
   std::string mode = "box";  // box | offset | random | auto
+  // How offset and size are measured (landmarks/landmark_region.h): "box" = anchor-box units;
+  // "wall" = tag sides on the tag's wall, placed from the tag's corners.
+  std::string geometry = "box";
   nlohmann::json defined = nlohmann::json::object();  // provenance
 };
 

@@ -44,7 +44,7 @@ struct DefineArgs {
   std::vector<long> frames;
   double size = 1.0;
   std::uint64_t seed = 1;
-  bool auto_mode = false, append = false;
+  bool auto_mode = false, append = false, box_units = false;
 };
 
 void RunDefine(const DefineArgs& a) {
@@ -55,7 +55,7 @@ void RunDefine(const DefineArgs& a) {
                      std::to_string(a.frames.size()) + " --frame: give one --frame F per --box, in the same order");
   const Recording recording = ReadRecording(a.recording);
   const std::vector<AnchorRow> anchors = ReadAnchors(a.anchors);
-  DefineContext c{&recording, &anchors, a.anchor, a.id, a.name};
+  DefineContext c{&recording, &anchors, a.anchor, a.id, a.name, !a.box_units};
   std::vector<LandmarkSpec> added;
   std::string note;
   if (!a.boxes.empty()) {
@@ -96,7 +96,8 @@ void RunDefine(const DefineArgs& a) {
   for (size_t k = existing.size(); k < all.size(); ++k) {
     const LandmarkSpec& s = all[k];
     std::cout << "landmark " << s.id << " '" << s.name << "': anchor " << s.anchor << ", offset " << s.offset_x << ", "
-              << s.offset_y << ", size " << s.width << " x " << s.height << " anchor boxes (" << s.mode << ")" << note
+              << s.offset_y << ", size " << s.width << " x " << s.height
+              << (s.geometry == "wall" ? " tag sides on the tag's wall (" : " anchor boxes (") << s.mode << ")" << note
               << "\n";
   }
   std::cout << "wrote " << a.out << ": " << all.size() << " landmarks\n";
@@ -238,6 +239,9 @@ void AddLandmarksCommand(CLI::App& app) {
   define->add_option("--id", d->id, "Landmark id (default: the next free one)");
   define->add_option("--name", d->name, "Landmark name");
   define->add_flag("--append", d->append, "Add to an existing landmarks.json");
+  define->add_flag("--box-units", d->box_units,
+                   "(a) measure the drawn boxes in anchor-box units (the paper's fixed 2D offset) even where the\n"
+                   "tag's corners are known (default: on the tag's wall, which stays right in close oblique views)");
   define->callback([d]() { RunDefine(*d); });
 
   auto l = std::make_shared<LabelArgs>();

@@ -8,6 +8,7 @@ slowmark_add_test(slowmark_landmarks_tests
     detector_test.cpp
     landmark_spec_test.cpp
     views_test.cpp
+    wall_model_test.cpp
     window_scores_test.cpp
   DEPS
     slowmark::landmarks
