@@ -44,7 +44,7 @@ void AddAnchorsCommand(CLI::App& app) {
       "anchors",
       "Detect the AprilTag anchors in every frame of a recording and fill the detector's gaps\n"
       "with an OpenCV tracker (forwards and backwards, verified against the next detection).\n"
-      "Writes anchors.csv: frame,id,x,y,w,h,source,score (source = detector | tracker).");
+      "Writes anchors.csv: frame,id,x,y,w,h,source,score,corners (source = detector | tracker;\ncorners: the tag's four corners, detector rows only).");
   cmd->add_option("--recording", args->recording, "Recording folder")->required();
   cmd->add_option("--out", args->out, "Output anchors.csv")->required();
   cmd->add_option("--family", args->tag.family, "AprilTag family")
