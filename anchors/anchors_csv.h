@@ -39,7 +39,7 @@ struct AnchorRow {
   Box box;  // pixels
   AnchorSource source = AnchorSource::kDetector;
   double score = 0;
-  std::optional<std::array<Eigen::Vector2d, 4>> corners;  // pixels; detector rows only
+  std::optional<std::array<Eigen::Vector2d, 4>> corners = std::nullopt;  // pixels; detector rows only
 };
 
 // Header + rows (boxes with 2 decimals, score with 3), sorted by (frame, id).
