@@ -135,59 +135,69 @@ LandmarkSpec DefineFromBox(const DefineContext& c, long frame, const Box& box) {
   return DefineFromBoxes(c, {{frame, box}});
 }
 
-LandmarkSpec DefineFromBoxes(const DefineContext& c, const std::vector<DrawnBox>& drawn) {
-  if (drawn.empty()) throw UsageError("--box: at least one box (with its --frame) is needed");
-  const std::vector<AnchorRow> rows = RowsOf(c);
+namespace {
+
+// One drawn box as (offset x, offset y, log width, log height): on the tag's wall fitted in its
+// frame (tag sides) when `wall` is given, else in the anchor box's units.
+std::array<double, 4> MeasureDrawnBox(const DefineContext& c, const Box& anchor_box, const Box& box,
+                                      const std::optional<TagWall>& wall) {
+  if (wall) {
+    const std::array<double, 4> r = *WallRegionOfBox(c.recording->info.camera, *wall, box);
+    return {r[0], r[1], std::log(r[2]), std::log(r[3])};
+  }
+  const LandmarkSpec one = SpecFromBoxes(anchor_box, box, PanoramaWidth(*c.recording));
+  return {one.offset_x, one.offset_y, std::log(one.width), std::log(one.height)};
+}
+
+// The tag's wall in every drawn frame, or nothing when one frame lacks the corners (or the
+// context asks for box units) or a drawn box's edges miss its wall.
+std::vector<std::optional<TagWall>> DrawnWalls(const DefineContext& c, const std::vector<AnchorRow>& rows,
+                                               const std::vector<DrawnBox>& drawn) {
   const CameraModel& camera = c.recording->info.camera;
-  // The wall geometry when every drawn frame has the tag's corners (detector rows).
   std::vector<std::optional<TagWall>> walls;
   for (const DrawnBox& d : drawn) {
     const AnchorRow& row = AnchorRowIn(c, rows, d.frame);
-    walls.push_back(c.wall_geometry && row.corners ? FitWall(camera, *row.corners) : std::nullopt);
+    std::optional<TagWall> wall = c.wall_geometry && row.corners ? FitWall(camera, *row.corners) : std::nullopt;
+    if (!wall || !WallRegionOfBox(camera, *wall, d.box)) return std::vector<std::optional<TagWall>>(drawn.size());
+    walls.push_back(wall);
   }
-  bool wall = std::all_of(walls.begin(), walls.end(), [](const auto& w) { return w.has_value(); });
-  std::vector<double> ox, oy, log_w, log_h;
-  nlohmann::json frames = nlohmann::json::array(), boxes = nlohmann::json::array(), anchor_boxes = nlohmann::json::array();
-  for (size_t i = 0; i < drawn.size() && wall; ++i)
-    wall = WallRegionOfBox(camera, *walls[i], drawn[i].box).has_value();
-  for (size_t i = 0; i < drawn.size(); ++i) {
-    const DrawnBox& d = drawn[i];
-    const Box& anchor_box = AnchorRowIn(c, rows, d.frame).box;
+  return walls;
+}
+
+}  // namespace
+
+LandmarkSpec DefineFromBoxes(const DefineContext& c, const std::vector<DrawnBox>& drawn) {
+  if (drawn.empty()) throw UsageError("--box: at least one box (with its --frame) is needed");
+  for (const DrawnBox& d : drawn)
     if (d.box.w <= 0 || d.box.h <= 0) throw UsageError("--box: width and height must be > 0 px");
-    LandmarkSpec one;
-    if (wall) {
-      const std::array<double, 4> r = *WallRegionOfBox(camera, *walls[i], d.box);
-      one.offset_x = r[0], one.offset_y = r[1], one.width = r[2], one.height = r[3];
-    } else {
-      one = SpecFromBoxes(anchor_box, d.box, PanoramaWidth(*c.recording));
-    }
-    ox.push_back(one.offset_x);
-    oy.push_back(one.offset_y);
-    log_w.push_back(std::log(one.width));
-    log_h.push_back(std::log(one.height));
-    frames.push_back(d.frame);
-    boxes.push_back({d.box.x, d.box.y, d.box.w, d.box.h});
+  const std::vector<AnchorRow> rows = RowsOf(c);
+  const std::vector<std::optional<TagWall>> walls = DrawnWalls(c, rows, drawn);
+  std::vector<double> m[4];  // offset x, offset y, log width, log height of each box
+  nlohmann::json frames = nlohmann::json::array(), boxes = nlohmann::json::array(), anchor_boxes = nlohmann::json::array();
+  for (size_t i = 0; i < drawn.size(); ++i) {
+    const Box& anchor_box = AnchorRowIn(c, rows, drawn[i].frame).box;
+    const std::array<double, 4> one = MeasureDrawnBox(c, anchor_box, drawn[i].box, walls[i]);
+    for (int k = 0; k < 4; ++k) m[k].push_back(one[size_t(k)]);
+    frames.push_back(drawn[i].frame);
+    boxes.push_back({drawn[i].box.x, drawn[i].box.y, drawn[i].box.w, drawn[i].box.h});
     anchor_boxes.push_back({anchor_box.x, anchor_box.y, anchor_box.w, anchor_box.h});
   }
+  double median[4];
+  for (int k = 0; k < 4; ++k) median[k] = MedianOf(m[k]);
   LandmarkSpec s;
-  s.offset_x = MedianOf(ox);
-  s.offset_y = MedianOf(oy);
-  s.width = std::exp(MedianOf(log_w));
-  s.height = std::exp(MedianOf(log_h));
+  s.offset_x = median[0], s.offset_y = median[1], s.width = std::exp(median[2]), s.height = std::exp(median[3]);
   s = Named(s, c, "box", 0);
-  s.geometry = wall ? "wall" : "box";
+  s.geometry = walls.front() ? "wall" : "box";
   if (drawn.size() == 1) {
     s.defined = {{"frame", frames[0]}, {"box", boxes[0]}, {"anchor_box", anchor_boxes[0]}};
   } else {
     double offset_spread = 0, size_spread = 0;
     for (size_t i = 0; i < drawn.size(); ++i) {
-      offset_spread = std::max({offset_spread, std::abs(ox[i] - s.offset_x), std::abs(oy[i] - s.offset_y)});
-      size_spread = std::max({size_spread, std::abs(log_w[i] - std::log(s.width)), std::abs(log_h[i] - std::log(s.height))});
+      offset_spread = std::max({offset_spread, std::abs(m[0][i] - median[0]), std::abs(m[1][i] - median[1])});
+      size_spread = std::max({size_spread, std::abs(m[2][i] - median[2]), std::abs(m[3][i] - median[3])});
     }
-    s.defined = {{"frames", frames},
-                 {"boxes", boxes},
-                 {"anchor_boxes", anchor_boxes},
-                 {"offset_spread", offset_spread},
+    s.defined = {{"frames", frames},          {"boxes", boxes},
+                 {"anchor_boxes", anchor_boxes}, {"offset_spread", offset_spread},
                  {"size_spread", std::exp(size_spread)}};
   }
   RequireSomewhereInImage(s, rows, c);
