@@ -12,9 +12,12 @@ Needs numpy (Debian's python3-numpy; run with /usr/bin/python3).
 
   /usr/bin/python3 bench/label_geometry_sim.py RECORDING [MIN_TAG_PX=8] [NOISE_PX=0.3]
 """
-import csv, json, math, sys, random
+import csv, json, math, os, sys, random
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from landmarks_accuracy import iou as panorama_iou  # noqa: E402
 
 rec = sys.argv[1]; min_tag = float(sys.argv[2]) if len(sys.argv) > 2 else 8; noise = float(sys.argv[3]) if len(sys.argv) > 3 else 0.3
 J = json.load(open(rec + "/recording.json")); cam = J["camera"]
@@ -50,12 +53,7 @@ def edge_pts(c4, n=8):  # c4: 4 corners in order, sample the boundary
         for t in range(n): out.append(a + (b - a) * t / n)
     return out
 def iou(a, b):
-    best = 0
-    for s in (-W, 0, W):
-        bb = [b[0] + s] + b[1:]
-        ix = max(0, min(a[0] + a[2], bb[0] + bb[2]) - max(a[0], bb[0])); iy = max(0, min(a[1] + a[3], bb[1] + bb[3]) - max(a[1], bb[1]))
-        best = max(best, ix * iy / (a[2] * a[3] + b[2] * b[3] - ix * iy))
-    return best
+    return panorama_iou(a, b, W)
 def virt(c):
     z = c / np.linalg.norm(c); x = np.cross([0, 1, 0], z); x /= np.linalg.norm(x); y = np.cross(z, x)
     return np.stack([x, y, z])
@@ -106,8 +104,9 @@ def spec_box(a, b):
 def apply_box(s, a):
     w, h = s[2] * a[2], s[3] * a[3]
     return [a[0] + a[2] / 2 + s[0] * a[2] - w / 2, a[1] + a[3] / 2 + s[1] * a[3] - h / 2, w, h]
-random.seed(1)
-for lid, (lc, tid) in lms.items():
+def fitted_rows(lid, tid, fit):
+    """(frame, truth tag box, truth landmark box, fit(noisy tag corners)) for every frame where
+    both are visible and the tag is at least min_tag px high (frames where fit fails skipped)."""
     rows = []
     for f, pose in poses.items():
         tb = truth.get((f, "tag", tid)); lb = truth.get((f, "landmark", lid))
@@ -115,9 +114,12 @@ for lid, (lc, tid) in lms.items():
         pc = [to_cam(P, pose) for P in tags[tid]]
         if any(p[2] ** 2 + p[0] ** 2 < 1e-6 for p in pc): continue
         cpx = [proj(p) + np.array([random.gauss(0, noise), random.gauss(0, noise)]) for p in pc]
-        hv = tag_h(cpx, tb[0] + tb[2] / 2)
-        if hv is None: continue
-        rows.append((f, tb, lb, hv))
+        fitted = fit(cpx, tb[0] + tb[2] / 2)
+        if fitted is not None: rows.append((f, tb, lb, fitted))
+    return rows
+random.seed(1)
+for lid, (lc, tid) in lms.items():
+    rows = fitted_rows(lid, tid, tag_h)
     if not rows: continue
     # check projection vs truth tag boxes
     # define from 5 frames: largest tag per slice, full view
@@ -198,13 +200,7 @@ def apply_wall(fit, sp):
 print("wall model:")
 random.seed(2)
 for lid, (lc, tid) in lms.items():
-    rows = []
-    for f, pose in poses.items():
-        tb = truth.get((f, "tag", tid)); lb = truth.get((f, "landmark", lid))
-        if tb is None or lb is None or tb[3] < min_tag: continue
-        pc = [to_cam(P, pose) for P in tags[tid]]
-        cpx = [proj(p) + np.array([random.gauss(0, noise), random.gauss(0, noise)]) for p in pc]
-        rows.append((f, tb, lb, wall_fit(cpx, tb[0] + tb[2] / 2)))
+    rows = fitted_rows(lid, tid, wall_fit)
     if len(rows) > 600: rows = random.sample(rows, 600)
     full = sorted([r for r in rows if r[2][1] >= 1 and r[2][1] + r[2][3] <= H - 1], key=lambda r: r[0])
     picks = [max(full[k * len(full) // 5:(k + 1) * len(full) // 5], key=lambda r: r[1][2] * r[1][3]) for k in range(5)]

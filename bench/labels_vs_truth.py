@@ -8,19 +8,17 @@ with the anchor box and the truth tag box.
 
   bench/labels_vs_truth.py RECORDING LABELS [ANCHORS LANDMARK]
 """
-import csv, sys, collections, json
+import csv, sys, collections, json, os
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from landmarks_accuracy import iou as panorama_iou  # noqa: E402
 rec, labels = sys.argv[1], sys.argv[2]
 W = json.load(open(rec + "/recording.json"))["camera"]["width"]
 truth = {}
 for r in csv.DictReader(open(rec + "/truth.csv")):
     if r["visible"] == "1": truth[(int(r["frame"]), r["kind"], int(r["id"]))] = [float(r[k]) for k in "xywh"]
 def iou(a, b):
-    best = 0
-    for s in (-W, 0, W):
-        bb = [b[0] + s] + b[1:]
-        ix = max(0, min(a[0] + a[2], bb[0] + bb[2]) - max(a[0], bb[0])); iy = max(0, min(a[1] + a[3], bb[1] + bb[3]) - max(a[1], bb[1]))
-        best = max(best, ix * iy / (a[2] * a[3] + b[2] * b[3] - ix * iy))
-    return best
+    return panorama_iou(a, b, W)
 st = collections.defaultdict(list)
 for r in csv.DictReader(open(labels)):
     t = truth.get((int(r["frame"]), "landmark", int(r["landmark"])))
