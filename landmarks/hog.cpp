@@ -6,6 +6,11 @@
 #include "core/cpu_dispatch.h"
 #include "core/error.h"
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define SLOWMARK_HOG_AVX2 1
+#endif
+
 namespace slowmark {
 namespace {
 
@@ -33,14 +38,14 @@ cv::Mat PadColumns(const cv::Mat& image, int pad, bool wrap_x) {
   return out;
 }
 
-// Orientation bin (0..17) and magnitude of every integer gradient (gx, gy) in [-255, 255]²,
-// tabulated once (the same arithmetic as the per-pixel search it replaces, so the features
-// are unchanged): the 9 unit vectors' largest |dot product| picks the bin, its sign the half.
+// Orientation bin (0..17) of every integer gradient (gx, gy) in [-255, 255]², tabulated once
+// (the same arithmetic as the per-pixel search it replaces, so the features are unchanged): the
+// 9 unit vectors' largest |dot product| picks the bin, its sign the half. 255 KiB: it stays in
+// L2; the magnitude is computed (a table of it, 1 MiB, missed the cache on every pixel).
 struct GradientTable {
   static constexpr int kSide = 511;
   std::vector<unsigned char> bin;
-  std::vector<float> magnitude;
-  GradientTable() : bin(size_t(kSide) * kSide), magnitude(size_t(kSide) * kSide) {
+  GradientTable() : bin(size_t(kSide) * kSide) {
     static const Orientations kO;
     for (int gy = -255; gy <= 255; ++gy)
       for (int gx = -255; gx <= 255; ++gx) {
@@ -57,12 +62,33 @@ struct GradientTable {
             b = o + 9;
           }
         }
-        const size_t i = size_t(gy + 255) * kSide + size_t(gx + 255);
-        bin[i] = (unsigned char)b;
-        magnitude[i] = std::sqrt(dx * dx + dy * dy);
+        bin[size_t(gy + 255) * kSide + size_t(gx + 255)] = (unsigned char)b;
       }
   }
 };
+
+// Per pixel of one row (x in [1, width − 1)): the gradient (dx, dy) of the channel with the
+// largest squared magnitude m (the first channel on ties). Branch-free, so the compiler
+// vectorizes it.
+template <int kChannels>
+inline void RowGradients(const uchar* up, const uchar* mid, const uchar* down, int width, short* dx, short* dy,
+                         int* m) {
+  for (int x = 1; x < width - 1; ++x) {
+    int best = -1, bx = 0, by = 0;
+    for (int ch = 0; ch < kChannels; ++ch) {
+      const int gx = int(mid[(x + 1) * kChannels + ch]) - int(mid[(x - 1) * kChannels + ch]);
+      const int gy = int(down[x * kChannels + ch]) - int(up[x * kChannels + ch]);
+      const int g = gx * gx + gy * gy;
+      const bool better = g > best;
+      best = better ? g : best;
+      bx = better ? gx : bx;
+      by = better ? gy : by;
+    }
+    dx[x] = short(bx);
+    dy[x] = short(by);
+    m[x] = best;
+  }
+}
 
 // Orientation bin (0..17, 255 = no gradient) and magnitude of every pixel of `image` (the
 // colour channel with the largest gradient). Row 0, the last row and the outer columns get no
@@ -72,29 +98,27 @@ SLOWMARK_AVX2_CLONES void PixelGradients(const cv::Mat& image, std::vector<unsig
   const int channels = image.channels();
   const int height = image.rows, width = image.cols;
   bins.assign(size_t(height) * width, 255);
-  mags.resize(size_t(height) * width);
+  mags.assign(size_t(height) * width, 0.f);
+  thread_local std::vector<short> dx, dy;
+  thread_local std::vector<int> m;
+  dx.resize(size_t(width));
+  dy.resize(size_t(width));
+  m.resize(size_t(width));
   for (int y = 1; y < height - 1; ++y) {
     const uchar* up = image.ptr<uchar>(y - 1);
     const uchar* mid = image.ptr<uchar>(y);
     const uchar* down = image.ptr<uchar>(y + 1);
+    if (channels == 3) {
+      RowGradients<3>(up, mid, down, width, dx.data(), dy.data(), m.data());
+    } else {
+      RowGradients<1>(up, mid, down, width, dx.data(), dy.data(), m.data());
+    }
     unsigned char* bin_row = bins.data() + size_t(y) * width;
     float* mag_row = mags.data() + size_t(y) * width;
+    for (int x = 1; x < width - 1; ++x) mag_row[x] = std::sqrt(float(m[size_t(x)]));
     for (int x = 1; x < width - 1; ++x) {
-      int best = -1, dx = 0, dy = 0;
-      for (int ch = 0; ch < channels; ++ch) {
-        const int gx = int(mid[(x + 1) * channels + ch]) - int(mid[(x - 1) * channels + ch]);
-        const int gy = int(down[x * channels + ch]) - int(up[x * channels + ch]);
-        const int m = gx * gx + gy * gy;
-        if (m > best) {
-          best = m;
-          dx = gx;
-          dy = gy;
-        }
-      }
-      if (best <= 0) continue;
-      const size_t t = size_t(dy + 255) * GradientTable::kSide + size_t(dx + 255);
-      bin_row[x] = kTable.bin[t];
-      mag_row[x] = kTable.magnitude[t];
+      if (m[size_t(x)] <= 0) continue;
+      bin_row[x] = kTable.bin[size_t(dy[size_t(x)] + 255) * GradientTable::kSide + size_t(dx[size_t(x)] + 255)];
     }
   }
 }
@@ -134,12 +158,12 @@ SLOWMARK_AVX2_CLONES void CellHistograms(const std::vector<unsigned char>& bins,
   }
 }
 
-// Block normalization of the histograms (rows × (out_cols + 2 kPadCells) cells) into `map`.
-// Each 2 × 2-cell block's inverse norm is computed once and shared by its four cells.
-SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogLayout layout,
-                                    HogMap& map) {
-  const int cols = out_cols + 2 * kPadCells;
-  thread_local std::vector<float> energy, inv_norm;
+// Inverse norms of the 2 × 2-cell blocks of the histograms (rows × cols cells): block (br, bc)
+// covers cells (br − 1 .. br, bc − 1 .. bc), br in 0..rows, bc in 0..cols (clamped at the map's
+// border); inv_norm has (rows + 1) × (cols + 1) entries.
+SLOWMARK_AVX2_CLONES void BlockInverseNorms(const std::vector<float>& hist, int rows, int cols,
+                                            std::vector<float>& inv_norm) {
+  thread_local std::vector<float> energy;
   // Gradient energy per cell (contrast-insensitive), for the block norms.
   energy.assign(size_t(rows) * cols, 0.f);
   for (size_t i = 0; i < energy.size(); ++i) {
@@ -153,7 +177,6 @@ SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, in
     c = std::clamp(c, 0, cols - 1);
     return energy[size_t(r) * cols + c];
   };
-  // Block (br, bc) covers cells (br - 1 .. br, bc - 1 .. bc), br in 0..rows, bc in 0..cols.
   constexpr float kEps = 1e-4f;
   const int bcols = cols + 1;
   inv_norm.resize(size_t(rows + 1) * bcols);
@@ -161,39 +184,138 @@ SLOWMARK_AVX2_CLONES void Normalize(const std::vector<float>& hist, int rows, in
     for (int bc = 0; bc < bcols; ++bc)
       inv_norm[size_t(br) * bcols + bc] =
           1.f / std::sqrt(E(br - 1, bc - 1) + E(br, bc - 1) + E(br - 1, bc) + E(br, bc) + kEps);
+}
+
+// The 31 features of one cell from its 18-bin histogram h and the inverse norms n[4] of the
+// blocks around it, in the order (dr, dc) = (-1,-1), (-1,0), (0,-1), (0,0): the 18 sensitive
+// and 9 insensitive values, each the mean of its 4 block-normalized values truncated at 0.2
+// (f[0..26]), then the 4 texture values (f[27..30]). The 27 values are laid side by side,
+// padded to 32 floats, so every loop is a few full vectors; the texture sums (over the 18
+// sensitive values of a block) are a short tree, not a chain of 18 dependent adds.
+inline void CellFeaturesPortable(const float* h, const float n[4], float* f) {
+  alignas(32) float x[32], acc[32] = {0};
+  for (int o = 0; o < 18; ++o) x[o] = h[o];
+  for (int o = 0; o < 9; ++o) x[18 + o] = h[o] + h[o + 9];
+  for (int o = 27; o < 32; ++o) x[o] = 0;
+  for (int b = 0; b < 4; ++b) {
+    alignas(32) float v[32];
+    for (int o = 0; o < 32; ++o) v[o] = std::min(x[o] * n[b], 0.2f);
+    for (int o = 0; o < 32; ++o) acc[o] += v[o];
+    float t[8];
+    for (int o = 0; o < 8; ++o) t[o] = v[o] + v[o + 8];
+    f[27 + b] = 0.2357f * ((((t[0] + t[4]) + (t[1] + t[5])) + ((t[2] + t[6]) + (t[3] + t[7]))) + (v[16] + v[17]));
+  }
+  for (int o = 0; o < 27; ++o) f[o] = 0.5f * acc[o];
+}
+
+#ifdef SLOWMARK_HOG_AVX2
+// CellFeaturesPortable in AVX2 registers, the same operations in the same order (bit-identical
+// features), without the scalar stores into x[] that the compiler's version reloads as vectors
+// (store-forwarding stalls: this function was a fifth of the detection time).
+__attribute__((target("avx2,fma"))) inline void CellFeaturesAvx2(const float* h, const float n[4], float* f) {
+  const __m256 lo = _mm256_loadu_ps(h), mid = _mm256_loadu_ps(h + 8);
+  const __m256 s = _mm256_add_ps(lo, _mm256_loadu_ps(h + 9));  // s[o] = h[o] + h[o + 9], o < 8
+  const float s8 = h[8] + h[17];
+  const __m256 zero = _mm256_setzero_ps();
+  // x2 = (h16, h17, s0 .. s5), x3 = (s6, s7, s8, 0 ...).
+  const __m256 h16 = _mm256_permutevar8x32_ps(_mm256_loadu_ps(h + 10), _mm256_setr_epi32(6, 7, 0, 0, 0, 0, 0, 0));
+  const __m256 x2 = _mm256_blend_ps(_mm256_permutevar8x32_ps(s, _mm256_setr_epi32(0, 0, 0, 1, 2, 3, 4, 5)), h16, 0x03);
+  __m256 x3 = _mm256_permutevar8x32_ps(s, _mm256_setr_epi32(6, 7, 0, 0, 0, 0, 0, 0));
+  x3 = _mm256_blend_ps(_mm256_blend_ps(x3, _mm256_set1_ps(s8), 0x04), zero, 0xF8);
+  const __m256 cap = _mm256_set1_ps(0.2f);
+  __m256 a0 = zero, a1 = zero, a2 = zero, a3 = zero;
+  float texture[4];
+  for (int b = 0; b < 4; ++b) {
+    const __m256 nb = _mm256_set1_ps(n[b]);
+    // min(x·n, 0.2) as std::min(x·n, 0.2f): 0.2 only when 0.2 < x·n.
+    const __m256 v0 = _mm256_min_ps(_mm256_mul_ps(lo, nb), cap), v1 = _mm256_min_ps(_mm256_mul_ps(mid, nb), cap);
+    const __m256 v2 = _mm256_min_ps(_mm256_mul_ps(x2, nb), cap), v3 = _mm256_min_ps(_mm256_mul_ps(x3, nb), cap);
+    a0 = _mm256_add_ps(a0, v0);
+    a1 = _mm256_add_ps(a1, v1);
+    a2 = _mm256_add_ps(a2, v2);
+    a3 = _mm256_add_ps(a3, v3);
+    const __m256 t = _mm256_add_ps(v0, v1);
+    const __m128 u = _mm_add_ps(_mm256_castps256_ps128(t), _mm256_extractf128_ps(t, 1));  // t[o] + t[o + 4]
+    const __m128 pairs = _mm_hadd_ps(u, u);                                                // (u0 + u1, u2 + u3, ...)
+    const __m128 w = _mm256_castps256_ps128(v2);                                          // v16, v17
+    const float sum = (_mm_cvtss_f32(pairs) + _mm_cvtss_f32(_mm_shuffle_ps(pairs, pairs, 1))) +
+                      (_mm_cvtss_f32(w) + _mm_cvtss_f32(_mm_shuffle_ps(w, w, 1)));
+    texture[b] = 0.2357f * sum;
+  }
+  const __m256 half = _mm256_set1_ps(0.5f);
+  _mm256_storeu_ps(f, _mm256_mul_ps(half, a0));
+  _mm256_storeu_ps(f + 8, _mm256_mul_ps(half, a1));
+  _mm256_storeu_ps(f + 16, _mm256_mul_ps(half, a2));
+  const __m256 last = _mm256_blend_ps(_mm256_mul_ps(half, a3),
+                                      _mm256_setr_ps(0, 0, 0, texture[0], texture[1], texture[2], texture[3], 0), 0x78);
+  _mm256_maskstore_ps(f + 24, _mm256_setr_epi32(-1, -1, -1, -1, -1, -1, -1, 0), last);  // f[24..30] only
+}
+
+bool HaveAvx2() {
+  static const bool have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return have;
+}
+#endif
+
+// The features of every cell of map row r (cells kPadCells .. out_cols + kPadCells of the
+// histogram row), with CellFeatures.
+template <void (*CellFeatures)(const float*, const float[4], float*)>
+void NormalizeRow(const std::vector<float>& hist, const std::vector<float>& inv_norm, int r, int cols, int out_cols,
+                  HogMap& map) {
+  const int bcols = cols + 1;
+  for (int c = 0; c < out_cols; ++c) {
+    const int pc = c + kPadCells;
+    const float n[4] = {inv_norm[size_t(r) * bcols + pc], inv_norm[size_t(r) * bcols + pc + 1],
+                        inv_norm[size_t(r + 1) * bcols + pc], inv_norm[size_t(r + 1) * bcols + pc + 1]};
+    CellFeatures(&hist[(size_t(r) * cols + pc) * 18], n, map.At(r, c));
+  }
+}
+
+SLOWMARK_AVX2_CLONES void NormalizeRowPortable(const std::vector<float>& hist, const std::vector<float>& inv_norm,
+                                               int r, int cols, int out_cols, HogMap& map) {
+  NormalizeRow<CellFeaturesPortable>(hist, inv_norm, r, cols, out_cols, map);
+}
+
+#ifdef SLOWMARK_HOG_AVX2
+__attribute__((target("avx2,fma"))) void NormalizeRowAvx2(const std::vector<float>& hist,
+                                                          const std::vector<float>& inv_norm, int r, int cols,
+                                                          int out_cols, HogMap& map) {
+  NormalizeRow<CellFeaturesAvx2>(hist, inv_norm, r, cols, out_cols, map);
+}
+#endif
+
+// Block normalization of the histograms (rows × (out_cols + 2 kPadCells) cells) into `map`.
+// Each 2 × 2-cell block's inverse norm is computed once and shared by its four cells.
+void Normalize(const std::vector<float>& hist, int rows, int out_cols, HogLayout layout, HogMap& map) {
+  const int cols = out_cols + 2 * kPadCells;
+  thread_local std::vector<float> inv_norm;
+  BlockInverseNorms(hist, rows, cols, inv_norm);
   map.rows = rows;
   map.cols = out_cols;
   map.stride = layout.stride;
   map.ext_cols = out_cols + layout.extra_cols;
   map.data.resize(size_t(rows) * map.ext_cols * map.stride);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < out_cols; ++c) {
-      const int pc = c + kPadCells;
-      // The blocks around cell (r, pc), in the order (dr, dc) = (-1,-1), (-1,0), (0,-1), (0,0).
-      const float n[4] = {inv_norm[size_t(r) * bcols + pc], inv_norm[size_t(r) * bcols + pc + 1],
-                          inv_norm[size_t(r + 1) * bcols + pc], inv_norm[size_t(r + 1) * bcols + pc + 1]};
-      const float* h = &hist[(size_t(r) * cols + pc) * 18];
-      float* f = map.At(r, c);
-      // The 18 contrast-sensitive and 9 insensitive values side by side, padded to 32 floats:
-      // every loop below is a few full AVX vectors. The texture sums (over the 18 sensitive
-      // values of a block) are taken as a short tree, not a chain of 18 dependent adds.
-      alignas(32) float x[32], acc[32] = {0};
-      for (int o = 0; o < 18; ++o) x[o] = h[o];
-      for (int o = 0; o < 9; ++o) x[18 + o] = h[o] + h[o + 9];
-      for (int o = 27; o < 32; ++o) x[o] = 0;
-      for (int b = 0; b < 4; ++b) {
-        alignas(32) float v[32];
-        for (int o = 0; o < 32; ++o) v[o] = std::min(x[o] * n[b], 0.2f);
-        for (int o = 0; o < 32; ++o) acc[o] += v[o];
-        float t[8];
-        for (int o = 0; o < 8; ++o) t[o] = v[o] + v[o + 8];
-        f[27 + b] = 0.2357f * ((((t[0] + t[4]) + (t[1] + t[5])) + ((t[2] + t[6]) + (t[3] + t[7]))) + (v[16] + v[17]));
-      }
-      for (int o = 0; o < 27; ++o) f[o] = 0.5f * acc[o];
-    }
+#ifdef SLOWMARK_HOG_AVX2
+  if (HaveAvx2()) {
+    for (int r = 0; r < rows; ++r) NormalizeRowAvx2(hist, inv_norm, r, cols, out_cols, map);
+    return;
+  }
+#endif
+  for (int r = 0; r < rows; ++r) NormalizeRowPortable(hist, inv_norm, r, cols, out_cols, map);
 }
 
 }  // namespace
+
+void HogCellFeaturesPortable(const float* hist, const float inv_norms[4], float* out) {
+  CellFeaturesPortable(hist, inv_norms, out);
+}
+
+void HogCellFeatures(const float* hist, const float inv_norms[4], float* out) {
+#ifdef SLOWMARK_HOG_AVX2
+  if (HaveAvx2()) return CellFeaturesAvx2(hist, inv_norms, out);
+#endif
+  CellFeaturesPortable(hist, inv_norms, out);
+}
 
 HogMap ComputeHog(const cv::Mat& image, int cell, bool wrap_x) {
   HogMap map;

@@ -53,6 +53,13 @@ void ComputeHogMaps(const cv::Mat& image, int cell, bool wrap_x, const std::vect
 // on a panorama a window starting near the right edge then reads contiguous memory.
 void FillExtension(HogMap* map);
 
+// Internal, public for tests: the 31 features of one cell from its 18-bin orientation histogram
+// and the inverse norms of the four 2 × 2-cell blocks around it (order (dr, dc) = (-1,-1),
+// (-1,0), (0,-1), (0,0)). HogCellFeatures uses AVX2 registers where the CPU has them (chosen at
+// run time) and gives bit-identical values to the portable loop.
+void HogCellFeatures(const float* hist, const float inv_norms[4], float* out);
+void HogCellFeaturesPortable(const float* hist, const float inv_norms[4], float* out);
+
 // The cells [r0, r0+rows) × [c0, c0+cols) of a map as one vector (columns taken modulo the
 // map's width when wrap_x, else they must be inside).
 std::vector<float> HogWindow(const HogMap& map, int r0, int c0, int rows, int cols, bool wrap_x);

@@ -38,6 +38,27 @@ TEST(Hog, PanoramaMapRollsWithTheImage) {
   for (float v : flat.data) EXPECT_EQ(v, 0.f);
 }
 
+TEST(Hog, CellFeatureKernelsAgreeBitForBit) {
+  // Histograms with zeros, small and large values and norms that do and do not truncate at 0.2.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(0, 40);
+  std::uniform_real_distribution<float> norm(0.001f, 0.2f);
+  for (int k = 0; k < 500; ++k) {
+    float hist[18], n[4];
+    for (float& h : hist) h = (rng() % 4 == 0) ? 0.f : u(rng);
+    for (float& v : n) v = norm(rng);
+    // The output is followed by a guard: the kernels write exactly 31 floats.
+    float fast[32], portable[32];
+    fast[31] = portable[31] = -7.f;
+    HogCellFeatures(hist, n, fast);
+    HogCellFeaturesPortable(hist, n, portable);
+    for (int d = 0; d < kHogDims; ++d) ASSERT_EQ(fast[d], portable[d]) << "case " << k << " feature " << d;
+    EXPECT_EQ(fast[31], -7.f);
+    // Features 0..26 are means of 4 values truncated at 0.2.
+    for (int d = 0; d < 27; ++d) EXPECT_LE(fast[d], 0.2f * 2 + 1e-6f);
+  }
+}
+
 TEST(LinearSvm, SeparatesSeparableData) {
   std::mt19937 rng(1);
   std::normal_distribution<float> n(0, 1);
