@@ -125,11 +125,30 @@ SLOWMARK_AVX2_CLONES void PixelGradients(const cv::Mat& image, std::vector<unsig
 
 // 18-bin histograms per cell (cell_h rows high, cell_w px wide, possibly fractional, the
 // first cell starting at column x0 of the gradient image), with bilinear spatial
-// interpolation. `hist` is reused between calls (no fresh pages per pyramid level).
+// interpolation. `hist` is reused between calls (no fresh pages per pyramid level). The
+// interpolation's columns and weights depend on x only: they are tabulated once per call, with
+// weight 0 (and an index inside the map) where a neighbour cell lies outside, so the pixel loop
+// has no bounds tests. The products are the same as the direct form's ((vy · vx) · magnitude).
 SLOWMARK_AVX2_CLONES void CellHistograms(const std::vector<unsigned char>& bins, const std::vector<float>& mags, int width, int height,
                     int cell_h, double cell_w, double x0, int rows, int cols, std::vector<float>& hist) {
   hist.assign(size_t(rows) * cols * 18, 0.f);
   const float inv_w = float(1.0 / cell_w);
+  thread_local std::vector<int> left, right;  // bin offsets (cell · 18) of the two neighbour cells
+  thread_local std::vector<float> w_left, w_right;
+  left.resize(size_t(width));
+  right.resize(size_t(width));
+  w_left.resize(size_t(width));
+  w_right.resize(size_t(width));
+  for (int x = 0; x < width; ++x) {
+    const float xp = float((x - x0 + 0.5) * inv_w) - 0.5f;
+    const int ix = int(std::floor(xp));
+    const float vx1 = xp - ix, vx0 = 1 - vx1;
+    const bool in0 = ix >= 0 && ix < cols, in1 = ix + 1 >= 0 && ix + 1 < cols;
+    left[size_t(x)] = (in0 ? ix : 0) * 18;
+    right[size_t(x)] = (in1 ? ix + 1 : 0) * 18;
+    w_left[size_t(x)] = in0 ? vx0 : 0.f;
+    w_right[size_t(x)] = in1 ? vx1 : 0.f;
+  }
   for (int y = 1; y < height - 1; ++y) {
     const unsigned char* bin_row = bins.data() + size_t(y) * width;
     const float* mag_row = mags.data() + size_t(y) * width;
@@ -137,23 +156,21 @@ SLOWMARK_AVX2_CLONES void CellHistograms(const std::vector<unsigned char>& bins,
     const int iy = int(std::floor(yp));
     const float vy1 = yp - iy, vy0 = 1 - vy1;
     const bool row0 = iy >= 0 && iy < rows, row1 = iy + 1 >= 0 && iy + 1 < rows;
-    float* h0 = hist.data() + size_t(std::max(iy, 0)) * cols * 18;
-    float* h1 = hist.data() + size_t(std::min(iy + 1, rows - 1)) * cols * 18;
+    if (!row0 && !row1) continue;
+    // A row outside the map gets weight 0 on a row inside it (adding +0 changes nothing).
+    float* h0 = hist.data() + size_t(row0 ? iy : iy + 1) * cols * 18;
+    float* h1 = hist.data() + size_t(row1 ? iy + 1 : iy) * cols * 18;
+    const float wy0 = row0 ? vy0 : 0.f, wy1 = row1 ? vy1 : 0.f;
     for (int x = 1; x < width - 1; ++x) {
       const int bin = bin_row[x];
       if (bin == 255) continue;
       const float magnitude = mag_row[x];
-      const float xp = float((x - x0 + 0.5) * inv_w) - 0.5f;
-      const int ix = int(std::floor(xp));
-      const float vx1 = xp - ix, vx0 = 1 - vx1;
-      if (ix >= 0 && ix < cols) {
-        if (row0) h0[size_t(ix) * 18 + bin] += vy0 * vx0 * magnitude;
-        if (row1) h1[size_t(ix) * 18 + bin] += vy1 * vx0 * magnitude;
-      }
-      if (ix + 1 >= 0 && ix + 1 < cols) {
-        if (row0) h0[size_t(ix + 1) * 18 + bin] += vy0 * vx1 * magnitude;
-        if (row1) h1[size_t(ix + 1) * 18 + bin] += vy1 * vx1 * magnitude;
-      }
+      const float wl = w_left[size_t(x)], wr = w_right[size_t(x)];
+      const int l = left[size_t(x)] + bin, r = right[size_t(x)] + bin;
+      h0[l] += wy0 * wl * magnitude;
+      h1[l] += wy1 * wl * magnitude;
+      h0[r] += wy0 * wr * magnitude;
+      h1[r] += wy1 * wr * magnitude;
     }
   }
 }

@@ -15,8 +15,9 @@ __attribute__((target("avx2,fma"))) inline float HorizontalSum(__m256 v) {
   return _mm_cvtss_f32(_mm_add_ss(t, _mm_shuffle_ps(t, t, 1)));
 }
 
-// Four windows at a time share each load of the template; the last (length % 8) floats of a
-// template row go through masked loads, so nothing past a window's cells is read.
+// Eight (then four) windows at a time share each load of the template: with four, the loads
+// (five per four multiply-adds) were the limit. The last (length % 8) floats of a template row
+// go through masked loads, so nothing past a window's cells is read.
 __attribute__((target("avx2,fma"))) void WindowScoresRowAvx2(const float* w, int cells_w, int cells_h, int dims,
                                                              float bias, const float* f, std::size_t row_stride,
                                                              int cols, float* out) {
@@ -24,6 +25,24 @@ __attribute__((target("avx2,fma"))) void WindowScoresRowAvx2(const float* w, int
   alignas(32) static const int kMaskTable[16] = {-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0};
   const __m256i mask = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(kMaskTable + 8 - rest));
   int c = 0;
+  for (; c + 8 <= cols; c += 8) {
+    __m256 a[8];
+    for (int k = 0; k < 8; ++k) a[k] = _mm256_setzero_ps();
+    for (int dy = 0; dy < cells_h; ++dy) {
+      const float* wr = w + std::size_t(dy) * length;
+      const float* f0 = f + dy * row_stride + std::size_t(c) * dims;
+      for (int j = 0; j < full; j += 8) {
+        const __m256 wv = _mm256_loadu_ps(wr + j);
+        for (int k = 0; k < 8; ++k) a[k] = _mm256_fmadd_ps(wv, _mm256_loadu_ps(f0 + k * dims + j), a[k]);
+      }
+      if (rest) {
+        const __m256 wv = _mm256_maskload_ps(wr + full, mask);
+        for (int k = 0; k < 8; ++k)
+          a[k] = _mm256_fmadd_ps(wv, _mm256_maskload_ps(f0 + k * dims + full, mask), a[k]);
+      }
+    }
+    for (int k = 0; k < 8; ++k) out[c + k] = bias + HorizontalSum(a[k]);
+  }
   for (; c + 4 <= cols; c += 4) {
     __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
     for (int dy = 0; dy < cells_h; ++dy) {
