@@ -68,25 +68,37 @@ struct GradientTable {
 };
 
 // Per pixel of one row (x in [1, width − 1)): the gradient (dx, dy) of the channel with the
-// largest squared magnitude m (the first channel on ties). Branch-free, so the compiler
-// vectorizes it.
-template <int kChannels>
-inline void RowGradients(const uchar* up, const uchar* mid, const uchar* down, int width, short* dx, short* dy,
-                         int* m) {
+// largest squared magnitude m (the first channel on ties). Planar rows (u: above, c: at, d:
+// below, one per channel) and __restrict: the loop is branch-free over contiguous bytes and the
+// compiler vectorizes it (the interleaved form, with 3 channels in one row, it did not).
+inline void RowGradients3(const uchar* __restrict u0, const uchar* __restrict u1, const uchar* __restrict u2,
+                          const uchar* __restrict c0, const uchar* __restrict c1, const uchar* __restrict c2,
+                          const uchar* __restrict d0, const uchar* __restrict d1, const uchar* __restrict d2,
+                          int width, short* __restrict dx, short* __restrict dy, int* __restrict m) {
   for (int x = 1; x < width - 1; ++x) {
-    int best = -1, bx = 0, by = 0;
-    for (int ch = 0; ch < kChannels; ++ch) {
-      const int gx = int(mid[(x + 1) * kChannels + ch]) - int(mid[(x - 1) * kChannels + ch]);
-      const int gy = int(down[x * kChannels + ch]) - int(up[x * kChannels + ch]);
-      const int g = gx * gx + gy * gy;
-      const bool better = g > best;
-      best = better ? g : best;
-      bx = better ? gx : bx;
-      by = better ? gy : by;
-    }
+    const int gx0 = int(c0[x + 1]) - int(c0[x - 1]), gy0 = int(d0[x]) - int(u0[x]);
+    const int gx1 = int(c1[x + 1]) - int(c1[x - 1]), gy1 = int(d1[x]) - int(u1[x]);
+    const int gx2 = int(c2[x + 1]) - int(c2[x - 1]), gy2 = int(d2[x]) - int(u2[x]);
+    const int g0 = gx0 * gx0 + gy0 * gy0, g1 = gx1 * gx1 + gy1 * gy1, g2 = gx2 * gx2 + gy2 * gy2;
+    const bool b1 = g1 > g0;
+    int best = b1 ? g1 : g0, bx = b1 ? gx1 : gx0, by = b1 ? gy1 : gy0;
+    const bool b2 = g2 > best;
+    best = b2 ? g2 : best;
+    bx = b2 ? gx2 : bx;
+    by = b2 ? gy2 : by;
     dx[x] = short(bx);
     dy[x] = short(by);
     m[x] = best;
+  }
+}
+
+inline void RowGradients1(const uchar* __restrict u, const uchar* __restrict c, const uchar* __restrict d, int width,
+                          short* __restrict dx, short* __restrict dy, int* __restrict m) {
+  for (int x = 1; x < width - 1; ++x) {
+    const int gx = int(c[x + 1]) - int(c[x - 1]), gy = int(d[x]) - int(u[x]);
+    dx[x] = short(gx);
+    dy[x] = short(gy);
+    m[x] = gx * gx + gy * gy;
   }
 }
 
@@ -99,19 +111,26 @@ SLOWMARK_AVX2_CLONES void PixelGradients(const cv::Mat& image, std::vector<unsig
   const int height = image.rows, width = image.cols;
   bins.assign(size_t(height) * width, 255);
   mags.assign(size_t(height) * width, 0.f);
+  thread_local std::vector<cv::Mat> planes;
+  if (channels == 3) {
+    cv::split(image, planes);
+  } else {
+    planes.assign(1, image);
+  }
   thread_local std::vector<short> dx, dy;
   thread_local std::vector<int> m;
   dx.resize(size_t(width));
   dy.resize(size_t(width));
   m.resize(size_t(width));
   for (int y = 1; y < height - 1; ++y) {
-    const uchar* up = image.ptr<uchar>(y - 1);
-    const uchar* mid = image.ptr<uchar>(y);
-    const uchar* down = image.ptr<uchar>(y + 1);
     if (channels == 3) {
-      RowGradients<3>(up, mid, down, width, dx.data(), dy.data(), m.data());
+      RowGradients3(planes[0].ptr<uchar>(y - 1), planes[1].ptr<uchar>(y - 1), planes[2].ptr<uchar>(y - 1),
+                    planes[0].ptr<uchar>(y), planes[1].ptr<uchar>(y), planes[2].ptr<uchar>(y),
+                    planes[0].ptr<uchar>(y + 1), planes[1].ptr<uchar>(y + 1), planes[2].ptr<uchar>(y + 1), width,
+                    dx.data(), dy.data(), m.data());
     } else {
-      RowGradients<1>(up, mid, down, width, dx.data(), dy.data(), m.data());
+      RowGradients1(planes[0].ptr<uchar>(y - 1), planes[0].ptr<uchar>(y), planes[0].ptr<uchar>(y + 1), width,
+                    dx.data(), dy.data(), m.data());
     }
     unsigned char* bin_row = bins.data() + size_t(y) * width;
     float* mag_row = mags.data() + size_t(y) * width;
