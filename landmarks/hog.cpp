@@ -110,7 +110,7 @@ SLOWMARK_AVX2_CLONES void PixelGradients(const cv::Mat& image, std::vector<unsig
   const int channels = image.channels();
   const int height = image.rows, width = image.cols;
   bins.assign(size_t(height) * width, 255);
-  mags.assign(size_t(height) * width, 0.f);
+  mags.resize(size_t(height) * width);  // read only where bins != 255 (no fill)
   thread_local std::vector<cv::Mat> planes;
   if (channels == 3) {
     cv::split(image, planes);
