@@ -24,3 +24,8 @@ target_link_libraries(fourier_sfa_tuning PRIVATE slowmark::localize)
 # localize (issue 5): landmark-SFA configurations on views cut at the simulator's truth boxes.
 add_executable(landmark_sfa_tuning landmark_sfa_tuning.cpp)
 target_link_libraries(landmark_sfa_tuning PRIVATE slowmark::localize)
+
+# landmarks (issue 4): detection time per frame on one core, by stage (decoding, one HOG map,
+# DetectBest); bench/detect_speed.sh times the whole command line.
+add_executable(landmarks_bench landmarks_bench.cpp)
+target_link_libraries(landmarks_bench PRIVATE slowmark::landmarks benchmark::benchmark)
