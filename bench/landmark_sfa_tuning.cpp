@@ -4,7 +4,11 @@
 // trained on the mapping recording's views and evaluated on the test recording's views; the
 // fused error uses weights 1 / validation median, as the pipeline does.
 //
-//   landmark_sfa_tuning MAPPING TEST LABELS [MIN_BOX_HEIGHT_PX=8]
+//   landmark_sfa_tuning MAPPING TEST LABELS [MIN_BOX_HEIGHT_PX=8] [CONFIGS=regression|lighting|capacity]
+// CONFIGS "regression": the regression / noise configurations of docs/results/sfa_tuning.md;
+// "lighting": the default network with and without per-view brightness / contrast
+// normalization (for tests under another condition than the mapping run), and with linear top
+// layers; "capacity": the default network against a linear top layer.
 // LABELS (labels.csv) gives each landmark's view box: the largest labelled box, as the
 // detector's models have it.
 #include <cmath>
@@ -30,7 +34,18 @@ using namespace slowmark;
 struct Config {
   std::string name;
   LandmarkSfaOptions options;
+  bool normalize = false;  // each view to zero mean, unit standard deviation (as 8-bit: 128 + 40 z)
 };
+
+// Per-view brightness and contrast normalization, for the lighting experiment.
+cv::Mat Normalized(const cv::Mat& view) {
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(view, mean, stddev);
+  cv::Mat out;
+  const double s = 40.0 / std::max(stddev[0], 1.0);
+  view.convertTo(out, CV_8U, s, 128 - s * mean[0]);
+  return out;
+}
 
 LandmarkSfaOptions With(int regression_features, int degree, double noise) {
   LandmarkSfaOptions o;
@@ -42,7 +57,28 @@ LandmarkSfaOptions With(int regression_features, int degree, double noise) {
   return o;
 }
 
-std::vector<Config> Configs() {
+std::vector<Config> Configs(const std::string& set) {
+  if (set == "capacity") {
+    LandmarkSfaOptions o;
+    o.network.threads = 2;
+    LandmarkSfaOptions linear_top = o;
+    linear_top.network.layers.back().node.degree = 1;
+    return {{"default", o, false}, {"top layer linear", linear_top, false},
+            {"normalized, top layer linear", linear_top, true}};
+  }
+  if (set == "lighting") {
+    LandmarkSfaOptions o;
+    o.network.threads = 2;
+    LandmarkSfaOptions linear_top = o, linear_top2 = o;
+    linear_top.network.layers.back().node.degree = 1;
+    for (size_t l = linear_top2.network.layers.size() - 2; l < linear_top2.network.layers.size(); ++l)
+      linear_top2.network.layers[l].node.degree = 1;
+    return {{"default", o, false},
+            {"default, views normalized (mean, std)", o, true},
+            {"top layer linear", linear_top, false},
+            {"normalized, top layer linear", linear_top, true},
+            {"normalized, top 2 layers linear", linear_top2, true}};
+  }
   return {{"default (regress 8 deg 2, noise 0.05)", With(8, 2, 0.05)},
           {"regress 16 deg 3, noise 0.05", With(16, 3, 0.05)},
           {"regress 16 deg 3, noise 0.01", With(16, 3, 0.01)},
@@ -97,11 +133,12 @@ RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& frames) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: %s MAPPING TEST LABELS [MIN_BOX_HEIGHT_PX]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s MAPPING TEST LABELS [MIN_BOX_HEIGHT_PX] [regression|lighting|capacity]\n", argv[0]);
     return 2;
   }
   DefaultProgressOptions().quiet = true;
   const double min_h = argc > 4 ? std::atof(argv[4]) : 8.0;
+  const std::string set = argc > 5 ? argv[5] : "regression";
   const Recording mapping = ReadRecording(argv[1]);
   const Recording test = ReadRecording(argv[2]);
   std::map<int, std::pair<double, double>> view_size;
@@ -116,15 +153,20 @@ int main(int argc, char** argv) {
   for (size_t i = 0; i < train.size(); ++i) std::printf(" %d: %zu / %zu", train[i].landmark, train[i].views.size(),
                                                         eval[i].views.size());
   std::printf("\n\n| configuration | landmark | validation median | test median | test mean |\n|---|---|---|---|---|\n");
-  for (const Config& c : Configs()) {
+  for (const Config& c : Configs(set)) {
     std::map<long, std::pair<Eigen::Vector2d, double>> fused;  // frame -> (weighted sum, weight sum)
     for (size_t i = 0; i < train.size(); ++i) {
-      const ViewStream& s = train[i];
+      ViewStream s = train[i];
+      std::vector<cv::Mat> eval_views = eval[i].views;
+      if (c.normalize) {
+        for (cv::Mat& v : s.views) v = Normalized(v);
+        for (cv::Mat& v : eval_views) v = Normalized(v);
+      }
       const std::vector<bool> mask =
           ValidationMask(s.frames.size(), SplitOptions());
       EstimatorReport report;
       const LandmarkSfaEstimator est = TrainLandmarkSfa(s, TargetsOf(mapping, s.frames), mask, c.options, &report);
-      const RowMatrix pred = est.Predict(eval[i].views, 2);
+      const RowMatrix pred = est.Predict(eval_views, 2);
       const RowMatrix truth = TargetsOf(test, eval[i].frames);
       const Eigen::VectorXd err = sfa::RowErrors(pred, truth);
       std::printf("| %s | %d | %.2f m | %.2f m | %.2f m |\n", c.name.c_str(), s.landmark, report.validation_median,

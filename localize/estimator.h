@@ -19,6 +19,8 @@ struct EstimatorReport {
   double lambda = 0;             // chosen ridge strength
   int num_features = 0;          // chosen regression candidate: slow features used
   int degree = 0;                // and their expansion degree
+  int top_degree = 0;            // landmark SFA: the chosen expansion degree of the network's top layer (0: n/a)
+  bool normalized_views = false; // landmark SFA: the views' brightness and contrast normalized
 };
 
 // The mapped area: the bounding box of the training targets grown by `margin` metres.

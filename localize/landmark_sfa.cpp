@@ -1,5 +1,8 @@
 #include "localize/landmark_sfa.h"
 
+#include <opencv2/core/utility.hpp>
+#include <optional>
+
 #include "core/error.h"
 #include "core/options.h"
 #include "sfa/model_io.h"
@@ -30,14 +33,57 @@ void LandmarkSfaOptions::Check() const {
   if (regression.empty()) throw UsageError("LandmarkSfaOptions.regression: needs at least one candidate");
   for (const auto& r : regression) r.Check();
   CheckOption(min_views >= 10, "LandmarkSfaOptions", "min_views", "must be >= 10", min_views);
+  if (view_normalizations.empty()) throw UsageError("LandmarkSfaOptions.view_normalizations: needs at least one entry");
+  for (int d : top_degrees) CheckOption(d >= 1 && d <= 3, "LandmarkSfaOptions", "top_degrees", "must be 1..3", d);
 }
 
 LandmarkSfaEstimator::LandmarkSfaEstimator(int landmark, double view_w, double view_h, sfa::HierarchicalNetwork network,
                                            sfa::RidgeRegressor regressor)
     : landmark_(landmark), view_w_(view_w), view_h_(view_h), network_(std::move(network)), regressor_(std::move(regressor)) {}
 
+cv::Mat NormalizeView(const cv::Mat& view) {
+  std::vector<cv::Mat> channels;
+  cv::split(view, channels);
+  for (cv::Mat& c : channels) {
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(c, mean, stddev);
+    const double scale = 40.0 / std::max(stddev[0], 1.0);
+    c.convertTo(c, CV_8U, scale, 128 - scale * mean[0]);
+  }
+  cv::Mat out;
+  cv::merge(channels, out);
+  return out;
+}
+
+namespace {
+
+std::vector<cv::Mat> NormalizedViews(const std::vector<cv::Mat>& views) {
+  std::vector<cv::Mat> out(views.size());
+  cv::parallel_for_(cv::Range(0, int(views.size())), [&](const cv::Range& r) {
+    for (int i = r.start; i < r.end; ++i) out[size_t(i)] = NormalizeView(views[size_t(i)]);
+  });
+  return out;
+}
+
+// Training sequences: the stream's sequences of `views` (the stream's views or their
+// normalized copies), cut where a held-out block starts or ends.
+std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream, const std::vector<cv::Mat>& views,
+                                                        const std::vector<bool>& mask) {
+  std::vector<std::vector<cv::Mat>> sequences;
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (mask[i]) continue;
+    const bool start = i == 0 || mask[i - 1] || stream.sequences[i] != stream.sequences[i - 1];
+    if (start || sequences.empty()) sequences.emplace_back();
+    sequences.back().push_back(views[i]);
+  }
+  return sequences;
+}
+
+}  // namespace
+
 RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, int threads) const {
-  RowMatrix xy = regressor_.Predict(network_.Execute(views, threads));
+  RowMatrix xy =
+      regressor_.Predict(normalize_views_ ? network_.Execute(NormalizedViews(views), threads) : network_.Execute(views, threads));
   bounds_.Clamp(&xy);
   return xy;
 }
@@ -49,6 +95,7 @@ void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
   w.meta()["network"] = network_.Write(w, "network.");
   w.meta()["regressor"] = regressor_.Write(w, "regressor.");
   w.meta()["area_m"] = {bounds_.min_x, bounds_.min_y, bounds_.max_x, bounds_.max_y};
+  w.meta()["normalize_views"] = normalize_views_;
   w.Save(dir);
 }
 
@@ -62,6 +109,8 @@ LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir
                            sfa::HierarchicalNetwork::Read(r, r.Meta<nlohmann::json>(r.meta(), "network"), "network."),
                            sfa::RidgeRegressor::Read(r, r.Meta<nlohmann::json>(r.meta(), "regressor"), "regressor."));
   est.set_bounds(ReadArea(r));
+  // Absent in models written before the option (they never normalized).
+  if (r.meta().contains("normalize_views")) est.set_normalize_views(r.Meta<bool>(r.meta(), "normalize_views"));
   return est;
 }
 
@@ -80,27 +129,47 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
     throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + ") was detected in only " +
                 std::to_string(stream.views.size()) + " frames of the mapping recording (at least " +
                 std::to_string(options.min_views) + " are needed): check its detector or drop it from landmarks.json");
-  // Training sequences: the stream's sequences, cut where a held-out block starts or ends.
-  std::vector<std::vector<cv::Mat>> sequences;
-  for (size_t i = 0; i < stream.views.size(); ++i) {
-    if (mask[i]) continue;
-    const bool start = i == 0 || mask[i - 1] || stream.sequences[i] != stream.sequences[i - 1];
-    if (start || sequences.empty()) sequences.emplace_back();
-    sequences.back().push_back(stream.views[i]);
-  }
   sfa::HierarchyOptions net = options.network;
   net.input_width = net.input_height = stream.size;
   net.input_channels = stream.channels;
-  const sfa::HierarchicalNetwork network = sfa::TrainHierarchy(sfa::InMemoryViews(sequences), net);
-  const RowMatrix features = network.Execute(stream.views);
-  sfa::RidgeRegressor reg = [&] {
-    try {
-      return FitAndValidate(features, targets, mask, options.regression, report);
-    } catch (const Error& e) {
-      throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
+  std::vector<sfa::SfaNodeOptions> tops;
+  for (int degree : options.top_degrees) {
+    tops.push_back(net.layers.back().node);
+    tops.back().degree = degree;
+  }
+  if (tops.empty()) tops.push_back(net.layers.back().node);
+  // Every (view normalization, top layer) pair; the network and regressor with the lowest
+  // validation median are kept.
+  struct Choice {
+    sfa::HierarchicalNetwork network;
+    sfa::RidgeRegressor regressor;
+    EstimatorReport report;
+    bool normalize = false;
+  };
+  std::optional<Choice> best;
+  for (bool normalize : options.view_normalizations) {
+    const std::vector<cv::Mat> views = normalize ? NormalizedViews(stream.views) : stream.views;
+    for (sfa::HierarchicalNetwork& network :
+         sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask)), net, tops)) {
+      const RowMatrix features = network.Execute(views);
+      EstimatorReport r;
+      sfa::RidgeRegressor reg = [&] {
+        try {
+          return FitAndValidate(features, targets, mask, options.regression, &r);
+        } catch (const Error& e) {
+          throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
+        }
+      }();
+      if (best && !(r.validation_median < best->report.validation_median)) continue;
+      r.top_degree = network.options().layers.back().node.degree;
+      r.normalized_views = normalize;
+      best = Choice{std::move(network), std::move(reg), r, normalize};
     }
-  }();
-  LandmarkSfaEstimator est(stream.landmark, stream.view_w, stream.view_h, network, std::move(reg));
+  }
+  if (report) *report = best->report;
+  LandmarkSfaEstimator est(stream.landmark, stream.view_w, stream.view_h, std::move(best->network),
+                           std::move(best->regressor));
+  est.set_normalize_views(best->normalize);
   est.set_bounds(AreaBounds::Of(targets));
   return est;
 }

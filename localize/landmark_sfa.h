@@ -16,6 +16,19 @@ namespace slowmark {
 struct LandmarkSfaOptions {
   sfa::HierarchyOptions network = DefaultNetwork();
   std::vector<sfa::RegressionOptions> regression = DefaultRegressions();  // candidates (estimator.h)
+  // Expansion degrees tried for the network's top layer (the layers below are trained once and
+  // shared); the network whose best regression candidate has the lowest validation median is
+  // kept. The quadratic top layer (32 -> 560 dimensions) overfits a few thousand views: on
+  // sim18 with oracle boxes a linear one halved the shed window's error and improved the gate's
+  // while the door's got worse, and on a 1500-frame border run it cut the validation medians
+  // from 2.4-5.0 to 0.5-1.0 m (docs/results/sfa_tuning.md). Empty: the network's own degree.
+  std::vector<int> top_degrees = {2, 1};
+  // Each view's brightness and contrast normalized before the network (NormalizeView), tried
+  // without and with: the one with the lower validation median is kept, with its top layer. On
+  // sim18 with oracle boxes it helped two of three landmarks and hurt the third, and the held-out
+  // blocks told which; under another light than the mapping run's it halved the border-run
+  // errors (docs/results/sfa_tuning.md). Each entry trains one network (the cost of mapping).
+  std::vector<bool> view_normalizations = {false, true};
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
   void Check() const;
   // The 4 layers of sfa/hierarchy.h on 120 x 120 grey views, with training noise 0.01 (not
@@ -40,6 +53,8 @@ class LandmarkSfaEstimator {
   double view_h() const { return view_h_; }
   int view_size() const { return network_.options().input_width; }
   bool colour() const { return network_.options().input_channels == 3; }
+  bool normalizes_views() const { return normalize_views_; }
+  void set_normalize_views(bool on) { normalize_views_ = on; }
   // Rows of (x, y), m, one per view.
   RowMatrix Predict(const std::vector<cv::Mat>& views, int threads = 0) const;
 
@@ -52,10 +67,16 @@ class LandmarkSfaEstimator {
   sfa::HierarchicalNetwork network_;
   sfa::RidgeRegressor regressor_;
   AreaBounds bounds_;  // predictions are clamped to the mapped area
+  bool normalize_views_ = false;  // NormalizeView before the network
  public:
   void set_bounds(const AreaBounds& b) { bounds_ = b; }
   const AreaBounds& bounds() const { return bounds_; }
 };
+
+// A view with its brightness and contrast normalized: 8-bit, per channel 128 + 40·(v − mean) /
+// std (saturated; std at least 1 grey level). Makes the slow features less dependent on the
+// light of the day (a landmark SFA network otherwise sees a darker evening view as another place).
+cv::Mat NormalizeView(const cv::Mat& view);
 
 // The "area_m" field of an estimator's model.json (shared by the estimator types).
 AreaBounds ReadArea(const sfa::ModelReader& reader);

@@ -48,12 +48,18 @@ void WriteManifest(const fs::path& dir, const ModelManifest& m) {
   j["detector"] = m.detector_folder;
   j["prior"] = m.prior_folder;
   j["estimators"] = nlohmann::json::array();
-  for (const EstimatorEntry& e : m.estimators)
-    j["estimators"].push_back({{"name", e.name}, {"folder", e.folder}, {"landmark_id", e.landmark_id},
-                               {"weight", e.weight}, {"validation_median_m", e.report.validation_median},
-                               {"validation_mean_m", e.report.validation_mean}, {"train_median_m", e.report.train_median},
-                               {"train_samples", e.report.train_samples},
-                               {"validation_samples", e.report.validation_samples}, {"lambda", e.report.lambda}});
+  for (const EstimatorEntry& e : m.estimators) {
+    nlohmann::json x = {{"name", e.name}, {"folder", e.folder}, {"landmark_id", e.landmark_id},
+                        {"weight", e.weight}, {"validation_median_m", e.report.validation_median},
+                        {"validation_mean_m", e.report.validation_mean}, {"train_median_m", e.report.train_median},
+                        {"train_samples", e.report.train_samples},
+                        {"validation_samples", e.report.validation_samples}, {"lambda", e.report.lambda}};
+    if (e.report.top_degree > 0) {  // landmark SFA: the chosen top layer and view normalization
+      x["top_degree"] = e.report.top_degree;
+      x["normalized_views"] = e.report.normalized_views;
+    }
+    j["estimators"].push_back(x);
+  }
   j["files"] = Checksums(dir);
   WriteFileAtomic(dir / "model.json", j.dump(2) + "\n");
 }
@@ -90,6 +96,8 @@ ModelManifest ReadManifest(const fs::path& dir) {
     x.report.train_samples = Field<long>(e, "train_samples", file);
     x.report.validation_samples = Field<long>(e, "validation_samples", file);
     x.report.lambda = Field<double>(e, "lambda", file);
+    if (e.contains("top_degree")) x.report.top_degree = Field<int>(e, "top_degree", file);
+    if (e.contains("normalized_views")) x.report.normalized_views = Field<bool>(e, "normalized_views", file);
     m.estimators.push_back(x);
   }
   const nlohmann::json files = Field<nlohmann::json>(j, "files", file);

@@ -174,7 +174,9 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   }
   report.manifest.detector_folder = "detector";
   report.manifest.options = {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}},
-                             {"view_size", vo.size}, {"colour", vo.colour}, {"dropped_landmarks", dropped}};
+                             {"view_size", vo.size}, {"colour", vo.colour}, {"dropped_landmarks", dropped},
+                             {"top_degrees", options.landmark.top_degrees},
+                             {"view_normalizations", options.landmark.view_normalizations}};
   WriteManifest(dir.path(), report.manifest);
   dir.Commit();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

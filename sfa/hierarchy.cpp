@@ -390,33 +390,59 @@ LinearSfa TrainStage(const ViewSource& source, const HierarchicalNetwork& below,
 
 }  // namespace
 
+namespace {
+
+// Trains the node of layer l (options of `node`) on the outputs of the trained layers
+// `nodes` below it: a linear SFA reduction (when node.reduce_dim > 0), then the slow SFA of its
+// polynomial expansion, each from its own pass over the views.
+SfaNode TrainLayerNode(const ViewSource& source, const HierarchyOptions& options, const std::vector<SfaNode>& nodes,
+                       int l, const SfaNodeOptions& node) {
+  const HierarchicalNetwork below(options, nodes);
+  const int layers = int(options.layers.size());
+  const std::string name = "SFA layer " + std::to_string(l + 1) + "/" + std::to_string(layers);
+  const std::uint64_t seed = node.random_seed ^ (options.random_seed * 0x9e3779b97f4a7c15ull + std::uint64_t(l));
+  LinearSfaOptions stage;
+  stage.rank_threshold = node.rank_threshold;
+  std::optional<LinearSfa> reduce;
+  if (node.reduce_dim > 0) {
+    stage.output_dim = node.reduce_dim;
+    reduce = TrainStage(source, below, l, nullptr, stage, 0.0, seed, name + " (reduce)");
+  }
+  const int expanded_dim = ExpandedDim(reduce ? reduce->output_dim() : below.shapes()[size_t(l)].input_dim(), node.degree);
+  const SfaNode expander(reduce, node.degree,
+                         LinearSfa(Eigen::VectorXd::Zero(expanded_dim), Eigen::MatrixXd::Identity(expanded_dim, expanded_dim),
+                                   Eigen::VectorXd::Zero(expanded_dim), 0),
+                         0.0);
+  stage.output_dim = node.output_dim;
+  LinearSfa slow = TrainStage(source, below, l, &expander, stage, node.noise_std, seed, name + " (expanded)");
+  return SfaNode(std::move(reduce), node.degree, std::move(slow), node.clip);
+}
+
+}  // namespace
+
 HierarchicalNetwork TrainHierarchy(const ViewSource& source, const HierarchyOptions& options) {
+  return TrainHierarchyTops(source, options, {options.layers.back().node}).front();
+}
+
+std::vector<HierarchicalNetwork> TrainHierarchyTops(const ViewSource& source, const HierarchyOptions& options,
+                                                    const std::vector<SfaNodeOptions>& tops) {
   options.Check();
+  if (tops.empty()) throw UsageError("hierarchical SFA: no top layer to train");
+  for (const SfaNodeOptions& top : tops) top.Check();
   if (source.size() < 2) throw Error("hierarchical SFA: need at least 2 views, got " + std::to_string(source.size()));
   std::vector<SfaNode> nodes;
   const int layers = int(options.layers.size());
-  for (int l = 0; l < layers; ++l) {
-    const HierarchicalNetwork below(options, nodes);
-    const SfaNodeOptions& node = options.layers[size_t(l)].node;
-    const std::string name = "SFA layer " + std::to_string(l + 1) + "/" + std::to_string(layers);
-    const std::uint64_t seed = node.random_seed ^ (options.random_seed * 0x9e3779b97f4a7c15ull + std::uint64_t(l));
-    LinearSfaOptions stage;
-    stage.rank_threshold = node.rank_threshold;
-    std::optional<LinearSfa> reduce;
-    if (node.reduce_dim > 0) {
-      stage.output_dim = node.reduce_dim;
-      reduce = TrainStage(source, below, l, nullptr, stage, 0.0, seed, name + " (reduce)");
-    }
-    const int expanded_dim = ExpandedDim(reduce ? reduce->output_dim() : below.shapes()[size_t(l)].input_dim(), node.degree);
-    const SfaNode expander(reduce, node.degree,
-                           LinearSfa(Eigen::VectorXd::Zero(expanded_dim), Eigen::MatrixXd::Identity(expanded_dim, expanded_dim),
-                                     Eigen::VectorXd::Zero(expanded_dim), 0),
-                           0.0);
-    stage.output_dim = node.output_dim;
-    LinearSfa slow = TrainStage(source, below, l, &expander, stage, node.noise_std, seed, name + " (expanded)");
-    nodes.emplace_back(std::move(reduce), node.degree, std::move(slow), node.clip);
+  for (int l = 0; l + 1 < layers; ++l)
+    nodes.push_back(TrainLayerNode(source, options, nodes, l, options.layers[size_t(l)].node));
+  std::vector<HierarchicalNetwork> out;
+  for (const SfaNodeOptions& top : tops) {
+    HierarchyOptions o = options;
+    o.layers.back().node = top;
+    std::vector<SfaNode> all = nodes;
+    all.push_back(TrainLayerNode(source, o, nodes, layers - 1, top));
+    out.emplace_back(o, std::move(all));
   }
-  return HierarchicalNetwork(options, std::move(nodes));
+  return out;
 }
 
 }  // namespace slowmark::sfa

@@ -134,4 +134,12 @@ class HierarchicalNetwork {
 // Throws Error on views of the wrong size or type, too few views, or degenerate data.
 HierarchicalNetwork TrainHierarchy(const ViewSource& source, const HierarchyOptions& options);
 
+// Trains the layers below the top once and, on them, one top layer per entry of `tops` (each
+// replacing options.layers.back().node; the network's options say which): networks that share
+// every layer but the top one, for a choice on held-out data (localize/landmark_sfa.h chooses
+// the top layer's expansion degree this way). Each network is the one TrainHierarchy gives for
+// its options. Throws UsageError for an empty or invalid `tops`.
+std::vector<HierarchicalNetwork> TrainHierarchyTops(const ViewSource& source, const HierarchyOptions& options,
+                                                    const std::vector<SfaNodeOptions>& tops);
+
 }  // namespace slowmark::sfa

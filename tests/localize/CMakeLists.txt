@@ -7,6 +7,7 @@ slowmark_add_test(slowmark_localize_tests
     evaluation_test.cpp
     fourier_pipeline_test.cpp
     landmark_pipeline_test.cpp
+    landmark_sfa_test.cpp
   DEPS
     slowmark::localize
     slowmark::simgarden

@@ -147,6 +147,34 @@ TEST(Hierarchy, StreamingTrainingDoesNotDependOnBatchSize) {
   }
 }
 
+TEST(Hierarchy, AlternativeTopsAreTheNetworksOfTheirOptions) {
+  // Networks sharing the lower layers equal the ones trained alone with each top layer.
+  WallViewOptions wall;
+  wall.size = 16;
+  const WallScene scene(wall);
+  const auto walk = scene.Walk(200, 3);
+  HierarchyOptions options;
+  options.input_width = options.input_height = 16;
+  options.layers = {Layer(8, 4, 6, 6), Layer(3, 1, 8, 4)};
+  options.quiet = true;
+  SfaNodeOptions linear = options.layers.back().node;
+  linear.degree = 1;
+  const std::vector<HierarchicalNetwork> tops =
+      TrainHierarchyTops(InMemoryViews({walk.views}), options, {options.layers.back().node, linear});
+  ASSERT_EQ(tops.size(), 2u);
+  EXPECT_EQ(tops[0].options().layers.back().node.degree, 2);
+  EXPECT_EQ(tops[1].options().layers.back().node.degree, 1);
+  HierarchyOptions linear_options = options;
+  linear_options.layers.back().node = linear;
+  const HierarchicalNetwork alone2 = TrainHierarchy(InMemoryViews({walk.views}), options);
+  const HierarchicalNetwork alone1 = TrainHierarchy(InMemoryViews({walk.views}), linear_options);
+  EXPECT_EQ(tops[0].Execute(walk.views), alone2.Execute(walk.views));
+  EXPECT_EQ(tops[1].Execute(walk.views), alone1.Execute(walk.views));
+  // The two tops differ (else the choice would be void), and an empty choice is refused.
+  EXPECT_GT((tops[0].Execute(walk.views) - tops[1].Execute(walk.views)).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_THROW(TrainHierarchyTops(InMemoryViews({walk.views}), options, {}), UsageError);
+}
+
 TEST(Hierarchy, ColourViewsAndWrongSizes) {
   WallViewOptions wall;
   wall.size = 16;

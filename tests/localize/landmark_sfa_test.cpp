@@ -1,0 +1,157 @@
+// Landmark-SFA estimators: view normalization, the choice of network (view normalization ×
+// top-layer degree) on the held-out blocks, and the estimator's model files.
+#include "localize/landmark_sfa.h"
+
+#include <gtest/gtest.h>
+
+#include "localize/sequences.h"
+#include "sfa/regression.h"
+#include "tests/sfa/sfa_test_util.h"
+
+namespace slowmark {
+namespace {
+
+using sfa::test::TempFolder;
+using sfa::test::WallScene;
+using sfa::test::WallViewOptions;
+
+TEST(NormalizeView, RemovesBrightnessAndContrast) {
+  const WallScene scene(WallViewOptions{});
+  const cv::Mat view = scene.Render(0.2, 3.0);
+  cv::Mat dim;
+  view.convertTo(dim, CV_8U, 0.4, 20);  // darker, lower contrast: the same place in the evening
+  const cv::Mat a = NormalizeView(view), b = NormalizeView(dim);
+  ASSERT_EQ(a.type(), CV_8UC1);
+  EXPECT_LE(cv::norm(a, b, cv::NORM_INF), 3.0);           // rounding of the dimmed copy only
+  EXPECT_GT(cv::norm(view, dim, cv::NORM_INF), 50.0);     // while the raw views differ a lot
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(a, mean, stddev);
+  EXPECT_NEAR(mean[0], 128, 1.5);
+  EXPECT_NEAR(stddev[0], 40, 2);
+  // A flat view stays flat (no division by zero) and colour channels are normalized each.
+  const cv::Mat flat = NormalizeView(cv::Mat(8, 8, CV_8UC1, cv::Scalar(30)));
+  EXPECT_EQ(cv::countNonZero(flat != 128), 0);
+  cv::Mat colour;
+  cv::merge(std::vector<cv::Mat>{view, dim, view}, colour);
+  const cv::Mat nc = NormalizeView(colour);
+  ASSERT_EQ(nc.type(), CV_8UC3);
+  std::vector<cv::Mat> ch;
+  cv::split(nc, ch);
+  EXPECT_LE(cv::norm(ch[0], ch[1], cv::NORM_INF), 3.0);
+}
+
+// Views of a wall from a random walk (as one landmark's stream), half of them dimmed as if the
+// light changed along the run.
+struct Stream {
+  ViewStream stream;
+  RowMatrix targets;
+};
+
+Stream MakeStream(int frames) {
+  WallViewOptions o;
+  o.size = 16;
+  o.focal = 16;
+  const WallScene scene(o);
+  const sfa::test::WallSequence walk = scene.Walk(frames, 5);
+  Stream s;
+  s.stream.landmark = 3;
+  s.stream.size = 16;
+  s.stream.view_w = s.stream.view_h = 40;
+  for (int i = 0; i < frames; ++i) {
+    s.stream.frames.push_back(i);
+    s.stream.sequences.push_back(0);
+    s.stream.boxes.push_back({0, 0, 40, 40});
+    s.stream.scores.push_back(1);
+    cv::Mat v = walk.views[size_t(i)];
+    if ((i / 50) % 2 == 1) v.convertTo(v, CV_8U, 0.6, 10);
+    s.stream.views.push_back(v);
+  }
+  s.targets = walk.positions;
+  return s;
+}
+
+LandmarkSfaOptions SmallOptions() {
+  LandmarkSfaOptions o;
+  sfa::LayerOptions l1, l2;
+  l1.field_size = 8;
+  l1.stride = 4;
+  l1.node.reduce_dim = 6;
+  l1.node.output_dim = 6;
+  l1.node.noise_std = 0.01;
+  l2.field_size = 3;
+  l2.stride = 1;
+  l2.node.reduce_dim = 8;
+  l2.node.output_dim = 6;
+  l2.node.noise_std = 0.01;
+  o.network.layers = {l1, l2};
+  o.network.quiet = true;
+  o.regression.resize(1);
+  o.regression[0].num_features = 6;
+  o.regression[0].degree = 2;
+  return o;
+}
+
+TEST(LandmarkSfa, KeepsTheNetworkWithTheLowestValidationError) {
+  const Stream s = MakeStream(900);
+  const std::vector<bool> mask = ValidationMask(s.stream.views.size(), SplitOptions());
+  // Each of the four choices alone, then all four: the chosen one is the best of them.
+  double best = 1e9;
+  int best_degree = 0;
+  bool best_normalized = false;
+  for (bool normalize : {false, true})
+    for (int degree : {2, 1}) {
+      LandmarkSfaOptions o = SmallOptions();
+      o.view_normalizations = {normalize};
+      o.top_degrees = {degree};
+      EstimatorReport r;
+      TrainLandmarkSfa(s.stream, s.targets, mask, o, &r);
+      EXPECT_EQ(r.top_degree, degree);
+      EXPECT_EQ(r.normalized_views, normalize);
+      if (r.validation_median < best) {
+        best = r.validation_median;
+        best_degree = degree;
+        best_normalized = normalize;
+      }
+    }
+  EstimatorReport r;
+  const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, SmallOptions(), &r);
+  EXPECT_DOUBLE_EQ(r.validation_median, best);
+  EXPECT_EQ(r.top_degree, best_degree);
+  EXPECT_EQ(r.normalized_views, best_normalized);
+  EXPECT_EQ(est.normalizes_views(), best_normalized);
+  // It localizes: the held-out median is well below the walk's spread around its centre.
+  const Eigen::RowVector2d centre = s.targets.colwise().mean();
+  EXPECT_LT(r.validation_median, 0.5 * sfa::Median((s.targets.rowwise() - centre).rowwise().norm()));
+}
+
+TEST(LandmarkSfa, NormalizationChoiceSurvivesSaveAndLoad) {
+  const Stream s = MakeStream(600);
+  const std::vector<bool> mask = ValidationMask(s.stream.views.size(), SplitOptions());
+  LandmarkSfaOptions o = SmallOptions();
+  o.view_normalizations = {true};
+  o.top_degrees = {1};
+  const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, o, nullptr);
+  ASSERT_TRUE(est.normalizes_views());
+  TempFolder dir("landmark_sfa_test");
+  est.Save(dir.path() / "est");
+  const LandmarkSfaEstimator loaded = LandmarkSfaEstimator::Load(dir.path() / "est");
+  EXPECT_TRUE(loaded.normalizes_views());
+  const std::vector<cv::Mat> views(s.stream.views.begin(), s.stream.views.begin() + 40);
+  EXPECT_EQ(loaded.Predict(views), est.Predict(views));
+  // Without normalization the same network predicts differently (the flag matters).
+  LandmarkSfaEstimator raw = loaded;
+  raw.set_normalize_views(false);
+  EXPECT_GT((raw.Predict(views) - est.Predict(views)).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(LandmarkSfa, RejectsAnEmptyNormalizationList) {
+  LandmarkSfaOptions o;
+  o.view_normalizations.clear();
+  EXPECT_ANY_THROW(o.Check());
+  o = LandmarkSfaOptions();
+  o.top_degrees = {4};
+  EXPECT_ANY_THROW(o.Check());
+}
+
+}  // namespace
+}  // namespace slowmark
