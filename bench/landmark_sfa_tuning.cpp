@@ -5,10 +5,11 @@
 // fused error uses weights 1 / validation median, as the pipeline does.
 //
 //   landmark_sfa_tuning MAPPING TEST LABELS [MIN_BOX_HEIGHT_PX=8] [CONFIGS=regression|lighting|capacity]
-// CONFIGS "regression": the regression / noise configurations of docs/results/sfa_tuning.md;
-// "lighting": the default network with and without per-view brightness / contrast
-// normalization (for tests under another condition than the mapping run), and with linear top
-// layers; "capacity": the default network against a linear top layer.
+// CONFIGS "regression": the regression / noise configurations of docs/results/sfa_tuning.md
+// (one fixed network each); "capacity": fixed networks with a quadratic or linear top layer,
+// with and without per-view brightness / contrast normalization, against the default choice
+// among them on the held-out blocks; "lighting": the same plus normalization alone and two
+// linear top layers (for tests under another light than the mapping run's).
 // LABELS (labels.csv) gives each landmark's view box: the largest labelled box, as the
 // detector's models have it.
 #include <cmath>
@@ -34,21 +35,21 @@ using namespace slowmark;
 struct Config {
   std::string name;
   LandmarkSfaOptions options;
-  bool normalize = false;  // each view to zero mean, unit standard deviation (as 8-bit: 128 + 40 z)
 };
 
-// Per-view brightness and contrast normalization, for the lighting experiment.
-cv::Mat Normalized(const cv::Mat& view) {
-  cv::Scalar mean, stddev;
-  cv::meanStdDev(view, mean, stddev);
-  cv::Mat out;
-  const double s = 40.0 / std::max(stddev[0], 1.0);
-  view.convertTo(out, CV_8U, s, 128 - s * mean[0]);
-  return out;
+// One fixed network: the default layers with their own top degree, views as they are (the
+// defaults choose among four networks on the held-out blocks: localize/landmark_sfa.h).
+LandmarkSfaOptions Fixed(bool normalize = false, int linear_top_layers = 0) {
+  LandmarkSfaOptions o;
+  o.top_degrees.clear();
+  o.view_normalizations = {normalize};
+  for (int k = 0; k < linear_top_layers; ++k) o.network.layers[o.network.layers.size() - 1 - size_t(k)].node.degree = 1;
+  o.network.threads = 2;
+  return o;
 }
 
 LandmarkSfaOptions With(int regression_features, int degree, double noise) {
-  LandmarkSfaOptions o;
+  LandmarkSfaOptions o = Fixed();
   o.regression.resize(1);
   o.regression[0].num_features = regression_features;
   o.regression[0].degree = degree;
@@ -58,27 +59,20 @@ LandmarkSfaOptions With(int regression_features, int degree, double noise) {
 }
 
 std::vector<Config> Configs(const std::string& set) {
-  if (set == "capacity") {
-    LandmarkSfaOptions o;
-    o.network.threads = 2;
-    LandmarkSfaOptions linear_top = o;
-    linear_top.network.layers.back().node.degree = 1;
-    return {{"default", o, false}, {"top layer linear", linear_top, false},
-            {"normalized, top layer linear", linear_top, true}};
-  }
-  if (set == "lighting") {
-    LandmarkSfaOptions o;
-    o.network.threads = 2;
-    LandmarkSfaOptions linear_top = o, linear_top2 = o;
-    linear_top.network.layers.back().node.degree = 1;
-    for (size_t l = linear_top2.network.layers.size() - 2; l < linear_top2.network.layers.size(); ++l)
-      linear_top2.network.layers[l].node.degree = 1;
-    return {{"default", o, false},
-            {"default, views normalized (mean, std)", o, true},
-            {"top layer linear", linear_top, false},
-            {"normalized, top layer linear", linear_top, true},
-            {"normalized, top 2 layers linear", linear_top2, true}};
-  }
+  LandmarkSfaOptions chosen;  // the defaults: the network chosen on the held-out blocks
+  chosen.network.threads = 2;
+  if (set == "capacity")
+    return {{"fixed: quadratic top (the paper's)", Fixed()},
+            {"fixed: linear top", Fixed(false, 1)},
+            {"fixed: normalized views, linear top", Fixed(true, 1)},
+            {"chosen on the held-out blocks (default)", chosen}};
+  if (set == "lighting")
+    return {{"fixed: quadratic top (the paper's)", Fixed()},
+            {"fixed: normalized views", Fixed(true)},
+            {"fixed: linear top", Fixed(false, 1)},
+            {"fixed: normalized views, linear top", Fixed(true, 1)},
+            {"fixed: normalized views, top 2 layers linear", Fixed(true, 2)},
+            {"chosen on the held-out blocks (default)", chosen}};
   return {{"default (regress 8 deg 2, noise 0.05)", With(8, 2, 0.05)},
           {"regress 16 deg 3, noise 0.05", With(16, 3, 0.05)},
           {"regress 16 deg 3, noise 0.01", With(16, 3, 0.01)},
@@ -152,25 +146,22 @@ int main(int argc, char** argv) {
   std::printf("oracle boxes >= %.0f px high; views per landmark (mapping / test):", min_h);
   for (size_t i = 0; i < train.size(); ++i) std::printf(" %d: %zu / %zu", train[i].landmark, train[i].views.size(),
                                                         eval[i].views.size());
-  std::printf("\n\n| configuration | landmark | validation median | test median | test mean |\n|---|---|---|---|---|\n");
+  std::printf("\n\n| configuration | landmark | validation median | test median | test mean | top degree |\n"
+              "|---|---|---|---|---|---|\n");
   for (const Config& c : Configs(set)) {
     std::map<long, std::pair<Eigen::Vector2d, double>> fused;  // frame -> (weighted sum, weight sum)
     for (size_t i = 0; i < train.size(); ++i) {
-      ViewStream s = train[i];
-      std::vector<cv::Mat> eval_views = eval[i].views;
-      if (c.normalize) {
-        for (cv::Mat& v : s.views) v = Normalized(v);
-        for (cv::Mat& v : eval_views) v = Normalized(v);
-      }
+      const ViewStream& s = train[i];
       const std::vector<bool> mask =
           ValidationMask(s.frames.size(), SplitOptions());
       EstimatorReport report;
       const LandmarkSfaEstimator est = TrainLandmarkSfa(s, TargetsOf(mapping, s.frames), mask, c.options, &report);
-      const RowMatrix pred = est.Predict(eval_views, 2);
+      const RowMatrix pred = est.Predict(eval[i].views, 2);
       const RowMatrix truth = TargetsOf(test, eval[i].frames);
       const Eigen::VectorXd err = sfa::RowErrors(pred, truth);
-      std::printf("| %s | %d | %.2f m | %.2f m | %.2f m |\n", c.name.c_str(), s.landmark, report.validation_median,
-                  sfa::Median(err), err.mean());
+      std::printf("| %s | %d | %.2f m | %.2f m | %.2f m | %d%s |\n", c.name.c_str(), s.landmark,
+                  report.validation_median, sfa::Median(err), err.mean(), report.top_degree,
+                  report.normalized_views ? ", normalized" : "");
       std::fflush(stdout);
       const double w = 1.0 / std::max(report.validation_median, 1e-3);
       for (size_t k = 0; k < eval[i].frames.size(); ++k) {
@@ -188,7 +179,7 @@ int main(int argc, char** argv) {
       const auto& f = fused[frames[k]];
       err(long(k)) = (f.first / f.second - Eigen::Vector2d(truth(long(k), 0), truth(long(k), 1))).norm();
     }
-    std::printf("| %s | fused (%zu of %zu frames) | | %.2f m | %.2f m |\n", c.name.c_str(), frames.size(),
+    std::printf("| %s | fused (%zu of %zu frames) | | %.2f m | %.2f m | |\n", c.name.c_str(), frames.size(),
                 test.frames.size(), sfa::Median(err), err.mean());
   }
   return 0;
