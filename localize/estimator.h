@@ -21,6 +21,7 @@ struct EstimatorReport {
   int degree = 0;                // and their expansion degree
   int top_degree = 0;            // landmark SFA: the chosen expansion degree of the network's top layer (0: n/a)
   bool normalized_views = false; // landmark SFA: the views' brightness and contrast normalized
+  double relit_validation_median = 0;  // landmark SFA: m, the held-out views under another light (RelitView)
 };
 
 // The mapped area: the bounding box of the training targets grown by `margin` metres.

@@ -1,11 +1,13 @@
 #include "localize/landmark_sfa.h"
 
+#include <cmath>
 #include <opencv2/core/utility.hpp>
 #include <optional>
 
 #include "core/error.h"
 #include "core/options.h"
 #include "sfa/model_io.h"
+#include "sfa/regression.h"
 
 namespace slowmark {
 
@@ -79,7 +81,40 @@ std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream
   return sequences;
 }
 
+// The held-out views under another light (RelitView), through the network (after
+// NormalizeView when `normalize`) and the regressor: their median error, m.
+double RelitValidationMedian(const sfa::HierarchicalNetwork& network, const sfa::RidgeRegressor& reg,
+                             const std::vector<cv::Mat>& views, const RowMatrix& targets, const std::vector<bool>& mask,
+                             bool normalize) {
+  std::vector<cv::Mat> relit;
+  std::vector<Eigen::Index> rows;
+  for (size_t i = 0; i < views.size(); ++i) {
+    if (!mask[i]) continue;
+    relit.push_back(normalize ? NormalizeView(RelitView(views[i])) : RelitView(views[i]));
+    rows.push_back(Eigen::Index(i));
+  }
+  if (relit.empty()) return 0;
+  RowMatrix xy = reg.Predict(network.Execute(relit));
+  RowMatrix truth(Eigen::Index(rows.size()), 2);
+  for (size_t k = 0; k < rows.size(); ++k) truth.row(Eigen::Index(k)) = targets.row(rows[k]);
+  return sfa::Median(sfa::RowErrors(xy, truth));
+}
+
+// What the choice of network minimizes: the worse of the held-out median and the relit one.
+double SelectionError(const EstimatorReport& r) { return std::max(r.validation_median, r.relit_validation_median); }
+
 }  // namespace
+
+cv::Mat RelitView(const cv::Mat& view) {
+  static const cv::Mat lut = [] {
+    cv::Mat t(1, 256, CV_8U);
+    for (int v = 0; v < 256; ++v) t.at<uchar>(v) = cv::saturate_cast<uchar>(0.7 * 255.0 * std::pow(v / 255.0, 1.5));
+    return t;
+  }();
+  cv::Mat out;
+  cv::LUT(view, lut, out);
+  return out;
+}
 
 RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, int threads) const {
   RowMatrix xy =
@@ -160,7 +195,8 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
           throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
         }
       }();
-      if (best && !(r.validation_median < best->report.validation_median)) continue;
+      r.relit_validation_median = RelitValidationMedian(network, reg, stream.views, targets, mask, normalize);
+      if (best && !(SelectionError(r) < SelectionError(best->report))) continue;
       r.top_degree = network.options().layers.back().node.degree;
       r.normalized_views = normalize;
       best = Choice{std::move(network), std::move(reg), r, normalize};

@@ -17,14 +17,14 @@ struct LandmarkSfaOptions {
   sfa::HierarchyOptions network = DefaultNetwork();
   std::vector<sfa::RegressionOptions> regression = DefaultRegressions();  // candidates (estimator.h)
   // Expansion degrees tried for the network's top layer (the layers below are trained once and
-  // shared); the network whose best regression candidate has the lowest validation median is
-  // kept. The quadratic top layer (32 -> 560 dimensions) overfits a few thousand views: on
+  // shared); which network is kept: see view_normalizations. The quadratic top layer (32 -> 560 dimensions) overfits a few thousand views: on
   // sim18 with oracle boxes a linear one halved the shed window's error and improved the gate's
   // while the door's got worse, and on a 1500-frame border run it cut the validation medians
   // from 2.4-5.0 to 0.5-1.0 m (docs/results/sfa_tuning.md). Empty: the network's own degree.
   std::vector<int> top_degrees = {2, 1};
   // Each view's brightness and contrast normalized before the network (NormalizeView), tried
-  // without and with: the one with the lower validation median is kept, with its top layer. On
+  // without and with. Of the (normalization, top layer) networks the one with the lowest worse
+  // of the validation median and the relit validation median (RelitView) is kept. On
   // sim18 with oracle boxes it helped two of three landmarks and hurt the third, and the held-out
   // blocks told which; under another light than the mapping run's it halved the border-run
   // errors (docs/results/sfa_tuning.md). Each entry trains one network (the cost of mapping).
@@ -77,6 +77,13 @@ class LandmarkSfaEstimator {
 // std (saturated; std at least 1 grey level). Makes the slow features less dependent on the
 // light of the day (a landmark SFA network otherwise sees a darker evening view as another place).
 cv::Mat NormalizeView(const cv::Mat& view);
+
+// The view under another light, for choosing a network that holds up when the light changes:
+// 0.7 · 255 · (v / 255)^1.5 per channel (darker, and a gamma change that NormalizeView does not
+// undo). The choice among networks (LandmarkSfaOptions) minimizes the worse of the held-out
+// median and the held-out median of the relit views: the mapping run has one light, and the
+// held-out blocks alone cannot tell a network that only works in it.
+cv::Mat RelitView(const cv::Mat& view);
 
 // The "area_m" field of an estimator's model.json (shared by the estimator types).
 AreaBounds ReadArea(const sfa::ModelReader& reader);

@@ -57,6 +57,7 @@ void WriteManifest(const fs::path& dir, const ModelManifest& m) {
     if (e.report.top_degree > 0) {  // landmark SFA: the chosen top layer and view normalization
       x["top_degree"] = e.report.top_degree;
       x["normalized_views"] = e.report.normalized_views;
+      x["relit_validation_median_m"] = e.report.relit_validation_median;
     }
     j["estimators"].push_back(x);
   }
@@ -98,6 +99,8 @@ ModelManifest ReadManifest(const fs::path& dir) {
     x.report.lambda = Field<double>(e, "lambda", file);
     if (e.contains("top_degree")) x.report.top_degree = Field<int>(e, "top_degree", file);
     if (e.contains("normalized_views")) x.report.normalized_views = Field<bool>(e, "normalized_views", file);
+    if (e.contains("relit_validation_median_m"))
+      x.report.relit_validation_median = Field<double>(e, "relit_validation_median_m", file);
     m.estimators.push_back(x);
   }
   const nlohmann::json files = Field<nlohmann::json>(j, "files", file);

@@ -91,6 +91,16 @@ LandmarkSfaOptions SmallOptions() {
   return o;
 }
 
+TEST(RelitView, DarkerWithAGammaChange) {
+  cv::Mat ramp(1, 256, CV_8U);
+  for (int v = 0; v < 256; ++v) ramp.at<uchar>(v) = uchar(v);
+  const cv::Mat r = RelitView(ramp);
+  EXPECT_EQ(r.at<uchar>(0), 0);
+  EXPECT_EQ(r.at<uchar>(255), 178);  // 0.7 · 255 = 178.5, rounded to even
+  EXPECT_EQ(r.at<uchar>(128), 63);   // 0.7 · 255 · 0.502^1.5 = 63.5: not an affine map of the ramp
+  for (int v = 1; v < 256; ++v) EXPECT_GE(r.at<uchar>(v), r.at<uchar>(v - 1));
+}
+
 TEST(LandmarkSfa, KeepsTheNetworkWithTheLowestValidationError) {
   const Stream s = MakeStream(900);
   const std::vector<bool> mask = ValidationMask(s.stream.views.size(), SplitOptions());
@@ -107,15 +117,17 @@ TEST(LandmarkSfa, KeepsTheNetworkWithTheLowestValidationError) {
       TrainLandmarkSfa(s.stream, s.targets, mask, o, &r);
       EXPECT_EQ(r.top_degree, degree);
       EXPECT_EQ(r.normalized_views, normalize);
-      if (r.validation_median < best) {
-        best = r.validation_median;
+      EXPECT_GT(r.relit_validation_median, 0);
+      const double score = std::max(r.validation_median, r.relit_validation_median);
+      if (score < best) {
+        best = score;
         best_degree = degree;
         best_normalized = normalize;
       }
     }
   EstimatorReport r;
   const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, SmallOptions(), &r);
-  EXPECT_DOUBLE_EQ(r.validation_median, best);
+  EXPECT_DOUBLE_EQ(std::max(r.validation_median, r.relit_validation_median), best);
   EXPECT_EQ(r.top_degree, best_degree);
   EXPECT_EQ(r.normalized_views, best_normalized);
   EXPECT_EQ(est.normalizes_views(), best_normalized);
