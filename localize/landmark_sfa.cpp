@@ -100,8 +100,11 @@ double RelitValidationMedian(const sfa::HierarchicalNetwork& network, const sfa:
   return sfa::Median(sfa::RowErrors(xy, truth));
 }
 
-// What the choice of network minimizes: the worse of the held-out median and the relit one.
-double SelectionError(const EstimatorReport& r) { return std::max(r.validation_median, r.relit_validation_median); }
+// What the choice of network minimizes: the held-out median, or with light_robust the worse of
+// it and the relit one.
+double SelectionError(const EstimatorReport& r, bool light_robust) {
+  return light_robust ? std::max(r.validation_median, r.relit_validation_median) : r.validation_median;
+}
 
 }  // namespace
 
@@ -196,7 +199,8 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
         }
       }();
       r.relit_validation_median = RelitValidationMedian(network, reg, stream.views, targets, mask, normalize);
-      if (best && !(SelectionError(r) < SelectionError(best->report))) continue;
+      if (best && !(SelectionError(r, options.light_robust) < SelectionError(best->report, options.light_robust)))
+        continue;
       r.top_degree = network.options().layers.back().node.degree;
       r.normalized_views = normalize;
       best = Choice{std::move(network), std::move(reg), r, normalize};

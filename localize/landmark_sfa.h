@@ -23,12 +23,18 @@ struct LandmarkSfaOptions {
   // from 2.4-5.0 to 0.5-1.0 m (docs/results/sfa_tuning.md). Empty: the network's own degree.
   std::vector<int> top_degrees = {2, 1};
   // Each view's brightness and contrast normalized before the network (NormalizeView), tried
-  // without and with. Of the (normalization, top layer) networks the one with the lowest worse
-  // of the validation median and the relit validation median (RelitView) is kept. On
-  // sim18 with oracle boxes it helped two of three landmarks and hurt the third, and the held-out
-  // blocks told which; under another light than the mapping run's it halved the border-run
-  // errors (docs/results/sfa_tuning.md). Each entry trains one network (the cost of mapping).
+  // without and with. Of the (normalization, top layer) networks the one with the lowest
+  // validation median is kept (with light_robust: the lowest worse of the validation median and
+  // the relit validation median, RelitView). On sim18 with oracle boxes normalization helped two
+  // of three landmarks and hurt the third, and the held-out blocks told which; under another
+  // light than the mapping run's it halved the border-run errors, which the held-out blocks
+  // (same light) cannot see (docs/results/sfa_tuning.md). Each entry trains one network.
   std::vector<bool> view_normalizations = {false, true};
+  // Choose the network by the worse of the held-out median and the relit held-out median, for
+  // tests under other light. Off by default: on sim18 (same light in mapping and test) it
+  // picked normalized views for all three landmarks and the fused median rose 0.75 -> 0.89 m
+  // (docs/results/localize_table1.md); `slowmark map --light-robust`.
+  bool light_robust = false;
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
   void Check() const;
   // The 4 layers of sfa/hierarchy.h on 120 x 120 grey views, with training noise 0.01 (not
@@ -80,9 +86,10 @@ cv::Mat NormalizeView(const cv::Mat& view);
 
 // The view under another light, for choosing a network that holds up when the light changes:
 // 0.7 · 255 · (v / 255)^1.5 per channel (darker, and a gamma change that NormalizeView does not
-// undo). The choice among networks (LandmarkSfaOptions) minimizes the worse of the held-out
-// median and the held-out median of the relit views: the mapping run has one light, and the
-// held-out blocks alone cannot tell a network that only works in it.
+// undo). Every estimator reports the held-out median of its relit views; with
+// LandmarkSfaOptions::light_robust the choice among networks minimizes the worse of that and
+// the held-out median (the mapping run has one light: the held-out blocks alone cannot tell a
+// network that only works in it).
 cv::Mat RelitView(const cv::Mat& view);
 
 // The "area_m" field of an estimator's model.json (shared by the estimator types).

@@ -53,6 +53,9 @@ void AddLocalizeCommand(CLI::App& app) {
   m->add_flag("--force", map->options.overwrite, "Replace the model folder if it exists");
   m->add_flag("--drop-undetected", map->options.drop_undetected,
               "Skip, with a warning, landmarks detected in too few mapping frames instead of failing");
+  m->add_flag("--light-robust", map->options.landmark.light_robust,
+              "Choose each landmark's network also by its error on relit held-out views (tests under other light; "
+              "costs accuracy under the mapping run's light)");
   auto map_prior = std::make_shared<std::string>();
   m->add_option("--prior", *map_prior, "Also build a coarse prior: binary (GIST codes + particle filter, landmark-sfa)")
       ->check(CLI::IsMember({"binary"}));

@@ -101,10 +101,11 @@ TEST(RelitView, DarkerWithAGammaChange) {
   for (int v = 1; v < 256; ++v) EXPECT_GE(r.at<uchar>(v), r.at<uchar>(v - 1));
 }
 
-TEST(LandmarkSfa, KeepsTheNetworkWithTheLowestValidationError) {
+// The chosen network is the best of the four trained alone: by the held-out median, or with
+// light_robust by the worse of it and the relit held-out median.
+void ExpectBestOfFour(bool light_robust) {
   const Stream s = MakeStream(900);
   const std::vector<bool> mask = ValidationMask(s.stream.views.size(), SplitOptions());
-  // Each of the four choices alone, then all four: the chosen one is the best of them.
   double best = 1e9;
   int best_degree = 0;
   bool best_normalized = false;
@@ -118,16 +119,18 @@ TEST(LandmarkSfa, KeepsTheNetworkWithTheLowestValidationError) {
       EXPECT_EQ(r.top_degree, degree);
       EXPECT_EQ(r.normalized_views, normalize);
       EXPECT_GT(r.relit_validation_median, 0);
-      const double score = std::max(r.validation_median, r.relit_validation_median);
+      const double score = light_robust ? std::max(r.validation_median, r.relit_validation_median) : r.validation_median;
       if (score < best) {
         best = score;
         best_degree = degree;
         best_normalized = normalize;
       }
     }
+  LandmarkSfaOptions o = SmallOptions();
+  o.light_robust = light_robust;
   EstimatorReport r;
-  const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, SmallOptions(), &r);
-  EXPECT_DOUBLE_EQ(std::max(r.validation_median, r.relit_validation_median), best);
+  const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, o, &r);
+  EXPECT_DOUBLE_EQ(light_robust ? std::max(r.validation_median, r.relit_validation_median) : r.validation_median, best);
   EXPECT_EQ(r.top_degree, best_degree);
   EXPECT_EQ(r.normalized_views, best_normalized);
   EXPECT_EQ(est.normalizes_views(), best_normalized);
@@ -135,6 +138,9 @@ TEST(LandmarkSfa, KeepsTheNetworkWithTheLowestValidationError) {
   const Eigen::RowVector2d centre = s.targets.colwise().mean();
   EXPECT_LT(r.validation_median, 0.5 * sfa::Median((s.targets.rowwise() - centre).rowwise().norm()));
 }
+
+TEST(LandmarkSfa, KeepsTheNetworkWithTheLowestValidationError) { ExpectBestOfFour(false); }
+TEST(LandmarkSfa, LightRobustChoiceWeighsTheRelitViews) { ExpectBestOfFour(true); }
 
 TEST(LandmarkSfa, NormalizationChoiceSurvivesSaveAndLoad) {
   const Stream s = MakeStream(600);
