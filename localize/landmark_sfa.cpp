@@ -1,8 +1,10 @@
 #include "localize/landmark_sfa.h"
 
 #include <cmath>
+#include <cstdio>
 #include <opencv2/core/utility.hpp>
 #include <optional>
+#include <string>
 
 #include "core/error.h"
 #include "core/options.h"
@@ -185,10 +187,21 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
     bool normalize = false;
   };
   std::optional<Choice> best;
+  std::string first_error;
   for (bool normalize : options.view_normalizations) {
     const std::vector<cv::Mat> views = normalize ? NormalizedViews(stream.views) : stream.views;
-    for (sfa::HierarchicalNetwork& network :
-         sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask)), net, tops)) {
+    std::vector<sfa::HierarchicalNetwork> networks;
+    try {
+      networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask)), net, tops);
+    } catch (const Error& e) {
+      // Degenerate data for this alternative (e.g. a layer's outputs of too low rank): the
+      // others may still train; only when none does is it an error.
+      if (first_error.empty()) first_error = e.what();
+      std::fprintf(stderr, "note: landmark %d: the network on %s views could not be trained (%s); skipped\n",
+                   stream.landmark, normalize ? "normalized" : "raw", e.what());
+      continue;
+    }
+    for (sfa::HierarchicalNetwork& network : networks) {
       const RowMatrix features = network.Execute(views);
       EstimatorReport r;
       sfa::RidgeRegressor reg = [&] {
@@ -206,6 +219,7 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
       best = Choice{std::move(network), std::move(reg), r, normalize};
     }
   }
+  if (!best) throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + first_error);
   if (report) *report = best->report;
   LandmarkSfaEstimator est(stream.landmark, stream.view_w, stream.view_h, std::move(best->network),
                            std::move(best->regressor));
