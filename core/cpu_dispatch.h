@@ -5,6 +5,21 @@
 // time); see sfa/simd_kernels.h for that.
 #pragma once
 
+namespace slowmark {
+
+// True when the CPU runs AVX2 and FMA instructions (x86-64 with GCC or clang; false elsewhere).
+// For code that dispatches by hand to functions with __attribute__((target("avx2,fma"))).
+inline bool HaveAvx2() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  static const bool have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return have;
+#else
+  return false;
+#endif
+}
+
+}  // namespace slowmark
+
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define SLOWMARK_AVX2_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else

@@ -287,10 +287,6 @@ __attribute__((target("avx2,fma"))) inline void CellFeaturesAvx2(const float* h,
   _mm256_maskstore_ps(f + 24, _mm256_setr_epi32(-1, -1, -1, -1, -1, -1, -1, 0), last);  // f[24..30] only
 }
 
-bool HaveAvx2() {
-  static const bool have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return have;
-}
 #endif
 
 // The features of every cell of map row r (cells kPadCells .. out_cols + kPadCells of the

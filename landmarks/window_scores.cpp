@@ -1,5 +1,7 @@
 #include "landmarks/window_scores.h"
 
+#include "core/cpu_dispatch.h"
+
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 #define SLOWMARK_WINDOW_SCORES_AVX2 1
@@ -81,10 +83,6 @@ __attribute__((target("avx2,fma"))) void WindowScoresRowAvx2(const float* w, int
   }
 }
 
-bool HaveAvx2() {
-  static const bool have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return have;
-}
 #endif
 
 }  // namespace

@@ -161,64 +161,85 @@ AreaBounds ReadArea(const sfa::ModelReader& r) {
   return {a[0], a[1], a[2], a[3]};
 }
 
-LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix& targets,
-                                      const std::vector<bool>& mask, const LandmarkSfaOptions& options,
-                                      EstimatorReport* report) {
-  options.Check();
+namespace {
+
+// One trained alternative: a network, its regressor and its validation report.
+struct NetworkChoice {
+  sfa::HierarchicalNetwork network;
+  sfa::RidgeRegressor regressor;
+  EstimatorReport report;
+  bool normalize = false;
+};
+
+void CheckEnoughViews(const ViewStream& stream, const LandmarkSfaOptions& options) {
   if (long(stream.views.size()) < options.min_views)
     throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + ") was detected in only " +
                 std::to_string(stream.views.size()) + " frames of the mapping recording (at least " +
                 std::to_string(options.min_views) + " are needed): check its detector or drop it from landmarks.json");
-  sfa::HierarchyOptions net = options.network;
-  net.input_width = net.input_height = stream.size;
-  net.input_channels = stream.channels;
+}
+
+// The alternative top nodes: the network's top node with each of options.top_degrees.
+std::vector<sfa::SfaNodeOptions> TopAlternatives(const sfa::HierarchyOptions& net, const LandmarkSfaOptions& options) {
   std::vector<sfa::SfaNodeOptions> tops;
   for (int degree : options.top_degrees) {
     tops.push_back(net.layers.back().node);
     tops.back().degree = degree;
   }
   if (tops.empty()) tops.push_back(net.layers.back().node);
-  // Every (view normalization, top layer) pair; the network and regressor with the lowest
-  // validation median are kept.
-  struct Choice {
-    sfa::HierarchicalNetwork network;
-    sfa::RidgeRegressor regressor;
-    EstimatorReport report;
-    bool normalize = false;
-  };
-  std::optional<Choice> best;
-  std::string first_error;
-  for (bool normalize : options.view_normalizations) {
-    const std::vector<cv::Mat> views = normalize ? NormalizedViews(stream.views) : stream.views;
-    std::vector<sfa::HierarchicalNetwork> networks;
-    try {
-      networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask)), net, tops);
-    } catch (const Error& e) {
-      // Degenerate data for this alternative (e.g. a layer's outputs of too low rank): the
-      // others may still train; only when none does is it an error.
-      if (first_error.empty()) first_error = e.what();
-      std::fprintf(stderr, "note: landmark %d: the network on %s views could not be trained (%s); skipped\n",
-                   stream.landmark, normalize ? "normalized" : "raw", e.what());
-      continue;
-    }
-    for (sfa::HierarchicalNetwork& network : networks) {
-      const RowMatrix features = network.Execute(views);
-      EstimatorReport r;
-      sfa::RidgeRegressor reg = [&] {
-        try {
-          return FitAndValidate(features, targets, mask, options.regression, &r);
-        } catch (const Error& e) {
-          throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
-        }
-      }();
-      r.relit_validation_median = RelitValidationMedian(network, reg, stream.views, targets, mask, normalize);
-      if (best && !(SelectionError(r, options.light_robust) < SelectionError(best->report, options.light_robust)))
-        continue;
-      r.top_degree = network.options().layers.back().node.degree;
-      r.normalized_views = normalize;
-      best = Choice{std::move(network), std::move(reg), r, normalize};
-    }
+  return tops;
+}
+
+// Trains the networks of every top alternative on the stream's views (normalized when
+// `normalize`) and keeps in *best the one with the lowest selection error so far. A network
+// that cannot be trained (degenerate data, e.g. a layer's outputs of too low rank) is skipped
+// with a note, its message kept in *first_error.
+void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const std::vector<bool>& mask,
+                      const LandmarkSfaOptions& options, const sfa::HierarchyOptions& net, bool normalize,
+                      std::optional<NetworkChoice>* best, std::string* first_error) {
+  const std::vector<cv::Mat> views = normalize ? NormalizedViews(stream.views) : stream.views;
+  std::vector<sfa::HierarchicalNetwork> networks;
+  try {
+    networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask)), net,
+                                       TopAlternatives(net, options));
+  } catch (const Error& e) {
+    if (first_error->empty()) *first_error = e.what();
+    std::fprintf(stderr, "note: landmark %d: the network on %s views could not be trained (%s); skipped\n",
+                 stream.landmark, normalize ? "normalized" : "raw", e.what());
+    return;
   }
+  for (sfa::HierarchicalNetwork& network : networks) {
+    EstimatorReport r;
+    sfa::RidgeRegressor reg = [&] {
+      try {
+        return FitAndValidate(network.Execute(views), targets, mask, options.regression, &r);
+      } catch (const Error& e) {
+        throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
+      }
+    }();
+    r.relit_validation_median = RelitValidationMedian(network, reg, stream.views, targets, mask, normalize);
+    if (*best && !(SelectionError(r, options.light_robust) < SelectionError((*best)->report, options.light_robust)))
+      continue;
+    r.top_degree = network.options().layers.back().node.degree;
+    r.normalized_views = normalize;
+    *best = NetworkChoice{std::move(network), std::move(reg), r, normalize};
+  }
+}
+
+}  // namespace
+
+LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix& targets,
+                                      const std::vector<bool>& mask, const LandmarkSfaOptions& options,
+                                      EstimatorReport* report) {
+  options.Check();
+  CheckEnoughViews(stream, options);
+  sfa::HierarchyOptions net = options.network;
+  net.input_width = net.input_height = stream.size;
+  net.input_channels = stream.channels;
+  // Every (view normalization, top layer) pair; the one with the lowest selection error is kept.
+  std::optional<NetworkChoice> best;
+  std::string first_error;
+  for (bool normalize : options.view_normalizations)
+    ConsiderNetworks(stream, targets, mask, options, net, normalize, &best, &first_error);
   if (!best) throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + first_error);
   if (report) *report = best->report;
   LandmarkSfaEstimator est(stream.landmark, stream.view_w, stream.view_h, std::move(best->network),
