@@ -29,3 +29,6 @@ target_link_libraries(landmark_sfa_tuning PRIVATE slowmark::localize)
 # DetectBest); bench/detect_speed.sh times the whole command line.
 add_executable(landmarks_bench landmarks_bench.cpp)
 target_link_libraries(landmarks_bench PRIVATE slowmark::landmarks benchmark::benchmark)
+# localize (issue 5): ridge against k-nearest-neighbour regressors on a mapped model's slow features.
+add_executable(regressor_variants regressor_variants.cpp)
+target_link_libraries(regressor_variants PRIVATE slowmark::localize)

@@ -121,9 +121,12 @@ cv::Mat RelitView(const cv::Mat& view) {
   return out;
 }
 
+RowMatrix LandmarkSfaEstimator::Features(const std::vector<cv::Mat>& views, int threads) const {
+  return normalize_views_ ? network_.Execute(NormalizedViews(views), threads) : network_.Execute(views, threads);
+}
+
 RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, int threads) const {
-  RowMatrix xy =
-      regressor_.Predict(normalize_views_ ? network_.Execute(NormalizedViews(views), threads) : network_.Execute(views, threads));
+  RowMatrix xy = regressor_.Predict(Features(views, threads));
   bounds_.Clamp(&xy);
   return xy;
 }

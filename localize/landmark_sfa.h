@@ -63,6 +63,10 @@ class LandmarkSfaEstimator {
   void set_normalize_views(bool on) { normalize_views_ = on; }
   // Rows of (x, y), m, one per view.
   RowMatrix Predict(const std::vector<cv::Mat>& views, int threads = 0) const;
+  // The network's slow features of each view (after NormalizeView when the estimator
+  // normalizes): the regressor's input, one row per view.
+  RowMatrix Features(const std::vector<cv::Mat>& views, int threads = 0) const;
+  const sfa::RidgeRegressor& regressor() const { return regressor_; }
 
   void Save(const std::filesystem::path& dir) const;  // model type "landmark_sfa_estimator"
   static LandmarkSfaEstimator Load(const std::filesystem::path& dir);

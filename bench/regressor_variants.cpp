@@ -1,0 +1,193 @@
+// Regressors from a mapped model's slow features to (x, y) (issue 5 analysis): the shipped ridge
+// regressor (the candidates of localize/landmark_sfa.h, chosen on the held-out blocks) against
+// k-nearest-neighbour regression in the space of the slowest M features. The SFA networks are
+// the model's own (trained by `slowmark map`, which never showed them the held-out blocks);
+// only the regressor on top changes. For every variant: each landmark's held-out median (on
+// the mapping recording's held-out blocks, the regressor fitted on the other rows) and test
+// median (the regressor refitted on all rows, as `map` does), and the fused test median with
+// weights 1 / held-out median.
+//
+//   regressor_variants MAPPING TEST MODEL [MAP_DETECTIONS.csv TEST_DETECTIONS.csv]
+// Without the detection files the model's detector runs on both recordings (and the rows are
+// written to MODEL/../regressor_variants_{map,test}_detections.csv for the next run).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/progress.h"
+#include "core/recording.h"
+#include "landmarks/detections.h"
+#include "landmarks/detector.h"
+#include "landmarks/views.h"
+#include "localize/landmark_sfa.h"
+#include "localize/localization_model.h"
+#include "localize/sequences.h"
+#include "sfa/regression.h"
+
+namespace {
+
+using namespace slowmark;
+namespace fs = std::filesystem;
+
+// Mean of the (x, y) of the k training rows nearest to each query row (Euclidean distance over
+// the first m columns), weighted by 1 / (distance + eps) when `weighted`.
+RowMatrix KnnPredict(const RowMatrix& train_f, const RowMatrix& train_y, const RowMatrix& query, int m, int k,
+                     bool weighted) {
+  const Eigen::MatrixXd b = train_f.leftCols(m);
+  const Eigen::VectorXd b2 = b.rowwise().squaredNorm();
+  RowMatrix out(query.rows(), 2);
+  std::vector<std::pair<double, long>> d(size_t(b.rows()));
+  const long chunk = 256;
+  for (long r0 = 0; r0 < query.rows(); r0 += chunk) {
+    const long n = std::min(chunk, query.rows() - r0);
+    const Eigen::MatrixXd a = query.middleRows(r0, n).leftCols(m);
+    const Eigen::MatrixXd dist = (-2.0 * a * b.transpose()).colwise() + a.rowwise().squaredNorm();
+    for (long i = 0; i < n; ++i) {
+      for (long j = 0; j < b.rows(); ++j) d[size_t(j)] = {std::max(0.0, dist(i, j) + b2(j)), j};
+      const int kk = int(std::min<long>(k, b.rows()));
+      std::nth_element(d.begin(), d.begin() + kk - 1, d.end());
+      double wsum = 0, x = 0, y = 0;
+      for (int q = 0; q < kk; ++q) {
+        const double w = weighted ? 1.0 / (std::sqrt(d[size_t(q)].first) + 1e-3) : 1.0;
+        x += w * train_y(d[size_t(q)].second, 0);
+        y += w * train_y(d[size_t(q)].second, 1);
+        wsum += w;
+      }
+      out(r0 + i, 0) = x / wsum;
+      out(r0 + i, 1) = y / wsum;
+    }
+  }
+  return out;
+}
+
+RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& frames) {
+  std::map<long, const FrameRecord*> by_id;
+  for (const auto& f : rec.frames) by_id[f.frame] = &f;
+  RowMatrix t(long(frames.size()), 2);
+  for (size_t i = 0; i < frames.size(); ++i) t.row(long(i)) << by_id.at(frames[i])->truth->x, by_id.at(frames[i])->truth->y;
+  return t;
+}
+
+std::vector<DetectionRow> Detections(const Recording& rec, const LandmarkDetector& detector, const fs::path& cache,
+                                     const char* given) {
+  if (given) return ReadDetections(given);
+  if (fs::exists(cache)) return ReadDetections(cache);
+  DetectRecordingOptions o;
+  std::vector<DetectionRow> rows = DetectRecording(rec, detector, o);
+  WriteDetections(cache, rows);
+  return rows;
+}
+
+struct Variant {
+  std::string name;
+  int m = 0, k = 0;  // k == 0: the model's ridge regressor choice
+  bool weighted = false;
+};
+
+struct Landmark {
+  int id = 0;
+  RowMatrix map_f, map_y, test_f, test_y;
+  std::vector<long> test_frames;
+  std::vector<bool> mask;
+  LandmarkSfaEstimator est;
+};
+
+// (held-out predictions, test predictions) of one variant.
+std::pair<RowMatrix, RowMatrix> Predictions(const Landmark& l, const Variant& v) {
+  const RowMatrix train_f = SelectRows(l.map_f, l.mask, false), train_y = SelectRows(l.map_y, l.mask, false);
+  const RowMatrix val_f = SelectRows(l.map_f, l.mask, true);
+  if (v.k == 0) {
+    EstimatorReport r;
+    const sfa::RidgeRegressor reg = FitAndValidate(l.map_f, l.map_y, l.mask, RegressionCandidates(), &r);
+    RowMatrix val = sfa::FitRidge(train_f, train_y, r.num_features, r.degree, r.lambda).Predict(val_f);
+    RowMatrix pred = reg.Predict(l.test_f);
+    l.est.bounds().Clamp(&val);  // as FitAndValidate and the estimator do
+    l.est.bounds().Clamp(&pred);
+    return {val, pred};
+  }
+  return {KnnPredict(train_f, train_y, val_f, v.m, v.k, v.weighted), KnnPredict(l.map_f, l.map_y, l.test_f, v.m, v.k, v.weighted)};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 4 && argc != 6) {
+    std::fprintf(stderr, "usage: %s MAPPING TEST MODEL [MAP_DETECTIONS.csv TEST_DETECTIONS.csv]\n", argv[0]);
+    return 2;
+  }
+  const Recording mapping = ReadRecording(argv[1]);
+  const Recording test = ReadRecording(argv[2]);
+  const fs::path model = argv[3];
+  const ModelManifest manifest = ReadManifest(model);
+  const LandmarkDetector detector = LandmarkDetector::Load(model / manifest.detector_folder);
+  const fs::path cache = fs::absolute(model).parent_path() / "regressor_variants_";
+  const auto map_rows = Detections(mapping, detector, cache.string() + "map_detections.csv", argc == 6 ? argv[4] : nullptr);
+  const auto test_rows = Detections(test, detector, cache.string() + "test_detections.csv", argc == 6 ? argv[5] : nullptr);
+  ViewOptions vo;
+  const std::vector<ViewStream> map_streams = ExtractViewStreams(mapping, map_rows, detector, vo);
+  const std::vector<ViewStream> test_streams = ExtractViewStreams(test, test_rows, detector, vo);
+  DefaultProgressOptions().quiet = true;
+  std::vector<Landmark> landmarks;
+  for (const EstimatorEntry& e : manifest.estimators) {
+    Landmark l;
+    l.id = e.landmark_id;
+    l.est = LandmarkSfaEstimator::Load(model / e.folder);
+    for (const ViewStream& s : map_streams)
+      if (s.landmark == l.id) {
+        l.map_f = l.est.Features(s.views);
+        l.map_y = TargetsOf(mapping, s.frames);
+        l.mask = ValidationMask(s.frames.size(), SplitOptions());
+      }
+    for (const ViewStream& s : test_streams)
+      if (s.landmark == l.id) {
+        l.test_f = l.est.Features(s.views);
+        l.test_y = TargetsOf(test, s.frames);
+        l.test_frames = s.frames;
+      }
+    std::fprintf(stderr, "landmark %d: %ld mapping views, %ld test views\n", l.id, long(l.map_f.rows()), long(l.test_f.rows()));
+    landmarks.push_back(std::move(l));
+  }
+  std::vector<Variant> variants = {{"ridge (shipped choice)", 0, 0, false}};
+  for (int m : {4, 8, 12, 16})
+    for (int k : {5, 10, 20, 40})
+      for (bool w : {false, true})
+        variants.push_back({"knn m=" + std::to_string(m) + " k=" + std::to_string(k) + (w ? " weighted" : ""), m, k, w});
+  std::printf("| regressor | held-out medians (per landmark) | test medians | fused test median | fused mean |\n"
+              "|---|---|---|---|---|\n");
+  for (const Variant& v : variants) {
+    std::map<long, std::pair<Eigen::Vector2d, double>> fused;
+    std::string held, tested;
+    for (const Landmark& l : landmarks) {
+      if (l.map_f.rows() == 0 || l.test_f.rows() == 0) continue;
+      const auto [val, pred] = Predictions(l, v);
+      const double val_median = sfa::Median(sfa::RowErrors(val, SelectRows(l.map_y, l.mask, true)));
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%s%.2f", held.empty() ? "" : " / ", val_median);
+      held += buf;
+      std::snprintf(buf, sizeof buf, "%s%.2f", tested.empty() ? "" : " / ", sfa::Median(sfa::RowErrors(pred, l.test_y)));
+      tested += buf;
+      const double w = 1.0 / std::max(val_median, 1e-3);
+      for (size_t i = 0; i < l.test_frames.size(); ++i) {
+        auto& f = fused.try_emplace(l.test_frames[i], Eigen::Vector2d::Zero(), 0.0).first->second;
+        f.first += w * Eigen::Vector2d(pred(long(i), 0), pred(long(i), 1));
+        f.second += w;
+      }
+    }
+    std::vector<long> frames;
+    for (const auto& kv : fused) frames.push_back(kv.first);
+    const RowMatrix truth = TargetsOf(test, frames);
+    Eigen::VectorXd err(long(frames.size()));
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const auto& f = fused[frames[i]];
+      err(long(i)) = (f.first / f.second - Eigen::Vector2d(truth(long(i), 0), truth(long(i), 1))).norm();
+    }
+    std::printf("| %s | %s m | %s m | %.3f m | %.2f m |\n", v.name.c_str(), held.c_str(), tested.c_str(),
+                sfa::Median(err), err.mean());
+    std::fflush(stdout);
+  }
+  return 0;
+}
