@@ -1,6 +1,7 @@
-// Regressors from a mapped model's slow features to (x, y) (issue 5 analysis): the shipped ridge
+// Regressors from a mapped model's slow features to (x, y) (issue 5 analysis): the ridge
 // regressor (the candidates of localize/landmark_sfa.h, chosen on the held-out blocks) against
-// k-nearest-neighbour regression in the space of the slowest M features. The SFA networks are
+// k-nearest-neighbour regression in the space of the slowest M features (sfa/knn_regressor.h),
+// alone and in a mean with the ridge prediction, and the choice `slowmark map` makes. The SFA networks are
 // the model's own (trained by `slowmark map`, which never showed them the held-out blocks);
 // only the regressor on top changes. For every variant: each landmark's held-out median (on
 // the mapping recording's held-out blocks, the regressor fitted on the other rows) and test
@@ -33,37 +34,6 @@ namespace {
 using namespace slowmark;
 namespace fs = std::filesystem;
 
-// Mean of the (x, y) of the k training rows nearest to each query row (Euclidean distance over
-// the first m columns), weighted by 1 / (distance + eps) when `weighted`.
-RowMatrix KnnPredict(const RowMatrix& train_f, const RowMatrix& train_y, const RowMatrix& query, int m, int k,
-                     bool weighted) {
-  const Eigen::MatrixXd b = train_f.leftCols(m);
-  const Eigen::VectorXd b2 = b.rowwise().squaredNorm();
-  RowMatrix out(query.rows(), 2);
-  std::vector<std::pair<double, long>> d(size_t(b.rows()));
-  const long chunk = 256;
-  for (long r0 = 0; r0 < query.rows(); r0 += chunk) {
-    const long n = std::min(chunk, query.rows() - r0);
-    const Eigen::MatrixXd a = query.middleRows(r0, n).leftCols(m);
-    const Eigen::MatrixXd dist = (-2.0 * a * b.transpose()).colwise() + a.rowwise().squaredNorm();
-    for (long i = 0; i < n; ++i) {
-      for (long j = 0; j < b.rows(); ++j) d[size_t(j)] = {std::max(0.0, dist(i, j) + b2(j)), j};
-      const int kk = int(std::min<long>(k, b.rows()));
-      std::nth_element(d.begin(), d.begin() + kk - 1, d.end());
-      double wsum = 0, x = 0, y = 0;
-      for (int q = 0; q < kk; ++q) {
-        const double w = weighted ? 1.0 / (std::sqrt(d[size_t(q)].first) + 1e-3) : 1.0;
-        x += w * train_y(d[size_t(q)].second, 0);
-        y += w * train_y(d[size_t(q)].second, 1);
-        wsum += w;
-      }
-      out(r0 + i, 0) = x / wsum;
-      out(r0 + i, 1) = y / wsum;
-    }
-  }
-  return out;
-}
-
 RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& frames) {
   std::map<long, const FrameRecord*> by_id;
   for (const auto& f : rec.frames) by_id[f.frame] = &f;
@@ -84,8 +54,8 @@ std::vector<DetectionRow> Detections(const Recording& rec, const LandmarkDetecto
 
 struct Variant {
   std::string name;
-  int m = 0, k = 0;  // k == 0: the model's ridge regressor choice
-  bool weighted = false;
+  enum Kind { kRidge, kKnn, kMean, kChosen } kind = kRidge;
+  sfa::KnnOptions knn;
 };
 
 struct Landmark {
@@ -96,20 +66,35 @@ struct Landmark {
   LandmarkSfaEstimator est;
 };
 
-// (held-out predictions, test predictions) of one variant.
+// (held-out predictions, test predictions) of one variant, clamped to the mapped area as the
+// estimator clamps.
 std::pair<RowMatrix, RowMatrix> Predictions(const Landmark& l, const Variant& v) {
   const RowMatrix train_f = SelectRows(l.map_f, l.mask, false), train_y = SelectRows(l.map_y, l.mask, false);
   const RowMatrix val_f = SelectRows(l.map_f, l.mask, true);
-  if (v.k == 0) {
+  RowMatrix val, pred;
+  if (v.kind == Variant::kKnn) {
+    val = sfa::FitKnn(train_f, train_y, v.knn).Predict(val_f);
+    pred = sfa::FitKnn(l.map_f, l.map_y, v.knn).Predict(l.test_f);
+  } else {
+    // kRidge: ridge alone; kMean: the mean with v.knn; kChosen: as `slowmark map` chooses.
+    const std::vector<sfa::KnnOptions> knn = v.kind == Variant::kRidge  ? std::vector<sfa::KnnOptions>{}
+                                             : v.kind == Variant::kMean ? std::vector<sfa::KnnOptions>{v.knn}
+                                                                        : LandmarkSfaOptions::DefaultKnn();
     EstimatorReport r;
-    const sfa::RidgeRegressor reg = FitAndValidate(l.map_f, l.map_y, l.mask, RegressionCandidates(), &r);
-    RowMatrix val = sfa::FitRidge(train_f, train_y, r.num_features, r.degree, r.lambda).Predict(val_f);
-    RowMatrix pred = reg.Predict(l.test_f);
-    l.est.bounds().Clamp(&val);  // as FitAndValidate and the estimator do
-    l.est.bounds().Clamp(&pred);
-    return {val, pred};
+    const PositionRegressor reg = FitAndValidate(l.map_f, l.map_y, l.mask, RegressionCandidates(), knn, &r);
+    PositionRegressor held_out(sfa::FitRidge(train_f, train_y, r.num_features, r.degree, r.lambda));
+    if (!reg.knn().empty()) {
+      sfa::KnnOptions o;
+      o.num_features = r.knn_features;
+      o.k = r.knn_k;
+      held_out = PositionRegressor(held_out.ridge(), sfa::FitKnn(train_f, train_y, o));
+    }
+    val = held_out.Predict(val_f);
+    pred = reg.Predict(l.test_f);
   }
-  return {KnnPredict(train_f, train_y, val_f, v.m, v.k, v.weighted), KnnPredict(l.map_f, l.map_y, l.test_f, v.m, v.k, v.weighted)};
+  l.est.bounds().Clamp(&val);
+  l.est.bounds().Clamp(&pred);
+  return {val, pred};
 }
 
 }  // namespace
@@ -151,11 +136,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "landmark %d: %ld mapping views, %ld test views\n", l.id, long(l.map_f.rows()), long(l.test_f.rows()));
     landmarks.push_back(std::move(l));
   }
-  std::vector<Variant> variants = {{"ridge (shipped choice)", 0, 0, false}};
-  for (int m : {4, 8, 12, 16})
-    for (int k : {5, 10, 20, 40})
-      for (bool w : {false, true})
-        variants.push_back({"knn m=" + std::to_string(m) + " k=" + std::to_string(k) + (w ? " weighted" : ""), m, k, w});
+  std::vector<Variant> variants = {{"ridge alone (the model's)", Variant::kRidge, {}},
+                                   {"chosen on the held-out blocks: ridge, or its mean with kNN (map's default)",
+                                    Variant::kChosen, {}}};
+  for (int m : {8, 12, 16})
+    for (int k : {3, 5, 10, 20}) {
+      sfa::KnnOptions o;
+      o.num_features = m;
+      o.k = k;
+      const std::string name = "knn m=" + std::to_string(m) + " k=" + std::to_string(k);
+      variants.push_back({name, Variant::kKnn, o});
+      variants.push_back({"mean of ridge and " + name, Variant::kMean, o});
+    }
   std::printf("| regressor | held-out medians (per landmark) | test medians | fused test median | fused mean |\n"
               "|---|---|---|---|---|\n");
   for (const Variant& v : variants) {

@@ -49,9 +49,37 @@ std::vector<RowMatrix> TrainingSequences(const RowMatrix& samples, const std::ve
   return out;
 }
 
-sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
-                                   const std::vector<bool>& mask, const std::vector<sfa::RegressionOptions>& candidates,
-                                   EstimatorReport* report) {
+RowMatrix PositionRegressor::Predict(const Eigen::Ref<const RowMatrix>& features) const {
+  if (knn_.empty()) return ridge_.Predict(features);
+  return 0.5 * (ridge_.Predict(features) + knn_.Predict(features));
+}
+
+void PositionRegressor::Write(sfa::ModelWriter& writer, nlohmann::json* meta) const {
+  (*meta)["regressor"] = ridge_.Write(writer, "regressor.");
+  if (!knn_.empty()) (*meta)["regressor_knn"] = knn_.Write(writer, "regressor_knn.");
+}
+
+PositionRegressor PositionRegressor::Read(const sfa::ModelReader& reader, const nlohmann::json& meta) {
+  sfa::RidgeRegressor ridge = sfa::RidgeRegressor::Read(reader, reader.Meta<nlohmann::json>(meta, "regressor"), "regressor.");
+  if (!meta.contains("regressor_knn")) return PositionRegressor(std::move(ridge));
+  return PositionRegressor(std::move(ridge),
+                           sfa::KnnRegressor::Read(reader, reader.Meta<nlohmann::json>(meta, "regressor_knn"), "regressor_knn."));
+}
+
+namespace {
+
+// Median and mean Euclidean error of predictions clamped to `area`.
+std::pair<double, double> HeldOutErrors(RowMatrix predicted, const RowMatrix& truth, const AreaBounds& area) {
+  area.Clamp(&predicted);
+  const Eigen::VectorXd err = sfa::RowErrors(predicted, truth);
+  return {sfa::Median(err), err.mean()};
+}
+
+}  // namespace
+
+PositionRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets, const std::vector<bool>& mask,
+                                 const std::vector<sfa::RegressionOptions>& candidates,
+                                 const std::vector<sfa::KnnOptions>& knn_candidates, EstimatorReport* report) {
   if (candidates.empty()) throw Error("FitAndValidate: no regression candidate");
   const RowMatrix train_x = SelectRows(features, mask, false), train_y = SelectRows(targets, mask, false);
   const RowMatrix val_x = SelectRows(features, mask, true), val_y = SelectRows(targets, mask, true);
@@ -60,25 +88,40 @@ sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& t
                 "(record longer, or the landmark is rarely detected)");
   const AreaBounds area = AreaBounds::Of(targets);
   bool first = true;
+  RowMatrix ridge_val;  // the kept ridge candidate's held-out predictions
   for (const sfa::RegressionOptions& candidate : candidates) {
     sfa::RegressionReport rr;
     const sfa::RidgeRegressor reg = sfa::TrainRegressor(train_x, train_y, candidate, &rr);
     RowMatrix val_pred = reg.Predict(val_x);
-    area.Clamp(&val_pred);
-    const Eigen::VectorXd val_err = sfa::RowErrors(val_pred, val_y);
-    const double median = sfa::Median(val_err);
+    const auto [median, mean] = HeldOutErrors(val_pred, val_y, area);
     if (!first && median >= report->validation_median) continue;
     first = false;
+    ridge_val = std::move(val_pred);
     report->train_samples = train_x.rows();
     report->validation_samples = val_x.rows();
     report->train_median = rr.train_median_error;
     report->validation_median = median;
-    report->validation_mean = val_err.mean();
+    report->validation_mean = mean;
     report->lambda = rr.lambda;
     report->num_features = candidate.num_features;
     report->degree = candidate.degree;
   }
-  return sfa::FitRidge(features, targets, report->num_features, report->degree, report->lambda);
+  report->knn_k = report->knn_features = 0;
+  const sfa::KnnOptions* kept_knn = nullptr;
+  for (const sfa::KnnOptions& knn : knn_candidates) {
+    if (knn.num_features > features.cols()) continue;
+    const RowMatrix mean_pred = 0.5 * (ridge_val + sfa::FitKnn(train_x, train_y, knn).Predict(val_x));
+    const auto [median, mean] = HeldOutErrors(mean_pred, val_y, area);
+    if (median >= report->validation_median) continue;
+    kept_knn = &knn;
+    report->validation_median = median;
+    report->validation_mean = mean;
+    report->knn_k = knn.k;
+    report->knn_features = knn.num_features;
+  }
+  sfa::RidgeRegressor ridge = sfa::FitRidge(features, targets, report->num_features, report->degree, report->lambda);
+  if (!kept_knn) return PositionRegressor(std::move(ridge));
+  return PositionRegressor(std::move(ridge), sfa::FitKnn(features, targets, *kept_knn));
 }
 
 }  // namespace slowmark

@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "sfa/knn_regressor.h"
 #include "sfa/regression.h"
 
 namespace slowmark {
@@ -22,6 +23,30 @@ struct EstimatorReport {
   int top_degree = 0;            // landmark SFA: the chosen expansion degree of the network's top layer (0: n/a)
   bool normalized_views = false; // landmark SFA: the views' brightness and contrast normalized
   double relit_validation_median = 0;  // landmark SFA: m, the held-out views under another light (RelitView)
+  int knn_k = 0;                 // the kNN regressor averaged in: neighbours (0: ridge alone)
+  int knn_features = 0;          // and slow features used
+};
+
+// The regressor of an SFA position estimator: the ridge regressor, or, when a kNN regressor is
+// present, the mean of the two predictions (the global cubic fit and the local neighbours err
+// in different places: on the demo garden the mean beat both, docs/results/sfa_tuning.md).
+class PositionRegressor {
+ public:
+  PositionRegressor() = default;
+  explicit PositionRegressor(sfa::RidgeRegressor ridge, sfa::KnnRegressor knn = {})
+      : ridge_(std::move(ridge)), knn_(std::move(knn)) {}
+  const sfa::RidgeRegressor& ridge() const { return ridge_; }
+  const sfa::KnnRegressor& knn() const { return knn_; }  // empty(): ridge alone
+  RowMatrix Predict(const Eigen::Ref<const RowMatrix>& features) const;
+  // Fields "regressor" (and "regressor_knn" when present) of `meta`, matrices under the
+  // prefixes "regressor." and "regressor_knn.". Models written before the kNN have no
+  // "regressor_knn" field and load as ridge alone.
+  void Write(sfa::ModelWriter& writer, nlohmann::json* meta) const;
+  static PositionRegressor Read(const sfa::ModelReader& reader, const nlohmann::json& meta);
+
+ private:
+  sfa::RidgeRegressor ridge_;
+  sfa::KnnRegressor knn_;
 };
 
 // The mapped area: the bounding box of the training targets grown by `margin` metres.
@@ -41,17 +66,21 @@ RowMatrix SelectRows(const RowMatrix& samples, const std::vector<bool>& mask, bo
 std::vector<RowMatrix> TrainingSequences(const RowMatrix& samples, const std::vector<long>& frames,
                                          const std::vector<bool>& validation_mask);
 
-// Fits each candidate on rows with mask == false (λ by cross-validation among them), keeps
-// the candidate with the smallest median error on rows with mask == true and reports that
-// error, then refits the kept candidate on all rows at its λ (the returned model; the
-// features' network never saw the held-out rows, the final regressor does). Choosing among a
-// few candidates on the held-out rows makes the reported error slightly optimistic; refitting
-// makes it slightly pessimistic. Candidates matter because the best expansion depends on the
-// amount of data: a cubic expansion of 16 slow features wins with thousands of views and
-// overfits with a hundred (docs/results/sfa_tuning.md). Throws Error when either side has too
-// few samples or there is no candidate.
-sfa::RidgeRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
-                                   const std::vector<bool>& validation_mask,
-                                   const std::vector<sfa::RegressionOptions>& candidates, EstimatorReport* report);
+// Fits each ridge candidate on rows with mask == false (λ by cross-validation among them), keeps
+// the candidate with the smallest median error on rows with mask == true, then tries the mean
+// of that ridge regressor and each kNN candidate (knn_candidates, possibly none) the same way
+// and keeps a kNN only if the mean beats the ridge regressor alone on the held-out rows. The
+// held-out median of what was kept is reported; the kept regressor is refitted on all rows
+// (the returned model; the features' network never saw the held-out rows, the final
+// regressor does). Choosing among a few candidates on the held-out rows makes the reported
+// error slightly optimistic; refitting makes it slightly pessimistic. Candidates matter
+// because the best expansion depends on the amount of data: a cubic expansion of 16 slow
+// features wins with thousands of views and overfits with a hundred
+// (docs/results/sfa_tuning.md). Throws Error when either side has too few samples or there is
+// no ridge candidate.
+PositionRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
+                                 const std::vector<bool>& validation_mask,
+                                 const std::vector<sfa::RegressionOptions>& candidates,
+                                 const std::vector<sfa::KnnOptions>& knn_candidates, EstimatorReport* report);
 
 }  // namespace slowmark

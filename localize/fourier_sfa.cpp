@@ -104,7 +104,8 @@ FourierSfaEstimator TrainFourierSfa(const RowMatrix& fourier, const std::vector<
     nodes.push_back(sfa::FitSfaNode(sequences, no));
     x = nodes.back().Apply(x);
   }
-  sfa::RidgeRegressor reg = FitAndValidate(x, targets, mask, options.regression, report);
+  // Ridge alone: the baseline keeps the paper's regression.
+  sfa::RidgeRegressor reg = FitAndValidate(x, targets, mask, options.regression, {}, report).ridge();
   FourierSfaEstimator est(options, std::move(nodes), std::move(reg));
   est.set_bounds(AreaBounds::Of(targets));
   return est;

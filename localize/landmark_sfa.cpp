@@ -32,17 +32,29 @@ std::vector<sfa::RegressionOptions> RegressionCandidates() {
 
 std::vector<sfa::RegressionOptions> LandmarkSfaOptions::DefaultRegressions() { return RegressionCandidates(); }
 
+std::vector<sfa::KnnOptions> LandmarkSfaOptions::DefaultKnn() {
+  std::vector<sfa::KnnOptions> out;
+  for (int k : {3, 5, 10}) {
+    sfa::KnnOptions o;
+    o.num_features = 16;
+    o.k = k;
+    out.push_back(o);
+  }
+  return out;
+}
+
 void LandmarkSfaOptions::Check() const {
   network.Check();
   if (regression.empty()) throw UsageError("LandmarkSfaOptions.regression: needs at least one candidate");
   for (const auto& r : regression) r.Check();
+  for (const auto& k : knn) k.Check();
   CheckOption(min_views >= 10, "LandmarkSfaOptions", "min_views", "must be >= 10", min_views);
   if (view_normalizations.empty()) throw UsageError("LandmarkSfaOptions.view_normalizations: needs at least one entry");
   for (int d : top_degrees) CheckOption(d >= 1 && d <= 3, "LandmarkSfaOptions", "top_degrees", "must be 1..3", d);
 }
 
 LandmarkSfaEstimator::LandmarkSfaEstimator(int landmark, double view_w, double view_h, sfa::HierarchicalNetwork network,
-                                           sfa::RidgeRegressor regressor)
+                                           PositionRegressor regressor)
     : landmark_(landmark), view_w_(view_w), view_h_(view_h), network_(std::move(network)), regressor_(std::move(regressor)) {}
 
 cv::Mat NormalizeView(const cv::Mat& view) {
@@ -85,7 +97,7 @@ std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream
 
 // The held-out views under another light (RelitView), through the network (after
 // NormalizeView when `normalize`) and the regressor: their median error, m.
-double RelitValidationMedian(const sfa::HierarchicalNetwork& network, const sfa::RidgeRegressor& reg,
+double RelitValidationMedian(const sfa::HierarchicalNetwork& network, const PositionRegressor& reg,
                              const std::vector<cv::Mat>& views, const RowMatrix& targets, const std::vector<bool>& mask,
                              bool normalize) {
   std::vector<cv::Mat> relit;
@@ -136,7 +148,7 @@ void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
   w.meta()["landmark"] = landmark_;
   w.meta()["view_box_px"] = {view_w_, view_h_};
   w.meta()["network"] = network_.Write(w, "network.");
-  w.meta()["regressor"] = regressor_.Write(w, "regressor.");
+  regressor_.Write(w, &w.meta());
   w.meta()["area_m"] = {bounds_.min_x, bounds_.min_y, bounds_.max_x, bounds_.max_y};
   w.meta()["normalize_views"] = normalize_views_;
   w.Save(dir);
@@ -150,7 +162,7 @@ LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir
     throw Error((dir / "model.json").string() + ": field 'view_box_px': expected [width, height] > 0");
   LandmarkSfaEstimator est(r.Meta<int>(r.meta(), "landmark"), box[0], box[1],
                            sfa::HierarchicalNetwork::Read(r, r.Meta<nlohmann::json>(r.meta(), "network"), "network."),
-                           sfa::RidgeRegressor::Read(r, r.Meta<nlohmann::json>(r.meta(), "regressor"), "regressor."));
+                           PositionRegressor::Read(r, r.meta()));
   est.set_bounds(ReadArea(r));
   // Absent in models written before the option (they never normalized).
   if (r.meta().contains("normalize_views")) est.set_normalize_views(r.Meta<bool>(r.meta(), "normalize_views"));
@@ -169,7 +181,7 @@ namespace {
 // One trained alternative: a network, its regressor and its validation report.
 struct NetworkChoice {
   sfa::HierarchicalNetwork network;
-  sfa::RidgeRegressor regressor;
+  PositionRegressor regressor;
   EstimatorReport report;
   bool normalize = false;
 };
@@ -212,9 +224,9 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
   }
   for (sfa::HierarchicalNetwork& network : networks) {
     EstimatorReport r;
-    sfa::RidgeRegressor reg = [&] {
+    PositionRegressor reg = [&] {
       try {
-        return FitAndValidate(network.Execute(views), targets, mask, options.regression, &r);
+        return FitAndValidate(network.Execute(views), targets, mask, options.regression, options.knn, &r);
       } catch (const Error& e) {
         throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
       }

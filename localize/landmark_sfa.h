@@ -16,6 +16,9 @@ namespace slowmark {
 struct LandmarkSfaOptions {
   sfa::HierarchyOptions network = DefaultNetwork();
   std::vector<sfa::RegressionOptions> regression = DefaultRegressions();  // candidates (estimator.h)
+  // kNN regressors tried in a mean with the kept ridge regressor (FitAndValidate), each kept
+  // only if it lowers the held-out median. Empty: ridge alone (the paper's regression).
+  std::vector<sfa::KnnOptions> knn = DefaultKnn();
   // Expansion degrees tried for the network's top layer (the layers below are trained once and
   // shared); which network is kept: see view_normalizations. The quadratic top layer (32 -> 560 dimensions) overfits a few thousand views: on
   // sim18 with oracle boxes a linear one halved the shed window's error and improved the gate's
@@ -43,6 +46,9 @@ struct LandmarkSfaOptions {
   // Candidates, the best on the held-out blocks is kept: all 16 slow features cubic, 16
   // quadratic, the slowest 8 quadratic; λ by cross-validation for each.
   static std::vector<sfa::RegressionOptions> DefaultRegressions();
+  // The 16 slowest features with 3, 5 or 10 neighbours (bench/regressor_variants on the
+  // demo garden and sim18: docs/results/sfa_tuning.md).
+  static std::vector<sfa::KnnOptions> DefaultKnn();
   // Both chosen with bench/landmark_sfa_tuning (views at the truth boxes, sim18, 6000 random
   // mapping frames, the 0.5 m test grid): test medians 1.00 / 0.95 / 2.55 m for the three
   // landmarks against 2.77 / 4.35 / 2.17 m with 8 quadratic features and noise 0.05
@@ -53,7 +59,7 @@ class LandmarkSfaEstimator {
  public:
   LandmarkSfaEstimator() = default;
   LandmarkSfaEstimator(int landmark, double view_w, double view_h, sfa::HierarchicalNetwork network,
-                       sfa::RidgeRegressor regressor);
+                       PositionRegressor regressor);
   int landmark() const { return landmark_; }
   double view_w() const { return view_w_; }
   double view_h() const { return view_h_; }
@@ -66,7 +72,7 @@ class LandmarkSfaEstimator {
   // The network's slow features of each view (after NormalizeView when the estimator
   // normalizes): the regressor's input, one row per view.
   RowMatrix Features(const std::vector<cv::Mat>& views, int threads = 0) const;
-  const sfa::RidgeRegressor& regressor() const { return regressor_; }
+  const PositionRegressor& regressor() const { return regressor_; }
 
   void Save(const std::filesystem::path& dir) const;  // model type "landmark_sfa_estimator"
   static LandmarkSfaEstimator Load(const std::filesystem::path& dir);
@@ -75,7 +81,7 @@ class LandmarkSfaEstimator {
   int landmark_ = 0;
   double view_w_ = 0, view_h_ = 0;  // crop box of the views, px
   sfa::HierarchicalNetwork network_;
-  sfa::RidgeRegressor regressor_;
+  PositionRegressor regressor_;
   AreaBounds bounds_;  // predictions are clamped to the mapped area
   bool normalize_views_ = false;  // NormalizeView before the network
  public:

@@ -58,6 +58,8 @@ void WriteManifest(const fs::path& dir, const ModelManifest& m) {
       x["top_degree"] = e.report.top_degree;
       x["normalized_views"] = e.report.normalized_views;
       x["relit_validation_median_m"] = e.report.relit_validation_median;
+      x["knn_k"] = e.report.knn_k;  // 0: ridge alone
+      x["knn_features"] = e.report.knn_features;
     }
     j["estimators"].push_back(x);
   }
@@ -101,6 +103,8 @@ ModelManifest ReadManifest(const fs::path& dir) {
     if (e.contains("normalized_views")) x.report.normalized_views = Field<bool>(e, "normalized_views", file);
     if (e.contains("relit_validation_median_m"))
       x.report.relit_validation_median = Field<double>(e, "relit_validation_median_m", file);
+    if (e.contains("knn_k")) x.report.knn_k = Field<int>(e, "knn_k", file);
+    if (e.contains("knn_features")) x.report.knn_features = Field<int>(e, "knn_features", file);
     m.estimators.push_back(x);
   }
   const nlohmann::json files = Field<nlohmann::json>(j, "files", file);

@@ -5,6 +5,7 @@ slowmark_add_library(sfa
     expansion.cpp
     fourier.cpp
     hierarchy.cpp
+    knn_regressor.cpp
     linear_sfa.cpp
     model_io.cpp
     parallel.cpp

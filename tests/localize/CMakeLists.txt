@@ -1,6 +1,7 @@
 slowmark_add_test(slowmark_localize_tests
   SOURCES
     estimates_test.cpp
+    estimator_test.cpp
     fusion_test.cpp
     scaling_test.cpp
     sequences_test.cpp

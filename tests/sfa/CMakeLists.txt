@@ -4,6 +4,7 @@ slowmark_add_test(slowmark_sfa_tests
     expansion_test.cpp
     fourier_test.cpp
     hierarchy_test.cpp
+    knn_regressor_test.cpp
     linear_sfa_test.cpp
     mdp_agreement_test.cpp
     model_io_test.cpp
