@@ -47,7 +47,8 @@ struct LandmarkSfaOptions {
   // quadratic, the slowest 8 quadratic; λ by cross-validation for each.
   static std::vector<sfa::RegressionOptions> DefaultRegressions();
   // The 16 slowest features with 3, 5 or 10 neighbours (bench/regressor_variants on the
-  // demo garden and sim18: docs/results/sfa_tuning.md).
+  // demo garden: docs/results/sfa_tuning.md; on sim18's Table 1 the landmarks kept k = 3, 3
+  // and 10: docs/results/localize_table1.md).
   static std::vector<sfa::KnnOptions> DefaultKnn();
   // Both chosen with bench/landmark_sfa_tuning (views at the truth boxes, sim18, 6000 random
   // mapping frames, the 0.5 m test grid): test medians 1.00 / 0.95 / 2.55 m for the three
