@@ -27,10 +27,12 @@
 #include "localize/landmark_sfa.h"
 #include "localize/sequences.h"
 #include "sfa/regression.h"
+#include "bench/weighted_fusion.h"
 
 namespace {
 
 using namespace slowmark;
+using bench::TargetsOf;
 
 struct Config {
   std::string name;
@@ -115,14 +117,6 @@ std::vector<ViewStream> Streams(const Recording& rec, const std::vector<Detectio
   return out;
 }
 
-RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& frames) {
-  std::map<long, const FrameRecord*> by_id;
-  for (const auto& f : rec.frames) by_id[f.frame] = &f;
-  RowMatrix t(long(frames.size()), 2);
-  for (size_t i = 0; i < frames.size(); ++i) t.row(long(i)) << by_id.at(frames[i])->truth->x, by_id.at(frames[i])->truth->y;
-  return t;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -149,7 +143,7 @@ int main(int argc, char** argv) {
   std::printf("\n\n| configuration | landmark | validation median | test median | test mean | top degree |\n"
               "|---|---|---|---|---|---|\n");
   for (const Config& c : Configs(set)) {
-    std::map<long, std::pair<Eigen::Vector2d, double>> fused;  // frame -> (weighted sum, weight sum)
+    bench::WeightedFusion fused;
     for (size_t i = 0; i < train.size(); ++i) {
       const ViewStream& s = train[i];
       const std::vector<bool> mask =
@@ -163,23 +157,10 @@ int main(int argc, char** argv) {
                   report.validation_median, sfa::Median(err), err.mean(), report.top_degree,
                   report.normalized_views ? ", normalized" : "");
       std::fflush(stdout);
-      const double w = 1.0 / std::max(report.validation_median, 1e-3);
-      for (size_t k = 0; k < eval[i].frames.size(); ++k) {
-        auto it = fused.try_emplace(eval[i].frames[k], Eigen::Vector2d::Zero(), 0.0).first;
-        auto& f = it->second;
-        f.first += w * Eigen::Vector2d(pred(long(k), 0), pred(long(k), 1));
-        f.second += w;
-      }
+      fused.Add(eval[i].frames, pred, report.validation_median);
     }
-    std::vector<long> frames;
-    for (const auto& kv : fused) frames.push_back(kv.first);
-    const RowMatrix truth = TargetsOf(test, frames);
-    Eigen::VectorXd err(long(frames.size()));
-    for (size_t k = 0; k < frames.size(); ++k) {
-      const auto& f = fused[frames[k]];
-      err(long(k)) = (f.first / f.second - Eigen::Vector2d(truth(long(k), 0), truth(long(k), 1))).norm();
-    }
-    std::printf("| %s | fused (%zu of %zu frames) | | %.2f m | %.2f m | |\n", c.name.c_str(), frames.size(),
+    const Eigen::VectorXd err = fused.Errors(test);
+    std::printf("| %s | fused (%zu of %zu frames) | | %.2f m | %.2f m | |\n", c.name.c_str(), size_t(err.size()),
                 test.frames.size(), sfa::Median(err), err.mean());
   }
   return 0;

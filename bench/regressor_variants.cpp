@@ -28,19 +28,13 @@
 #include "localize/localization_model.h"
 #include "localize/sequences.h"
 #include "sfa/regression.h"
+#include "bench/weighted_fusion.h"
 
 namespace {
 
 using namespace slowmark;
+using bench::TargetsOf;
 namespace fs = std::filesystem;
-
-RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& frames) {
-  std::map<long, const FrameRecord*> by_id;
-  for (const auto& f : rec.frames) by_id[f.frame] = &f;
-  RowMatrix t(long(frames.size()), 2);
-  for (size_t i = 0; i < frames.size(); ++i) t.row(long(i)) << by_id.at(frames[i])->truth->x, by_id.at(frames[i])->truth->y;
-  return t;
-}
 
 std::vector<DetectionRow> Detections(const Recording& rec, const LandmarkDetector& detector, const fs::path& cache,
                                      const char* given) {
@@ -151,7 +145,7 @@ int main(int argc, char** argv) {
   std::printf("| regressor | held-out medians (per landmark) | test medians | fused test median | fused mean |\n"
               "|---|---|---|---|---|\n");
   for (const Variant& v : variants) {
-    std::map<long, std::pair<Eigen::Vector2d, double>> fused;
+    bench::WeightedFusion fused;
     std::string held, tested;
     for (const Landmark& l : landmarks) {
       if (l.map_f.rows() == 0 || l.test_f.rows() == 0) continue;
@@ -162,21 +156,9 @@ int main(int argc, char** argv) {
       held += buf;
       std::snprintf(buf, sizeof buf, "%s%.2f", tested.empty() ? "" : " / ", sfa::Median(sfa::RowErrors(pred, l.test_y)));
       tested += buf;
-      const double w = 1.0 / std::max(val_median, 1e-3);
-      for (size_t i = 0; i < l.test_frames.size(); ++i) {
-        auto& f = fused.try_emplace(l.test_frames[i], Eigen::Vector2d::Zero(), 0.0).first->second;
-        f.first += w * Eigen::Vector2d(pred(long(i), 0), pred(long(i), 1));
-        f.second += w;
-      }
+      fused.Add(l.test_frames, pred, val_median);
     }
-    std::vector<long> frames;
-    for (const auto& kv : fused) frames.push_back(kv.first);
-    const RowMatrix truth = TargetsOf(test, frames);
-    Eigen::VectorXd err(long(frames.size()));
-    for (size_t i = 0; i < frames.size(); ++i) {
-      const auto& f = fused[frames[i]];
-      err(long(i)) = (f.first / f.second - Eigen::Vector2d(truth(long(i), 0), truth(long(i), 1))).norm();
-    }
+    const Eigen::VectorXd err = fused.Errors(test);
     std::printf("| %s | %s m | %s m | %.3f m | %.2f m |\n", v.name.c_str(), held.c_str(), tested.c_str(),
                 sfa::Median(err), err.mean());
     std::fflush(stdout);
