@@ -191,16 +191,21 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
   }
 }
 
-// The stretches searched at `scale`: 1, and the others at every stretch_scale_every-th
-// scale of the pyramid's grid (min_level_scale · scale_step^i).
+// Which stretches a pyramid has: every one of the options (training: positives, mining) or
+// only those up to max_search_stretch (detection and calibration).
+enum class LevelSet { kTraining, kSearch };
+
+// The stretches at `scale`: 1, and the others at every stretch_scale_every-th scale of the
+// pyramid's grid (min_level_scale · scale_step^i).
 // A stretch k is also skipped where its cells would be narrower than min_stretched_cell
 // original px (finer than the image resolves).
-std::vector<double> StretchesAt(double scale, const DetectorOptions& o) {
+std::vector<double> StretchesAt(double scale, const DetectorOptions& o, LevelSet set) {
   const long i = std::lround(std::log(scale / o.min_level_scale) / std::log(o.scale_step));
   std::vector<double> out = {1.0};
   if (i % o.stretch_scale_every != 0) return out;
   for (double k : o.stretch)
-    if (k > 1 && o.cell * scale / k >= o.min_stretched_cell) out.push_back(k);
+    if (k > 1 && o.cell * scale / k >= o.min_stretched_cell && (set == LevelSet::kTraining || k <= o.max_search_stretch))
+      out.push_back(k);
   return out;
 }
 
@@ -303,7 +308,7 @@ struct Pyramid {
 // One level per scale that some model uses, covering the union of the models' row bands.
 // Fills `p`, reusing its buffers (no fresh pages per frame when p is kept between frames).
 void MakePyramid(const cv::Mat& image, const std::vector<double>& scales, const DetectorOptions& o, bool wrap,
-                 const std::vector<const LandmarkModel*>& models, Pyramid& p) {
+                 const std::vector<const LandmarkModel*>& models, LevelSet set, Pyramid& p) {
   int max_tw = 1;
   for (const LandmarkModel* m : models) max_tw = std::max(max_tw, m->cells_w);
   std::vector<std::pair<double, std::pair<int, int>>> wanted;
@@ -320,11 +325,11 @@ void MakePyramid(const cv::Mat& image, const std::vector<double>& scales, const 
     if (y1 > y0) wanted.push_back({s, {y0, y1}});
   }
   std::vector<size_t> first(wanted.size() + 1, 0);
-  for (size_t k = 0; k < wanted.size(); ++k) first[k + 1] = first[k] + StretchesAt(wanted[k].first, o).size();
+  for (size_t k = 0; k < wanted.size(); ++k) first[k + 1] = first[k] + StretchesAt(wanted[k].first, o, set).size();
   p.levels.resize(first.back());
   cv::parallel_for_(cv::Range(0, int(wanted.size())), [&](const cv::Range& range) {
     for (int k = range.start; k < range.end; ++k)
-      MakeLevels(image, wanted[size_t(k)].first, StretchesAt(wanted[size_t(k)].first, o), o, wrap, max_tw,
+      MakeLevels(image, wanted[size_t(k)].first, StretchesAt(wanted[size_t(k)].first, o, set), o, wrap, max_tw,
                  &p.levels[first[size_t(k)]], wanted[size_t(k)].second.first, wanted[size_t(k)].second.second);
   });
 }
@@ -372,6 +377,7 @@ void DetectorOptions::Check() const {
   for (size_t i = 1; i < stretch.size(); ++i)
     CheckOption(stretch[i] > stretch[i - 1] && stretch[i] <= 8, "DetectorOptions", "stretch",
                 "must increase, each <= 8", stretch[i]);
+  CheckOption(max_search_stretch >= 1, "DetectorOptions", "max_search_stretch", "must be >= 1", max_search_stretch);
   CheckOption(max_positive_frames >= 5, "DetectorOptions", "max_positive_frames", "must be >= 5", max_positive_frames);
   CheckOption(random_negatives >= 1, "DetectorOptions", "random_negatives", "must be >= 1", random_negatives);
   CheckOption(hard_rounds >= 0, "DetectorOptions", "hard_rounds", "must be >= 0", hard_rounds);
@@ -412,7 +418,7 @@ std::vector<LandmarkDetection> LandmarkDetector::DetectBest(const cv::Mat& image
   std::vector<const LandmarkModel*> models;
   for (const LandmarkModel& m : models_) models.push_back(&m);
   thread_local Pyramid pyramid;
-  MakePyramid(image, LevelScales(), options_, wrap, models, pyramid);
+  MakePyramid(image, LevelScales(), options_, wrap, models, LevelSet::kSearch, pyramid);
   std::vector<LandmarkDetection> out;
   for (const LandmarkModel& m : models_) {
     const Best best = BestWindow(m, pyramid, options_, pano_width, image.rows);
@@ -443,6 +449,7 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"stretch", o.stretch},
           {"stretch_scale_every", o.stretch_scale_every},
           {"min_stretched_cell", o.min_stretched_cell},
+          {"max_search_stretch", o.max_search_stretch},
           {"max_positive_frames", o.max_positive_frames},
           {"random_negatives", o.random_negatives},
           {"hard_rounds", o.hard_rounds},
@@ -484,6 +491,8 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.stretch = j.contains("stretch") ? JsonGet<std::vector<double>>(j, "stretch", where) : std::vector<double>{1.0};
   o.stretch_scale_every = j.contains("stretch_scale_every") ? JsonGet<int>(j, "stretch_scale_every", where) : 1;
   o.min_stretched_cell = j.contains("min_stretched_cell") ? JsonGet<double>(j, "min_stretched_cell", where) : 1.0;
+  // Models before max_search_stretch searched every stretch they were trained with.
+  o.max_search_stretch = j.contains("max_search_stretch") ? JsonGet<double>(j, "max_search_stretch", where) : 8.0;
   o.max_positive_frames = JsonGet<int>(j, "max_positive_frames", where);
   o.random_negatives = JsonGet<int>(j, "random_negatives", where);
   o.hard_rounds = JsonGet<int>(j, "hard_rounds", where);
@@ -657,9 +666,9 @@ class ModelTrainer {
  private:
   std::vector<double> Scales(double image_height) const { return ScalesFor({m_}, o_, int(image_height)); }
 
-  Pyramid PyramidOf(const cv::Mat& image) const {
+  Pyramid PyramidOf(const cv::Mat& image, LevelSet set = LevelSet::kTraining) const {
     Pyramid p;
-    MakePyramid(image, Scales(image.rows), o_, wrap_, {&m_}, p);
+    MakePyramid(image, Scales(image.rows), o_, wrap_, {&m_}, set, p);
     return p;
   }
 
@@ -668,7 +677,7 @@ class ModelTrainer {
   double ScaleFor(double h, int image_rows, double k) const {
     double best = 0, best_err = 1e30;
     for (double s : Scales(image_rows)) {
-      const auto ks = StretchesAt(s, o_);
+      const auto ks = StretchesAt(s, o_, LevelSet::kTraining);
       if (std::find(ks.begin(), ks.end(), k) == ks.end()) continue;
       const double err = std::abs(std::log(m_.cells_h * o_.cell * s / h));
       if (err < best_err) {
@@ -868,7 +877,7 @@ class ModelTrainer {
     ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
       const auto& [index, box] = frames[size_t(k)];
       const cv::Mat image = rec_.LoadImage(index);
-      const Pyramid p = PyramidOf(image);
+      const Pyramid p = PyramidOf(image, LevelSet::kSearch);
       const Best best = BestWindow(m_, p, o_, pano_width_, image.rows);
       const Best wrong = BestWindow(m_, p, o_, pano_width_, image.rows, &box);
       best_score[size_t(k)] = best.score;

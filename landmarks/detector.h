@@ -18,6 +18,11 @@
 // Levels below scale 1 use half-side cells on a smaller resize (never an upsampled image at
 // scale >= 0.5). Stretched levels (`stretch` k > 1): cells k times narrower than high, so a
 // box k times narrower than the template (an oblique view) is found with its narrow width.
+// Stretches above max_search_stretch (default: 5.6 of {1, 1.8, 3.2, 5.6}) take part in training
+// only: a label that narrow gets its positive at that stretch (or none where the level would
+// be too fine) instead of a window mostly of background at 3.2, the frame compressed by it
+// gives extra positives, and mining scans those levels too. Searching them costs ~25 % more
+// time for ~1 point of recall on edge-on doors (docs/results/landmarks.md, session 8).
 //
 // Training, per landmark: labelled frames are split into training and validation frames
 // (every k-th). Positives are the windows of the pyramid level and position closest to each
@@ -65,9 +70,11 @@ struct DetectorOptions {
   double min_level_scale = 0.5;       // smallest level scale (a cell covers cell · scale px; below 1 half-side
                                       // cells on a smaller resize, below 0.5 the image is upsampled)
   std::vector<double> augment_scales = {0.3, 0.45, 0.65};  // extra positives from the frame scaled by these (< 1)
-  std::vector<double> stretch = {1, 1.8, 3.2};  // horizontal stretches searched (>= 1, first 1): boxes this many times
-                                                // narrower than the template (oblique views); positives also from
-                                                // the frame compressed horizontally by each
+  std::vector<double> stretch = {1, 1.8, 3.2, 5.6};  // horizontal stretches (>= 1, first 1): boxes this many
+                                                     // times narrower than the template (oblique views); positives
+                                                     // also from the frame compressed horizontally by each
+  double max_search_stretch = 3.2;    // stretches above this shape training only (positives' level, compressed
+                                      // copies, mined negatives) and are not searched at detection (speed)
   int stretch_scale_every = 2;        // stretches > 1 only at every n-th pyramid scale (speed)
   double min_stretched_cell = 1.0;    // px: no stretch whose cells would be narrower than this (original px)
   bool row_prior = true;              // search only rows where a box of that height occurs (fixed camera height)
@@ -76,7 +83,7 @@ struct DetectorOptions {
   double prior_tolerance_fraction = 0.3;  // plus this × the box height
   int max_positive_frames = 300;      // labelled frames used per landmark (evenly subsampled)
   int random_negatives = 8;           // random negatives per training frame
-  int hard_rounds = 2;                // hard negative mining rounds
+  int hard_rounds = 4;                // hard negative mining rounds
   int hard_per_frame = 6;             // hard negatives added per scanned frame and round
   int mining_frames = 150;            // training frames scanned per round
   double negative_iou = 0.3;          // windows below this IoU with the label are negatives

@@ -265,6 +265,10 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--landmarks", t->landmarks, "landmarks.json (for names)");
   train->add_option("--out", t->out, "Detector folder to write")->required();
   train->add_option("--hard-rounds", t->options.hard_rounds, "Hard negative mining rounds")->capture_default_str();
+  train->add_option("--mining-frames", t->options.mining_frames, "Training frames scanned per mining round")
+      ->capture_default_str();
+  train->add_option("--hard-per-frame", t->options.hard_per_frame, "Hard negatives added per scanned frame and round")
+      ->capture_default_str();
   train->add_option("--cell", t->options.cell, "HOG cell, px")->capture_default_str();
   train->add_option("--template-cells", t->options.template_cells, "Template area, cells")->capture_default_str();
   train->add_option("--svm-c", t->options.svm.c, "SVM C")->capture_default_str();
@@ -275,6 +279,9 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--stretch", t->options.stretch,
                     "Horizontal stretches searched, first 1 (oblique views; '--stretch 1' is about twice as fast)")
       ->delimiter(',')
+      ->capture_default_str();
+  train->add_option("--max-search-stretch", t->options.max_search_stretch,
+                    "Stretches above this shape training only and are not searched (speed)")
       ->capture_default_str();
   train->add_option("--stretch-every", t->options.stretch_scale_every,
                     "Stretches > 1 only at every n-th pyramid scale (larger: faster, coarser in scale)")

@@ -7,6 +7,8 @@
 #include <cstring>
 #include <random>
 
+#include <nlohmann/json.hpp>
+
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "landmarks/hog.h"
@@ -215,6 +217,11 @@ TEST_F(DetectorTest, StretchedLevelsFindNarrowViews) {
   plain.stretch = {1};
   EXPECT_GE(found_narrow(stretched), 12);
   EXPECT_EQ(found_narrow(plain), 0);
+  // A stretch above max_search_stretch shapes training only: detection never builds its
+  // levels, so the narrow view is missed again.
+  DetectorOptions training_only = stretched;
+  training_only.max_search_stretch = 1;
+  EXPECT_EQ(found_narrow(training_only), 0);
 }
 
 TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
@@ -233,6 +240,12 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(a[0].score, b[0].score);
   EXPECT_EQ(a[0].box.x, b[0].box.x);
   EXPECT_EQ(back.model(3).threshold, det.model(3).threshold);
+  EXPECT_EQ(back.options().max_search_stretch, o.max_search_stretch);
+  // A model written before max_search_stretch existed searched every stretch it had.
+  nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
+  j["options"].erase("max_search_stretch");
+  WriteFileAtomic(root_ / "det" / "model.json", j.dump());
+  EXPECT_EQ(LandmarkDetector::Load(root_ / "det").options().max_search_stretch, 8.0);
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;
