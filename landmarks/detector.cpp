@@ -378,6 +378,7 @@ void DetectorOptions::Check() const {
     CheckOption(stretch[i] > stretch[i - 1] && stretch[i] <= 8, "DetectorOptions", "stretch",
                 "must increase, each <= 8", stretch[i]);
   CheckOption(max_search_stretch >= 1, "DetectorOptions", "max_search_stretch", "must be >= 1", max_search_stretch);
+  CheckOption(calibration_frames >= 0, "DetectorOptions", "calibration_frames", "must be >= 0", calibration_frames);
   CheckOption(max_positive_frames >= 5, "DetectorOptions", "max_positive_frames", "must be >= 5", max_positive_frames);
   CheckOption(random_negatives >= 1, "DetectorOptions", "random_negatives", "must be >= 1", random_negatives);
   CheckOption(hard_rounds >= 0, "DetectorOptions", "hard_rounds", "must be >= 0", hard_rounds);
@@ -458,6 +459,7 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"negative_iou", o.negative_iou},
           {"validation_every", o.validation_every},
           {"threshold_quantile", o.threshold_quantile},
+          {"calibration_frames", o.calibration_frames},
           {"row_prior", o.row_prior},
           {"colour", o.colour},
           {"prior_min_tolerance", o.prior_min_tolerance},
@@ -501,6 +503,8 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.negative_iou = JsonGet<double>(j, "negative_iou", where);
   o.validation_every = JsonGet<int>(j, "validation_every", where);
   o.threshold_quantile = JsonGet<double>(j, "threshold_quantile", where);
+  // Models before calibration_frames were calibrated on the held-out validation frames alone.
+  o.calibration_frames = j.contains("calibration_frames") ? JsonGet<int>(j, "calibration_frames", where) : 0;
   o.row_prior = JsonGet<bool>(j, "row_prior", where);
   o.colour = JsonGet<bool>(j, "colour", where);
   o.prior_min_tolerance = JsonGet<double>(j, "prior_min_tolerance", where);
@@ -643,8 +647,11 @@ struct TrainSet {
 
 class ModelTrainer {
  public:
-  ModelTrainer(const Recording& rec, const DetectorOptions& o, LandmarkModel model, std::vector<std::pair<size_t, Box>> frames)
-      : rec_(rec), o_(o), m_(std::move(model)), frames_(std::move(frames)) {
+  // frames: the labelled frames to train on and hold out from (every validation_every-th);
+  // more_held_out: further labelled frames, only for calibrating the threshold.
+  ModelTrainer(const Recording& rec, const DetectorOptions& o, LandmarkModel model, std::vector<std::pair<size_t, Box>> frames,
+               std::vector<std::pair<size_t, Box>> more_held_out)
+      : rec_(rec), o_(o), m_(std::move(model)), frames_(std::move(frames)), more_held_out_(std::move(more_held_out)) {
     wrap_ = rec.info.camera.type == CameraModelType::kPanorama;
     pano_width_ = wrap_ ? rec.info.camera.width : 0.0;
     dims_ = m_.cells_w * m_.cells_h * CellDims(o_);
@@ -870,7 +877,8 @@ class ModelTrainer {
   }
 
   void Calibrate() {
-    const std::vector<std::pair<size_t, Box>>& frames = validation_.empty() ? train_ : validation_;
+    std::vector<std::pair<size_t, Box>> frames = validation_.empty() ? train_ : validation_;
+    frames.insert(frames.end(), more_held_out_.begin(), more_held_out_.end());
     std::vector<double> best_score(frames.size()), false_score(frames.size());
     std::vector<char> correct(frames.size());
     Progress progress("train landmark " + std::to_string(m_.id) + ": calibration", long(frames.size()), ProgressFor());
@@ -909,7 +917,7 @@ class ModelTrainer {
   const Recording& rec_;
   const DetectorOptions& o_;
   LandmarkModel m_;
-  std::vector<std::pair<size_t, Box>> frames_, train_, validation_;
+  std::vector<std::pair<size_t, Box>> frames_, more_held_out_, train_, validation_;
   bool wrap_ = false;
   double pano_width_ = 0;
   int dims_ = 0;
@@ -941,6 +949,18 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
   }
   TrainReport r;
   std::vector<LandmarkModel> models;
+  // Labelled frames not taken for training, evenly spread, that bring the calibration set
+  // (with the held-out validation frames of the n taken) up to calibration_frames.
+  auto MoreHeldOut = [](const std::vector<std::pair<size_t, Box>>& frames, const std::vector<char>& taken, size_t n,
+                        const DetectorOptions& o) {
+    std::vector<std::pair<size_t, Box>> rest, out;
+    for (size_t k = 0; k < frames.size(); ++k)
+      if (!taken[k]) rest.push_back(frames[k]);
+    const size_t held = n / size_t(o.validation_every);
+    const size_t want = std::min(rest.size(), size_t(std::max(0, o.calibration_frames - int(held))));
+    for (size_t k = 0; k < want; ++k) out.push_back(rest[k * rest.size() / want]);
+    return out;
+  };
   for (auto& [id, frames] : by_landmark) {
     if (frames.size() < 5)
       throw Error("train: landmark " + std::to_string(id) + " has only " + std::to_string(frames.size()) +
@@ -965,8 +985,12 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
     // Evenly subsample the labelled frames.
     std::vector<std::pair<size_t, Box>> used;
     const size_t n = std::min(frames.size(), size_t(options.max_positive_frames));
-    for (size_t k = 0; k < n; ++k) used.push_back(frames[k * frames.size() / n]);
-    ModelTrainer trainer(recording, options, m, used);
+    std::vector<char> taken(frames.size(), 0);
+    for (size_t k = 0; k < n; ++k) {
+      used.push_back(frames[k * frames.size() / n]);
+      taken[k * frames.size() / n] = 1;
+    }
+    ModelTrainer trainer(recording, options, m, used, MoreHeldOut(frames, taken, n, options));
     models.push_back(trainer.Train());
     r.landmarks.push_back(id);
     r.train_frames.push_back(long(used.size() - used.size() / size_t(options.validation_every)));

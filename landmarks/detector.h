@@ -32,10 +32,12 @@
 // negative_iou against the label; then `hard_rounds` rounds each scan training frames, add
 // the highest-scoring windows that miss the label, and retrain. Negatives are only taken in
 // frames where the label is known: other frames may show the landmark without a label.
-// Calibration: on the validation frames, the per-frame best score among windows that miss
-// the label estimates the best score in a frame where the landmark cannot be found; the
-// threshold is its `threshold_quantile` quantile, so about (1 − quantile) of such frames give
-// a false detection. Validation recall and precision at that threshold go in the model.
+// Calibration: on the validation frames (the held-out ones, plus labelled frames not taken for
+// training up to calibration_frames in all), searched as detection searches them, the per-frame
+// best score among windows that miss the label estimates the best score in a frame where the
+// landmark cannot be found; the threshold is its `threshold_quantile` quantile, so about
+// (1 − quantile) of such frames give a false detection. Validation recall and precision at that
+// threshold go in the model.
 //
 // Model folder (DESIGN.md §4): model.json (format "slowmark-landmark-detector", version 2,
 // the options, per landmark its template, threshold, box sizes, row prior, validation figures, and the
@@ -89,6 +91,8 @@ struct DetectorOptions {
   double negative_iou = 0.3;          // windows below this IoU with the label are negatives
   int validation_every = 5;           // every k-th labelled frame is held out for calibration
   double threshold_quantile = 0.99;   // of the validation frames' best false-window score
+  int calibration_frames = 300;       // calibration set: the validation frames plus labelled frames not
+                                      // taken for training (evenly spread), up to this many in all
   LinearSvmOptions svm;               // the SVM solver
   std::uint64_t random_seed = 1;      // negative sampling
   int threads = 0;                    // worker threads (0 = all hardware threads)

@@ -275,6 +275,9 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--quantile", t->options.threshold_quantile,
                     "Threshold = this quantile of the validation frames' best false-window score")
       ->capture_default_str();
+  train->add_option("--calibration-frames", t->options.calibration_frames,
+                    "Held-out labelled frames the threshold is calibrated on (0: the validation frames alone)")
+      ->capture_default_str();
   train->add_option("--seed", t->options.random_seed, "Random seed (negative sampling)")->capture_default_str();
   train->add_option("--stretch", t->options.stretch,
                     "Horizontal stretches searched, first 1 (oblique views; '--stretch 1' is about twice as fast)")

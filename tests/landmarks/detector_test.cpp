@@ -224,6 +224,26 @@ TEST_F(DetectorTest, StretchedLevelsFindNarrowViews) {
   EXPECT_EQ(found_narrow(training_only), 0);
 }
 
+// The threshold is calibrated on the held-out frames of those trained on plus labelled
+// frames left out of training, up to calibration_frames in all.
+TEST_F(DetectorTest, CalibratesOnLabelledFramesLeftOutOfTraining) {
+  SyntheticScene s;
+  s.frames = 30;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "rec", s, true, 4);
+  const std::vector<LabelRow> labels = testing::SyntheticLabels(s);
+  DetectorOptions o = Options();
+  o.hard_rounds = 0;
+  o.max_positive_frames = 10;  // 8 trained on, 2 held out
+  o.calibration_frames = 0;
+  EXPECT_EQ(TrainDetector(rec, labels, {}, o).models()[0].validation_frames, 2);
+  o.calibration_frames = 12;
+  EXPECT_EQ(TrainDetector(rec, labels, {}, o).models()[0].validation_frames, 12);
+  o.calibration_frames = 100;  // only 20 labelled frames are left out of training
+  const LandmarkDetector det = TrainDetector(rec, labels, {}, o);
+  EXPECT_EQ(det.models()[0].validation_frames, 22);
+  EXPECT_GT(det.models()[0].validation_recall, 0.7);
+}
+
 TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   SyntheticScene s;
   s.frames = 12;
