@@ -929,6 +929,19 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Labelled frames not taken for training (taken[k] = 0), evenly spread, that bring the
+// calibration set (with the held-out validation frames of the n taken) up to calibration_frames.
+std::vector<std::pair<size_t, Box>> MoreHeldOut(const std::vector<std::pair<size_t, Box>>& frames,
+                                                const std::vector<char>& taken, size_t n, const DetectorOptions& o) {
+  std::vector<std::pair<size_t, Box>> rest, out;
+  for (size_t k = 0; k < frames.size(); ++k)
+    if (!taken[k]) rest.push_back(frames[k]);
+  const size_t held = n / size_t(o.validation_every);
+  const size_t want = std::min(rest.size(), size_t(std::max(0, o.calibration_frames - int(held))));
+  for (size_t k = 0; k < want; ++k) out.push_back(rest[k * rest.size() / want]);
+  return out;
+}
+
 }  // namespace
 
 LandmarkDetector TrainDetector(const Recording& recording, const std::vector<LabelRow>& labels,
@@ -949,18 +962,6 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
   }
   TrainReport r;
   std::vector<LandmarkModel> models;
-  // Labelled frames not taken for training, evenly spread, that bring the calibration set
-  // (with the held-out validation frames of the n taken) up to calibration_frames.
-  auto MoreHeldOut = [](const std::vector<std::pair<size_t, Box>>& frames, const std::vector<char>& taken, size_t n,
-                        const DetectorOptions& o) {
-    std::vector<std::pair<size_t, Box>> rest, out;
-    for (size_t k = 0; k < frames.size(); ++k)
-      if (!taken[k]) rest.push_back(frames[k]);
-    const size_t held = n / size_t(o.validation_every);
-    const size_t want = std::min(rest.size(), size_t(std::max(0, o.calibration_frames - int(held))));
-    for (size_t k = 0; k < want; ++k) out.push_back(rest[k * rest.size() / want]);
-    return out;
-  };
   for (auto& [id, frames] : by_landmark) {
     if (frames.size() < 5)
       throw Error("train: landmark " + std::to_string(id) + " has only " + std::to_string(frames.size()) +
