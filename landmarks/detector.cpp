@@ -713,7 +713,7 @@ class ModelTrainer {
     return best;
   }
 
-  // The window closest to `box` at the level (of the detection level set) closest to its
+  // The window closest to `box` at the level (of the training level set) closest to its
   // height, computed on the rows around the box only (nullopt when none fits).
   std::optional<std::vector<float>> Positive(const cv::Mat& image, const Box& box) const {
     const double k = StretchFor(box);
@@ -877,8 +877,10 @@ class ModelTrainer {
   }
 
   void Calibrate() {
-    std::vector<std::pair<size_t, Box>> frames = validation_.empty() ? train_ : validation_;
+    // Held-out frames; the trained-on ones only when there are none (fewer than validation_every).
+    std::vector<std::pair<size_t, Box>> frames = validation_;
     frames.insert(frames.end(), more_held_out_.begin(), more_held_out_.end());
+    if (frames.empty()) frames = train_;
     std::vector<double> best_score(frames.size()), false_score(frames.size());
     std::vector<char> correct(frames.size());
     Progress progress("train landmark " + std::to_string(m_.id) + ": calibration", long(frames.size()), ProgressFor());

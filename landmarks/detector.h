@@ -39,7 +39,7 @@
 // (1 − quantile) of such frames give a false detection. Validation recall and precision at that
 // threshold go in the model.
 //
-// Model folder (DESIGN.md §4): model.json (format "slowmark-landmark-detector", version 2,
+// Model folder (DESIGN.md §4): model.json (format "slowmark-landmark-detector", version 3,
 // the options, per landmark its template, threshold, box sizes, row prior, validation figures, and the
 // byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (sfa/model_io.h typed arrays:
 // per landmark "w<id>" f32 cells_h × cells_w × dims and "b<id>" f32 1; dims = 31 HOG + 3 colour

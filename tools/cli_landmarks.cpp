@@ -280,7 +280,7 @@ void AddLandmarksCommand(CLI::App& app) {
       ->capture_default_str();
   train->add_option("--seed", t->options.random_seed, "Random seed (negative sampling)")->capture_default_str();
   train->add_option("--stretch", t->options.stretch,
-                    "Horizontal stretches searched, first 1 (oblique views; '--stretch 1' is about twice as fast)")
+                    "Horizontal stretches, first 1 (oblique views; those above --max-search-stretch shape training only)")
       ->delimiter(',')
       ->capture_default_str();
   train->add_option("--max-search-stretch", t->options.max_search_stretch,

@@ -263,9 +263,13 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.options().max_search_stretch, o.max_search_stretch);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
+  // and was calibrated on the held-out validation frames alone.
   j["options"].erase("max_search_stretch");
+  j["options"].erase("calibration_frames");
   WriteFileAtomic(root_ / "det" / "model.json", j.dump());
-  EXPECT_EQ(LandmarkDetector::Load(root_ / "det").options().max_search_stretch, 8.0);
+  const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
+  EXPECT_EQ(old.options().max_search_stretch, 8.0);
+  EXPECT_EQ(old.options().calibration_frames, 0);
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;
