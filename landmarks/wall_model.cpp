@@ -1,5 +1,6 @@
 #include "landmarks/wall_model.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -65,6 +66,50 @@ std::optional<Eigen::Vector3d> CentreRay(const CameraModel& camera, const std::a
 
 double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// The box of `region` minus `box` (x, y, w, h; x unwrapped around the box's), or nothing.
+std::optional<Eigen::Vector4d> BoxResidual(const CameraModel& camera, const TagWall& wall, const Box& box,
+                                           const std::array<double, 4>& region) {
+  const std::optional<Box> b = WallRegionBox(camera, wall, region[0], region[1], region[2], region[3]);
+  if (!b) return std::nullopt;
+  return Eigen::Vector4d(Unwrap(camera, b->x, box.x) - box.x, b->y - box.y, b->w - box.w, b->h - box.h);
+}
+
+// Gauss-Newton on the region (u, v, w, h) until its projected box is the drawn one. The
+// edges' midpoints give the start; they are the box's edges only where each projected edge
+// bulges outwards at its middle. On a panorama a horizontal edge above the horizon is highest
+// at its middle, so a region wholly above the camera (a window) has its box's bottom at the
+// bottom corners, below the bottom edge's midpoint: the start is then too tall (on sim18 the
+// shed window's labels were 12 % taller than the truth, docs/results/landmarks.md, session 9).
+std::optional<std::array<double, 4>> MatchBox(const CameraModel& camera, const TagWall& wall, const Box& box,
+                                              std::array<double, 4> region) {
+  std::optional<Eigen::Vector4d> r = BoxResidual(camera, wall, box, region);
+  if (!r) return std::nullopt;
+  for (int it = 0; it < 20 && r->norm() > 1e-3; ++it) {
+    Eigen::Matrix4d jac;
+    for (int k = 0; k < 4; ++k) {
+      std::array<double, 4> q = region;
+      const double step = 1e-4 * std::max(region[2], region[3]);
+      q[size_t(k)] += step;
+      const std::optional<Eigen::Vector4d> rq = BoxResidual(camera, wall, box, q);
+      if (!rq) return region;
+      jac.col(k) = (*rq - *r) / step;
+    }
+    const Eigen::Vector4d delta = jac.colPivHouseholderQr().solve(-*r);
+    // Halve the step until the residual shrinks (sizes stay positive).
+    double t = 1;
+    bool improved = false;
+    for (int h = 0; h < 8 && !improved; ++h, t *= 0.5) {
+      std::array<double, 4> q = region;
+      for (int k = 0; k < 4; ++k) q[size_t(k)] += t * delta[k];
+      if (!(q[2] > 0 && q[3] > 0)) continue;
+      const std::optional<Eigen::Vector4d> rq = BoxResidual(camera, wall, box, q);
+      if (rq && rq->norm() < r->norm()) region = q, r = rq, improved = true;
+    }
+    if (!improved) break;
+  }
+  return region;
 }
 
 }  // namespace
@@ -141,9 +186,9 @@ std::optional<std::array<double, 4>> WallRegionOfBox(const CameraModel& camera, 
     u[k] = d.dot(wall.along) / wall.side;
     v[k] = d.dot(kDown) / wall.side;
   }
-  const std::array<double, 4> region = {0.5 * (u[0] + u[1]), 0.5 * (v[2] + v[3]), u[1] - u[0], v[3] - v[2]};
+  std::array<double, 4> region = {0.5 * (u[0] + u[1]), 0.5 * (v[2] + v[3]), u[1] - u[0], v[3] - v[2]};
   if (!(region[2] > 0 && region[3] > 0)) return std::nullopt;
-  return region;
+  return MatchBox(camera, wall, box, region);
 }
 
 }  // namespace slowmark

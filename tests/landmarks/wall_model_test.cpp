@@ -119,6 +119,26 @@ TEST(WallModel, DrawnBoxRoundTripsAndCrossesTheSeam) {
   EXPECT_GT(IoU(*back, drawn, 1440), 0.95);
 }
 
+// A region wholly above the camera, close: its box's bottom is at the bottom corners (a
+// horizontal edge above the horizon is highest at its middle), not at the bottom edge's
+// middle. The region is still recovered, and its projected box is the drawn one.
+TEST(WallModel, DrawnBoxAboveTheCameraRoundTrips) {
+  const Wall near{{0.3, -0.9, 1.2}, {1, 0, 0}};
+  const auto fit = FitWall(kCamera, TagCorners(near));
+  ASSERT_TRUE(fit.has_value());
+  const Box drawn = TrueBox(near, -2.5, -2.2, 3.5, 2.9);
+  const auto region = WallRegionOfBox(kCamera, *fit, drawn);
+  ASSERT_TRUE(region.has_value());
+  EXPECT_NEAR((*region)[1], -2.2, 0.03);
+  EXPECT_NEAR((*region)[3], 2.9, 0.03);
+  EXPECT_NEAR((*region)[2], 3.5, 0.03);
+  const auto back = WallRegionBox(kCamera, *fit, (*region)[0], (*region)[1], (*region)[2], (*region)[3]);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_NEAR(back->y, drawn.y, 0.3);
+  EXPECT_NEAR(back->h, drawn.h, 0.3);
+  EXPECT_GT(IoU(*back, drawn, 1440), 0.99);
+}
+
 TEST(WallModel, DegenerateInputGivesNothing) {
   const std::array<Eigen::Vector2d, 4> same = {Eigen::Vector2d(5, 5), {5, 5}, {5, 5}, {5, 5}};
   EXPECT_FALSE(FitWall(kCamera, same).has_value());
