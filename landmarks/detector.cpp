@@ -12,6 +12,7 @@
 
 #include "anchors/parallel_for.h"
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
@@ -338,6 +339,7 @@ struct Best {
   double score = -1e30;
   Box box;
   bool found = false;
+  double scale = 1, stretch = 1;  // the level the box was found at
 };
 
 // Best window of model m over a pyramid; `exclude` (IoU >= negative_iou) is skipped when given.
@@ -350,10 +352,118 @@ Best BestWindow(const LandmarkModel& m, const Pyramid& p, const DetectorOptions&
       if (s <= best.score) return;
       const Box b = WindowBox(m, level, r, c, pano_width);
       if (exclude && IoU(b, *exclude, pano_width) >= o.negative_iou) return;
-      best = {s, b, true};
+      best = {s, b, true, level.scale, level.stretch};
     });
   }
   return best;
+}
+
+// The box scaled by f about its centre (x wrapped on a panorama).
+Box Scaled(const Box& b, double f, double pano_width) {
+  if (f == 1) return b;
+  Box out{b.CenterX() - 0.5 * f * b.w, b.CenterY() - 0.5 * f * b.h, f * b.w, f * b.h};
+  if (pano_width > 0) out.x = Wrap(out.x, pano_width);
+  return out;
+}
+
+// The rows [y0, y1) and columns [x0, x0 + w) of the image (columns modulo the width on a
+// panorama, clamped otherwise) as one contiguous image.
+cv::Mat CropWrapped(const cv::Mat& image, int x0, int w, int y0, int y1, bool wrap) {
+  cv::Mat out(y1 - y0, w, image.type());
+  const cv::Mat band = image.rowRange(y0, y1);
+  for (int x = 0; x < w;) {  // contiguous runs of source columns
+    const int at = x0 + x;
+    if (wrap) {
+      const int src = ((at % image.cols) + image.cols) % image.cols, run = std::min(w - x, image.cols - src);
+      band.colRange(src, src + run).copyTo(out.colRange(x, x + run));
+      x += run;
+    } else if (at < 0 || at >= image.cols) {  // outside: the border column repeated
+      band.col(std::clamp(at, 0, image.cols - 1)).copyTo(out.col(x));
+      ++x;
+    } else {
+      const int run = std::min(w - x, image.cols - at);
+      band.colRange(at, at + run).copyTo(out.colRange(x, x + run));
+      x += run;
+    }
+  }
+  return out;
+}
+
+// Box refinement (refine_steps > 0): the pyramid's levels are a grid (scale steps of
+// scale_step, stretches of `stretch`, stretched levels at every stretch_scale_every-th scale),
+// and a box between two levels is found at the nearer one, up to ~20 % off in height and ~35 %
+// in width: enough to fall below IoU 0.5 on a small or oblique landmark. The best window is
+// searched again on a crop around it, at scales and stretches between and around its level's
+// (refine_steps fractional steps each side, stretches up to the largest trained one), and its
+// box is replaced by the best-scoring window there that overlaps it (IoU >= negative_iou).
+// The score stays the pyramid's: the thresholds are calibrated on it.
+// The refinement's stretch span (a factor each side of the level's stretch: one step of the
+// default stretch grid; 3.2 let the box drift to wrong shapes on sim18, docs/results/landmarks.md)
+// and how much finer than min_stretched_cell its cells may be (the crop is small, so the
+// search can afford cells of half a pixel: far oblique views are 3-6 px wide).
+constexpr double kRefineStretchSpan = 1.8;
+constexpr double kRefineCellFactor = 0.5;
+std::vector<double> RefineStretches(double stretch, int n, const DetectorOptions& o) {
+  const double max_stretch = *std::max_element(o.stretch.begin(), o.stretch.end());
+  std::vector<double> out;
+  for (int i = -n; i <= n; ++i) {
+    const double k = std::clamp(stretch * std::pow(kRefineStretchSpan, double(i) / n), 1.0, max_stretch);
+    if (out.empty() || k > out.back() + 1e-6) out.push_back(k);
+  }
+  return out;
+}
+
+Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, const DetectorOptions& o,
+              double pano_width) {
+  const int n = o.refine_steps;
+  if (n <= 0 || !best.found) return best.box;
+  const bool wrap = pano_width > 0;
+  // Scales: the level's ± stretch_scale_every steps (the stretched grid's spacing) in 2n + 1
+  // points; stretches: a factor kRefineStretchSpan each side in 2n + 1 points, within
+  // [1, the largest trained stretch].
+  const double scale_span = std::pow(o.scale_step, best.stretch > 1 ? o.stretch_scale_every : 1);
+  const std::vector<double> stretches = RefineStretches(best.stretch, n, o);
+  // The crop: the box and one box of context each side (plus 2 cells), whole rows band.
+  const double big_cell = o.cell * best.scale * scale_span;
+  const int x0 = int(std::floor(best.box.x - best.box.w - 2 * big_cell));
+  const int w = int(std::ceil(3 * best.box.w + 4 * big_cell));
+  const int y0 = std::max(0, int(std::floor(best.box.y - 0.5 * best.box.h - 2 * big_cell)));
+  const int y1 = std::min(image.rows, int(std::ceil(best.box.y + 1.5 * best.box.h + 2 * big_cell)));
+  if (y1 - y0 < 2 * o.cell || w < 2 * o.cell) return best.box;
+  const cv::Mat crop = CropWrapped(image, x0, std::min(w, wrap ? image.cols : w), y0, y1, wrap);
+  const Box local{best.box.x - x0, best.box.y - y0, best.box.w, best.box.h};
+  double best_score = -1e30;
+  Box out = best.box;
+  thread_local std::vector<Level> levels;
+  for (int j = -n; j <= n; ++j) {
+    const double s = best.scale * std::pow(scale_span, double(j) / n);
+    if (crop.rows / s < o.cell * 2 || crop.cols / s < o.cell * 2) continue;
+    std::vector<double> ks;
+    for (double k : stretches)
+      if (k == 1 || o.cell * s / k >= kRefineCellFactor * o.min_stretched_cell) ks.push_back(k);
+    levels.resize(ks.size());
+    MakeLevels(crop, s, ks, o, false, m.cells_w, levels.data());
+    for (const Level& level : levels) {
+      const int rows = level.rows() - m.cells_h + 1, cols = level.cols() - m.cells_w + 1;
+      if (rows <= 0 || cols <= 0) continue;
+      thread_local std::vector<float> scores;
+      if (scores.size() < size_t(cols)) scores.resize(size_t(cols));
+      const size_t row_stride = size_t(level.map.ext_cols) * level.map.stride;
+      for (int r = 0; r < rows; ++r) {
+        WindowScoresRow(m.weights.data(), m.cells_w, m.cells_h, level.map.stride, m.bias, level.At(r, 0), row_stride,
+                        cols, scores.data());
+        for (int c = 0; c < cols; ++c) {
+          if (scores[size_t(c)] <= best_score) continue;
+          const Box b = WindowBox(m, level, r, c, 0);
+          if (IoU(b, local) < o.negative_iou) continue;
+          best_score = scores[size_t(c)];
+          out = {b.x + x0, b.y + y0, b.w, b.h};
+        }
+      }
+    }
+  }
+  if (wrap) out.x = Wrap(out.x, pano_width);
+  return out;
 }
 
 }  // namespace
@@ -378,6 +488,13 @@ void DetectorOptions::Check() const {
     CheckOption(stretch[i] > stretch[i - 1] && stretch[i] <= 8, "DetectorOptions", "stretch",
                 "must increase, each <= 8", stretch[i]);
   CheckOption(max_search_stretch >= 1, "DetectorOptions", "max_search_stretch", "must be >= 1", max_search_stretch);
+  CheckOption(!contexts.empty(), "DetectorOptions", "contexts", "must have at least one", 0);
+  for (size_t i = 0; i < contexts.size(); ++i)
+    CheckOption(contexts[i] >= 1 && contexts[i] <= 3 && (i == 0 || contexts[i] > contexts[i - 1]), "DetectorOptions",
+                "contexts", "must increase, each in [1, 3]", contexts[i]);
+  for (double f : far_validation_scales)
+    CheckOption(f > 0.1 && f < 1, "DetectorOptions", "far_validation_scales", "must be in (0.1, 1)", f);
+  CheckOption(refine_steps >= 0 && refine_steps <= 8, "DetectorOptions", "refine_steps", "must be 0..8", refine_steps);
   CheckOption(calibration_frames >= 0, "DetectorOptions", "calibration_frames", "must be >= 0", calibration_frames);
   CheckOption(max_positive_frames >= 5, "DetectorOptions", "max_positive_frames", "must be >= 5", max_positive_frames);
   CheckOption(random_negatives >= 1, "DetectorOptions", "random_negatives", "must be >= 1", random_negatives);
@@ -424,7 +541,8 @@ std::vector<LandmarkDetection> LandmarkDetector::DetectBest(const cv::Mat& image
   for (const LandmarkModel& m : models_) {
     const Best best = BestWindow(m, pyramid, options_, pano_width, image.rows);
     if (!best.found) continue;
-    out.push_back({m.id, best.box, best.score, best.score >= m.threshold});
+    const Box box = Scaled(RefineBox(m, image, best, options_, pano_width), 1 / m.context, pano_width);
+    out.push_back({m.id, box, best.score, best.score >= m.threshold});
   }
   return out;
 }
@@ -460,6 +578,9 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"validation_every", o.validation_every},
           {"threshold_quantile", o.threshold_quantile},
           {"calibration_frames", o.calibration_frames},
+          {"refine_steps", o.refine_steps},
+          {"contexts", o.contexts},
+          {"far_validation_scales", o.far_validation_scales},
           {"row_prior", o.row_prior},
           {"colour", o.colour},
           {"prior_min_tolerance", o.prior_min_tolerance},
@@ -505,6 +626,13 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.threshold_quantile = JsonGet<double>(j, "threshold_quantile", where);
   // Models before calibration_frames were calibrated on the held-out validation frames alone.
   o.calibration_frames = j.contains("calibration_frames") ? JsonGet<int>(j, "calibration_frames", where) : 0;
+  // Models before refine_steps kept the pyramid's boxes.
+  o.refine_steps = j.contains("refine_steps") ? JsonGet<int>(j, "refine_steps", where) : 0;
+  // Models before contexts had none.
+  o.contexts = j.contains("contexts") ? JsonGet<std::vector<double>>(j, "contexts", where) : std::vector<double>{1.0};
+  o.far_validation_scales = j.contains("far_validation_scales")
+                                ? JsonGet<std::vector<double>>(j, "far_validation_scales", where)
+                                : std::vector<double>{};
   o.row_prior = JsonGet<bool>(j, "row_prior", where);
   o.colour = JsonGet<bool>(j, "colour", where);
   o.prior_min_tolerance = JsonGet<double>(j, "prior_min_tolerance", where);
@@ -540,12 +668,14 @@ void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) co
                          {"box_height_range", {m.min_box_h, m.max_box_h}},
                          {"max_box_width", m.max_box_w},
                          {"view_box", {m.view_w, m.view_h}},
+                         {"context", m.context},
                          {"row_prior", {m.prior_a, m.prior_b, m.prior_tolerance}},
                          {"positives", m.positives},
                          {"negatives", m.negatives},
                          {"validation", {{"frames", m.validation_frames},
                                          {"recall", m.validation_recall},
-                                         {"precision", m.validation_precision}}}});
+                                         {"precision", m.validation_precision},
+                                         {"far_recall", m.far_recall}}}});
   }
   const std::string bytes = arrays.Serialize();
   nlohmann::json j = {{"format", kFormat},
@@ -611,6 +741,8 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
     if (view.size() != 2 || !(view[0] > 0) || !(view[1] > 0)) throw Error(where + ": field 'view_box': must be [w, h] px > 0");
     m.view_w = view[0];
     m.view_h = view[1];
+    m.context = l.contains("context") ? JsonGet<double>(l, "context", where) : 1.0;
+    if (!(m.context >= 1 && m.context <= 3)) throw Error(where + ": field 'context': must be in [1, 3]");
     const auto prior = JsonGet<std::vector<double>>(l, "row_prior", where);
     if (prior.size() != 3 || !std::isfinite(prior[0]) || !std::isfinite(prior[1]) || !(prior[2] >= 0))
       throw Error(where + ": field 'row_prior': must be [a, b, tolerance] (centre row = a + b * height, px)");
@@ -623,6 +755,7 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
     m.validation_frames = JsonGet<long>(v, "frames", where);
     m.validation_recall = JsonGet<double>(v, "recall", where);
     m.validation_precision = JsonGet<double>(v, "precision", where);
+    m.far_recall = v.contains("far_recall") ? JsonGet<double>(v, "far_recall", where) : 0.0;
     m.weights = sfa::RequireArray(arrays, "w" + std::to_string(m.id), "f32", {m.cells_h, m.cells_w, CellDims(options)}, weights_file).F32();
     m.bias = sfa::RequireArray(arrays, "b" + std::to_string(m.id), "f32", {1}, weights_file).F32()[0];
     models.push_back(std::move(m));
@@ -772,7 +905,7 @@ class ModelTrainer {
 
   void CollectInitial() {
     std::vector<TrainSet> per_frame(train_.size());
-    Progress progress("train landmark " + std::to_string(m_.id) + ": positives", long(train_.size()), ProgressFor());
+    Progress progress(Name() + ": positives", long(train_.size()), ProgressFor());
     ParallelTasks(int(train_.size()), o_.threads, [&](int k) {
       const auto& [index, box] = train_[size_t(k)];
       const cv::Mat image = rec_.LoadImage(index);
@@ -837,7 +970,7 @@ class ModelTrainer {
     std::shuffle(order.begin(), order.end(), rng);
     order.resize(std::min(order.size(), size_t(o_.mining_frames)));
     std::vector<TrainSet> per_frame(order.size());
-    Progress progress("train landmark " + std::to_string(m_.id) + ": hard negatives " + std::to_string(round + 1),
+    Progress progress(Name() + ": hard negatives " + std::to_string(round + 1),
                       long(order.size()), ProgressFor());
     ParallelTasks(int(order.size()), o_.threads, [&](int k) {
       const auto& [index, box] = train_[order[size_t(k)]];
@@ -883,7 +1016,7 @@ class ModelTrainer {
     if (frames.empty()) frames = train_;
     std::vector<double> best_score(frames.size()), false_score(frames.size());
     std::vector<char> correct(frames.size());
-    Progress progress("train landmark " + std::to_string(m_.id) + ": calibration", long(frames.size()), ProgressFor());
+    Progress progress(Name() + ": calibration", long(frames.size()), ProgressFor());
     ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
       const auto& [index, box] = frames[size_t(k)];
       const cv::Mat image = rec_.LoadImage(index);
@@ -891,7 +1024,7 @@ class ModelTrainer {
       const Best best = BestWindow(m_, p, o_, pano_width_, image.rows);
       const Best wrong = BestWindow(m_, p, o_, pano_width_, image.rows, &box);
       best_score[size_t(k)] = best.score;
-      correct[size_t(k)] = best.found && IoU(best.box, box, pano_width_) >= 0.5;
+      correct[size_t(k)] = best.found && Matches(RefineBox(m_, image, best, o_, pano_width_), box);
       false_score[size_t(k)] = wrong.found ? wrong.score : -1e30;
       progress.Advance();
     });
@@ -908,6 +1041,60 @@ class ModelTrainer {
     m_.validation_frames = long(frames.size());
     m_.validation_recall = double(accepted_correct) / double(frames.size());
     m_.validation_precision = accepted ? double(accepted_correct) / double(accepted) : 0.0;
+    m_.far_recall = FarRecall(frames, accepted_correct);
+  }
+
+  // A template box matches a label (both with context) when the boxes without it meet at IoU >= 0.5.
+  bool Matches(const Box& found, const Box& label) const {
+    return IoU(Scaled(found, 1 / m_.context, pano_width_), Scaled(label, 1 / m_.context, pano_width_), pano_width_) >=
+           0.5;
+  }
+
+  // A far view of the frame: scaled by a (area averaging, as the augmented positives) about the
+  // row prior's horizon row (a box of height 0), so that a box's centre row still follows the
+  // prior, in a canvas of the frame's height (rows beyond the copy repeat its edge rows); the
+  // box scaled with it.
+  cv::Mat FarCopy(const cv::Mat& image, double a, const Box& box, Box* scaled) const {
+    cv::Mat small, canvas;
+    cv::resize(image, small, cv::Size(), a, a, cv::INTER_AREA);
+    const double fx = double(small.cols) / image.cols, fy = double(small.rows) / image.rows;
+    const int top = std::clamp(int(std::lround(m_.prior_a * (1 - fy))), 0, image.rows - small.rows);
+    cv::copyMakeBorder(small, canvas, top, image.rows - small.rows - top, 0, 0, cv::BORDER_REPLICATE);
+    *scaled = {box.x * fx, box.y * fy + top, box.w * fx, box.h * fy};
+    return canvas;
+  }
+
+  // Accepted correct boxes over the frames and their far copies at far_validation_scales, out
+  // of all of them.
+  double FarRecall(const std::vector<std::pair<size_t, Box>>& frames, long accepted_correct) const {
+    if (o_.far_validation_scales.empty()) return m_.validation_recall;
+    std::vector<int> found(frames.size(), 0);
+    Progress progress(Name() + ": far validation", long(frames.size()), ProgressFor());
+    ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
+      const auto& [index, box] = frames[size_t(k)];
+      const cv::Mat image = rec_.LoadImage(index);
+      for (double a : o_.far_validation_scales) {
+        Box sbox;
+        const cv::Mat small = FarCopy(image, a, box, &sbox);
+        Pyramid p;
+        MakePyramid(small, ScalesFor({m_}, o_, small.rows), o_, wrap_, {&m_}, LevelSet::kSearch, p);
+        const double width = wrap_ ? small.cols : 0.0;
+        const Best best = BestWindow(m_, p, o_, width, small.rows);
+        if (!best.found || best.score < m_.threshold) continue;
+        const Box b = RefineBox(m_, small, best, o_, width);
+        found[size_t(k)] += IoU(Scaled(b, 1 / m_.context, width), Scaled(sbox, 1 / m_.context, width), width) >= 0.5;
+      }
+      progress.Advance();
+    });
+    long total = accepted_correct;
+    for (int f : found) total += f;
+    return double(total) / double(frames.size() * (1 + o_.far_validation_scales.size()));
+  }
+
+  std::string Name() const {
+    std::string name = "train landmark " + std::to_string(m_.id);
+    if (o_.contexts.size() > 1) name += " (context " + FormatNumber(m_.context) + ")";
+    return name;
   }
 
   ProgressOptions ProgressFor() const {
@@ -944,6 +1131,41 @@ std::vector<std::pair<size_t, Box>> MoreHeldOut(const std::vector<std::pair<size
   return out;
 }
 
+// One landmark's model with the given context, from its labelled frames (recording index, box).
+LandmarkModel TrainLandmark(const Recording& recording, int id, const std::string& name,
+                            std::vector<std::pair<size_t, Box>> frames, double context, const DetectorOptions& options,
+                            long* train_frames) {
+  LandmarkModel m;
+  m.id = id;
+  m.name = name;
+  m.context = context;
+  std::vector<double> aspects, heights;
+  for (auto& f : frames) {
+    aspects.push_back(f.second.w / f.second.h);
+    m.view_w = std::max(m.view_w, f.second.w);
+    m.view_h = std::max(m.view_h, f.second.h);
+    f.second = Scaled(f.second, context, 0);  // from here on the template's box: the label with its context
+    heights.push_back(f.second.h);
+  }
+  m.max_box_w = m.view_w;
+  const double aspect = Median(aspects);
+  m.cells_h = std::max(options.min_template_side, int(std::lround(std::sqrt(options.template_cells / aspect))));
+  m.cells_w = std::max(options.min_template_side, int(std::lround(options.template_cells / double(m.cells_h))));
+  m.min_box_h = *std::min_element(heights.begin(), heights.end());
+  m.max_box_h = *std::max_element(heights.begin(), heights.end());
+  // Evenly subsample the labelled frames.
+  std::vector<std::pair<size_t, Box>> used;
+  const size_t n = std::min(frames.size(), size_t(options.max_positive_frames));
+  std::vector<char> taken(frames.size(), 0);
+  for (size_t k = 0; k < n; ++k) {
+    used.push_back(frames[k * frames.size() / n]);
+    taken[k * frames.size() / n] = 1;
+  }
+  *train_frames = long(used.size() - used.size() / size_t(options.validation_every));
+  ModelTrainer trainer(recording, options, m, used, MoreHeldOut(frames, taken, n, options));
+  return trainer.Train();
+}
+
 }  // namespace
 
 LandmarkDetector TrainDetector(const Recording& recording, const std::vector<LabelRow>& labels,
@@ -964,39 +1186,23 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
   }
   TrainReport r;
   std::vector<LandmarkModel> models;
-  for (auto& [id, frames] : by_landmark) {
+  for (const auto& [id, frames] : by_landmark) {
     if (frames.size() < 5)
       throw Error("train: landmark " + std::to_string(id) + " has only " + std::to_string(frames.size()) +
                   " labelled frames (need at least 5)");
-    LandmarkModel m;
-    m.id = id;
+    std::string name;
     for (const LandmarkSpec& s : specs)
-      if (s.id == id) m.name = s.name;
-    std::vector<double> aspects, heights;
-    for (const auto& f : frames) {
-      aspects.push_back(f.second.w / f.second.h);
-      heights.push_back(f.second.h);
-      m.view_w = std::max(m.view_w, f.second.w);
-      m.view_h = std::max(m.view_h, f.second.h);
+      if (s.id == id) name = s.name;
+    // One model per candidate context; the best far validation recall wins (ties: the smaller).
+    std::optional<LandmarkModel> best;
+    long train_frames = 0;
+    for (double context : options.contexts) {
+      LandmarkModel m = TrainLandmark(recording, id, name, frames, context, options, &train_frames);
+      if (!best || m.far_recall > best->far_recall) best = std::move(m);
     }
-    m.max_box_w = m.view_w;
-    const double aspect = Median(aspects);
-    m.cells_h = std::max(options.min_template_side, int(std::lround(std::sqrt(options.template_cells / aspect))));
-    m.cells_w = std::max(options.min_template_side, int(std::lround(options.template_cells / double(m.cells_h))));
-    m.min_box_h = *std::min_element(heights.begin(), heights.end());
-    m.max_box_h = *std::max_element(heights.begin(), heights.end());
-    // Evenly subsample the labelled frames.
-    std::vector<std::pair<size_t, Box>> used;
-    const size_t n = std::min(frames.size(), size_t(options.max_positive_frames));
-    std::vector<char> taken(frames.size(), 0);
-    for (size_t k = 0; k < n; ++k) {
-      used.push_back(frames[k * frames.size() / n]);
-      taken[k * frames.size() / n] = 1;
-    }
-    ModelTrainer trainer(recording, options, m, used, MoreHeldOut(frames, taken, n, options));
-    models.push_back(trainer.Train());
+    models.push_back(std::move(*best));
     r.landmarks.push_back(id);
-    r.train_frames.push_back(long(used.size() - used.size() / size_t(options.validation_every)));
+    r.train_frames.push_back(train_frames);
     r.validation_frames.push_back(models.back().validation_frames);
   }
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

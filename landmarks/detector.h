@@ -68,15 +68,25 @@ struct DetectorOptions {
   int min_template_side = 3;          // cells
   double scale_step = 1.1892;         // pyramid step (2^(1/4))
   double min_scale_factor = 0.7;      // search boxes down to this × the smallest training box
-  double max_scale_factor = 1.5;      // and up to this × the largest
+  double max_scale_factor = 2.5;      // and up to this × the largest (1.5 before 2026-12-17: close views of the
+                                      // test runs are up to 2.3× the mapping run's largest labels)
   double min_level_scale = 0.5;       // smallest level scale (a cell covers cell · scale px; below 1 half-side
                                       // cells on a smaller resize, below 0.5 the image is upsampled)
-  std::vector<double> augment_scales = {0.3, 0.45, 0.65};  // extra positives from the frame scaled by these (< 1)
+  std::vector<double> augment_scales = {0.2, 0.3, 0.45, 0.65};  // extra positives from the frame scaled by these
+                                                               // (< 1; 0.2 added 2026-12-17: far views)
   std::vector<double> stretch = {1, 1.8, 3.2, 5.6};  // horizontal stretches (>= 1, first 1): boxes this many
                                                      // times narrower than the template (oblique views); positives
                                                      // also from the frame compressed horizontally by each
   double max_search_stretch = 3.2;    // stretches above this shape training only (positives' level, compressed
                                       // copies, mined negatives) and are not searched at detection (speed)
+  // Context: the template covers the label grown by a factor about its centre (the frame and
+  // wall around a small window tell it apart from far away). Each landmark is trained with every
+  // candidate and keeps the one with the best far validation recall (LandmarkModel::far_recall);
+  // detected boxes are shrunk back by it.
+  std::vector<double> contexts = {1.0, 1.25, 1.5};  // increasing, each in [1, 3]
+  std::vector<double> far_validation_scales = {0.3, 0.45};  // held-out frames also scaled by these (far views)
+  int refine_steps = 3;               // box refinement around the best window: fractional scale and stretch steps
+                                      // each side (0 = the pyramid level's box as found)
   int stretch_scale_every = 2;        // stretches > 1 only at every n-th pyramid scale (speed)
   double min_stretched_cell = 1.0;    // px: no stretch whose cells would be narrower than this (original px)
   bool row_prior = true;              // search only rows where a box of that height occurs (fixed camera height)
@@ -117,12 +127,15 @@ struct LandmarkModel {
   double min_box_h = 0, max_box_h = 0;  // training label heights, px
   double max_box_w = 0;           // largest training label width, px (views)
   double view_w = 0, view_h = 0;  // view box: the largest training box size (ICIAP §3.3)
+  double context = 1;             // the template's box = the landmark's grown by this (min/max_box_h too)
   // Row prior: a box of height h (px) has its centre at row prior_a + prior_b·h, within
   // prior_tolerance + prior_tolerance_fraction·h px (fitted robustly to the training labels).
   double prior_a = 0, prior_b = 0, prior_tolerance = 0;
   // Validation (held-out labelled frames) at the threshold.
   long validation_frames = 0;
   double validation_recall = 0, validation_precision = 0;
+  // Accepted and IoU >= 0.5 over the held-out frames and their copies at far_validation_scales.
+  double far_recall = 0;
   long positives = 0, negatives = 0;
 };
 

@@ -153,7 +153,7 @@ void RunTrain(const TrainArgs& a) {
     std::cout << "landmark " << m.id << ": template " << m.cells_w << "x" << m.cells_h << " cells, " << m.positives
               << " positives, " << m.negatives << " negatives, threshold " << m.threshold << "; validation ("
               << m.validation_frames << " frames): recall " << m.validation_recall << ", precision "
-              << m.validation_precision << "\n";
+              << m.validation_precision << ", far recall " << m.far_recall << "; context " << m.context << "\n";
   std::cout << "wrote " << a.out << " (" << report.seconds << " s)\n";
 }
 
@@ -277,6 +277,21 @@ void AddLandmarksCommand(CLI::App& app) {
       ->capture_default_str();
   train->add_option("--calibration-frames", t->options.calibration_frames,
                     "Held-out labelled frames the threshold is calibrated on (0: the validation frames alone)")
+      ->capture_default_str();
+  train->add_option("--max-scale-factor", t->options.max_scale_factor,
+                    "Search boxes up to this x the largest labelled box (closer views than the labels')")
+      ->capture_default_str();
+  train->add_option("--augment-scales", t->options.augment_scales,
+                    "Extra positives from the frames scaled down by these (far views)")
+      ->delimiter(',')
+      ->capture_default_str();
+  train->add_option("--contexts", t->options.contexts,
+                    "Candidate contexts: the template covers each label grown by one of these; each landmark keeps the "
+                    "one with the best far validation recall")
+      ->delimiter(',')
+      ->capture_default_str();
+  train->add_option("--refine-steps", t->options.refine_steps,
+                    "Box refinement around each best window: fractional scale and stretch steps each side (0: off)")
       ->capture_default_str();
   train->add_option("--seed", t->options.random_seed, "Random seed (negative sampling)")->capture_default_str();
   train->add_option("--stretch", t->options.stretch,

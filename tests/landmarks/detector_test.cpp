@@ -218,10 +218,77 @@ TEST_F(DetectorTest, StretchedLevelsFindNarrowViews) {
   EXPECT_GE(found_narrow(stretched), 12);
   EXPECT_EQ(found_narrow(plain), 0);
   // A stretch above max_search_stretch shapes training only: detection never builds its
-  // levels, so the narrow view is missed again.
+  // levels, so the narrow view is missed again (without the box refinement, which searches
+  // around the best window up to the largest trained stretch: next test).
   DetectorOptions training_only = stretched;
   training_only.max_search_stretch = 1;
+  training_only.refine_steps = 0;
   EXPECT_EQ(found_narrow(training_only), 0);
+}
+
+// The box refinement: a target whose size and aspect fall between the pyramid's levels
+// (stretched levels at every second scale) gets a box closer to it, with the same score.
+TEST_F(DetectorTest, RefinementFitsBoxesBetweenPyramidLevels) {
+  SyntheticScene train;
+  train.frames = 40;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
+  SyntheticScene test;
+  test.frames = 16;
+  test.aspect = 1.4 / 2.2;  // between stretches 1.8 and 3.2
+  test.min_h = 20;           // and heights between the stretched levels' scales (every second one)
+  test.max_h = 40;
+  const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
+  DetectorOptions o = Options();
+  o.stretch = {1, 1.8, 3.2};
+  o.refine_steps = 0;
+  const LandmarkDetector coarse = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
+  DetectorOptions refined_options = coarse.options();
+  refined_options.refine_steps = 3;
+  const LandmarkDetector refined(refined_options, coarse.camera(), coarse.models());
+  double iou_coarse = 0, iou_refined = 0;
+  int better = 0;
+  for (size_t i = 0; i < test_rec.frames.size(); ++i) {
+    const cv::Mat image = test_rec.LoadImage(i);
+    const Box truth = testing::TargetBox(test, int(i));
+    const auto a = coarse.DetectBest(image), b = refined.DetectBest(image);
+    ASSERT_EQ(a.size(), 1u);
+    ASSERT_EQ(b.size(), 1u);
+    EXPECT_EQ(a[0].score, b[0].score);  // the refinement moves the box only
+    const double ia = IoU(a[0].box, truth, test.width), ib = IoU(b[0].box, truth, test.width);
+    iou_coarse += ia / double(test_rec.frames.size());
+    iou_refined += ib / double(test_rec.frames.size());
+    better += ib > ia;
+  }
+  EXPECT_GT(iou_refined, iou_coarse + 0.04) << "coarse " << iou_coarse << ", refined " << iou_refined;
+  EXPECT_GE(better, 10);
+}
+
+// With context the template covers the label grown about its centre; the detected boxes are
+// the landmark's own (shrunk back), and each landmark keeps the candidate context with the best
+// far validation recall.
+TEST_F(DetectorTest, ContextTemplatesGiveTheLandmarksOwnBoxes) {
+  SyntheticScene train;
+  train.frames = 40;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
+  SyntheticScene test;
+  test.frames = 12;
+  const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
+  DetectorOptions o = Options();
+  o.contexts = {1.6};
+  const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
+  EXPECT_EQ(det.models()[0].context, 1.6);
+  EXPECT_GT(det.models()[0].far_recall, 0.5);
+  int correct = 0;
+  for (size_t i = 0; i < test_rec.frames.size(); ++i) {
+    const auto found = det.DetectBest(test_rec.LoadImage(i));
+    ASSERT_EQ(found.size(), 1u);
+    correct += IoU(found[0].box, testing::TargetBox(test, int(i)), test.width) >= 0.5;  // 0.39 when not shrunk
+  }
+  EXPECT_GE(correct, 10);
+  o.contexts = {1, 1.6};
+  const LandmarkModel chosen = TrainDetector(rec, testing::SyntheticLabels(train), {}, o).models()[0];
+  EXPECT_TRUE(chosen.context == 1 || chosen.context == 1.6);
+  EXPECT_GE(chosen.far_recall, det.models()[0].far_recall);
 }
 
 // The threshold is calibrated on the held-out frames of those trained on plus labelled
@@ -261,15 +328,25 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(a[0].box.x, b[0].box.x);
   EXPECT_EQ(back.model(3).threshold, det.model(3).threshold);
   EXPECT_EQ(back.options().max_search_stretch, o.max_search_stretch);
+  EXPECT_EQ(back.model(3).context, det.model(3).context);
+  EXPECT_EQ(back.model(3).far_recall, det.model(3).far_recall);
+  EXPECT_EQ(back.options().contexts, o.contexts);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
   // and was calibrated on the held-out validation frames alone.
   j["options"].erase("max_search_stretch");
   j["options"].erase("calibration_frames");
+  j["options"].erase("refine_steps");
+  j["options"].erase("contexts");
+  j["options"].erase("far_validation_scales");
+  for (auto& l : j["landmarks"]) l.erase("context");
   WriteFileAtomic(root_ / "det" / "model.json", j.dump());
   const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
   EXPECT_EQ(old.options().max_search_stretch, 8.0);
   EXPECT_EQ(old.options().calibration_frames, 0);
+  EXPECT_EQ(old.options().refine_steps, 0);  // and kept the pyramid's boxes
+  EXPECT_EQ(old.model(3).context, 1.0);       // of templates without context
+  EXPECT_EQ(old.options().contexts, std::vector<double>{1.0});
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;
