@@ -675,7 +675,8 @@ void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) co
                          {"validation", {{"frames", m.validation_frames},
                                          {"recall", m.validation_recall},
                                          {"precision", m.validation_precision},
-                                         {"far_recall", m.far_recall}}}});
+                                         {"far_recall", m.far_recall},
+                                         {"far_score", m.far_score}}}});
   }
   const std::string bytes = arrays.Serialize();
   nlohmann::json j = {{"format", kFormat},
@@ -756,6 +757,7 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
     m.validation_recall = JsonGet<double>(v, "recall", where);
     m.validation_precision = JsonGet<double>(v, "precision", where);
     m.far_recall = v.contains("far_recall") ? JsonGet<double>(v, "far_recall", where) : 0.0;
+    m.far_score = v.contains("far_score") ? JsonGet<double>(v, "far_score", where) : 0.0;
     m.weights = sfa::RequireArray(arrays, "w" + std::to_string(m.id), "f32", {m.cells_h, m.cells_w, CellDims(options)}, weights_file).F32();
     m.bias = sfa::RequireArray(arrays, "b" + std::to_string(m.id), "f32", {1}, weights_file).F32()[0];
     models.push_back(std::move(m));
@@ -1041,7 +1043,22 @@ class ModelTrainer {
     m_.validation_frames = long(frames.size());
     m_.validation_recall = double(accepted_correct) / double(frames.size());
     m_.validation_precision = accepted ? double(accepted_correct) / double(accepted) : 0.0;
-    m_.far_recall = FarRecall(frames, accepted_correct);
+    // The selection score's unit: how far the false windows' quantile lies above their median.
+    const double spread = std::max(1e-6, m_.threshold - sorted[sorted.size() / 2]);
+    std::vector<double> margins;
+    for (size_t k = 0; k < frames.size(); ++k) margins.push_back(Margin(best_score[k], correct[k], spread));
+    FarValidation(frames, spread, &margins);
+    long far_correct = 0;
+    double sum = 0;
+    for (double v : margins) far_correct += v >= 0, sum += v;
+    m_.far_recall = double(far_correct) / double(margins.size());
+    m_.far_score = sum / double(margins.size());
+  }
+
+  // A validation sample's margin: (score - threshold) / spread, clamped to [-1, 1], for a best box
+  // that meets the label; -1 for one that misses it.
+  double Margin(double score, bool correct, double spread) const {
+    return correct ? std::clamp((score - m_.threshold) / spread, -1.0, 1.0) : -1.0;
   }
 
   // A template box matches a label (both with context) when the boxes without it meet at IoU >= 0.5.
@@ -1064,31 +1081,31 @@ class ModelTrainer {
     return canvas;
   }
 
-  // Accepted correct boxes over the frames and their far copies at far_validation_scales, out
-  // of all of them.
-  double FarRecall(const std::vector<std::pair<size_t, Box>>& frames, long accepted_correct) const {
-    if (o_.far_validation_scales.empty()) return m_.validation_recall;
-    std::vector<int> found(frames.size(), 0);
+  // Appends the margins of the frames' far copies at far_validation_scales.
+  void FarValidation(const std::vector<std::pair<size_t, Box>>& frames, double spread,
+                     std::vector<double>* margins) const {
+    if (o_.far_validation_scales.empty()) return;
+    const size_t n = o_.far_validation_scales.size();
+    std::vector<double> far(frames.size() * n, -1.0);
     Progress progress(Name() + ": far validation", long(frames.size()), ProgressFor());
     ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
       const auto& [index, box] = frames[size_t(k)];
       const cv::Mat image = rec_.LoadImage(index);
-      for (double a : o_.far_validation_scales) {
+      for (size_t i = 0; i < n; ++i) {
         Box sbox;
-        const cv::Mat small = FarCopy(image, a, box, &sbox);
+        const cv::Mat small = FarCopy(image, o_.far_validation_scales[i], box, &sbox);
         Pyramid p;
         MakePyramid(small, ScalesFor({m_}, o_, small.rows), o_, wrap_, {&m_}, LevelSet::kSearch, p);
         const double width = wrap_ ? small.cols : 0.0;
         const Best best = BestWindow(m_, p, o_, width, small.rows);
-        if (!best.found || best.score < m_.threshold) continue;
+        if (!best.found) continue;
         const Box b = RefineBox(m_, small, best, o_, width);
-        found[size_t(k)] += IoU(Scaled(b, 1 / m_.context, width), Scaled(sbox, 1 / m_.context, width), width) >= 0.5;
+        const bool ok = IoU(Scaled(b, 1 / m_.context, width), Scaled(sbox, 1 / m_.context, width), width) >= 0.5;
+        far[size_t(k) * n + i] = Margin(best.score, ok, spread);
       }
       progress.Advance();
     });
-    long total = accepted_correct;
-    for (int f : found) total += f;
-    return double(total) / double(frames.size() * (1 + o_.far_validation_scales.size()));
+    margins->insert(margins->end(), far.begin(), far.end());
   }
 
   std::string Name() const {
@@ -1198,7 +1215,8 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
     long train_frames = 0;
     for (double context : options.contexts) {
       LandmarkModel m = TrainLandmark(recording, id, name, frames, context, options, &train_frames);
-      if (!best || m.far_recall > best->far_recall) best = std::move(m);
+      if (report) r.contexts_tried[id].push_back({context, m.far_score});
+      if (!best || m.far_score > best->far_score) best = std::move(m);
     }
     models.push_back(std::move(*best));
     r.landmarks.push_back(id);

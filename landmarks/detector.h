@@ -24,6 +24,13 @@
 // gives extra positives, and mining scans those levels too. Searching them costs ~25 % more
 // time for ~1 point of recall on edge-on doors (docs/results/landmarks.md, session 8).
 //
+// Box refinement (refine_steps): the best window is searched again on a crop around it at
+// scales and stretches between the pyramid's levels; its box moves, its score does not. Boxes
+// below the threshold are left as found.
+// Context (contexts): the template covers the label grown about its centre (1.25 by default);
+// boxes are shrunk back. With several candidates each landmark keeps the one with the best far
+// validation score (far_score).
+//
 // Training, per landmark: labelled frames are split into training and validation frames
 // (every k-th). Positives are the windows of the pyramid level and position closest to each
 // label (exactly the features detection sees, at the stretch closest to the label's aspect),
@@ -49,6 +56,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -81,11 +89,11 @@ struct DetectorOptions {
                                       // copies, mined negatives) and are not searched at detection (speed)
   // Context: the template covers the label grown by a factor about its centre (the frame and
   // wall around a small window tell it apart from far away). Each landmark is trained with every
-  // candidate and keeps the one with the best far validation recall (LandmarkModel::far_recall);
+  // candidate and keeps the one with the best far validation score (LandmarkModel::far_score);
   // detected boxes are shrunk back by it.
-  std::vector<double> contexts = {1.0, 1.25, 1.5};  // increasing, each in [1, 3]
+  std::vector<double> contexts = {1.25};  // increasing, each in [1, 3] (one: no choice; several: see far_score)
   std::vector<double> far_validation_scales = {0.3, 0.45};  // held-out frames also scaled by these (far views)
-  int refine_steps = 3;               // box refinement around the best window: fractional scale and stretch steps
+  int refine_steps = 2;               // box refinement around the best window: fractional scale and stretch steps
                                       // each side (0 = the pyramid level's box as found)
   int stretch_scale_every = 2;        // stretches > 1 only at every n-th pyramid scale (speed)
   double min_stretched_cell = 1.0;    // px: no stretch whose cells would be narrower than this (original px)
@@ -134,8 +142,11 @@ struct LandmarkModel {
   // Validation (held-out labelled frames) at the threshold.
   long validation_frames = 0;
   double validation_recall = 0, validation_precision = 0;
-  // Accepted and IoU >= 0.5 over the held-out frames and their copies at far_validation_scales.
-  double far_recall = 0;
+  // Over the held-out frames and their copies at far_validation_scales: the share where the best
+  // box is accepted and meets the label at IoU >= 0.5, and the mean margin (score − threshold)
+  // / (threshold − the false scores' median), clamped to [−1, 1], −1 where the box misses: the
+  // score the context is chosen by (unlike the recall it does not saturate at 1 on a few frames).
+  double far_recall = 0, far_score = 0;
   long positives = 0, negatives = 0;
 };
 
@@ -171,6 +182,7 @@ class LandmarkDetector {
 struct TrainReport {
   std::vector<int> landmarks;
   std::vector<long> train_frames, validation_frames;
+  std::map<int, std::vector<std::pair<double, double>>> contexts_tried;  // per landmark: (context, far_score)
   double seconds = 0;
 };
 

@@ -1,6 +1,7 @@
 // slowmark landmarks define|label|train|detect|views: the minimal-supervision pipeline of
 // ICIAP 2022 §3.1 and §3.3 (landmarks/*.h). docs/landmarks.md describes the files.
 #include <filesystem>
+#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -137,6 +138,17 @@ struct TrainArgs {
   bool force = false;
 };
 
+// " (far scores: 1 0.41, 1.25 0.44, ...)" when several contexts were tried.
+std::string ContextsTried(const TrainReport& report, int landmark) {
+  const auto it = report.contexts_tried.find(landmark);
+  if (it == report.contexts_tried.end() || it->second.size() < 2) return "";
+  std::ostringstream out;
+  out << " (far scores:" << std::setprecision(3);
+  for (const auto& [c, score] : it->second) out << " " << c << " " << score;
+  out << ")";
+  return out.str();
+}
+
 void RunTrain(const TrainArgs& a) {
   a.options.Check();
   const Recording recording = ReadRecording(a.recording);
@@ -153,7 +165,8 @@ void RunTrain(const TrainArgs& a) {
     std::cout << "landmark " << m.id << ": template " << m.cells_w << "x" << m.cells_h << " cells, " << m.positives
               << " positives, " << m.negatives << " negatives, threshold " << m.threshold << "; validation ("
               << m.validation_frames << " frames): recall " << m.validation_recall << ", precision "
-              << m.validation_precision << ", far recall " << m.far_recall << "; context " << m.context << "\n";
+              << m.validation_precision << ", far recall " << m.far_recall << "; context " << m.context
+              << ContextsTried(report, m.id) << "\n";
   std::cout << "wrote " << a.out << " (" << report.seconds << " s)\n";
 }
 

@@ -240,6 +240,7 @@ TEST_F(DetectorTest, RefinementFitsBoxesBetweenPyramidLevels) {
   const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
   DetectorOptions o = Options();
   o.stretch = {1, 1.8, 3.2};
+  o.contexts = {1};  // the template's box is the target's
   o.refine_steps = 0;
   const LandmarkDetector coarse = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
   DetectorOptions refined_options = coarse.options();
@@ -265,7 +266,7 @@ TEST_F(DetectorTest, RefinementFitsBoxesBetweenPyramidLevels) {
 
 // With context the template covers the label grown about its centre; the detected boxes are
 // the landmark's own (shrunk back), and each landmark keeps the candidate context with the best
-// far validation recall.
+// far validation score.
 TEST_F(DetectorTest, ContextTemplatesGiveTheLandmarksOwnBoxes) {
   SyntheticScene train;
   train.frames = 40;
@@ -288,7 +289,8 @@ TEST_F(DetectorTest, ContextTemplatesGiveTheLandmarksOwnBoxes) {
   o.contexts = {1, 1.6};
   const LandmarkModel chosen = TrainDetector(rec, testing::SyntheticLabels(train), {}, o).models()[0];
   EXPECT_TRUE(chosen.context == 1 || chosen.context == 1.6);
-  EXPECT_GE(chosen.far_recall, det.models()[0].far_recall);
+  EXPECT_GE(chosen.far_score, det.models()[0].far_score);  // the better of the two
+  EXPECT_LE(chosen.far_score, 1.0);
 }
 
 // The threshold is calibrated on the held-out frames of those trained on plus labelled
@@ -330,6 +332,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.options().max_search_stretch, o.max_search_stretch);
   EXPECT_EQ(back.model(3).context, det.model(3).context);
   EXPECT_EQ(back.model(3).far_recall, det.model(3).far_recall);
+  EXPECT_EQ(back.model(3).far_score, det.model(3).far_score);
   EXPECT_EQ(back.options().contexts, o.contexts);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
