@@ -261,13 +261,10 @@ std::pair<int, int> WindowRows(const LandmarkModel& m, const Level& level, const
   return {r0, std::max(r0, r1)};
 }
 
-// Calls visit(r, c, score) for every window of model m at the level within the row prior,
-// one row of windows at a time (landmarks/window_scores.h).
+// Calls visit(r, c, score) for the windows of rows [r0, r1) and columns [0, cols) of model m
+// at the level, one row of windows at a time (landmarks/window_scores.h).
 template <typename Visit>
-void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorOptions& o, int image_rows,
-          Visit&& visit) {
-  const auto [r0, r1] = WindowRows(m, level, o, image_rows);
-  const int cols = wrap ? level.cols() : level.cols() - m.cells_w + 1;
+void ScanWindows(const LandmarkModel& m, const Level& level, int r0, int r1, int cols, Visit&& visit) {
   if (r1 <= r0 || cols <= 0) return;
   SLOWMARK_CHECK(m.weights.size() == size_t(m.cells_w) * m.cells_h * size_t(level.map.stride))
       << "model and level feature sizes differ";
@@ -279,6 +276,14 @@ void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorO
                     scores.data());
     for (int c = 0; c < cols; ++c) visit(r, c, scores[size_t(c)]);
   }
+}
+
+// The same for every window of model m at the level within the row prior.
+template <typename Visit>
+void Scan(const LandmarkModel& m, const Level& level, bool wrap, const DetectorOptions& o, int image_rows,
+          Visit&& visit) {
+  const auto [r0, r1] = WindowRows(m, level, o, image_rows);
+  ScanWindows(m, level, r0, r1, wrap ? level.cols() : level.cols() - m.cells_w + 1, visit);
 }
 
 std::vector<float> Window(const LandmarkModel& m, const Level& level, int r, int c) {
@@ -443,24 +448,14 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
       if (k == 1 || o.cell * s / k >= kRefineCellFactor * o.min_stretched_cell) ks.push_back(k);
     levels.resize(ks.size());
     MakeLevels(crop, s, ks, o, false, m.cells_w, levels.data());
-    for (const Level& level : levels) {
-      const int rows = level.rows() - m.cells_h + 1, cols = level.cols() - m.cells_w + 1;
-      if (rows <= 0 || cols <= 0) continue;
-      thread_local std::vector<float> scores;
-      if (scores.size() < size_t(cols)) scores.resize(size_t(cols));
-      const size_t row_stride = size_t(level.map.ext_cols) * level.map.stride;
-      for (int r = 0; r < rows; ++r) {
-        WindowScoresRow(m.weights.data(), m.cells_w, m.cells_h, level.map.stride, m.bias, level.At(r, 0), row_stride,
-                        cols, scores.data());
-        for (int c = 0; c < cols; ++c) {
-          if (scores[size_t(c)] <= best_score) continue;
-          const Box b = WindowBox(m, level, r, c, 0);
-          if (IoU(b, local) < o.negative_iou) continue;
-          best_score = scores[size_t(c)];
-          out = {b.x + x0, b.y + y0, b.w, b.h};
-        }
-      }
-    }
+    for (const Level& level : levels)
+      ScanWindows(m, level, 0, level.rows() - m.cells_h + 1, level.cols() - m.cells_w + 1, [&](int r, int c, float score) {
+        if (score <= best_score) return;
+        const Box b = WindowBox(m, level, r, c, 0);
+        if (IoU(b, local) < o.negative_iou) return;
+        best_score = score;
+        out = {b.x + x0, b.y + y0, b.w, b.h};
+      });
   }
   if (wrap) out.x = Wrap(out.x, pano_width);
   return out;
