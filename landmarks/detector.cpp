@@ -363,12 +363,20 @@ Best BestWindow(const LandmarkModel& m, const Pyramid& p, const DetectorOptions&
   return best;
 }
 
-// The box scaled by f about its centre (x wrapped on a panorama).
-Box Scaled(const Box& b, double f, double pano_width) {
-  if (f == 1) return b;
-  Box out{b.CenterX() - 0.5 * f * b.w, b.CenterY() - 0.5 * f * b.h, f * b.w, f * b.h};
+// The box scaled about its centre by fw in width and fh in height (x wrapped on a panorama).
+Box Scaled(const Box& b, double fw, double fh, double pano_width) {
+  if (fw == 1 && fh == 1) return b;
+  Box out{b.CenterX() - 0.5 * fw * b.w, b.CenterY() - 0.5 * fh * b.h, fw * b.w, fh * b.h};
   if (pano_width > 0) out.x = Wrap(out.x, pano_width);
   return out;
+}
+
+// A template's box (the label with the model's context) and back.
+Box WithContext(const LandmarkModel& m, const Box& b, double pano_width) {
+  return Scaled(b, m.context_width, m.context, pano_width);
+}
+Box WithoutContext(const LandmarkModel& m, const Box& b, double pano_width) {
+  return Scaled(b, 1 / m.context_width, 1 / m.context, pano_width);
 }
 
 // The rows [y0, y1) and columns [x0, x0 + w) of the image (columns modulo the width on a
@@ -487,6 +495,10 @@ void DetectorOptions::Check() const {
   for (size_t i = 0; i < contexts.size(); ++i)
     CheckOption(contexts[i] >= 1 && contexts[i] <= 3 && (i == 0 || contexts[i] > contexts[i - 1]), "DetectorOptions",
                 "contexts", "must increase, each in [1, 3]", contexts[i]);
+  CheckOption(context_widths.empty() || context_widths.size() == contexts.size(), "DetectorOptions", "context_widths",
+              "must be empty or have one per context", double(context_widths.size()));
+  for (double w : context_widths)
+    CheckOption(w >= 1 && w <= 3, "DetectorOptions", "context_widths", "must each be in [1, 3]", w);
   for (double f : far_validation_scales)
     CheckOption(f > 0.1 && f < 1, "DetectorOptions", "far_validation_scales", "must be in (0.1, 1)", f);
   CheckOption(refine_steps >= 0 && refine_steps <= 8, "DetectorOptions", "refine_steps", "must be 0..8", refine_steps);
@@ -536,7 +548,7 @@ std::vector<LandmarkDetection> LandmarkDetector::DetectBest(const cv::Mat& image
   for (const LandmarkModel& m : models_) {
     const Best best = BestWindow(m, pyramid, options_, pano_width, image.rows);
     if (!best.found) continue;
-    const Box box = Scaled(RefineBox(m, image, best, options_, pano_width), 1 / m.context, pano_width);
+    const Box box = WithoutContext(m, RefineBox(m, image, best, options_, pano_width), pano_width);
     out.push_back({m.id, box, best.score, best.score >= m.threshold});
   }
   return out;
@@ -575,6 +587,7 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"calibration_frames", o.calibration_frames},
           {"refine_steps", o.refine_steps},
           {"contexts", o.contexts},
+          {"context_widths", o.context_widths},
           {"far_validation_scales", o.far_validation_scales},
           {"row_prior", o.row_prior},
           {"colour", o.colour},
@@ -625,6 +638,9 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.refine_steps = j.contains("refine_steps") ? JsonGet<int>(j, "refine_steps", where) : 0;
   // Models before contexts had none.
   o.contexts = j.contains("contexts") ? JsonGet<std::vector<double>>(j, "contexts", where) : std::vector<double>{1.0};
+  // Models before context_widths grew the width as the height.
+  o.context_widths = j.contains("context_widths") ? JsonGet<std::vector<double>>(j, "context_widths", where)
+                                                  : std::vector<double>{};
   o.far_validation_scales = j.contains("far_validation_scales")
                                 ? JsonGet<std::vector<double>>(j, "far_validation_scales", where)
                                 : std::vector<double>{};
@@ -664,6 +680,7 @@ void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) co
                          {"max_box_width", m.max_box_w},
                          {"view_box", {m.view_w, m.view_h}},
                          {"context", m.context},
+                         {"context_width", m.context_width},
                          {"row_prior", {m.prior_a, m.prior_b, m.prior_tolerance}},
                          {"positives", m.positives},
                          {"negatives", m.negatives},
@@ -739,6 +756,9 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
     m.view_h = view[1];
     m.context = l.contains("context") ? JsonGet<double>(l, "context", where) : 1.0;
     if (!(m.context >= 1 && m.context <= 3)) throw Error(where + ": field 'context': must be in [1, 3]");
+    m.context_width = l.contains("context_width") ? JsonGet<double>(l, "context_width", where) : m.context;
+    if (!(m.context_width >= 1 && m.context_width <= 3))
+      throw Error(where + ": field 'context_width': must be in [1, 3]");
     const auto prior = JsonGet<std::vector<double>>(l, "row_prior", where);
     if (prior.size() != 3 || !std::isfinite(prior[0]) || !std::isfinite(prior[1]) || !(prior[2] >= 0))
       throw Error(where + ": field 'row_prior': must be [a, b, tolerance] (centre row = a + b * height, px)");
@@ -1058,8 +1078,7 @@ class ModelTrainer {
 
   // A template box matches a label (both with context) when the boxes without it meet at IoU >= 0.5.
   bool Matches(const Box& found, const Box& label) const {
-    return IoU(Scaled(found, 1 / m_.context, pano_width_), Scaled(label, 1 / m_.context, pano_width_), pano_width_) >=
-           0.5;
+    return IoU(WithoutContext(m_, found, pano_width_), WithoutContext(m_, label, pano_width_), pano_width_) >= 0.5;
   }
 
   // A far view of the frame: scaled by a (area averaging, as the augmented positives) about the
@@ -1095,7 +1114,7 @@ class ModelTrainer {
         const Best best = BestWindow(m_, p, o_, width, small.rows);
         if (!best.found) continue;
         const Box b = RefineBox(m_, small, best, o_, width);
-        const bool ok = IoU(Scaled(b, 1 / m_.context, width), Scaled(sbox, 1 / m_.context, width), width) >= 0.5;
+        const bool ok = IoU(WithoutContext(m_, b, width), WithoutContext(m_, sbox, width), width) >= 0.5;
         far[size_t(k) * n + i] = Margin(best.score, ok, spread);
       }
       progress.Advance();
@@ -1105,7 +1124,11 @@ class ModelTrainer {
 
   std::string Name() const {
     std::string name = "train landmark " + std::to_string(m_.id);
-    if (o_.contexts.size() > 1) name += " (context " + FormatNumber(m_.context) + ")";
+    if (o_.contexts.size() > 1) {
+      name += " (context " + FormatNumber(m_.context);
+      if (m_.context_width != m_.context) name += " x " + FormatNumber(m_.context_width) + " wide";
+      name += ")";
+    }
     return name;
   }
 
@@ -1145,18 +1168,19 @@ std::vector<std::pair<size_t, Box>> MoreHeldOut(const std::vector<std::pair<size
 
 // One landmark's model with the given context, from its labelled frames (recording index, box).
 LandmarkModel TrainLandmark(const Recording& recording, int id, const std::string& name,
-                            std::vector<std::pair<size_t, Box>> frames, double context, const DetectorOptions& options,
-                            long* train_frames) {
+                            std::vector<std::pair<size_t, Box>> frames, double context, double context_width,
+                            const DetectorOptions& options, long* train_frames) {
   LandmarkModel m;
   m.id = id;
   m.name = name;
   m.context = context;
+  m.context_width = context_width;
   std::vector<double> aspects, heights;
   for (auto& f : frames) {
-    aspects.push_back(f.second.w / f.second.h);
     m.view_w = std::max(m.view_w, f.second.w);
     m.view_h = std::max(m.view_h, f.second.h);
-    f.second = Scaled(f.second, context, 0);  // from here on the template's box: the label with its context
+    f.second = WithContext(m, f.second, 0);  // from here on the template's box: the label with its context
+    aspects.push_back(f.second.w / f.second.h);
     heights.push_back(f.second.h);
   }
   m.max_box_w = m.view_w;
@@ -1208,9 +1232,11 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
     // One model per candidate context; the best far validation recall wins (ties: the smaller).
     std::optional<LandmarkModel> best;
     long train_frames = 0;
-    for (double context : options.contexts) {
-      LandmarkModel m = TrainLandmark(recording, id, name, frames, context, options, &train_frames);
-      if (report) r.contexts_tried[id].push_back({context, m.far_score});
+    for (size_t c = 0; c < options.contexts.size(); ++c) {
+      const double context = options.contexts[c];
+      const double width = options.context_widths.empty() ? context : options.context_widths[c];
+      LandmarkModel m = TrainLandmark(recording, id, name, frames, context, width, options, &train_frames);
+      if (report) r.contexts_tried[id].push_back({context, width, m.far_score});
       if (!best || m.far_score > best->far_score) best = std::move(m);
     }
     models.push_back(std::move(*best));

@@ -27,8 +27,9 @@
 // Box refinement (refine_steps): the best window is searched again on a crop around it at
 // scales and stretches between the pyramid's levels; its box moves, its score does not. Boxes
 // below the threshold are left as found.
-// Context (contexts): the template covers the label grown about its centre (1.25 by default);
-// boxes are shrunk back. With several candidates each landmark keeps the one with the best far
+// Context (contexts, context_widths): the template covers the label grown about its centre
+// (1.25 in height and width by default; the width may grow by its own factor); boxes are
+// shrunk back. With several candidates each landmark keeps the one with the best far
 // validation score (far_score).
 //
 // Training, per landmark: labelled frames are split into training and validation frames
@@ -92,6 +93,8 @@ struct DetectorOptions {
   // candidate and keeps the one with the best far validation score (LandmarkModel::far_score);
   // detected boxes are shrunk back by it.
   std::vector<double> contexts = {1.25};  // increasing, each in [1, 3] (one: no choice; several: see far_score)
+  std::vector<double> context_widths;     // the width's factor for each candidate (empty: the same as its
+                                          // height's; else one per context, each in [1, 3])
   std::vector<double> far_validation_scales = {0.3, 0.45};  // held-out frames also scaled by these (far views)
   int refine_steps = 2;               // box refinement around the best window: fractional scale and stretch steps
                                       // each side (0 = the pyramid level's box as found)
@@ -135,7 +138,8 @@ struct LandmarkModel {
   double min_box_h = 0, max_box_h = 0;  // training label heights, px
   double max_box_w = 0;           // largest training label width, px (views)
   double view_w = 0, view_h = 0;  // view box: the largest training box size (ICIAP §3.3)
-  double context = 1;             // the template's box = the landmark's grown by this (min/max_box_h too)
+  double context = 1;             // the template's box = the landmark's grown by this in height (min/max_box_h
+  double context_width = 1;       // too) and by this in width
   // Row prior: a box of height h (px) has its centre at row prior_a + prior_b·h, within
   // prior_tolerance + prior_tolerance_fraction·h px (fitted robustly to the training labels).
   double prior_a = 0, prior_b = 0, prior_tolerance = 0;
@@ -182,7 +186,10 @@ class LandmarkDetector {
 struct TrainReport {
   std::vector<int> landmarks;
   std::vector<long> train_frames, validation_frames;
-  std::map<int, std::vector<std::pair<double, double>>> contexts_tried;  // per landmark: (context, far_score)
+  struct ContextTried {
+    double height = 1, width = 1, far_score = 0;
+  };
+  std::map<int, std::vector<ContextTried>> contexts_tried;  // per landmark, in the order of options.contexts
   double seconds = 0;
 };
 

@@ -8,6 +8,7 @@
 
 #include "anchors/anchors_csv.h"
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/recording.h"
 #include "landmarks/define.h"
@@ -144,7 +145,11 @@ std::string ContextsTried(const TrainReport& report, int landmark) {
   if (it == report.contexts_tried.end() || it->second.size() < 2) return "";
   std::ostringstream out;
   out << " (far scores:" << std::setprecision(3);
-  for (const auto& [c, score] : it->second) out << " " << c << " " << score;
+  for (const TrainReport::ContextTried& c : it->second) {
+    out << " " << c.height;
+    if (c.width != c.height) out << "x" << c.width << "w";
+    out << " " << c.far_score;
+  }
   out << ")";
   return out.str();
 }
@@ -166,6 +171,7 @@ void RunTrain(const TrainArgs& a) {
               << " positives, " << m.negatives << " negatives, threshold " << m.threshold << "; validation ("
               << m.validation_frames << " frames): recall " << m.validation_recall << ", precision "
               << m.validation_precision << ", far recall " << m.far_recall << "; context " << m.context
+              << (m.context_width != m.context ? " (width " + FormatNumber(m.context_width) + ")" : std::string())
               << ContextsTried(report, m.id) << "\n";
   std::cout << "wrote " << a.out << " (" << report.seconds << " s)\n";
 }
@@ -300,9 +306,12 @@ void AddLandmarksCommand(CLI::App& app) {
       ->capture_default_str();
   train->add_option("--contexts", t->options.contexts,
                     "Candidate contexts: the template covers each label grown by one of these; each landmark keeps the "
-                    "one with the best far validation recall")
+                    "one with the best far validation score")
       ->delimiter(',')
       ->capture_default_str();
+  train->add_option("--context-widths", t->options.context_widths,
+                    "The width's context for each of --contexts (default: the same as the height's)")
+      ->delimiter(',');
   train->add_option("--refine-steps", t->options.refine_steps,
                     "Box refinement around each best window: fractional scale and stretch steps each side (0: off)")
       ->capture_default_str();

@@ -158,6 +158,14 @@ TEST(DetectorOptions, DefaultsPassCheck) {
   DetectorOptions o;
   o.negative_iou = 0.7;
   EXPECT_THROW(o.Check(), UsageError);
+  o = DetectorOptions();
+  o.contexts = {1.25, 1.5};
+  o.context_widths = {1};  // one per context
+  EXPECT_THROW(o.Check(), UsageError);
+  o.context_widths = {1, 0.8};  // a context never shrinks
+  EXPECT_THROW(o.Check(), UsageError);
+  o.context_widths = {1, 1.2};
+  EXPECT_NO_THROW(o.Check());
 }
 
 TEST_F(DetectorTest, FindsTheTargetWithoutTheAnchorAndAcrossTheSeam) {
@@ -293,6 +301,37 @@ TEST_F(DetectorTest, ContextTemplatesGiveTheLandmarksOwnBoxes) {
   EXPECT_LE(chosen.far_score, 1.0);
 }
 
+// A context in height only: the template is taller than the label by the factor and as wide,
+// so its aspect is the grown boxes'; the detected boxes are still the landmark's own.
+TEST_F(DetectorTest, HeightOnlyContextKeepsTheLabelsWidth) {
+  SyntheticScene train;
+  train.frames = 40;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
+  SyntheticScene test;
+  test.frames = 12;
+  const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
+  DetectorOptions o = Options();
+  o.contexts = {1.6};
+  const LandmarkModel both = TrainDetector(rec, testing::SyntheticLabels(train), {}, o).models()[0];
+  o.context_widths = {1};
+  const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
+  const LandmarkModel& m = det.models()[0];
+  EXPECT_EQ(m.context, 1.6);
+  EXPECT_EQ(m.context_width, 1.0);
+  EXPECT_EQ(m.max_box_h, both.max_box_h);  // the heights grow as before
+  const double aspect_both = double(both.cells_w) / both.cells_h, aspect = double(m.cells_w) / m.cells_h;
+  EXPECT_LT(aspect, aspect_both / 1.3) << both.cells_w << "x" << both.cells_h << " vs " << m.cells_w << "x" << m.cells_h;
+  int correct = 0;
+  for (size_t i = 0; i < test_rec.frames.size(); ++i) {
+    const auto found = det.DetectBest(test_rec.LoadImage(i));
+    ASSERT_EQ(found.size(), 1u);
+    const Box truth = testing::TargetBox(test, int(i));
+    // 0.67-0.84 here; a box shrunk in width too would be at most 1 / 1.6 = 0.63 of the truth.
+    correct += IoU(found[0].box, truth, test.width) >= 0.65;
+  }
+  EXPECT_GE(correct, 10);
+}
+
 // The threshold is calibrated on the held-out frames of those trained on plus labelled
 // frames left out of training, up to calibration_frames in all.
 TEST_F(DetectorTest, CalibratesOnLabelledFramesLeftOutOfTraining) {
@@ -334,6 +373,8 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.model(3).far_recall, det.model(3).far_recall);
   EXPECT_EQ(back.model(3).far_score, det.model(3).far_score);
   EXPECT_EQ(back.options().contexts, o.contexts);
+  EXPECT_EQ(back.model(3).context_width, det.model(3).context_width);
+  EXPECT_EQ(back.options().context_widths, o.context_widths);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
   // and was calibrated on the held-out validation frames alone.
@@ -342,7 +383,8 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   j["options"].erase("refine_steps");
   j["options"].erase("contexts");
   j["options"].erase("far_validation_scales");
-  for (auto& l : j["landmarks"]) l.erase("context");
+  j["options"].erase("context_widths");
+  for (auto& l : j["landmarks"]) l.erase("context"), l.erase("context_width");
   WriteFileAtomic(root_ / "det" / "model.json", j.dump());
   const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
   EXPECT_EQ(old.options().max_search_stretch, 8.0);
@@ -350,6 +392,8 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(old.options().refine_steps, 0);  // and kept the pyramid's boxes
   EXPECT_EQ(old.model(3).context, 1.0);       // of templates without context
   EXPECT_EQ(old.options().contexts, std::vector<double>{1.0});
+  EXPECT_EQ(old.model(3).context_width, 1.0);  // the width grown as the height
+  EXPECT_TRUE(old.options().context_widths.empty());
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;
