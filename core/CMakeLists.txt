@@ -5,6 +5,7 @@ slowmark_add_library(core
     csv.cpp
     error.cpp
     geometry.cpp
+    image_crop.cpp
     progress.cpp
     recording.cpp
     reproject.cpp

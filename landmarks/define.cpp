@@ -10,6 +10,7 @@
 
 #include "anchors/parallel_for.h"
 #include "core/error.h"
+#include "core/image_crop.h"
 #include "core/options.h"
 #include "landmarks/landmark_region.h"
 
@@ -70,22 +71,6 @@ LandmarkSpec Named(LandmarkSpec s, const DefineContext& c, const std::string& mo
   return s;
 }
 
-// Crops box (integer-rounded) from a grey image, wrapping across the seam of a panorama;
-// rows outside the image are clamped.
-cv::Mat CropWrapped(const cv::Mat& grey, int x, int y, int w, int h, bool panorama) {
-  cv::Mat out(h, w, grey.type());
-  for (int dy = 0; dy < h; ++dy) {
-    const int sy = std::clamp(y + dy, 0, grey.rows - 1);
-    const uchar* src = grey.ptr<uchar>(sy);
-    uchar* dst = out.ptr<uchar>(dy);
-    for (int dx = 0; dx < w; ++dx) {
-      int sx = x + dx;
-      sx = panorama ? ((sx % grey.cols) + grey.cols) % grey.cols : std::clamp(sx, 0, grey.cols - 1);
-      dst[dx] = src[sx];
-    }
-  }
-  return out;
-}
 
 // The anchor's box in frame `frame` (a frame id); Error when the recording lacks the frame
 // or the anchor is not known there.
