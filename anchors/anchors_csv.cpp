@@ -73,7 +73,12 @@ bool Before(const AnchorRow& a, const AnchorRow& b) {
 }  // namespace
 
 std::string ToString(AnchorSource source) {
-  return source == AnchorSource::kDetector ? "detector" : "tracker";
+  switch (source) {
+    case AnchorSource::kDetector: return "detector";
+    case AnchorSource::kTracker: return "tracker";
+    case AnchorSource::kOdometry: return "odometry";
+  }
+  return "?";
 }
 
 std::string AnchorsCsv(std::vector<AnchorRow> rows) {

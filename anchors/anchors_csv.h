@@ -29,7 +29,9 @@
 
 namespace slowmark {
 
-enum class AnchorSource { kDetector, kTracker };
+// kOdometry: labels only (labels.csv), a landmark label carried through odometry
+// (landmarks/odometry_fill.h); never in anchors.csv.
+enum class AnchorSource { kDetector, kTracker, kOdometry };
 
 std::string ToString(AnchorSource source);
 

@@ -12,6 +12,7 @@ slowmark_add_library(landmarks
     landmark_region.cpp
     landmark_spec.cpp
     linear_svm.cpp
+    odometry_fill.cpp
     views.cpp
     wall_model.cpp
     window_scores.cpp

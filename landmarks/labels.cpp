@@ -108,7 +108,8 @@ std::vector<LabelRow> ReadLabels(const std::filesystem::path& file) {
     const std::string& source = csv.Field(row, 6);
     if (source == "detector") l.source = AnchorSource::kDetector;
     else if (source == "tracker") l.source = AnchorSource::kTracker;
-    else csv.Fail(row, 6, "must be 'detector' or 'tracker' (got '" + source + "')");
+    else if (source == "odometry") l.source = AnchorSource::kOdometry;
+    else csv.Fail(row, 6, "must be 'detector', 'tracker' or 'odometry' (got '" + source + "')");
     if (!rows.empty() && !Before(rows.back(), l)) {
       const bool duplicate = rows.back().frame == l.frame && rows.back().landmark == l.landmark;
       csv.Fail(row, duplicate ? 1 : 0,

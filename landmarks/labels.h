@@ -7,7 +7,8 @@
 //   landmark  landmark id (landmarks.json)
 //   x,y,w,h   box in image pixels (top-left, size); on a panorama x in [0, width) and a box
 //             crossing the seam has x + w > width
-//   source    the anchor row it came from: detector | tracker
+//   source    detector | tracker: the anchor row it came from; odometry: carried from the
+//             labels around it through odometry (landmarks/odometry_fill.h)
 // One row per (frame, landmark), in increasing (frame, landmark) order.
 #pragma once
 

@@ -7,6 +7,7 @@ slowmark_add_test(slowmark_landmarks_tests
     detection_sheet_test.cpp
     detector_test.cpp
     landmark_spec_test.cpp
+    odometry_fill_test.cpp
     views_test.cpp
     wall_model_test.cpp
     window_scores_test.cpp
