@@ -16,6 +16,7 @@
 #include "landmarks/detections.h"
 #include "landmarks/detector.h"
 #include "landmarks/labels.h"
+#include "landmarks/odometry_fill.h"
 #include "landmarks/views.h"
 #include "tools/cli_common.h"
 
@@ -108,7 +109,16 @@ void RunDefine(const DefineArgs& a) {
 // ---------------------------------------------------------------------------------------
 struct LabelArgs {
   std::string recording, anchors, landmarks, out, yolo, coco;
+  bool odometry_fill = true;
+  OdometryFillOptions fill;
 };
+
+void PrintFillReport(const OdometryFillReport& r) {
+  for (size_t k = 0; k < r.landmarks.size(); ++k)
+    std::cout << "landmark " << r.landmarks[k] << ": " << r.filled[k] << " labels filled through odometry ("
+              << r.clusters_fitted[k] << " of " << r.clusters[k] << " label clusters fitted, worst fit "
+              << std::setprecision(2) << std::fixed << r.fit_error_px[k] << std::defaultfloat << " px RMS)\n";
+}
 
 void RunLabel(const LabelArgs& a) {
   const Recording recording = ReadRecording(a.recording);
@@ -116,11 +126,18 @@ void RunLabel(const LabelArgs& a) {
   const std::vector<LandmarkSpec> specs = ReadLandmarks(a.landmarks);
   if (specs.empty()) throw Error(a.landmarks + ": no landmarks defined");
   LabelReport report;
-  const std::vector<LabelRow> labels = GenerateLabels(recording, anchors, specs, &report);
-  WriteLabels(a.out, labels);
+  std::vector<LabelRow> labels = GenerateLabels(recording, anchors, specs, &report);
   for (size_t k = 0; k < report.landmarks.size(); ++k)
     std::cout << "landmark " << report.landmarks[k] << ": " << report.labels[k] << " labels (anchor known in "
               << report.anchor_frames[k] << " frames, region outside the image in " << report.outside[k] << ")\n";
+  if (a.odometry_fill && !recording.has_odometry)
+    std::cout << "no odometry fill: the recording has no odometry (frames.csv odom_*)\n";
+  if (a.odometry_fill && recording.has_odometry) {
+    OdometryFillReport fill;
+    labels = FillLabelsByOdometry(recording, labels, a.fill, &fill);
+    PrintFillReport(fill);
+  }
+  WriteLabels(a.out, labels);
   std::cout << "wrote " << a.out << ": " << labels.size() << " labels\n";
   if (!a.yolo.empty()) {
     ExportYolo(recording, labels, specs, a.yolo);
@@ -265,14 +282,24 @@ void AddLandmarksCommand(CLI::App& app) {
 
   auto l = std::make_shared<LabelArgs>();
   CLI::App* label = group->add_subcommand(
-      "label", "Label every frame where the landmark's anchor is known and its region lies in the image.\n"
-               "Writes labels.csv: frame,landmark,x,y,w,h,source; optional YOLO and COCO export.");
+      "label", "Label every frame where the landmark's anchor is known and its region lies in the image,\n"
+               "then (with odometry) the far views around them. Writes labels.csv:\n"
+               "frame,landmark,x,y,w,h,source (detector|tracker|odometry); optional YOLO and COCO export.");
   label->add_option("--recording", l->recording, "Recording folder")->required();
   label->add_option("--anchors", l->anchors, "anchors.csv")->required();
   label->add_option("--landmarks", l->landmarks, "landmarks.json")->required();
   label->add_option("--out", l->out, "labels.csv to write")->required();
   label->add_option("--yolo", l->yolo, "Also export YOLO labels into this folder");
   label->add_option("--coco", l->coco, "Also export COCO annotations to this JSON file");
+  label->add_flag("--odometry-fill,!--no-odometry-fill", l->odometry_fill,
+                  "Also label the frames around each labelled stretch where the anchor is too small to detect: "
+                  "the landmark's rectangle fitted to its labels, projected through odometry, placed by template "
+                  "match (source 'odometry'; on by default where frames.csv has odometry)");
+  label->add_option("--fill-max-frames", l->fill.max_frames, "Odometry fill: frames beyond a label")
+      ->capture_default_str();
+  label->add_option("--fill-min-ncc", l->fill.min_ncc, "Odometry fill: template match score a label needs (0-1)")
+      ->capture_default_str();
+  label->add_option("--threads", l->fill.threads, "Worker threads (0 = all)")->capture_default_str();
   label->callback([l]() { RunLabel(*l); });
 
   auto t = std::make_shared<TrainArgs>();
