@@ -10,8 +10,10 @@ Runs, with the slowmark CLI:
      detection is largest, in each of that many consecutive slices of the recording (what a
      user drawing a box in a few clear frames would do; 1 = the paper's single box, drawn where
      the tag is detected largest);
-  4. slowmark landmarks label with both anchor files; compares every label with truth.csv;
-  5. slowmark landmarks train on the mapping recording, detect on the test recordings, compares
+  4. slowmark landmarks label with both anchor files without odometry fill (detector_only,
+     tracker), and with the tracker's anchors and odometry fill (fill, the default); compares
+     every label with truth.csv;
+  5. slowmark landmarks train on the mapping recording with the fill labels, detect on the test recordings, compares
      the accepted detections with truth.csv (recall and precision at IoU 0.5, per landmark);
   6. the detection time per frame on one thread;
 and writes docs/results/landmarks.md and docs/results/landmarks.json.
@@ -81,7 +83,10 @@ def read_rows(path, key):
     return out
 
 
-def label_figures(labels, truth, landmark, width):
+def label_figures(labels, truth, landmark, width, source=None):
+    """Label figures of one landmark; with `source`, only its labels of that source."""
+    if source is not None:
+        labels = {k: v for k, v in labels.items() if v[1]["source"] == source}
     visible = [k[2] for k, v in truth.items() if k[0] == "landmark" and k[1] == landmark and v[1]]
     labelled = [f for f in visible if (landmark, f) in labels]
     agree = [f for f in labelled if iou(labels[(landmark, f)][0], truth[("landmark", landmark, f)][0], width) >= 0.5]
@@ -204,15 +209,19 @@ def main():
         cmd, defined[i] = define_command(sm, m, os.path.join(w, "anchors.csv"), anchors, truth, i, a.define_boxes, lm_json)
         run(cmd, log)
     results = {"labels": {}, "detection": {}}
-    for name, anchors_file in (("tracker", "anchors.csv"), ("detector_only", "anchors_detector.csv")):
+    for name, anchors_file, fill in (("fill", "anchors.csv", []), ("tracker", "anchors.csv", ["--no-odometry-fill"]),
+                                     ("detector_only", "anchors_detector.csv", ["--no-odometry-fill"])):
         out = os.path.join(w, "labels_%s.csv" % name)
-        extra = ["--yolo", os.path.join(w, "yolo"), "--coco", os.path.join(w, "coco.json")] if name == "tracker" else []
+        extra = ["--yolo", os.path.join(w, "yolo"), "--coco", os.path.join(w, "coco.json")] if name == "fill" else []
         run([sm, "-q", "landmarks", "label", "--recording", m, "--anchors", os.path.join(w, anchors_file), "--landmarks",
-             lm_json, "--out", out] + extra, log)
+             lm_json, "--out", out] + fill + th + extra, log)
         labels = read_rows(out, "landmark")
         results["labels"][name] = {i: label_figures(labels, truth, i, width) for i in (0, 1, 2)}
+        if name == "fill":
+            results["labels"]["odometry_only"] = {i: label_figures(labels, truth, i, width, "odometry")
+                                                  for i in (0, 1, 2)}
     det = os.path.join(w, "detector")
-    train_s = run([sm, "-q", "landmarks", "train", "--recording", m, "--labels", os.path.join(w, "labels_tracker.csv"),
+    train_s = run([sm, "-q", "landmarks", "train", "--recording", m, "--labels", os.path.join(w, "labels_fill.csv"),
                    "--landmarks", lm_json, "--out", det, "--force"] + th, log, os.path.join(det, "model.json"))
     for k in ("test", "test_other"):
         out = os.path.join(w, "detections_%s.csv" % k)
@@ -265,17 +274,19 @@ def write_report(a, r, log, paths):
                                                          a.other_condition))
     L.append("## Labels (mode (a): %s)\n" % ("one box per landmark, drawn once" if a.define_boxes == 1 else
                                          "boxes drawn in %d frames per landmark, medians" % a.define_boxes))
-    L.append("| landmark | visible frames | labels (tracker fill) | agreement IoU>=0.5 | coverage detector only | "
-             "coverage with tracker | agreeing / visible (with tracker) |")
-    L.append("|---|---|---|---|---|---|---|")
+    L.append("Agreement: labels at IoU >= 0.5 against the truth / labels in visible frames. Coverage: visible "
+             "frames with a label / visible frames.\n")
+    L.append("| landmark | visible frames | labels: detector only / + tracker / + odometry fill | agreement: "
+             "detector only / + tracker / + fill (filled labels alone) | coverage: detector only / + tracker / + fill | "
+             "agreeing / visible (with fill) |")
+    L.append("|---|---|---|---|---|---|")
     for i in (0, 1, 2):
-        t = r["labels"]["tracker"][i]
-        d = r["labels"]["detector_only"][i]
-        L.append("| %d %s | %d | %d | %.1f %% | %.1f %% | %.1f %% | %.1f %% |" % (
-            i, names[i], t["visible_frames"], t["labels"], 100 * t["agreement"], 100 * d["coverage"],
-            100 * t["coverage"], 100 * t["agreeing_over_visible"]))
-    L.append("\nDetector-only labels: agreement " + ", ".join(
-        "%d: %.1f %%" % (i, 100 * r["labels"]["detector_only"][i]["agreement"]) for i in (0, 1, 2)) + ".\n")
+        d, t, f, o = (r["labels"][k][i] for k in ("detector_only", "tracker", "fill", "odometry_only"))
+        L.append("| %d %s | %d | %d / %d / %d | %.1f / %.1f / %.1f %% (%.1f %% of %d) | %.1f / %.1f / %.1f %% | %.1f %% |"
+                 % (i, names[i], t["visible_frames"], d["labels"], t["labels"], f["labels"], 100 * d["agreement"],
+                    100 * t["agreement"], 100 * f["agreement"], 100 * o["agreement"], o["labels"], 100 * d["coverage"],
+                    100 * t["coverage"], 100 * f["coverage"], 100 * f["agreeing_over_visible"]))
+    L.append("")
     for k, title in (("test", a.condition + " (same condition, target >= 95 %)"),
                      ("test_other", a.other_condition + " (no target)")):
         L.append("## Detector on the grid test recording without anchors: %s\n" % title)
