@@ -208,8 +208,24 @@ class OdometryFiller {
     return out;
   }
 
-  void FitCluster(Cluster* c) const {
-    if (int(c->label_indices.size()) < o_.min_cluster_labels) return;
+  // The cluster fitted; where its fit misses the labels (odometry drifts over a long cluster),
+  // each half of its frame span fitted instead, recursively.
+  std::vector<Cluster> FitOrSplit(Cluster c) const {
+    if (FitCluster(&c) || c.label_indices.size() < 2 * size_t(o_.min_cluster_labels)) return {c};
+    const size_t middle = (Index(c.label_indices.front()) + Index(c.label_indices.back())) / 2;
+    Cluster halves[2] = {{c.landmark, {}}, {c.landmark, {}}};
+    for (size_t i : c.label_indices) halves[Index(i) > middle].label_indices.push_back(i);
+    std::vector<Cluster> out;
+    for (Cluster& h : halves)
+      for (Cluster& k : FitOrSplit(std::move(h))) out.push_back(std::move(k));
+    return out;
+  }
+
+  // Fits a rectangle to the cluster; false when the fit misses the labels by more than
+  // max_fit_error (the cluster then stays unfitted; also unfitted without enough labels or
+  // parallax, where splitting would not help: true).
+  bool FitCluster(Cluster* c) const {
+    if (int(c->label_indices.size()) < o_.min_cluster_labels) return true;
     std::vector<View> views;
     std::vector<double> heights;
     Eigen::Vector2d mean_position = Eigen::Vector2d::Zero();
@@ -219,15 +235,16 @@ class OdometryFiller {
       mean_position += views.back().pose.position.head<2>() / double(c->label_indices.size());
     }
     const std::optional<Rectangle> start = Start(rec_.info.camera, views, o_.min_parallax);
-    if (!start) return;
+    if (!start) return true;
     const auto [rect, error] = Fit(rec_.info.camera, views, *start);
     std::nth_element(heights.begin(), heights.begin() + long(heights.size() / 2), heights.end());
     c->error_px = error;
-    if (!(error <= o_.max_fit_error * heights[heights.size() / 2])) return;
+    if (!(error <= o_.max_fit_error * heights[heights.size() / 2])) return false;
     c->rect = rect;
     const Eigen::Vector2d normal(-std::sin(rect.theta), std::cos(rect.theta));
     c->front = normal.dot(mean_position - rect.centre) >= 0 ? normal : Eigen::Vector2d(-normal);
     c->fitted = true;
+    return true;
   }
 
   // The walks of a fitted cluster: from each label whose neighbour in that direction is unlabelled.
@@ -363,8 +380,12 @@ std::vector<LabelRow> FillLabelsByOdometry(const Recording& recording, const std
   if (!recording.has_odometry)
     throw Error("odometry fill: the recording " + recording.dir.string() + " has no odometry (frames.csv odom_*)");
   const OdometryFiller filler(recording, labels, options);
-  std::vector<Cluster> clusters = filler.MakeClusters();
-  ParallelTasks(int(clusters.size()), options.threads, [&](int k) { filler.FitCluster(&clusters[size_t(k)]); });
+  const std::vector<Cluster> found = filler.MakeClusters();
+  std::vector<std::vector<Cluster>> pieces(found.size());
+  ParallelTasks(int(found.size()), options.threads,
+                [&](int k) { pieces[size_t(k)] = filler.FitOrSplit(found[size_t(k)]); });
+  std::vector<Cluster> clusters;
+  for (std::vector<Cluster>& p : pieces) clusters.insert(clusters.end(), p.begin(), p.end());
   std::vector<Walk> walks;
   for (const Cluster& c : clusters)
     if (c.fitted) {

@@ -15,6 +15,9 @@
 // match the labels of one cluster (labelled frames less than cluster_gap frames apart). The
 // start: the labels' centre rays intersected (least squares, needs min_parallax of viewing
 // directions), the rectangle across the mean line of sight, sizes from the boxes' angles.
+// A cluster whose fit misses its labels by more than max_fit_error (odometry drifts or slips
+// over a long stretch: on sim18 the door's first 419 frames, 10.1 px RMS at a 57 px median
+// height) is halved at the middle of its frame span and each half fitted, recursively.
 // Fill: from each labelled frame next to unlabelled ones, frame by frame outwards (forwards
 // and backwards, at most max_frames), the rectangle is projected from that frame's odometry
 // pose; the predicted box, shifted by the offset the previous fill measured (odometry drifts:

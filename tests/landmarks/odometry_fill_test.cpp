@@ -19,19 +19,31 @@ namespace {
 struct Scene {
   int frames = 70;
   double yaw_drift = 0;  // rad per frame added to the odometry's heading (not to the truth)
+  int drift_from = 12;    // the frame the drift starts at
+  // A wheel slip at frame slip_at: the odometry from there on is turned by slip_yaw (rad) about
+  // the robot's position at that frame (a rigid error, as a slip leaves).
+  int slip_at = -1;
+  double slip_yaw = 0;
   std::vector<int> hidden;  // frames where the rectangle is covered (occluded)
+  double turn = 0;          // rad per frame the path curves by (TruePose)
 };
 
 // The rectangle (a window in a brick wall): x = 6 m, y in [-0.5, 0.5], z in [0.5, 1.3], facing
 // -x; the robot drives away from it on a slant, from (4.5, -0.5) by 0.08 m per frame along
 // (-0.6, -0.8), camera 0.3 m up.
 constexpr double kX = 6, kY0 = -0.5, kY1 = 0.5, kZ0 = 0.5, kZ1 = 1.3;
-Pose2 TruePose(int k) { return {4.5 - 0.048 * k, -0.5 - 0.064 * k, std::atan2(-0.8, -0.6)}; }
+// With `turn` (rad per frame) the path curves by that much per frame, from the same start.
+Pose2 TruePose(int k, double turn = 0) {
+  if (turn == 0) return {4.5 - 0.048 * k, -0.5 - 0.064 * k, std::atan2(-0.8, -0.6)};
+  Pose2 p{4.5, -0.5, std::atan2(-0.8, -0.6)};
+  for (int i = 0; i < k; ++i) p.x += 0.08 * std::cos(p.yaw), p.y += 0.08 * std::sin(p.yaw), p.yaw += turn;
+  return p;
+}
 
 // Renders frame k; *truth = the bounding box of the rectangle's pixels (nothing when hidden).
-cv::Mat Render(const RecordingInfo& info, int k, bool hidden, std::optional<Box>* truth) {
+cv::Mat Render(const RecordingInfo& info, int k, double turn, bool hidden, std::optional<Box>* truth) {
   const CameraModel& cam = info.camera;
-  const Pose2 p = TruePose(k);
+  const Pose2 p = TruePose(k, turn);
   const Eigen::Matrix3d world_from_camera =
       Eigen::AngleAxisd(p.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix() * info.robot_from_camera;
   const Eigen::Vector3d c(p.x, p.y, info.camera_height);
@@ -92,14 +104,21 @@ class OdometryFillTest : public testing::TempDirTest {
     for (int k = 0; k < s.frames; ++k) {
       const bool hidden = std::find(s.hidden.begin(), s.hidden.end(), k) != s.hidden.end();
       std::optional<Box> truth;
-      const cv::Mat image = Render(info, k, hidden, &truth);
+      const cv::Mat image = Render(info, k, s.turn, hidden, &truth);
       truth_.push_back(truth);
       FrameRecord f;
       f.frame = k;
       f.t = 0.2 * k;
       f.image = writer.WriteImage(f.frame, image);
-      f.odom = TruePose(k);
-      f.odom->yaw += s.yaw_drift * std::max(0, k - 12);  // drifting after the labelled stretch
+      f.odom = TruePose(k, s.turn);
+      f.odom->yaw += s.yaw_drift * std::max(0, k - s.drift_from);
+      if (s.slip_at >= 0 && k >= s.slip_at) {
+        const Pose2 at = TruePose(s.slip_at, s.turn);
+        const double c = std::cos(s.slip_yaw), sn = std::sin(s.slip_yaw), dx = f.odom->x - at.x, dy = f.odom->y - at.y;
+        f.odom->x = at.x + c * dx - sn * dy;
+        f.odom->y = at.y + sn * dx + c * dy;
+        f.odom->yaw += s.slip_yaw;
+      }
       records.push_back(f);
     }
     writer.Commit(records, true, false);
@@ -116,7 +135,7 @@ class OdometryFillTest : public testing::TempDirTest {
 
 TEST_F(OdometryFillTest, CarriesLabelsIntoFarViewsDespiteHeadingDrift) {
   Scene s;
-  s.yaw_drift = 0.004;  // 0.23 degree per frame from frame 12: 26 px of this panorama after 57 frames
+  s.yaw_drift = 0.008;  // 0.23 degree per frame from frame 12: 26 px of this panorama after 57 frames
   const Recording rec = Make(s);
   OdometryFillOptions o;
   o.threads = 2;
@@ -144,6 +163,33 @@ TEST_F(OdometryFillTest, CarriesLabelsIntoFarViewsDespiteHeadingDrift) {
   // than half the box's width.
   const double off_px = s.yaw_drift * (50 - 12) * kWidth / (2 * kPi);
   EXPECT_GT(off_px, 0.5 * truth_[50]->w);
+}
+
+TEST_F(OdometryFillTest, SplitsALabelledStretchWhereOdometrySlips) {
+  Scene s;
+  s.frames = 60;
+  s.turn = 0.015;  // a curve: the views of each half have parallax enough to fit
+  s.slip_at = 18;  // in the middle of the 36 labelled frames
+  s.slip_yaw = 0.3;
+  const Recording rec = Make(s);
+  OdometryFillOptions o;
+  o.quiet = true;
+  OdometryFillReport report;
+  const std::vector<LabelRow> out = FillLabelsByOdometry(rec, FirstLabels(36), o, &report);
+  EXPECT_EQ(report.clusters[0], 2);  // one rectangle does not fit all 36 views: split at the slip
+  EXPECT_EQ(report.clusters_fitted[0], 2);
+  int filled = 0, good = 0;
+  for (const LabelRow& l : out) {
+    if (l.source != AnchorSource::kOdometry) continue;
+    ++filled;
+    ASSERT_TRUE(truth_[size_t(l.frame)]);
+    good += IoU(l.box, *truth_[size_t(l.frame)], kWidth) >= 0.5;
+  }
+  // Without the split nothing would be filled (one rectangle misses the 36 labels);
+  // the walk from frame 35 gives 4, then the bricks' aliasing at 10-18 px ends it (NCC < 0.75:
+  // the far views are the test above's).
+  EXPECT_GE(filled, 3) << "of " << s.frames - 36;
+  EXPECT_EQ(good, filled);
 }
 
 TEST_F(OdometryFillTest, SkipsHiddenFramesAndRejectsBadInput) {
