@@ -17,6 +17,7 @@
 #include "landmarks/detector.h"
 #include "landmarks/labels.h"
 #include "landmarks/landmark_spec.h"
+#include "landmarks/odometry_fill.h"
 #include "localize/localizer.h"
 #include "localize/pipeline.h"
 #include "localize/report.h"
@@ -128,7 +129,15 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
     WriteLandmarks(out / "landmarks.json", s);
     return s;
   });
-  t.Run("label", [&] { WriteLabels(out / "labels.csv", GenerateLabels(mapping, anchors, specs)); });
+  t.Run("label", [&] {
+    std::vector<LabelRow> labels = GenerateLabels(mapping, anchors, specs);
+    if (mapping.has_odometry) {  // as `landmarks label` does by default
+      OdometryFillOptions fo;
+      fo.quiet = DefaultProgressOptions().quiet;
+      labels = FillLabelsByOdometry(mapping, labels, fo);
+    }
+    WriteLabels(out / "labels.csv", labels);
+  });
   t.Run("train landmark detector", [&] {
     DetectorOptions d;
     d.quiet = DefaultProgressOptions().quiet;
