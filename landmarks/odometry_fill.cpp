@@ -50,6 +50,12 @@ std::optional<Box> Project(const CameraModel& camera, const CameraPose& pose, co
   return WallRegionBox(camera, wall, 0, 0, r.width, r.top - r.bottom);
 }
 
+// The upper median (the middle element; of an even count, the higher of the two).
+double Median(std::vector<double> x) {
+  std::nth_element(x.begin(), x.begin() + long(x.size() / 2), x.end());
+  return x[x.size() / 2];
+}
+
 // x shifted by whole panorama widths to lie within half a width of `ref`.
 double Unwrap(const CameraModel& c, double x, double ref) {
   return c.type == CameraModelType::kPanorama ? x - c.width * std::round((x - ref) / c.width) : x;
@@ -112,13 +118,9 @@ std::optional<Rectangle> Start(const CameraModel& camera, const std::vector<View
     const Eigen::Vector3d right = camera.Unproject({v.box.x + v.box.w, v.box.CenterY()});
     widths.push_back(dist * std::atan2(left.cross(right).norm(), left.dot(right)));
   }
-  const auto median = [](std::vector<double> x) {
-    std::nth_element(x.begin(), x.begin() + long(x.size() / 2), x.end());
-    return x[x.size() / 2];
-  };
-  r.top = median(tops);
-  r.bottom = median(bottoms);
-  r.width = median(widths);
+  r.top = Median(tops);
+  r.bottom = Median(bottoms);
+  r.width = Median(widths);
   r.theta = std::atan2(sight.y(), sight.x()) + 0.5 * kPi;
   return r;
 }
@@ -237,9 +239,8 @@ class OdometryFiller {
     const std::optional<Rectangle> start = Start(rec_.info.camera, views, o_.min_parallax);
     if (!start) return true;
     const auto [rect, error] = Fit(rec_.info.camera, views, *start);
-    std::nth_element(heights.begin(), heights.begin() + long(heights.size() / 2), heights.end());
     c->error_px = error;
-    if (!(error <= o_.max_fit_error * heights[heights.size() / 2])) return false;
+    if (!(error <= o_.max_fit_error * Median(heights))) return false;
     c->rect = rect;
     const Eigen::Vector2d normal(-std::sin(rect.theta), std::cos(rect.theta));
     c->front = normal.dot(mean_position - rect.centre) >= 0 ? normal : Eigen::Vector2d(-normal);
