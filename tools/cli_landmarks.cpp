@@ -116,7 +116,9 @@ struct LabelArgs {
 void PrintFillReport(const OdometryFillReport& r) {
   for (size_t k = 0; k < r.landmarks.size(); ++k)
     std::cout << "landmark " << r.landmarks[k] << ": " << r.filled[k] << " labels filled through odometry ("
-              << r.clusters_fitted[k] << " of " << r.clusters[k] << " label clusters fitted, worst fit "
+              << r.clusters_fitted[k] << " of " << r.clusters[k] << " label clusters fitted"
+              << (r.clusters_borrowed[k] ? " (" + std::to_string(r.clusters_borrowed[k]) + " with another's rectangle)" : "")
+              << ", worst fit "
               << std::setprecision(2) << std::fixed << r.fit_error_px[k] << std::defaultfloat << " px RMS)\n";
 }
 
@@ -298,6 +300,8 @@ void AddLandmarksCommand(CLI::App& app) {
   label->add_option("--fill-max-frames", l->fill.max_frames, "Odometry fill: frames beyond a label")
       ->capture_default_str();
   label->add_option("--fill-min-ncc", l->fill.min_ncc, "Odometry fill: template match score a label needs (0-1)")
+      ->capture_default_str();
+  label->add_option("--fill-max-misses", l->fill.max_misses, "Odometry fill: failed matches in a row that end a walk")
       ->capture_default_str();
   label->add_option("--threads", l->fill.threads, "Worker threads (0 = all)")->capture_default_str();
   label->callback([l]() { RunLabel(*l); });
