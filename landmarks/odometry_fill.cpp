@@ -164,7 +164,6 @@ struct Cluster {
   Eigen::Vector2d front = Eigen::Vector2d::Zero();  // unit normal towards the labelled views
   bool fitted = false;
   double error_px = 0;
-  double shift_x = 0, shift_y = 0;  // px: a borrowed rectangle's mean offset to the labels (walks start with it)
 };
 
 // A walk: from a labelled frame outwards in one direction.
@@ -229,55 +228,24 @@ class OdometryFiller {
   // parallax, where splitting would not help: true).
   bool FitCluster(Cluster* c) const {
     if (int(c->label_indices.size()) < o_.min_cluster_labels) return true;
-    const std::vector<View> views = ViewsOf(*c);
+    std::vector<View> views;
+    std::vector<double> heights;
+    Eigen::Vector2d mean_position = Eigen::Vector2d::Zero();
+    for (size_t i : c->label_indices) {
+      views.push_back({PoseAt(Index(i)), labels_[i].box});
+      heights.push_back(labels_[i].box.h);
+      mean_position += views.back().pose.position.head<2>() / double(c->label_indices.size());
+    }
     const std::optional<Rectangle> start = Start(rec_.info.camera, views, o_.min_parallax);
     if (!start) return true;
     const auto [rect, error] = Fit(rec_.info.camera, views, *start);
     c->error_px = error;
-    if (!(error <= MaxError(*c))) return false;
-    Adopt(c, rect);
+    if (!(error <= o_.max_fit_error * Median(heights))) return false;
+    c->rect = rect;
+    const Eigen::Vector2d normal(-std::sin(rect.theta), std::cos(rect.theta));
+    c->front = normal.dot(mean_position - rect.centre) >= 0 ? normal : Eigen::Vector2d(-normal);
+    c->fitted = true;
     return true;
-  }
-
-  // Each cluster that could not be fitted on its own (too few labels or too little parallax:
-  // a short stretch of near views) takes the rectangle of the nearest fitted cluster of its
-  // landmark (in frames) whose projection meets its labels within max_fit_error. Returns how
-  // many did, per landmark.
-  std::map<int, int> Borrow(std::vector<Cluster>* clusters) const {
-    std::map<int, int> borrowed;
-    const std::vector<Cluster> fitted_before = *clusters;
-    for (Cluster& c : *clusters) {
-      if (c.fitted || c.label_indices.size() < 2) continue;
-      std::vector<const Cluster*> donors;
-      for (const Cluster& d : fitted_before)
-        if (d.fitted && d.landmark == c.landmark) donors.push_back(&d);
-      const auto gap = [&](const Cluster* d) {
-        const long a = long(Index(c.label_indices.front())), b = long(Index(d->label_indices.front()));
-        return std::abs(a - b);
-      };
-      std::sort(donors.begin(), donors.end(), [&](const Cluster* a, const Cluster* b) { return gap(a) < gap(b); });
-      const std::vector<View> views = ViewsOf(c);
-      for (const Cluster* d : donors) {
-        std::optional<Eigen::VectorXd> res = Residuals(rec_.info.camera, views, d->rect);
-        if (!res) continue;
-        // Less the mean shift in x and in y (the odometry's drift between the two clusters,
-        // which the walks' carried offset absorbs).
-        double mean[2] = {0, 0};
-        for (int axis = 0; axis < 2; ++axis) {
-          for (Eigen::Index k = axis; k < res->size(); k += 2) mean[axis] += (*res)[k] / double(res->size() / 2);
-          for (Eigen::Index k = axis; k < res->size(); k += 2) (*res)[k] -= mean[axis];
-        }
-        const double error = std::sqrt(res->squaredNorm() / double(res->size()));
-        if (!(error <= MaxError(c))) continue;
-        c.error_px = error;
-        Adopt(&c, d->rect);
-        c.shift_x = -mean[0];  // residuals are projection - label
-        c.shift_y = -mean[1];
-        ++borrowed[c.landmark];
-        break;
-      }
-    }
-    return borrowed;
   }
 
   // The walks of a fitted cluster: from each label whose neighbour in that direction is unlabelled.
@@ -297,7 +265,7 @@ class OdometryFiller {
     const cv::Mat source_image = rec_.LoadImage(Index(w.label));
     const cv::Mat patch = Patch(source_image, source.box);  // the appearance matched
     std::vector<Fill> out;
-    double dx = w.cluster->shift_x, dy = w.cluster->shift_y;  // the last match's offset from the prediction
+    double dx = 0, dy = 0;  // the last match's offset from the prediction
     int misses = 0;
     for (long step = 1; step <= o_.max_frames && misses < o_.max_misses; ++step) {
       const long index = long(Index(w.label)) + w.direction * step;
@@ -326,26 +294,6 @@ class OdometryFiller {
   }
 
  private:
-  std::vector<View> ViewsOf(const Cluster& c) const {
-    std::vector<View> views;
-    for (size_t i : c.label_indices) views.push_back({PoseAt(Index(i)), labels_[i].box});
-    return views;
-  }
-  double MaxError(const Cluster& c) const {
-    std::vector<double> heights;
-    for (size_t i : c.label_indices) heights.push_back(labels_[i].box.h);
-    return o_.max_fit_error * Median(heights);
-  }
-  // The cluster takes the rectangle, facing the cluster's mean viewpoint.
-  void Adopt(Cluster* c, const Rectangle& rect) const {
-    Eigen::Vector2d mean_position = Eigen::Vector2d::Zero();
-    for (size_t i : c->label_indices) mean_position += PoseAt(Index(i)).position.head<2>() / double(c->label_indices.size());
-    c->rect = rect;
-    const Eigen::Vector2d normal(-std::sin(rect.theta), std::cos(rect.theta));
-    c->front = normal.dot(mean_position - rect.centre) >= 0 ? normal : Eigen::Vector2d(-normal);
-    c->fitted = true;
-  }
-
   size_t Index(size_t label) const { return index_of_.at(labels_[label].frame); }
   CameraPose PoseAt(size_t index) const { return PoseOf(rec_.info, *rec_.frames[index].odom); }
   Box Grown(const Box& b) const {
@@ -439,7 +387,6 @@ std::vector<LabelRow> FillLabelsByOdometry(const Recording& recording, const std
                 [&](int k) { pieces[size_t(k)] = filler.FitOrSplit(found[size_t(k)]); });
   std::vector<Cluster> clusters;
   for (std::vector<Cluster>& p : pieces) clusters.insert(clusters.end(), p.begin(), p.end());
-  const std::map<int, int> borrowed = filler.Borrow(&clusters);
   std::vector<Walk> walks;
   for (const Cluster& c : clusters)
     if (c.fitted) {
@@ -469,7 +416,6 @@ std::vector<LabelRow> FillLabelsByOdometry(const Recording& recording, const std
       slot[c.landmark] = r.landmarks.size();
       r.landmarks.push_back(c.landmark);
       r.clusters.push_back(0), r.clusters_fitted.push_back(0), r.fit_error_px.push_back(0), r.filled.push_back(0);
-      r.clusters_borrowed.push_back(borrowed.count(c.landmark) ? borrowed.at(c.landmark) : 0);
     }
     const size_t s = slot[c.landmark];
     ++r.clusters[s];

@@ -18,11 +18,6 @@
 // A cluster whose fit misses its labels by more than max_fit_error (odometry drifts or slips
 // over a long stretch: on sim18 the door's first 419 frames, 10.1 px RMS at a 57 px median
 // height) is halved at the middle of its frame span and each half fitted, recursively.
-// A cluster that cannot be fitted on its own (fewer than min_cluster_labels labels, or too
-// little parallax: a short stretch of near views, as the gate's 7 labels at frames 23-29 of
-// the bench's mapping run) borrows the rectangle of the nearest fitted cluster of its landmark
-// whose projection meets its labels within max_fit_error after removing the mean shift in x and
-// y (the odometry's drift between the two); its walks start from that shift.
 // Fill: from each labelled frame next to unlabelled ones, frame by frame outwards (forwards
 // and backwards, at most max_frames), the rectangle is projected from that frame's odometry
 // pose; the predicted box, shifted by the offset the previous fill measured (odometry drifts:
@@ -65,8 +60,7 @@ struct OdometryFillOptions {
 struct OdometryFillReport {
   std::vector<int> landmarks;        // landmark ids, increasing
   std::vector<int> clusters;         // label clusters per landmark
-  std::vector<int> clusters_fitted;  // of those, fitted within max_fit_error (borrowed ones included)
-  std::vector<int> clusters_borrowed;  // of those, with the rectangle of another cluster (too short to fit alone)
+  std::vector<int> clusters_fitted;  // of those, fitted within max_fit_error
   std::vector<double> fit_error_px;  // worst fitted cluster's RMS box-edge error, px (0: none)
   std::vector<long> filled;          // labels added per landmark
 };

@@ -116,9 +116,7 @@ struct LabelArgs {
 void PrintFillReport(const OdometryFillReport& r) {
   for (size_t k = 0; k < r.landmarks.size(); ++k)
     std::cout << "landmark " << r.landmarks[k] << ": " << r.filled[k] << " labels filled through odometry ("
-              << r.clusters_fitted[k] << " of " << r.clusters[k] << " label clusters fitted"
-              << (r.clusters_borrowed[k] ? " (" + std::to_string(r.clusters_borrowed[k]) + " with another's rectangle)" : "")
-              << ", worst fit "
+              << r.clusters_fitted[k] << " of " << r.clusters[k] << " label clusters fitted, worst fit "
               << std::setprecision(2) << std::fixed << r.fit_error_px[k] << std::defaultfloat << " px RMS)\n";
 }
 

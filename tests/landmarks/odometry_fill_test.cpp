@@ -192,42 +192,6 @@ TEST_F(OdometryFillTest, SplitsALabelledStretchWhereOdometrySlips) {
   EXPECT_EQ(good, filled);
 }
 
-TEST_F(OdometryFillTest, LendsAFittedRectangleToAShortStretch) {
-  Scene s;
-  s.frames = 50;
-  s.yaw_drift = 0.004;  // from frame 12: 8 px of this panorama by frame 30 (the borrowed fit's shift)
-  const Recording rec = Make(s);
-  OdometryFillOptions o;
-  o.quiet = true;
-  o.cluster_gap = 10;
-  std::vector<LabelRow> labels = FirstLabels(12);  // fitted
-  for (int k : {30, 31}) labels.push_back({k, 3, *truth_[size_t(k)], AnchorSource::kDetector});  // too few to fit
-  OdometryFillReport report;
-  const std::vector<LabelRow> out = FillLabelsByOdometry(rec, labels, o, &report);
-  EXPECT_EQ(report.clusters[0], 2);
-  EXPECT_EQ(report.clusters_fitted[0], 2);
-  EXPECT_EQ(report.clusters_borrowed[0], 1);
-  // Beyond frame 31 only the short stretch's walks go (the first cluster's stop at frame 30).
-  int beyond = 0;
-  for (const LabelRow& l : out) {
-    if (l.source != AnchorSource::kOdometry) continue;
-    ASSERT_TRUE(truth_[size_t(l.frame)]);
-    beyond += l.frame > 31;
-    EXPECT_GE(IoU(l.box, *truth_[size_t(l.frame)], kWidth), 0.5) << l.frame;
-  }
-  EXPECT_GE(beyond, 5);
-  // A short stretch whose views the other cluster's rectangle does not explain keeps no fit
-  // (boxes twice the size: a shift alone would be taken for drift).
-  std::vector<LabelRow> off = FirstLabels(12);
-  for (int k : {30, 31}) {
-    const Box& t = *truth_[size_t(k)];
-    off.push_back({k, 3, {t.x - 0.5 * t.w, t.y - 0.5 * t.h, 2 * t.w, 2 * t.h}, AnchorSource::kDetector});
-  }
-  FillLabelsByOdometry(rec, off, o, &report);
-  EXPECT_EQ(report.clusters_borrowed[0], 0);
-  EXPECT_EQ(report.clusters_fitted[0], 1);
-}
-
 TEST_F(OdometryFillTest, SkipsHiddenFramesAndRejectsBadInput) {
   Scene s;
   s.frames = 40;
