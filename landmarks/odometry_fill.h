@@ -42,7 +42,7 @@
 namespace slowmark {
 
 struct OdometryFillOptions {
-  int max_frames = 300;         // frames a walk may go beyond its label (60 s at 5 fps)
+  int max_frames = 1200;        // frames a walk may go beyond its label (4 min at 5 fps; 300 before 2026-12-18)
   int cluster_gap = 100;        // labelled frames closer than this share one rectangle fit
   int min_cluster_labels = 5;   // clusters with fewer labels are not fitted
   double min_parallax = 0.05;   // rad: RMS spread of a cluster's viewing directions (triangulation)
@@ -51,7 +51,8 @@ struct OdometryFillOptions {
   double context = 1.5;         // the template covers the box grown by this about its centre
   double min_ncc = 0.75;        // normalised cross-correlation a match needs
   double search = 0.6;          // search ± this × the box size (+ 3 px) around the prediction
-  int max_misses = 4;           // misses in a row that end a walk
+  int max_misses = 50;          // misses in a row that end a walk (10 s at 5 fps: occlusions, oblique passages;
+                                // 4 before 2026-12-18)
   int threads = 0;              // worker threads (0 = all hardware threads)
   bool quiet = false;           // no progress
   void Check() const;
