@@ -111,8 +111,8 @@ struct DetectorOptions {
   int mining_frames = 150;            // training frames scanned per round
   double negative_iou = 0.3;          // windows below this IoU with the label are negatives
   int validation_every = 5;           // every k-th labelled frame is held out for calibration
-  double threshold_quantile = 0.97;   // of the validation frames' best false-window score (0.99 before
-                                      // 2026-12-18; docs/results/landmarks.md, session 11)
+  double threshold_quantile = 0.99;   // of the validation frames' best false-window score (0.97 finds more
+                                      // views on the bench but localizes worse: docs/results/landmarks.md, session 11)
   int calibration_frames = 300;       // calibration set: the validation frames plus labelled frames not
                                       // taken for training (evenly spread), up to this many in all
   LinearSvmOptions svm;               // the SVM solver

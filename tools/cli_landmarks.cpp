@@ -323,6 +323,9 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--quantile", t->options.threshold_quantile,
                     "Threshold = this quantile of the validation frames' best false-window score")
       ->capture_default_str();
+  train->add_option("--max-positive-frames", t->options.max_positive_frames,
+                    "Labelled frames used per landmark (evenly subsampled)")
+      ->capture_default_str();
   train->add_option("--calibration-frames", t->options.calibration_frames,
                     "Held-out labelled frames the threshold is calibrated on (0: the validation frames alone)")
       ->capture_default_str();
