@@ -215,7 +215,8 @@ class OdometryFiller {
   std::vector<Cluster> FitOrSplit(Cluster c) const {
     if (FitCluster(&c) || c.label_indices.size() < 2 * size_t(o_.min_cluster_labels)) return {c};
     const size_t middle = (Index(c.label_indices.front()) + Index(c.label_indices.back())) / 2;
-    Cluster halves[2] = {{c.landmark, {}}, {c.landmark, {}}};
+    Cluster halves[2];
+    halves[0].landmark = halves[1].landmark = c.landmark;
     for (size_t i : c.label_indices) halves[Index(i) > middle].label_indices.push_back(i);
     std::vector<Cluster> out;
     for (Cluster& h : halves)
