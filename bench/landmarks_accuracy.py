@@ -13,7 +13,8 @@ Runs, with the slowmark CLI:
   4. slowmark landmarks label with both anchor files without odometry fill (detector_only,
      tracker), and with the tracker's anchors and odometry fill (fill, the default); compares
      every label with truth.csv;
-  5. slowmark landmarks train on the mapping recording with the fill labels, detect on the test recordings, compares
+  5. slowmark landmarks train on the mapping recording with the fill labels (the anchors' boards hidden, placed
+     from anchors.csv and the labels), detect on the test recordings, compares
      the accepted detections with truth.csv (recall and precision at IoU 0.5, per landmark);
   6. the detection time per frame on one thread;
 and writes docs/results/landmarks.md and docs/results/landmarks.json.
@@ -222,7 +223,8 @@ def main():
                                                   for i in (0, 1, 2)}
     det = os.path.join(w, "detector")
     train_s = run([sm, "-q", "landmarks", "train", "--recording", m, "--labels", os.path.join(w, "labels_fill.csv"),
-                   "--landmarks", lm_json, "--out", det, "--force"] + th, log, os.path.join(det, "model.json"))
+                   "--landmarks", lm_json, "--anchors", os.path.join(w, "anchors.csv"), "--out", det, "--force"] + th, log,
+                  os.path.join(det, "model.json"))
     for k in ("test", "test_other"):
         out = os.path.join(w, "detections_%s.csv" % k)
         run([sm, "-q", "landmarks", "detect", "--recording", paths[k], "--detector", det, "--out", out, "--all"] + th, log,

@@ -3,6 +3,7 @@
 # detector with hard negative mining, and 120x120 landmark views. Depends on anchors, core, sfa (model_io: the binary array files).
 slowmark_add_library(landmarks
   SOURCES
+    anchor_boards.cpp
     define.cpp
     detection_sheet.cpp
     detections.cpp

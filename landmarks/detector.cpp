@@ -518,6 +518,7 @@ void DetectorOptions::Check() const {
               prior_tolerance_fraction);
   CheckOption(threads >= 0, "DetectorOptions", "threads", "must be >= 0", threads);
   svm.Check();
+  anchor_boards.Check();
 }
 
 // ---------------------------------------------------------------------------------------
@@ -595,6 +596,9 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"prior_tolerance_fraction", o.prior_tolerance_fraction},
           {"svm", {{"c", o.svm.c}, {"positive_weight", o.svm.positive_weight}, {"max_epochs", o.svm.max_epochs},
                    {"tolerance", o.svm.tolerance}, {"bias_feature", o.svm.bias_feature}}},
+          {"anchor_boards", {{"hide", o.anchor_boards.hide}, {"left", o.anchor_boards.left},
+                             {"right", o.anchor_boards.right}, {"top", o.anchor_boards.top},
+                             {"bottom", o.anchor_boards.bottom}, {"feather_px", o.anchor_boards.feather_px}}},
           {"random_seed", o.random_seed}};
 }
 
@@ -655,6 +659,17 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.svm.tolerance = JsonGet<double>(svm, "tolerance", where + " svm");
   o.svm.bias_feature = JsonGet<double>(svm, "bias_feature", where + " svm");
   o.random_seed = JsonGet<std::uint64_t>(j, "random_seed", where);
+  // Models before anchor_boards were trained on the frames as recorded.
+  o.anchor_boards.hide = false;
+  if (j.contains("anchor_boards")) {
+    const nlohmann::json b = JsonGet<nlohmann::json>(j, "anchor_boards", where);
+    o.anchor_boards.hide = JsonGet<bool>(b, "hide", where + " anchor_boards");
+    o.anchor_boards.left = JsonGet<double>(b, "left", where + " anchor_boards");
+    o.anchor_boards.right = JsonGet<double>(b, "right", where + " anchor_boards");
+    o.anchor_boards.top = JsonGet<double>(b, "top", where + " anchor_boards");
+    o.anchor_boards.bottom = JsonGet<double>(b, "bottom", where + " anchor_boards");
+    o.anchor_boards.feather_px = JsonGet<double>(b, "feather_px", where + " anchor_boards");
+  }
   try {
     o.Check();
   } catch (const UsageError& e) {
@@ -800,8 +815,9 @@ class ModelTrainer {
   // frames: the labelled frames to train on and hold out from (every validation_every-th);
   // more_held_out: further labelled frames, only for calibrating the threshold.
   ModelTrainer(const Recording& rec, const DetectorOptions& o, LandmarkModel model, std::vector<std::pair<size_t, Box>> frames,
-               std::vector<std::pair<size_t, Box>> more_held_out)
-      : rec_(rec), o_(o), m_(std::move(model)), frames_(std::move(frames)), more_held_out_(std::move(more_held_out)) {
+               std::vector<std::pair<size_t, Box>> more_held_out, const AnchorBoards& boards)
+      : rec_(rec), o_(o), m_(std::move(model)), frames_(std::move(frames)), more_held_out_(std::move(more_held_out)),
+        boards_(boards) {
     wrap_ = rec.info.camera.type == CameraModelType::kPanorama;
     pano_width_ = wrap_ ? rec.info.camera.width : 0.0;
     dims_ = m_.cells_w * m_.cells_h * CellDims(o_);
@@ -822,6 +838,13 @@ class ModelTrainer {
 
  private:
   std::vector<double> Scales(double image_height) const { return ScalesFor({m_}, o_, int(image_height)); }
+
+  // A training frame as the detector will see it: with the anchor boards hidden.
+  cv::Mat Load(size_t index) const {
+    cv::Mat image = rec_.LoadImage(index);
+    boards_.Hide(index, &image);
+    return image;
+  }
 
   Pyramid PyramidOf(const cv::Mat& image, LevelSet set = LevelSet::kTraining) const {
     Pyramid p;
@@ -925,7 +948,7 @@ class ModelTrainer {
     Progress progress(Name() + ": positives", long(train_.size()), ProgressFor());
     ParallelTasks(int(train_.size()), o_.threads, [&](int k) {
       const auto& [index, box] = train_[size_t(k)];
-      const cv::Mat image = rec_.LoadImage(index);
+      const cv::Mat image = Load(index);
       const Pyramid p = PyramidOf(image);
       if (FitsPrior(box)) {
         if (auto f = Positive(image, box)) per_frame[size_t(k)].Add(*f, 1);
@@ -991,7 +1014,7 @@ class ModelTrainer {
                       long(order.size()), ProgressFor());
     ParallelTasks(int(order.size()), o_.threads, [&](int k) {
       const auto& [index, box] = train_[order[size_t(k)]];
-      const cv::Mat image = rec_.LoadImage(index);
+      const cv::Mat image = Load(index);
       const Pyramid p = PyramidOf(image);
       struct Hit {
         float score;
@@ -1036,7 +1059,7 @@ class ModelTrainer {
     Progress progress(Name() + ": calibration", long(frames.size()), ProgressFor());
     ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
       const auto& [index, box] = frames[size_t(k)];
-      const cv::Mat image = rec_.LoadImage(index);
+      const cv::Mat image = Load(index);
       const Pyramid p = PyramidOf(image, LevelSet::kSearch);
       const Best best = BestWindow(m_, p, o_, pano_width_, image.rows);
       const Best wrong = BestWindow(m_, p, o_, pano_width_, image.rows, &box);
@@ -1104,7 +1127,7 @@ class ModelTrainer {
     Progress progress(Name() + ": far validation", long(frames.size()), ProgressFor());
     ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
       const auto& [index, box] = frames[size_t(k)];
-      const cv::Mat image = rec_.LoadImage(index);
+      const cv::Mat image = Load(index);
       for (size_t i = 0; i < n; ++i) {
         Box sbox;
         const cv::Mat small = FarCopy(image, o_.far_validation_scales[i], box, &sbox);
@@ -1142,6 +1165,7 @@ class ModelTrainer {
   const DetectorOptions& o_;
   LandmarkModel m_;
   std::vector<std::pair<size_t, Box>> frames_, more_held_out_, train_, validation_;
+  const AnchorBoards& boards_;
   bool wrap_ = false;
   double pano_width_ = 0;
   int dims_ = 0;
@@ -1169,7 +1193,7 @@ std::vector<std::pair<size_t, Box>> MoreHeldOut(const std::vector<std::pair<size
 // One landmark's model with the given context, from its labelled frames (recording index, box).
 LandmarkModel TrainLandmark(const Recording& recording, int id, const std::string& name,
                             std::vector<std::pair<size_t, Box>> frames, double context, double context_width,
-                            const DetectorOptions& options, long* train_frames) {
+                            const DetectorOptions& options, const AnchorBoards& boards, long* train_frames) {
   LandmarkModel m;
   m.id = id;
   m.name = name;
@@ -1198,7 +1222,7 @@ LandmarkModel TrainLandmark(const Recording& recording, int id, const std::strin
     taken[k * frames.size() / n] = 1;
   }
   *train_frames = long(used.size() - used.size() / size_t(options.validation_every));
-  ModelTrainer trainer(recording, options, m, used, MoreHeldOut(frames, taken, n, options));
+  ModelTrainer trainer(recording, options, m, used, MoreHeldOut(frames, taken, n, options), boards);
   return trainer.Train();
 }
 
@@ -1206,7 +1230,7 @@ LandmarkModel TrainLandmark(const Recording& recording, int id, const std::strin
 
 LandmarkDetector TrainDetector(const Recording& recording, const std::vector<LabelRow>& labels,
                                const std::vector<LandmarkSpec>& specs, const DetectorOptions& options,
-                               TrainReport* report) {
+                               TrainReport* report, const std::vector<AnchorRow>& anchors) {
   options.Check();
   const auto start = std::chrono::steady_clock::now();
   if (labels.empty()) throw Error("train: the label set is empty (no labels to learn from)");
@@ -1221,6 +1245,9 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
     by_landmark[l.landmark].push_back({it->second, l.box});
   }
   TrainReport r;
+  const AnchorBoards boards = options.anchor_boards.hide ? AnchorBoards(recording, labels, specs, anchors, options.anchor_boards)
+                                                         : AnchorBoards();
+  r.board_frames = boards.FrameCount();
   std::vector<LandmarkModel> models;
   for (const auto& [id, frames] : by_landmark) {
     if (frames.size() < 5)
@@ -1235,7 +1262,7 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
     for (size_t c = 0; c < options.contexts.size(); ++c) {
       const double context = options.contexts[c];
       const double width = options.context_widths.empty() ? context : options.context_widths[c];
-      LandmarkModel m = TrainLandmark(recording, id, name, frames, context, width, options, &train_frames);
+      LandmarkModel m = TrainLandmark(recording, id, name, frames, context, width, options, boards, &train_frames);
       if (report) r.contexts_tried[id].push_back({context, width, m.far_score});
       if (!best || m.far_score > best->far_score) best = std::move(m);
     }

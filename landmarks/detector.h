@@ -32,8 +32,9 @@
 // shrunk back. With several candidates each landmark keeps the one with the best far
 // validation score (far_score).
 //
-// Training, per landmark: labelled frames are split into training and validation frames
-// (every k-th). Positives are the windows of the pyramid level and position closest to each
+// Training frames are seen with the anchors' boards hidden (landmarks/anchor_boards.h), as the
+// test runs, made without anchors, show them. Training, per landmark: labelled frames are split
+// into training and validation frames (every k-th). Positives are the windows of the pyramid level and position closest to each
 // label (exactly the features detection sees, at the stretch closest to the label's aspect),
 // plus the same from copies of the frame scaled down by augment_scales (far-away views) and
 // compressed horizontally by each stretch (oblique views). Negatives start as random windows with IoU <
@@ -62,7 +63,9 @@
 #include <string>
 #include <vector>
 
+#include "anchors/anchors_csv.h"
 #include "core/recording.h"
+#include "landmarks/anchor_boards.h"
 #include "landmarks/labels.h"
 #include "landmarks/landmark_spec.h"
 #include "landmarks/linear_svm.h"
@@ -115,6 +118,7 @@ struct DetectorOptions {
                                       // views on the bench but localizes worse: docs/results/landmarks.md, session 11)
   int calibration_frames = 300;       // calibration set: the validation frames plus labelled frames not
                                       // taken for training (evenly spread), up to this many in all
+  AnchorBoardOptions anchor_boards;   // the anchors' boards hidden in the training frames (landmarks/anchor_boards.h)
   LinearSvmOptions svm;               // the SVM solver
   std::uint64_t random_seed = 1;      // negative sampling
   int threads = 0;                    // worker threads (0 = all hardware threads)
@@ -191,14 +195,17 @@ struct TrainReport {
     double height = 1, width = 1, far_score = 0;
   };
   std::map<int, std::vector<ContextTried>> contexts_tried;  // per landmark, in the order of options.contexts
+  long board_frames = 0;  // training frames with anchor boards hidden
   double seconds = 0;
 };
 
-// Trains one model per landmark of `labels` (names from specs when given). Throws Error for
-// an empty label set, labels naming frames the recording lacks, or a landmark with fewer
-// than 5 labelled frames.
+// Trains one model per landmark of `labels` (names from specs when given). With
+// options.anchor_boards.hide, the anchors' boards are hidden in the training frames, placed
+// from `anchors` (the recording's anchors.csv rows; may be empty) and from the labels through
+// their specs (none without specs). Throws Error for an empty label set, labels naming frames
+// the recording lacks, or a landmark with fewer than 5 labelled frames.
 LandmarkDetector TrainDetector(const Recording& recording, const std::vector<LabelRow>& labels,
                                const std::vector<LandmarkSpec>& specs, const DetectorOptions& options,
-                               TrainReport* report = nullptr);
+                               TrainReport* report = nullptr, const std::vector<AnchorRow>& anchors = {});
 
 }  // namespace slowmark

@@ -151,7 +151,7 @@ void RunLabel(const LabelArgs& a) {
 
 // ---------------------------------------------------------------------------------------
 struct TrainArgs {
-  std::string recording, labels, landmarks, out;
+  std::string recording, labels, landmarks, anchors, out;
   DetectorOptions options;
   bool force = false;
 };
@@ -180,8 +180,12 @@ void RunTrain(const TrainArgs& a) {
   const std::vector<LandmarkSpec> specs = a.landmarks.empty() ? std::vector<LandmarkSpec>{} : ReadLandmarks(a.landmarks);
   if (std::filesystem::exists(a.out) && !a.force)
     throw Error(a.out + ": exists (use --force to replace it)");
+  const std::vector<AnchorRow> anchors = a.anchors.empty() ? std::vector<AnchorRow>{} : ReadAnchors(a.anchors);
+  if (a.options.anchor_boards.hide && specs.empty() && anchors.empty())
+    std::cerr << "note: without --landmarks or --anchors the anchors' boards cannot be placed; training on the frames "
+                 "as recorded\n";
   TrainReport report;
-  const LandmarkDetector detector = TrainDetector(recording, labels, specs, a.options, &report);
+  const LandmarkDetector detector = TrainDetector(recording, labels, specs, a.options, &report, anchors);
   detector.Save(a.out, a.force);
   for (const LandmarkModel& m : detector.models())
     std::cout << "landmark " << m.id << ": template " << m.cells_w << "x" << m.cells_h << " cells, " << m.positives
@@ -190,6 +194,7 @@ void RunTrain(const TrainArgs& a) {
               << m.validation_precision << ", far recall " << m.far_recall << "; context " << m.context
               << (m.context_width != m.context ? " (width " + FormatNumber(m.context_width) + ")" : std::string())
               << ContextsTried(report, m.id) << "\n";
+  if (report.board_frames > 0) std::cout << "anchor boards hidden in " << report.board_frames << " frames\n";
   std::cout << "wrote " << a.out << " (" << report.seconds << " s)\n";
 }
 
@@ -310,7 +315,11 @@ void AddLandmarksCommand(CLI::App& app) {
                "calibrated threshold) from labels.csv. Writes a model folder (model.json + weights.bin).");
   train->add_option("--recording", t->recording, "Recording folder the labels belong to")->required();
   train->add_option("--labels", t->labels, "labels.csv")->required();
-  train->add_option("--landmarks", t->landmarks, "landmarks.json (for names)");
+  train->add_option("--landmarks", t->landmarks,
+                    "landmarks.json (names; and where each label's anchor board is, to hide it)");
+  train->add_option("--anchors", t->anchors, "anchors.csv (the tags' exact corners, to hide their boards)");
+  train->add_flag("!--keep-anchors", t->options.anchor_boards.hide,
+                  "Train on the frames as recorded (default: the anchors' boards are hidden, as test runs lack them)");
   train->add_option("--out", t->out, "Detector folder to write")->required();
   train->add_option("--hard-rounds", t->options.hard_rounds, "Hard negative mining rounds")->capture_default_str();
   train->add_option("--mining-frames", t->options.mining_frames, "Training frames scanned per mining round")

@@ -141,7 +141,7 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
   t.Run("train landmark detector", [&] {
     DetectorOptions d;
     d.quiet = DefaultProgressOptions().quiet;
-    TrainDetector(mapping, ReadLabels(out / "labels.csv"), specs, d).Save(out / "detector");
+    TrainDetector(mapping, ReadLabels(out / "labels.csv"), specs, d, nullptr, anchors).Save(out / "detector");
   });
   MapOptions mo;
   mo.overwrite = true;

@@ -2,6 +2,7 @@
 # arrays, the detector, views, and `slowmark landmarks` end to end (synthetic recordings).
 slowmark_add_test(slowmark_landmarks_tests
   SOURCES
+    anchor_boards_test.cpp
     cli_landmarks_test.cpp
     define_labels_test.cpp
     detection_sheet_test.cpp
