@@ -25,6 +25,14 @@
 // inpainted smear is a blob at a fixed offset from the landmark that the detector learns
 // instead of the board), blended with a feathered mask. Label boxes of the frame are never
 // changed. On a panorama the quad and its source wrap across the seam.
+//
+// Positives and the calibration frames see the boards hidden. Hard negative mining alternates:
+// odd rounds scan the frames as recorded (`mine_shown`), so that the board itself becomes a
+// negative. `slowmark map` searches the mapping run, boards and all, for the views its SFA
+// learns from; without those negatives the demo garden's window model fired on its board
+// (precision on the mapping run 95.3 %, against 99.4 % before boards were hidden) and the
+// fused error rose from 0.41 to 0.51 m. With them: 0.37 m. The map then cuts its views with the
+// boards hidden as well (landmarks/views.h), placed from its detections.
 #pragma once
 
 #include <Eigen/Core>
@@ -43,6 +51,7 @@ namespace slowmark {
 
 struct AnchorBoardOptions {
   bool hide = true;      // hide the boards in training frames (false: train on the frames as recorded)
+  bool mine_shown = true;  // odd hard-negative rounds scan the frames with the boards shown (see above)
   double left = 0.72;    // board extent about the tag's centre, tag sides
   double right = 0.72;
   double top = 0.72;

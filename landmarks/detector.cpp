@@ -596,7 +596,8 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"prior_tolerance_fraction", o.prior_tolerance_fraction},
           {"svm", {{"c", o.svm.c}, {"positive_weight", o.svm.positive_weight}, {"max_epochs", o.svm.max_epochs},
                    {"tolerance", o.svm.tolerance}, {"bias_feature", o.svm.bias_feature}}},
-          {"anchor_boards", {{"hide", o.anchor_boards.hide}, {"left", o.anchor_boards.left},
+          {"anchor_boards", {{"hide", o.anchor_boards.hide}, {"mine_shown", o.anchor_boards.mine_shown},
+                             {"left", o.anchor_boards.left},
                              {"right", o.anchor_boards.right}, {"top", o.anchor_boards.top},
                              {"bottom", o.anchor_boards.bottom}, {"feather_px", o.anchor_boards.feather_px}}},
           {"random_seed", o.random_seed}};
@@ -664,6 +665,7 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   if (j.contains("anchor_boards")) {
     const nlohmann::json b = JsonGet<nlohmann::json>(j, "anchor_boards", where);
     o.anchor_boards.hide = JsonGet<bool>(b, "hide", where + " anchor_boards");
+    o.anchor_boards.mine_shown = JsonGet<bool>(b, "mine_shown", where + " anchor_boards");
     o.anchor_boards.left = JsonGet<double>(b, "left", where + " anchor_boards");
     o.anchor_boards.right = JsonGet<double>(b, "right", where + " anchor_boards");
     o.anchor_boards.top = JsonGet<double>(b, "top", where + " anchor_boards");
@@ -1014,7 +1016,10 @@ class ModelTrainer {
                       long(order.size()), ProgressFor());
     ParallelTasks(int(order.size()), o_.threads, [&](int k) {
       const auto& [index, box] = train_[order[size_t(k)]];
-      const cv::Mat image = Load(index);
+      // Odd rounds with the boards shown (options.anchor_boards.mine_shown): the board itself is
+      // a negative, for `slowmark map`, which searches the mapping run as recorded.
+      const bool shown = o_.anchor_boards.mine_shown && round % 2 == 1;
+      const cv::Mat image = shown ? rec_.LoadImage(index) : Load(index);
       const Pyramid p = PyramidOf(image);
       struct Hit {
         float score;

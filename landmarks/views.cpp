@@ -63,7 +63,8 @@ std::vector<std::vector<cv::Mat>> ViewStream::Sequences() const {
 }
 
 std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std::vector<DetectionRow>& detections,
-                                           const LandmarkDetector& detector, const ViewOptions& options) {
+                                           const LandmarkDetector& detector, const ViewOptions& options,
+                                           const AnchorBoards* boards) {
   options.Check();
   const bool panorama = recording.info.camera.type == CameraModelType::kPanorama;
   std::map<long, size_t> index_of;
@@ -85,7 +86,8 @@ std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std
   if (options.quiet) p.quiet = true;
   Progress progress("extract views", long(frames.size()), p);
   ParallelTasks(int(frames.size()), options.threads, [&](int k) {
-    const cv::Mat image = recording.LoadImage(frames[size_t(k)]);
+    cv::Mat image = recording.LoadImage(frames[size_t(k)]);
+    if (boards) boards->Hide(frames[size_t(k)], &image);
     for (const DetectionRow* d : by_frame[frames[size_t(k)]]) {
       const LandmarkModel& m = detector.model(d->landmark);
       per_frame[size_t(k)].push_back(ExtractView(image, d->box, m.view_w, m.view_h, panorama, options));

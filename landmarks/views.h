@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "core/recording.h"
+#include "landmarks/anchor_boards.h"
 #include "landmarks/detections.h"
 #include "landmarks/detector.h"
 
@@ -65,9 +66,12 @@ struct ViewStream {
   std::vector<std::vector<cv::Mat>> Sequences() const;
 };
 
-// Views of every detection (one stream per landmark of the detector, frame order).
+// Views of every detection (one stream per landmark of the detector, frame order). With
+// `boards`, each frame's anchor boards are hidden before the views are cut (a mapping run's
+// views then look like a test run's, made without anchors; landmarks/anchor_boards.h).
 std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std::vector<DetectionRow>& detections,
-                                           const LandmarkDetector& detector, const ViewOptions& options);
+                                           const LandmarkDetector& detector, const ViewOptions& options,
+                                           const AnchorBoards* boards = nullptr);
 
 void WriteViewStreams(const std::filesystem::path& dir, const Recording& recording,
                       const std::vector<ViewStream>& streams, bool overwrite = true);

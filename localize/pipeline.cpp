@@ -131,7 +131,13 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   vo.size = options.landmark.network.input_width;
   vo.colour = options.landmark.network.input_channels == 3;
   vo.quiet = dro.quiet;
-  const std::vector<ViewStream> streams = ExtractViewStreams(mapping, detections, detector, vo);
+  // The mapping run's views with its anchor boards hidden, as the detector was trained: the test
+  // runs have none. Each detection places its landmark's board through the spec.
+  std::vector<LabelRow> placed;
+  for (const DetectionRow& d : detections) placed.push_back({d.frame, d.landmark, d.box, AnchorSource::kDetector});
+  const AnchorBoardOptions& bo = detector.options().anchor_boards;
+  const AnchorBoards boards = bo.hide ? AnchorBoards(mapping, placed, specs, {}, bo) : AnchorBoards();
+  const std::vector<ViewStream> streams = ExtractViewStreams(mapping, detections, detector, vo, &boards);
   MapReport report;
   report.manifest.method = "landmark-sfa";
   report.manifest.camera = mapping.info.camera;

@@ -86,5 +86,33 @@ TEST_F(ViewsTest, StreamsRoundTripWithSequences) {
   EXPECT_THROW(ExtractViewStreams(rec, detections, det, o), Error);
 }
 
+// With the anchor boards given, a mapping run's views lose the tag beside the landmark and come
+// closer to those of the same scene without anchors (landmarks/anchor_boards.h).
+TEST_F(ViewsTest, BoardsHiddenInViews) {
+  testing::SyntheticScene s;
+  s.frames = 4;
+  const Recording with = testing::MakeSyntheticRecording(root_ / "with", s, true, 3);
+  const Recording without = testing::MakeSyntheticRecording(root_ / "without", s, false, 3);
+  LandmarkModel m;
+  m.id = 0;
+  m.view_w = 110;  // wide enough to hold the tag beside the target
+  m.view_h = 50;
+  const LandmarkDetector det({}, with.info.camera, {m});
+  std::vector<DetectionRow> detections;
+  for (int k = 0; k < s.frames; ++k) detections.push_back({10 + k, 0, testing::TargetBox(s, k), 1.0});
+  ViewOptions o;
+  o.quiet = true;
+  o.colour = true;
+  const AnchorBoards boards(with, testing::SyntheticLabels(s), {}, testing::SyntheticAnchors(s), AnchorBoardOptions());
+  const auto raw = ExtractViewStreams(with, detections, det, o);
+  const auto hidden = ExtractViewStreams(with, detections, det, o, &boards);
+  const auto clean = ExtractViewStreams(without, detections, det, o);
+  for (int k = 0; k < s.frames; ++k) {
+    const double raw_gap = cv::norm(raw[0].views[size_t(k)], clean[0].views[size_t(k)], cv::NORM_L1);
+    const double hidden_gap = cv::norm(hidden[0].views[size_t(k)], clean[0].views[size_t(k)], cv::NORM_L1);
+    EXPECT_LT(hidden_gap, 0.6 * raw_gap) << "frame " << k;
+  }
+}
+
 }  // namespace
 }  // namespace slowmark
