@@ -6,8 +6,8 @@
 // every labelled frame. On sim18 each board is 0.3-0.4 tag sides from its landmark, inside or
 // at the edge of the template's context (1.25 × the box), and a detector trained on those
 // frames learns a white board that the test runs, made without anchors, never show. Hiding the
-// boards in the training frames raised the gate's recall on the bench from 86.3 to 91.6 %
-// (overcast 74.4 to 85.8 %; docs/results/landmarks.md, session 12).
+// boards in the training frames raised the gate's recall on the bench from 86.3 to 91.0 %
+// (overcast 74.4 to 84.1 %; docs/results/landmarks.md, session 12).
 //
 // Where the boards are, per training frame:
 //   - from anchors.csv where given: the tag's four corners (detector rows) or its box;
@@ -31,7 +31,7 @@
 // negative. `slowmark map` searches the mapping run, boards and all, for the views its SFA
 // learns from; without those negatives the demo garden's window model fired on its board
 // (precision on the mapping run 95.3 %, against 99.4 % before boards were hidden) and the
-// fused error rose from 0.41 to 0.51 m. With them: 0.37 m. The map then cuts its views with the
+// fused error rose from 0.41 to 0.51 m. With them: 0.37-0.41 m. The map then cuts its views with the
 // boards hidden as well (landmarks/views.h), placed from its detections.
 #pragma once
 
