@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include "anchors/anchors_csv.h"
@@ -171,6 +172,17 @@ std::string ContextsTried(const TrainReport& report, int landmark) {
   return out.str();
 }
 
+// anchors.csv rows (in file order, from line 2) must name frames of the recording: a file of
+// another run would hide boards in the wrong places.
+void CheckAnchorFrames(const std::vector<AnchorRow>& rows, const std::string& file, const Recording& recording) {
+  std::set<long> frames;
+  for (const FrameRecord& f : recording.frames) frames.insert(f.frame);
+  for (size_t i = 0; i < rows.size(); ++i)
+    if (!frames.count(rows[i].frame))
+      ThrowAt(file, long(i) + 2, "frame",
+              "frame " + std::to_string(rows[i].frame) + " is not in the recording " + recording.dir.string());
+}
+
 void RunTrain(const TrainArgs& a) {
   a.options.Check();
   const Recording recording = ReadRecording(a.recording);
@@ -181,6 +193,7 @@ void RunTrain(const TrainArgs& a) {
   if (std::filesystem::exists(a.out) && !a.force)
     throw Error(a.out + ": exists (use --force to replace it)");
   const std::vector<AnchorRow> anchors = a.anchors.empty() ? std::vector<AnchorRow>{} : ReadAnchors(a.anchors);
+  CheckAnchorFrames(anchors, a.anchors, recording);
   if (a.options.anchor_boards.hide && specs.empty() && anchors.empty())
     std::cerr << "note: without --landmarks or --anchors the anchors' boards cannot be placed; training on the frames "
                  "as recorded\n";

@@ -48,10 +48,11 @@ TEST_F(CliLandmarksTest, DefineLabelTrainDetectViews) {
   EXPECT_TRUE(std::filesystem::exists(root_ / "yolo" / "classes.txt"));
   EXPECT_TRUE(std::filesystem::exists(root_ / "coco.json"));
   r = RunSlowmark("-q landmarks train --recording " + P("rec") + " --labels " + P("labels.csv") + " --landmarks " +
-                      P("lm.json") + " --hard-rounds 1 --out " + P("det"),
+                      P("lm.json") + " --anchors " + P("anchors.csv") + " --hard-rounds 1 --out " + P("det"),
                   root_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("threshold"), std::string::npos);
+  EXPECT_NE(r.out.find("anchor boards hidden in " + std::to_string(scene_.frames) + " frames"), std::string::npos) << r.out;
   r = RunSlowmark("-q landmarks detect --recording " + P("rec") + " --detector " + P("det") + " --out " + P("det.csv"),
                   root_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -85,6 +86,15 @@ TEST_F(CliLandmarksTest, BadInputGetsOneClearLine) {
   testing::WriteText(root_ / "absent.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,30,20,detector\n77,0,1,2,30,20,detector\n");
   expect("landmarks train --recording " + P("rec") + " --labels " + P("absent.csv") + " --out " + P("d"),
          "absent.csv:3: field 'frame': frame 77 is not in the recording");
+  testing::WriteText(root_ / "other_anchors.csv",
+                     "frame,id,x,y,w,h,source,score\n10,4,100,40,20,20,detector,90\n77,4,100,40,20,20,detector,90\n");
+  expect("landmarks train --recording " + P("rec") + " --labels " + P("absent.csv") + " --anchors " +
+             P("other_anchors.csv") + " --out " + P("d"),
+         "absent.csv:3: field 'frame'");  // the labels are checked first
+  testing::WriteText(root_ / "ok.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,30,20,detector\n");
+  expect("landmarks train --recording " + P("rec") + " --labels " + P("ok.csv") + " --anchors " +
+             P("other_anchors.csv") + " --out " + P("d"),
+         "other_anchors.csv:3: field 'frame': frame 77 is not in the recording");
   expect("landmarks define" + Common() + " --anchor 4 --out " + P("lm.json"), "exactly one of");
   const auto help = RunSlowmark("landmarks define --help", root_);
   EXPECT_EQ(help.exit_code, 0);
