@@ -474,6 +474,8 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
 void DetectorOptions::Check() const {
   CheckOption(cell >= 2 && cell <= 16, "DetectorOptions", "cell", "must be 2..16 px", cell);
   CheckOption(template_cells >= 9, "DetectorOptions", "template_cells", "must be >= 9", template_cells);
+  CheckOption(max_template_cells >= template_cells, "DetectorOptions", "max_template_cells",
+              "must be >= template_cells", max_template_cells);
   CheckOption(min_template_side >= 2, "DetectorOptions", "min_template_side", "must be >= 2", min_template_side);
   CheckOption(scale_step > 1.01 && scale_step <= 2, "DetectorOptions", "scale_step", "must be in (1.01, 2]", scale_step);
   CheckOption(min_scale_factor > 0 && min_scale_factor <= 1, "DetectorOptions", "min_scale_factor", "must be in (0, 1]",
@@ -567,6 +569,7 @@ namespace {
 nlohmann::json OptionsJson(const DetectorOptions& o) {
   return {{"cell", o.cell},
           {"template_cells", o.template_cells},
+          {"max_template_cells", o.max_template_cells},
           {"min_template_side", o.min_template_side},
           {"scale_step", o.scale_step},
           {"min_scale_factor", o.min_scale_factor},
@@ -617,6 +620,9 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   DetectorOptions o;
   o.cell = JsonGet<int>(j, "cell", where);
   o.template_cells = JsonGet<int>(j, "template_cells", where);
+  // Models before max_template_cells had template_cells for every landmark.
+  o.max_template_cells =
+      j.contains("max_template_cells") ? JsonGet<int>(j, "max_template_cells", where) : o.template_cells;
   o.min_template_side = JsonGet<int>(j, "min_template_side", where);
   o.scale_step = JsonGet<double>(j, "scale_step", where);
   o.min_scale_factor = JsonGet<double>(j, "min_scale_factor", where);
@@ -1195,6 +1201,18 @@ std::vector<std::pair<size_t, Box>> MoreHeldOut(const std::vector<std::pair<size
   return out;
 }
 
+}  // namespace
+
+int TemplateCells(std::vector<double> box_areas, const DetectorOptions& options) {
+  SLOWMARK_CHECK(!box_areas.empty()) << "no training boxes";
+  std::sort(box_areas.begin(), box_areas.end());
+  const double q25 = box_areas[box_areas.size() / 4];
+  const double cells = std::round(q25 / (double(options.cell) * options.cell));
+  return int(std::clamp(cells, double(options.template_cells), double(options.max_template_cells)));
+}
+
+namespace {
+
 // One landmark's model with the given context, from its labelled frames (recording index, box).
 LandmarkModel TrainLandmark(const Recording& recording, int id, const std::string& name,
                             std::vector<std::pair<size_t, Box>> frames, double context, double context_width,
@@ -1204,18 +1222,20 @@ LandmarkModel TrainLandmark(const Recording& recording, int id, const std::strin
   m.name = name;
   m.context = context;
   m.context_width = context_width;
-  std::vector<double> aspects, heights;
+  std::vector<double> aspects, heights, areas;
   for (auto& f : frames) {
     m.view_w = std::max(m.view_w, f.second.w);
     m.view_h = std::max(m.view_h, f.second.h);
     f.second = WithContext(m, f.second, 0);  // from here on the template's box: the label with its context
     aspects.push_back(f.second.w / f.second.h);
     heights.push_back(f.second.h);
+    areas.push_back(f.second.w * f.second.h);
   }
   m.max_box_w = m.view_w;
   const double aspect = Median(aspects);
-  m.cells_h = std::max(options.min_template_side, int(std::lround(std::sqrt(options.template_cells / aspect))));
-  m.cells_w = std::max(options.min_template_side, int(std::lround(options.template_cells / double(m.cells_h))));
+  const int cells = TemplateCells(areas, options);
+  m.cells_h = std::max(options.min_template_side, int(std::lround(std::sqrt(cells / aspect))));
+  m.cells_w = std::max(options.min_template_side, int(std::lround(cells / double(m.cells_h))));
   m.min_box_h = *std::min_element(heights.begin(), heights.end());
   m.max_box_h = *std::max_element(heights.begin(), heights.end());
   // Evenly subsample the labelled frames.

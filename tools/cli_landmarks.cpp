@@ -340,7 +340,11 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--hard-per-frame", t->options.hard_per_frame, "Hard negatives added per scanned frame and round")
       ->capture_default_str();
   train->add_option("--cell", t->options.cell, "HOG cell, px")->capture_default_str();
-  train->add_option("--template-cells", t->options.template_cells, "Template area, cells")->capture_default_str();
+  train->add_option("--template-cells", t->options.template_cells, "Least template area, cells")->capture_default_str();
+  train->add_option("--max-template-cells", t->options.max_template_cells,
+                    "Largest template area, cells (each landmark gets as many cells of --cell px as the lower quartile "
+                    "of its labels covers, within these two; equal to --template-cells: that for all)")
+      ->capture_default_str();
   train->add_option("--svm-c", t->options.svm.c, "SVM C")->capture_default_str();
   train->add_option("--quantile", t->options.threshold_quantile,
                     "Threshold = this quantile of the validation frames' best false-window score")
@@ -373,6 +377,9 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--stretch", t->options.stretch,
                     "Horizontal stretches, first 1 (oblique views; those above --max-search-stretch shape training only)")
       ->delimiter(',')
+      ->capture_default_str();
+  train->add_option("--negative-iou", t->options.negative_iou,
+                    "Windows below this IoU with the label are negatives (random and mined)")
       ->capture_default_str();
   train->add_option("--max-search-stretch", t->options.max_search_stretch,
                     "Stretches above this shape training only and are not searched (speed)")

@@ -168,6 +168,20 @@ TEST(DetectorOptions, DefaultsPassCheck) {
   EXPECT_NO_THROW(o.Check());
 }
 
+// The template's area follows the lower quartile of the training boxes, in cells of `cell` px.
+TEST(DetectorOptions, TemplateCellsFollowTheLabels) {
+  DetectorOptions o;  // cell 4, template_cells 30, max_template_cells 48
+  // Boxes of 20 × 24 px (30 cells of 16 px²) and smaller: the least area.
+  EXPECT_EQ(TemplateCells({100, 200, 480, 480}, o), 30);
+  // The lower quartile (the 2nd of 5) is 40 × 16 px².
+  EXPECT_EQ(TemplateCells({100, 640, 800, 900, 1e5}, o), 40);
+  EXPECT_EQ(TemplateCells({640, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5}, o), 48);  // capped
+  o.max_template_cells = o.template_cells;  // the earlier behaviour: one size for all
+  EXPECT_EQ(TemplateCells({640, 700, 800, 900}, o), 30);
+  o.max_template_cells = 20;  // below the least
+  EXPECT_THROW(o.Check(), UsageError);
+}
+
 TEST_F(DetectorTest, FindsTheTargetWithoutTheAnchorAndAcrossTheSeam) {
   SyntheticScene train;
   train.frames = 40;
@@ -250,6 +264,7 @@ TEST_F(DetectorTest, RefinementFitsBoxesBetweenPyramidLevels) {
   o.stretch = {1, 1.8, 3.2};
   o.contexts = {1};  // the template's box is the target's
   o.refine_steps = 0;
+  o.max_template_cells = o.template_cells;  // the coarse 30-cell template of a small, far landmark
   const LandmarkDetector coarse = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
   DetectorOptions refined_options = coarse.options();
   refined_options.refine_steps = 3;
@@ -375,6 +390,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.options().contexts, o.contexts);
   EXPECT_EQ(back.model(3).context_width, det.model(3).context_width);
   EXPECT_EQ(back.options().context_widths, o.context_widths);
+  EXPECT_EQ(back.options().max_template_cells, o.max_template_cells);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
   // and was calibrated on the held-out validation frames alone.
@@ -384,6 +400,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   j["options"].erase("contexts");
   j["options"].erase("far_validation_scales");
   j["options"].erase("context_widths");
+  j["options"].erase("max_template_cells");
   for (auto& l : j["landmarks"]) l.erase("context"), l.erase("context_width");
   WriteFileAtomic(root_ / "det" / "model.json", j.dump());
   const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
@@ -394,6 +411,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(old.options().contexts, std::vector<double>{1.0});
   EXPECT_EQ(old.model(3).context_width, 1.0);  // the width grown as the height
   EXPECT_TRUE(old.options().context_widths.empty());
+  EXPECT_EQ(old.options().max_template_cells, old.options().template_cells);  // one template size for all
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;
