@@ -476,6 +476,7 @@ void DetectorOptions::Check() const {
   CheckOption(template_cells >= 9, "DetectorOptions", "template_cells", "must be >= 9", template_cells);
   CheckOption(max_template_cells >= template_cells, "DetectorOptions", "max_template_cells",
               "must be >= template_cells", max_template_cells);
+  CheckOption(template_cell_px >= 1, "DetectorOptions", "template_cell_px", "must be >= 1 px", template_cell_px);
   CheckOption(min_template_side >= 2, "DetectorOptions", "min_template_side", "must be >= 2", min_template_side);
   CheckOption(scale_step > 1.01 && scale_step <= 2, "DetectorOptions", "scale_step", "must be in (1.01, 2]", scale_step);
   CheckOption(min_scale_factor > 0 && min_scale_factor <= 1, "DetectorOptions", "min_scale_factor", "must be in (0, 1]",
@@ -570,6 +571,7 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
   return {{"cell", o.cell},
           {"template_cells", o.template_cells},
           {"max_template_cells", o.max_template_cells},
+          {"template_cell_px", o.template_cell_px},
           {"min_template_side", o.min_template_side},
           {"scale_step", o.scale_step},
           {"min_scale_factor", o.min_scale_factor},
@@ -623,6 +625,7 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   // Models before max_template_cells had template_cells for every landmark.
   o.max_template_cells =
       j.contains("max_template_cells") ? JsonGet<int>(j, "max_template_cells", where) : o.template_cells;
+  o.template_cell_px = j.contains("template_cell_px") ? JsonGet<double>(j, "template_cell_px", where) : 6.0;
   o.min_template_side = JsonGet<int>(j, "min_template_side", where);
   o.scale_step = JsonGet<double>(j, "scale_step", where);
   o.min_scale_factor = JsonGet<double>(j, "min_scale_factor", where);
@@ -1207,7 +1210,7 @@ int TemplateCells(std::vector<double> box_areas, const DetectorOptions& options)
   SLOWMARK_CHECK(!box_areas.empty()) << "no training boxes";
   std::sort(box_areas.begin(), box_areas.end());
   const double q25 = box_areas[box_areas.size() / 4];
-  const double cells = std::round(q25 / (double(options.cell) * options.cell));
+  const double cells = std::round(q25 / (options.template_cell_px * options.template_cell_px));
   return int(std::clamp(cells, double(options.template_cells), double(options.max_template_cells)));
 }
 

@@ -77,9 +77,10 @@ inline constexpr int kDetectorFormatVersion = 3;
 struct DetectorOptions {
   int cell = 4;                       // HOG cell side, px
   int template_cells = 30;            // least template area, cells (the aspect follows the median label)
-  int max_template_cells = 48;        // largest: a landmark's template has as many cells of `cell` px as the lower
-                                      // quartile of its training boxes covers, within [template_cells, this]
+  int max_template_cells = 48;        // largest: a landmark's template has as many cells of template_cell_px as the
+                                      // lower quartile of its training boxes covers, within [template_cells, this]
                                       // (= template_cells: every landmark has template_cells)
+  double template_cell_px = 6;        // px: the side of a template cell at the lower quartile of the training boxes
   int min_template_side = 3;          // cells
   double scale_step = 1.1892;         // pyramid step (2^(1/4))
   double min_scale_factor = 0.7;      // search boxes down to this × the smallest training box
@@ -202,12 +203,12 @@ struct TrainReport {
   double seconds = 0;
 };
 
-// A landmark's template area, cells: as many cells of options.cell px as the lower quartile of
-// its training boxes (px², with context) covers, within [template_cells, max_template_cells],
-// so that three in four of its labels are seen at the image's own resolution or coarser. A
-// small landmark, mostly seen from afar, keeps a coarse template that still fits its far views;
-// a large one gets a finer, more telling template (sim18's gate: 30 -> 48 cells, recall
-// 91.0 -> 94.1 %; docs/results/landmarks.md, session 13). Public for tests.
+// A landmark's template area, cells: as many cells of template_cell_px px as the lower quartile
+// of its training boxes (px², with context) covers, within [template_cells, max_template_cells].
+// A small landmark keeps a coarse template, which still fits its far views; a large one gets a
+// finer, more telling template (docs/results/landmarks.md, session 13: on sim18 the gate gains
+// 3 points of recall at 43 cells instead of 30, the demo garden's door 3 at 48; at 4-px cells
+// the demo garden's window got 42 cells and lost 13 points). Public for tests.
 int TemplateCells(std::vector<double> box_areas, const DetectorOptions& options);
 
 // Trains one model per landmark of `labels` (names from specs when given). With

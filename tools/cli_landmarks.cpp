@@ -342,8 +342,11 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--cell", t->options.cell, "HOG cell, px")->capture_default_str();
   train->add_option("--template-cells", t->options.template_cells, "Least template area, cells")->capture_default_str();
   train->add_option("--max-template-cells", t->options.max_template_cells,
-                    "Largest template area, cells (each landmark gets as many cells of --cell px as the lower quartile "
-                    "of its labels covers, within these two; equal to --template-cells: that for all)")
+                    "Largest template area, cells (each landmark gets as many cells of --template-cell-px px as the "
+                    "lower quartile of its labels covers, within these two; equal to --template-cells: that for all)")
+      ->capture_default_str();
+  train->add_option("--template-cell-px", t->options.template_cell_px,
+                    "Side of a template cell at the lower quartile of the labels, px")
       ->capture_default_str();
   train->add_option("--svm-c", t->options.svm.c, "SVM C")->capture_default_str();
   train->add_option("--quantile", t->options.threshold_quantile,

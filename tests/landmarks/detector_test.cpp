@@ -170,14 +170,16 @@ TEST(DetectorOptions, DefaultsPassCheck) {
 
 // The template's area follows the lower quartile of the training boxes, in cells of `cell` px.
 TEST(DetectorOptions, TemplateCellsFollowTheLabels) {
-  DetectorOptions o;  // cell 4, template_cells 30, max_template_cells 48
-  // Boxes of 20 × 24 px (30 cells of 16 px²) and smaller: the least area.
-  EXPECT_EQ(TemplateCells({100, 200, 480, 480}, o), 30);
-  // The lower quartile (the 2nd of 5) is 40 × 16 px².
+  DetectorOptions o;  // template_cell_px 6, template_cells 30, max_template_cells 48
+  // Boxes of 30 × 36 px (30 cells of 36 px²) and smaller: the least area.
+  EXPECT_EQ(TemplateCells({100, 200, 1080, 1080}, o), 30);
+  // The lower quartile (the 2nd of 5) is 40 × 36 px².
+  EXPECT_EQ(TemplateCells({100, 1440, 1500, 1600, 1e5}, o), 40);
+  EXPECT_EQ(TemplateCells({1440, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5}, o), 48);  // capped
+  o.template_cell_px = 4;  // finer cells: more of them
   EXPECT_EQ(TemplateCells({100, 640, 800, 900, 1e5}, o), 40);
-  EXPECT_EQ(TemplateCells({640, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5}, o), 48);  // capped
   o.max_template_cells = o.template_cells;  // the earlier behaviour: one size for all
-  EXPECT_EQ(TemplateCells({640, 700, 800, 900}, o), 30);
+  EXPECT_EQ(TemplateCells({100, 1440, 1500, 1600, 1e5}, o), 30);
   o.max_template_cells = 20;  // below the least
   EXPECT_THROW(o.Check(), UsageError);
 }
@@ -391,6 +393,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.model(3).context_width, det.model(3).context_width);
   EXPECT_EQ(back.options().context_widths, o.context_widths);
   EXPECT_EQ(back.options().max_template_cells, o.max_template_cells);
+  EXPECT_EQ(back.options().template_cell_px, o.template_cell_px);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
   // and was calibrated on the held-out validation frames alone.
