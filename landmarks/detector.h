@@ -206,9 +206,10 @@ struct TrainReport {
 // A landmark's template area, cells: as many cells of template_cell_px px as the lower quartile
 // of its training boxes (px², with context) covers, within [template_cells, max_template_cells].
 // A small landmark keeps a coarse template, which still fits its far views; a large one gets a
-// finer, more telling template (docs/results/landmarks.md, session 13: on sim18 the gate gains
-// 3 points of recall at 43 cells instead of 30, the demo garden's door 3 at 48; at 4-px cells
-// the demo garden's window got 42 cells and lost 13 points). Public for tests.
+// finer, more telling template (docs/results/landmarks.md, session 13: on sim18 the gate's
+// recall rose from 91.0 to 94.5 % at 48 cells instead of 30, the demo garden's door's from 93.9
+// to 96.7 % at 44; at 4-px cells the demo garden's window got 42 cells and lost 13 points).
+// Public for tests.
 int TemplateCells(std::vector<double> box_areas, const DetectorOptions& options);
 
 // Trains one model per landmark of `labels` (names from specs when given). With

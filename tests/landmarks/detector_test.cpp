@@ -168,7 +168,7 @@ TEST(DetectorOptions, DefaultsPassCheck) {
   EXPECT_NO_THROW(o.Check());
 }
 
-// The template's area follows the lower quartile of the training boxes, in cells of `cell` px.
+// The template's area follows the lower quartile of the training boxes, in cells of template_cell_px.
 TEST(DetectorOptions, TemplateCellsFollowTheLabels) {
   DetectorOptions o;  // template_cell_px 6, template_cells 30, max_template_cells 48
   // Boxes of 30 × 36 px (30 cells of 36 px²) and smaller: the least area.
