@@ -507,6 +507,8 @@ void DetectorOptions::Check() const {
   CheckOption(refine_steps >= 0 && refine_steps <= 8, "DetectorOptions", "refine_steps", "must be 0..8", refine_steps);
   CheckOption(calibration_frames >= 0, "DetectorOptions", "calibration_frames", "must be >= 0", calibration_frames);
   CheckOption(max_positive_frames >= 5, "DetectorOptions", "max_positive_frames", "must be >= 5", max_positive_frames);
+  CheckOption(occluded_positives >= 0 && occluded_positives <= 16, "DetectorOptions", "occluded_positives",
+              "must be 0..16", occluded_positives);
   CheckOption(random_negatives >= 1, "DetectorOptions", "random_negatives", "must be >= 1", random_negatives);
   CheckOption(hard_rounds >= 0, "DetectorOptions", "hard_rounds", "must be >= 0", hard_rounds);
   CheckOption(hard_per_frame >= 1, "DetectorOptions", "hard_per_frame", "must be >= 1", hard_per_frame);
@@ -583,6 +585,7 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"min_stretched_cell", o.min_stretched_cell},
           {"max_search_stretch", o.max_search_stretch},
           {"max_positive_frames", o.max_positive_frames},
+          {"occluded_positives", o.occluded_positives},
           {"random_negatives", o.random_negatives},
           {"hard_rounds", o.hard_rounds},
           {"hard_per_frame", o.hard_per_frame},
@@ -639,6 +642,8 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   // Models before max_search_stretch searched every stretch they were trained with.
   o.max_search_stretch = j.contains("max_search_stretch") ? JsonGet<double>(j, "max_search_stretch", where) : 8.0;
   o.max_positive_frames = JsonGet<int>(j, "max_positive_frames", where);
+  // Models before occluded_positives had none.
+  o.occluded_positives = j.contains("occluded_positives") ? JsonGet<int>(j, "occluded_positives", where) : 0;
   o.random_negatives = JsonGet<int>(j, "random_negatives", where);
   o.hard_rounds = JsonGet<int>(j, "hard_rounds", where);
   o.hard_per_frame = JsonGet<int>(j, "hard_per_frame", where);
@@ -920,6 +925,40 @@ class ModelTrainer {
     return Window(m_, level, r, c);
   }
 
+  // A copy of the frame with part of the label hidden, as a tree trunk in front of it (a
+  // vertical band, 20-45 % of the label's width) or furniture or a bush below (its lower
+  // 25-50 %), behind a patch of the same rows taken 1.5-4 template widths to one side: the
+  // scene's own texture (occluded_positives). `box` is the template's box (with context).
+  cv::Mat Occluded(const cv::Mat& image, const Box& box, std::mt19937_64& rng) const {
+    std::uniform_real_distribution<double> u(0, 1);
+    const Box label = WithoutContext(m_, box, 0);
+    double x0, x1, y0, y1;
+    if (rng() % 2 == 0) {
+      const double w = (0.2 + 0.25 * u(rng)) * label.w;
+      x0 = label.x - 0.5 * w + u(rng) * label.w;
+      x1 = x0 + w;
+      y0 = box.y - 0.5 * box.h;
+      y1 = box.y + 1.5 * box.h;
+    } else {
+      const double h = (0.25 + 0.25 * u(rng)) * label.h;
+      x0 = box.x - 0.25 * box.w;
+      x1 = box.x + 1.25 * box.w;
+      y0 = label.y + label.h - h;
+      y1 = box.y + box.h + 0.5 * h;
+    }
+    const int r0 = std::clamp(int(std::floor(y0)), 0, image.rows), r1 = std::clamp(int(std::ceil(y1)), 0, image.rows);
+    const int c0 = int(std::floor(x0)), c1 = std::max(c0 + 1, int(std::ceil(x1)));
+    const int shift = int(std::lround((u(rng) < 0.5 ? -1 : 1) * (1.5 + 2.5 * u(rng)) * box.w));
+    cv::Mat out = image.clone();
+    if (r1 <= r0) return out;
+    const cv::Mat patch = CropWrapped(image, c0 + shift, c1 - c0, r0, r1, wrap_);
+    for (int c = c0; c < c1; ++c) {
+      const int at = wrap_ ? ((c % image.cols) + image.cols) % image.cols : c;
+      if (at >= 0 && at < image.cols) patch.col(c - c0).copyTo(out(cv::Range(r0, r1), cv::Range(at, at + 1)));
+    }
+    return out;
+  }
+
   // Fits the row prior (centre row = a + b·height) to the labels, robustly.
   void FitPrior() {
     std::vector<std::pair<double, double>> pts;
@@ -949,9 +988,50 @@ class ModelTrainer {
     m_.prior_tolerance = std::max(o_.prior_min_tolerance, 3 * sigma(inliers.size() >= 3 ? inliers : pts));
   }
 
+  // Whether the label's lower edge lies below the camera's height (the row prior's horizon row
+  // a): its bottom row a + (b + 1/(2·context))·h grows with the box height h. A low camera sees
+  // over furniture, bushes and low walls to what lies above it; what reaches below it (a door,
+  // a gate) gets partly hidden, so only such landmarks get occluded positives.
+  bool ReachesBelowCamera() const { return m_.prior_b + 0.5 / m_.context > 0; }
+
   bool FitsPrior(const Box& box) const {
     const auto [lo, hi] = CentreRange(m_, box.h, o_, 0);
     return box.CenterY() >= lo && box.CenterY() <= hi;
+  }
+
+  // The frame shrunk by a (area averaging: a far view), the box with it.
+  static cv::Mat Shrunk(const cv::Mat& image, const Box& box, double a, Box* shrunk) {
+    cv::Mat small;
+    cv::resize(image, small, cv::Size(), a, a, cv::INTER_AREA);
+    const double fx = double(small.cols) / image.cols, fy = double(small.rows) / image.rows;
+    *shrunk = {box.x * fx, box.y * fy, box.w * fx, box.h * fy};
+    return small;
+  }
+
+  // A training frame's positives: the label's window; the same in the frame compressed
+  // horizontally by each stretch (oblique views) and shrunk by each augment scale (far views);
+  // and in occluded copies (ReachesBelowCamera), each also shrunk by one of the augment scales.
+  void AddPositives(const cv::Mat& image, const Box& box, size_t index, TrainSet* set) const {
+    auto add = [&](const cv::Mat& im, const Box& b) {
+      if (auto f = Positive(im, b)) set->Add(*f, 1);
+    };
+    add(image, box);
+    for (double st : o_.stretch) {
+      if (!(st > 1)) continue;
+      cv::Mat narrow;
+      cv::resize(image, narrow, cv::Size(int(std::lround(image.cols / st)), image.rows), 0, 0, cv::INTER_AREA);
+      const double fx = double(narrow.cols) / image.cols;
+      add(narrow, {box.x * fx, box.y, box.w * fx, box.h});
+    }
+    Box shrunk;
+    for (double a : o_.augment_scales) add(Shrunk(image, box, a, &shrunk), shrunk);
+    for (int n = 0; n < (ReachesBelowCamera() ? o_.occluded_positives : 0); ++n) {
+      std::mt19937_64 rng(o_.random_seed * 104729 + index * 31 + size_t(n));
+      const cv::Mat occluded = Occluded(image, box, rng);
+      add(occluded, box);
+      if (!o_.augment_scales.empty())
+        add(Shrunk(occluded, box, o_.augment_scales[rng() % o_.augment_scales.size()], &shrunk), shrunk);
+    }
   }
 
   void CollectInitial() {
@@ -961,25 +1041,7 @@ class ModelTrainer {
       const auto& [index, box] = train_[size_t(k)];
       const cv::Mat image = Load(index);
       const Pyramid p = PyramidOf(image);
-      if (FitsPrior(box)) {
-        if (auto f = Positive(image, box)) per_frame[size_t(k)].Add(*f, 1);
-        for (double st : o_.stretch) {
-          // An oblique view: the frame compressed horizontally by st, the box with it.
-          if (!(st > 1)) continue;
-          cv::Mat narrow;
-          cv::resize(image, narrow, cv::Size(int(std::lround(image.cols / st)), image.rows), 0, 0, cv::INTER_AREA);
-          const double fx = double(narrow.cols) / image.cols;
-          if (auto f = Positive(narrow, {box.x * fx, box.y, box.w * fx, box.h})) per_frame[size_t(k)].Add(*f, 1);
-        }
-        for (double a : o_.augment_scales) {
-          // A far view: the frame shrunk by a (area averaging), the box with it.
-          cv::Mat small;
-          cv::resize(image, small, cv::Size(), a, a, cv::INTER_AREA);
-          const Box sbox{box.x * small.cols / image.cols, box.y * small.rows / image.rows,
-                         box.w * small.cols / image.cols, box.h * small.rows / image.rows};
-          if (auto f = Positive(small, sbox)) per_frame[size_t(k)].Add(*f, 1);
-        }
-      }
+      if (FitsPrior(box)) AddPositives(image, box, index, &per_frame[size_t(k)]);
       std::mt19937_64 rng(o_.random_seed * 7919 + index);
       for (int n = 0, tries = 0; !p.levels.empty() && n < o_.random_negatives && tries < 50 * o_.random_negatives;
            ++tries) {

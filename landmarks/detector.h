@@ -37,7 +37,11 @@
 // into training and validation frames (every k-th). Positives are the windows of the pyramid level and position closest to each
 // label (exactly the features detection sees, at the stretch closest to the label's aspect),
 // plus the same from copies of the frame scaled down by augment_scales (far-away views) and
-// compressed horizontally by each stretch (oblique views). Negatives start as random windows with IoU <
+// compressed horizontally by each stretch (oblique views); for a landmark whose lower edge lies
+// below the camera's height (a door, a gate: what furniture, bushes and trunks hide from a low
+// camera), also from copies with part of the label hidden behind a patch of the scene taken
+// beside it (occluded_positives; a vertical band of 20-45 % of its width, or its lower
+// 25-50 %), each also shrunk to one far scale. Negatives start as random windows with IoU <
 // negative_iou against the label; then `hard_rounds` rounds each scan training frames, add
 // the highest-scoring windows that miss the label, and retrain. Negatives are only taken in
 // frames where the label is known: other frames may show the landmark without a label.
@@ -112,6 +116,9 @@ struct DetectorOptions {
   double prior_min_tolerance = 6;     // px: least allowed deviation of a box centre from the prior row
   double prior_tolerance_fraction = 0.3;  // plus this × the box height
   int max_positive_frames = 300;      // labelled frames used per landmark (evenly subsampled)
+  int occluded_positives = 2;         // per training frame of a landmark reaching below the camera's height:
+                                      // copies with part of the label hidden (a band across it or its lower part)
+                                      // behind a patch of the scene, each also at one far scale (0 before 2026-12-18)
   int random_negatives = 8;           // random negatives per training frame
   int hard_rounds = 4;                // hard negative mining rounds
   int hard_per_frame = 6;             // hard negatives added per scanned frame and round

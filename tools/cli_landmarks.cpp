@@ -365,6 +365,10 @@ void AddLandmarksCommand(CLI::App& app) {
                     "Extra positives from the frames scaled down by these (far views)")
       ->delimiter(',')
       ->capture_default_str();
+  train->add_option("--occluded-positives", t->options.occluded_positives,
+                    "Extra positives per training frame with part of the landmark hidden behind a patch of the scene "
+                    "(a trunk in front, furniture below)")
+      ->capture_default_str();
   train->add_option("--contexts", t->options.contexts,
                     "Candidate contexts: the template covers each label grown by one of these; each landmark keeps the "
                     "one with the best far validation score")

@@ -166,6 +166,8 @@ TEST(DetectorOptions, DefaultsPassCheck) {
   EXPECT_THROW(o.Check(), UsageError);
   o.context_widths = {1, 1.2};
   EXPECT_NO_THROW(o.Check());
+  o.occluded_positives = -1;
+  EXPECT_THROW(o.Check(), UsageError);
 }
 
 // The template's area follows the lower quartile of the training boxes, in cells of template_cell_px.
@@ -289,6 +291,45 @@ TEST_F(DetectorTest, RefinementFitsBoxesBetweenPyramidLevels) {
   EXPECT_GE(better, 10);
 }
 
+// Occluded positives: a target with its left 45 % hidden behind clutter is found with its
+// whole box more often when training also saw copies with part of it hidden.
+TEST_F(DetectorTest, OccludedPositivesFindPartlyHiddenTargets) {
+  SyntheticScene train;
+  train.frames = 40;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
+  SyntheticScene test;
+  test.frames = 48;
+  const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
+  long positives[2] = {0, 0};
+  auto found_hidden = [&](int occluded_positives) {
+    DetectorOptions o = Options();
+    o.occluded_positives = occluded_positives;
+    const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
+    positives[occluded_positives > 0] = det.models()[0].positives;
+    int correct = 0;
+    for (size_t i = 0; i < test_rec.frames.size(); ++i) {
+      cv::Mat image = test_rec.LoadImage(i);
+      const Box truth = testing::TargetBox(test, int(i));
+      // Its left 45 % hidden (a trunk in front) behind background and clutter of the same rows,
+      // 100 px to the left.
+      const int y0 = int(truth.y) - 4, y1 = int(truth.y + truth.h) + 4, w = int(0.45 * truth.w);
+      for (int c = int(truth.x); c < int(truth.x) + w; ++c) {
+        const int at = (c + image.cols) % image.cols, from = (c - 100 + 2 * image.cols) % image.cols;
+        image(cv::Range(y0, y1), cv::Range(from, from + 1)).copyTo(image(cv::Range(y0, y1), cv::Range(at, at + 1)));
+      }
+      const auto found = det.DetectBest(image);
+      correct += !found.empty() && found[0].accepted && IoU(found[0].box, truth, test.width) >= 0.5;
+    }
+    return correct;
+  };
+  const int without = found_hidden(0), with = found_hidden(2);
+  EXPECT_GE(with, 26) << "without " << without;
+  EXPECT_GE(with, without + 4);
+  // The target reaches below the camera's height (its centre row does not move with its size):
+  // two occluded copies per training frame, each also at one far scale.
+  EXPECT_GT(positives[1], positives[0] + 3 * 32);
+}
+
 // With context the template covers the label grown about its centre; the detected boxes are
 // the landmark's own (shrunk back), and each landmark keeps the candidate context with the best
 // far validation score.
@@ -394,6 +435,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.options().context_widths, o.context_widths);
   EXPECT_EQ(back.options().max_template_cells, o.max_template_cells);
   EXPECT_EQ(back.options().template_cell_px, o.template_cell_px);
+  EXPECT_EQ(back.options().occluded_positives, o.occluded_positives);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
   // and was calibrated on the held-out validation frames alone.
@@ -404,6 +446,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   j["options"].erase("far_validation_scales");
   j["options"].erase("context_widths");
   j["options"].erase("max_template_cells");
+  j["options"].erase("occluded_positives");
   for (auto& l : j["landmarks"]) l.erase("context"), l.erase("context_width");
   WriteFileAtomic(root_ / "det" / "model.json", j.dump());
   const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
@@ -415,6 +458,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(old.model(3).context_width, 1.0);  // the width grown as the height
   EXPECT_TRUE(old.options().context_widths.empty());
   EXPECT_EQ(old.options().max_template_cells, old.options().template_cells);  // one template size for all
+  EXPECT_EQ(old.options().occluded_positives, 0);                              // and no occluded positives
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;
