@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
@@ -131,23 +133,35 @@ int PreDecimation(double f, int width) {
   return q;
 }
 
-// Grows the row band [y0, y1) of an image of `rows` rows to a multiple of q rows (down when
-// there is room, else up; cropped at the bottom only when the image is shorter than that).
-void AlignBand(int q, int rows, int& y0, int& y1) {
-  const int need = (q - (y1 - y0) % q) % q;
-  if (need == 0) return;
-  if (y1 + need <= rows) {
-    y1 += need;
-  } else if (y0 - need >= 0) {
-    y0 -= need;
-  } else {
-    y1 -= (y1 - y0) % q;
+// Rows [j0, j1) of the vertical bilinear resampling of `src` (rows [i_lo, ...) of an image
+// of `rows` rows, all the rows that those need) to `lh` rows: row j samples source row
+// (j + 0.5) · rows / lh − 0.5 (clamped), with 8-bit weights (16-bit arithmetic, which the
+// compiler vectorizes 8 or 16 pixels wide). A row's values do not depend on the band it is
+// computed in.
+void ResampleRows(const cv::Mat& src, int i_lo, int rows, int lh, int j0, int j1, cv::Mat& out) {
+  out.create(j1 - j0, src.cols, src.type());
+  const double ratio = double(rows) / lh;
+  const int n = src.cols * src.channels();
+  for (int j = j0; j < j1; ++j) {
+    const double sy = std::clamp((j + 0.5) * ratio - 0.5, 0.0, double(rows - 1));
+    const int i = std::min(int(sy), rows - 1);
+    const std::uint16_t wb = std::uint16_t(std::lround((sy - i) * 256)), wa = std::uint16_t(256 - wb);
+    const uchar* __restrict a = src.ptr<uchar>(i - i_lo);
+    const uchar* __restrict b = src.ptr<uchar>(std::min(i + 1, i_lo + src.rows - 1) - i_lo);
+    uchar* __restrict d = out.ptr<uchar>(j - j0);
+    if (wb == 0) {
+      std::memcpy(d, a, size_t(n));
+      continue;
+    }
+    for (int x = 0; x < n; ++x) d[x] = uchar(std::uint16_t(a[x] * wa + b[x] * wb + 128) >> 8);
   }
 }
 
-// Fills levels[i] (buffers reused) with the level of rows [y0, y1) of the image (whole rows
-// when y1 <= y0) at `scale` and horizontal stretch stretches[i], from one resize and one
-// gradient pass.
+// Fills levels[i] (buffers reused) with the level of the image at `scale` and horizontal
+// stretch stretches[i], from one resize and one gradient pass, on the level rows that cover
+// original rows [y0, y1) (all when y1 <= y0), in whole cells. The level's rows and its cell
+// grid are those of the whole image's level, whatever the band: a window's features do not
+// depend on which other models' rows the pyramid covers.
 void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& stretches, const DetectorOptions& o,
                 bool wrap, int max_tw, Level* levels, int y0 = 0, int y1 = 0) {
   if (y1 <= y0) {
@@ -157,18 +171,27 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
   const int cell = LevelCell(scale, o.cell);
   const double f = double(cell) / (o.cell * scale);  // level px per original px
   const int q = PreDecimation(f, full.cols);
-  AlignBand(q, full.rows, y0, y1);
-  const cv::Mat image = full.rowRange(y0, y1);
-  const int lw = std::max(cell, int(std::lround(image.cols * f / cell)) * cell);
-  const int lh = std::max(cell, int(std::lround(image.rows * f)));
-  thread_local cv::Mat decimated, resized;
-  cv::Mat src = image;
+  // The whole image's level: rows / q decimated rows resampled to lh rows, lw columns.
+  const int rows_d = std::max(1, full.rows / q);
+  const int lh = std::max(cell, int(std::lround(full.rows * f)));
+  const int lw = std::max(cell, int(std::lround(full.cols * f / cell)) * cell);
+  const double px = double(q) * rows_d / lh;  // original px per level row
+  const int top = lh / cell * cell;
+  const int j0 = std::min(top - cell, int(std::floor(y0 / px)) / cell * cell);
+  const int j1 = std::clamp((int(std::ceil(y1 / px)) + cell - 1) / cell * cell, j0 + cell, top);
+  // The decimated rows that rows [j0, j1) sample.
+  const int i_lo = std::clamp(int(std::floor((j0 + 0.5) * rows_d / double(lh) - 0.5)), 0, rows_d - 1);
+  const int i_hi = std::clamp(int(std::floor((j1 - 0.5) * rows_d / double(lh) - 0.5)) + 1, i_lo, rows_d - 1);
+  thread_local cv::Mat decimated, vertical, resized;
+  cv::Mat src = full.rowRange(i_lo * q, (i_hi + 1) * q);
   if (q > 1) {  // cv::resize's fast path for exact integer factors (block means)
-    cv::resize(image, decimated, cv::Size(image.cols / q, image.rows / q), 0, 0, cv::INTER_AREA);
+    cv::resize(src, decimated, cv::Size(full.cols / q, i_hi - i_lo + 1), 0, 0, cv::INTER_AREA);
     src = decimated;
   }
-  if (lw != src.cols || lh != src.rows) {
-    cv::resize(src, resized, cv::Size(lw, lh), 0, 0, cv::INTER_LINEAR);
+  ResampleRows(src, i_lo, rows_d, lh, j0, j1, vertical);
+  src = vertical;
+  if (lw != src.cols) {  // columns only: each row on its own
+    cv::resize(src, resized, cv::Size(lw, src.rows), 0, 0, cv::INTER_LINEAR);
     src = resized;
   }
   std::vector<int> cols;
@@ -183,9 +206,9 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
     Level& level = levels[i];
     std::swap(maps[i], level.map);
     level.scale = scale;
-    level.y0 = y0;
-    level.cell_x = double(image.cols) / cols[i];
-    level.cell_y = cell * double(image.rows) / lh;
+    level.y0 = j0 * px;
+    level.cell_x = double(full.cols) / cols[i];
+    level.cell_y = cell * px;
     level.stretch = level.cell_y / level.cell_x;
     if (o.colour) FillColour(prefix, src.cols, src.channels(), cell, level.map);
     FillExtension(&level.map);

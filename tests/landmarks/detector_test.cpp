@@ -392,6 +392,36 @@ TEST_F(DetectorTest, HeightOnlyContextKeepsTheLabelsWidth) {
 
 // The threshold is calibrated on the held-out frames of those trained on plus labelled
 // frames left out of training, up to calibration_frames in all.
+// Each pyramid level covers only the rows its models search, but its rows and cell grid are
+// the whole image's: a model finds the same boxes with the same scores alone or with others.
+TEST_F(DetectorTest, ModelsScoreAloneAsWithOthers) {
+  SyntheticScene train;
+  train.frames = 30;
+  train.height = 240;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
+  std::vector<LabelRow> labels = testing::SyntheticLabels(train, 0);
+  for (LabelRow l : testing::SyntheticLabels(train, 1)) {  // a second landmark: a flatter region below the target
+    l.box.y += 1.5 * l.box.h;
+    l.box.h *= 0.6;
+    labels.push_back(l);
+  }
+  DetectorOptions o = Options();
+  o.hard_rounds = 1;
+  const LandmarkDetector both = TrainDetector(rec, labels, {}, o);
+  ASSERT_EQ(both.models().size(), 2u);
+  ASSERT_NE(both.models()[0].cells_h, both.models()[1].cells_h);
+  const LandmarkDetector alone(both.options(), both.camera(), {both.models()[0]});
+  for (size_t i = 0; i < rec.frames.size(); i += 3) {
+    const cv::Mat image = rec.LoadImage(i);
+    const auto a = both.DetectBest(image), b = alone.DetectBest(image);
+    ASSERT_EQ(a.size(), 2u);
+    ASSERT_EQ(b.size(), 1u);
+    EXPECT_EQ(a[0].landmark, b[0].landmark);
+    EXPECT_EQ(a[0].score, b[0].score) << "frame " << i;
+    EXPECT_EQ(a[0].box.y, b[0].box.y) << "frame " << i;
+  }
+}
+
 TEST_F(DetectorTest, CalibratesOnLabelledFramesLeftOutOfTraining) {
   SyntheticScene s;
   s.frames = 30;
