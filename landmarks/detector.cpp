@@ -135,8 +135,8 @@ int PreDecimation(double f, int width) {
 
 // Rows [j0, j1) of the vertical bilinear resampling of `src` (rows [i_lo, ...) of an image
 // of `rows` rows, all the rows that those need) to `lh` rows: row j samples source row
-// (j + 0.5) · rows / lh − 0.5 (clamped), with 8-bit weights (16-bit arithmetic, which the
-// compiler vectorizes 8 or 16 pixels wide). A row's values do not depend on the band it is
+// (j + 0.5) · rows / lh − 0.5 (clamped), with 8-bit weights (16-bit arithmetic, which GCC
+// vectorizes in 16-byte vectors at -O3). A row's values do not depend on the band it is
 // computed in.
 void ResampleRows(const cv::Mat& src, int i_lo, int rows, int lh, int j0, int j1, cv::Mat& out) {
   out.create(j1 - j0, src.cols, src.type());
@@ -158,7 +158,7 @@ void ResampleRows(const cv::Mat& src, int i_lo, int rows, int lh, int j0, int j1
 }
 
 // Fills levels[i] (buffers reused) with the level of the image at `scale` and horizontal
-// stretch stretches[i], from one resize and one gradient pass, on the level rows that cover
+// stretch stretches[i], from one resampling and one gradient pass, on the level rows that cover
 // original rows [y0, y1) (all when y1 <= y0), in whole cells. The level's rows and its cell
 // grid are those of the whole image's level, whatever the band: a window's features do not
 // depend on which other models' rows the pyramid covers.

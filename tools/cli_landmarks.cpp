@@ -366,8 +366,8 @@ void AddLandmarksCommand(CLI::App& app) {
       ->delimiter(',')
       ->capture_default_str();
   train->add_option("--occluded-positives", t->options.occluded_positives,
-                    "Extra positives per training frame with part of the landmark hidden behind a patch of the scene "
-                    "(a trunk in front, furniture below)")
+                    "Extra positives per training frame of a landmark reaching below the camera's height, with part of "
+                    "it hidden behind a patch of the scene (a trunk in front, furniture below); 0: none")
       ->capture_default_str();
   train->add_option("--contexts", t->options.contexts,
                     "Candidate contexts: the template covers each label grown by one of these; each landmark keeps the "
