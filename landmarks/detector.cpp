@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <opencv2/core/utility.hpp>
@@ -449,6 +450,65 @@ std::vector<double> RefineStretches(double stretch, int n, const DetectorOptions
   return out;
 }
 
+// One refinement level's window scores (crop coordinates), kept for the sub-cell fit.
+struct RefineScores {
+  int j = 0;           // scale step, -n..n
+  double stretch = 1;  // nominal stretch
+  double cell_x = 1, cell_y = 1, y0 = 0;
+  int rows = 0, cols = 0;  // windows
+  std::vector<float> grid;
+  float At(int r, int c) const { return grid[size_t(r) * size_t(cols) + size_t(c)]; }
+  Box WindowAt(const LandmarkModel& m, int r, int c) const {
+    return {c * cell_x, y0 + r * cell_y, m.cells_w * cell_x, m.cells_h * cell_y};
+  }
+};
+
+// The peak of the parabola through (-1, lo), (0, mid), (1, hi), within [-0.5, 0.5] (0 unless
+// mid is a strict local maximum's neighbourhood: concave).
+double ParabolaPeak(double lo, double mid, double hi) {
+  const double d = lo - 2 * mid + hi;
+  return d < 0 ? std::clamp(0.5 * (lo - hi) / d, -0.5, 0.5) : 0.0;
+}
+
+// The best score at scale step j and nominal stretch k among windows meeting `ref` at IoU >=
+// 0.5 (-inf when that level was not built).
+double NeighbourBest(const LandmarkModel& m, const std::vector<RefineScores>& all, int j, double k, const Box& ref) {
+  double v = -std::numeric_limits<double>::infinity();
+  for (const RefineScores& sc : all) {
+    if (sc.j != j || std::abs(sc.stretch - k) > 1e-9) continue;
+    for (int r = 0; r < sc.rows; ++r)
+      for (int c = 0; c < sc.cols; ++c)
+        if (sc.At(r, c) > v && IoU(sc.WindowAt(m, r, c), ref) >= 0.5) v = sc.At(r, c);
+  }
+  return v;
+}
+
+// Sub-cell refinement (refine_subcell): the best window's box moved and resized to the peak of
+// a parabola through its score and its neighbours' in column, row, scale step and stretch step.
+Box SubcellBox(const LandmarkModel& m, const std::vector<RefineScores>& all, const RefineScores& b, int r, int c,
+               double scale_span, int n, const std::vector<double>& stretches) {
+  const Box ref = b.WindowAt(m, r, c);
+  Box box = ref;
+  const double mid = b.At(r, c);
+  if (c > 0 && c + 1 < b.cols) box.x += b.cell_x * ParabolaPeak(b.At(r, c - 1), mid, b.At(r, c + 1));
+  if (r > 0 && r + 1 < b.rows) box.y += b.cell_y * ParabolaPeak(b.At(r - 1, c), mid, b.At(r + 1, c));
+  const double lo_s = NeighbourBest(m, all, b.j - 1, b.stretch, ref), hi_s = NeighbourBest(m, all, b.j + 1, b.stretch, ref);
+  if (std::isfinite(lo_s) && std::isfinite(hi_s)) {
+    const double f = std::pow(scale_span, ParabolaPeak(lo_s, mid, hi_s) / n);
+    box = Scaled(box, f, f, 0);
+  }
+  const size_t i = size_t(std::find(stretches.begin(), stretches.end(), b.stretch) - stretches.begin());
+  if (i > 0 && i + 1 < stretches.size()) {
+    const double lo = NeighbourBest(m, all, b.j, stretches[i - 1], ref), hi = NeighbourBest(m, all, b.j, stretches[i + 1], ref);
+    if (std::isfinite(lo) && std::isfinite(hi)) {
+      const double t = ParabolaPeak(lo, mid, hi);
+      const double k = std::pow((t > 0 ? stretches[i + 1] : stretches[i - 1]) / b.stretch, std::abs(t));
+      box = Scaled(box, 1 / k, 1, 0);
+    }
+  }
+  return box;
+}
+
 Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, const DetectorOptions& o,
               double pano_width) {
   const int n = o.refine_steps;
@@ -468,9 +528,11 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
   if (y1 - y0 < 2 * o.cell || w < 2 * o.cell) return best.box;
   const cv::Mat crop = CropWrapped(image, x0, std::min(w, wrap ? image.cols : w), y0, y1, wrap);
   const Box local{best.box.x - x0, best.box.y - y0, best.box.w, best.box.h};
-  double best_score = -1e30;
-  Box out = best.box;
+  thread_local std::vector<RefineScores> all;
   thread_local std::vector<Level> levels;
+  all.clear();
+  double best_score = -1e30;
+  int bi = -1, br = 0, bc = 0;
   for (int j = -n; j <= n; ++j) {
     const double s = best.scale * std::pow(scale_span, double(j) / n);
     if (crop.rows / s < o.cell * 2 || crop.cols / s < o.cell * 2) continue;
@@ -479,15 +541,25 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
       if (k == 1 || o.cell * s / k >= kRefineCellFactor * o.min_stretched_cell) ks.push_back(k);
     levels.resize(ks.size());
     MakeLevels(crop, s, ks, o, false, m.cells_w, levels.data());
-    for (const Level& level : levels)
-      ScanWindows(m, level, 0, level.rows() - m.cells_h + 1, level.cols() - m.cells_w + 1, [&](int r, int c, float score) {
-        if (score <= best_score) return;
-        const Box b = WindowBox(m, level, r, c, 0);
-        if (IoU(b, local) < o.negative_iou) return;
+    for (size_t i = 0; i < ks.size(); ++i) {
+      const Level& level = levels[i];
+      RefineScores sc{j, ks[i], level.cell_x, level.cell_y, level.y0,
+                      level.rows() - m.cells_h + 1, level.cols() - m.cells_w + 1, {}};
+      if (sc.rows <= 0 || sc.cols <= 0) continue;
+      sc.grid.resize(size_t(sc.rows) * size_t(sc.cols));
+      ScanWindows(m, level, 0, sc.rows, sc.cols, [&](int r, int c, float score) {
+        sc.grid[size_t(r) * size_t(sc.cols) + size_t(c)] = score;
+        if (score <= best_score || IoU(WindowBox(m, level, r, c, 0), local) < o.negative_iou) return;
         best_score = score;
-        out = {b.x + x0, b.y + y0, b.w, b.h};
+        bi = int(all.size()), br = r, bc = c;
       });
+      all.push_back(std::move(sc));
+    }
   }
+  if (bi < 0) return best.box;
+  const RefineScores& b = all[size_t(bi)];
+  const Box box = o.refine_subcell ? SubcellBox(m, all, b, br, bc, scale_span, n, stretches) : b.WindowAt(m, br, bc);
+  Box out{box.x + x0, box.y + y0, box.w, box.h};
   if (wrap) out.x = Wrap(out.x, pano_width);
   return out;
 }
@@ -618,6 +690,7 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"threshold_quantile", o.threshold_quantile},
           {"calibration_frames", o.calibration_frames},
           {"refine_steps", o.refine_steps},
+          {"refine_subcell", o.refine_subcell},
           {"contexts", o.contexts},
           {"context_widths", o.context_widths},
           {"far_validation_scales", o.far_validation_scales},
@@ -678,6 +751,8 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.calibration_frames = j.contains("calibration_frames") ? JsonGet<int>(j, "calibration_frames", where) : 0;
   // Models before refine_steps kept the pyramid's boxes.
   o.refine_steps = j.contains("refine_steps") ? JsonGet<int>(j, "refine_steps", where) : 0;
+  // Models before refine_subcell kept the refinement's grid boxes.
+  o.refine_subcell = j.contains("refine_subcell") ? JsonGet<bool>(j, "refine_subcell", where) : false;
   // Models before contexts had none.
   o.contexts = j.contains("contexts") ? JsonGet<std::vector<double>>(j, "contexts", where) : std::vector<double>{1.0};
   // Models before context_widths grew the width as the height.

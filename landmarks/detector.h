@@ -25,8 +25,11 @@
 // time for ~1 point of recall on edge-on doors (docs/results/landmarks.md, session 8).
 //
 // Box refinement (refine_steps): the best window is searched again on a crop around it at
-// scales and stretches between the pyramid's levels; its box moves, its score does not. Boxes
-// below the threshold are left as found.
+// scales and stretches between the pyramid's levels; its box moves, its score does not. With
+// refine_subcell the box then goes to the peak of a parabola through the best window's score and
+// its neighbours' (a cell left and right, up and down, a scale step and a stretch step each
+// side): the grid's position steps are a cell, 2-8 px, which on a 4-px far view alone costs
+// IoU 0.5.
 // Context (contexts, context_widths): the template covers the label grown about its centre
 // (1.25 in height and width by default; the width may grow by its own factor); boxes are
 // shrunk back. With several candidates each landmark keeps the one with the best far
@@ -109,6 +112,8 @@ struct DetectorOptions {
   std::vector<double> far_validation_scales = {0.3, 0.45};  // held-out frames also scaled by these (far views)
   int refine_steps = 2;               // box refinement around the best window: fractional scale and stretch steps
                                       // each side (0 = the pyramid level's box as found)
+  bool refine_subcell = true;         // the refined box moved and resized to the peak of a parabola through its score
+                                      // and its neighbours' (column, row, scale, stretch; false before 2026-12-18)
   int stretch_scale_every = 2;        // stretches > 1 only at every n-th pyramid scale (speed)
   double min_stretched_cell = 1.0;    // px: no stretch whose cells would be narrower than this (original px)
   bool row_prior = true;              // search only rows where a box of that height occurs (fixed camera height)

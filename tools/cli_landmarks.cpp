@@ -380,6 +380,9 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--refine-steps", t->options.refine_steps,
                     "Box refinement around each best window: fractional scale and stretch steps each side (0: off)")
       ->capture_default_str();
+  train->add_flag("!--no-refine-subcell", t->options.refine_subcell,
+                  "Keep the refinement's grid box instead of moving it to the peak of a parabola through the "
+                  "neighbouring windows' scores");
   train->add_option("--seed", t->options.random_seed, "Random seed (negative sampling)")->capture_default_str();
   train->add_option("--stretch", t->options.stretch,
                     "Horizontal stretches, first 1 (oblique views; those above --max-search-stretch shape training only)")

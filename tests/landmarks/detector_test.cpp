@@ -151,6 +151,31 @@ class DetectorTest : public testing::TempDirTest {
     o.mining_frames = 20;
     return o;
   }
+  // Two detectors with the same models on a test recording: their boxes' mean IoU against the
+  // truth, and in how many frames b's box is closer to it than a's. Scores must be equal.
+  struct BoxComparison {
+    double iou_a = 0, iou_b = 0;
+    int b_better = 0;
+  };
+  static BoxComparison CompareBoxes(const LandmarkDetector& a, const LandmarkDetector& b, const Recording& rec,
+                                    const SyntheticScene& scene) {
+    BoxComparison out;
+    const double n = double(rec.frames.size());
+    for (size_t i = 0; i < rec.frames.size(); ++i) {
+      const cv::Mat image = rec.LoadImage(i);
+      const Box truth = testing::TargetBox(scene, int(i));
+      const auto da = a.DetectBest(image), db = b.DetectBest(image);
+      EXPECT_EQ(da.size(), 1u);
+      EXPECT_EQ(db.size(), 1u);
+      if (da.size() != 1 || db.size() != 1) continue;
+      EXPECT_EQ(da[0].score, db[0].score);  // the refinement moves the box only
+      const double ia = IoU(da[0].box, truth, scene.width), ib = IoU(db[0].box, truth, scene.width);
+      out.iou_a += ia / n;
+      out.iou_b += ib / n;
+      out.b_better += ib > ia;
+    }
+    return out;
+  }
 };
 
 TEST(DetectorOptions, DefaultsPassCheck) {
@@ -273,22 +298,34 @@ TEST_F(DetectorTest, RefinementFitsBoxesBetweenPyramidLevels) {
   DetectorOptions refined_options = coarse.options();
   refined_options.refine_steps = 3;
   const LandmarkDetector refined(refined_options, coarse.camera(), coarse.models());
-  double iou_coarse = 0, iou_refined = 0;
-  int better = 0;
-  for (size_t i = 0; i < test_rec.frames.size(); ++i) {
-    const cv::Mat image = test_rec.LoadImage(i);
-    const Box truth = testing::TargetBox(test, int(i));
-    const auto a = coarse.DetectBest(image), b = refined.DetectBest(image);
-    ASSERT_EQ(a.size(), 1u);
-    ASSERT_EQ(b.size(), 1u);
-    EXPECT_EQ(a[0].score, b[0].score);  // the refinement moves the box only
-    const double ia = IoU(a[0].box, truth, test.width), ib = IoU(b[0].box, truth, test.width);
-    iou_coarse += ia / double(test_rec.frames.size());
-    iou_refined += ib / double(test_rec.frames.size());
-    better += ib > ia;
-  }
-  EXPECT_GT(iou_refined, iou_coarse + 0.04) << "coarse " << iou_coarse << ", refined " << iou_refined;
-  EXPECT_GE(better, 10);
+  const BoxComparison c = CompareBoxes(coarse, refined, test_rec, test);
+  EXPECT_GT(c.iou_b, c.iou_a + 0.04) << "coarse " << c.iou_a << ", refined " << c.iou_b;
+  EXPECT_GE(c.b_better, 10);
+}
+
+// Sub-cell refinement: targets placed at fractions of a cell get boxes closer to them than the
+// refinement's grid box, with the same score.
+TEST_F(DetectorTest, SubcellRefinementTightensBoxes) {
+  SyntheticScene train;
+  train.frames = 40;
+  const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
+  SyntheticScene test;
+  test.frames = 16;
+  test.x0 = 101.7;
+  test.speed = 7.3;  // left edges at every fraction of a cell
+  test.min_h = 22;
+  test.max_h = 38;
+  const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
+  DetectorOptions o = Options();
+  o.contexts = {1};  // the template's box is the target's
+  const LandmarkDetector subcell = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
+  ASSERT_TRUE(subcell.options().refine_subcell);  // the default
+  DetectorOptions grid_options = subcell.options();
+  grid_options.refine_subcell = false;
+  const LandmarkDetector grid(grid_options, subcell.camera(), subcell.models());
+  const BoxComparison c = CompareBoxes(grid, subcell, test_rec, test);
+  EXPECT_GT(c.iou_b, c.iou_a + 0.02) << "grid " << c.iou_a << ", sub-cell " << c.iou_b;
+  EXPECT_GE(c.b_better, 10);
 }
 
 // Occluded positives: a target with its left 45 % hidden behind clutter is found with its
@@ -466,6 +503,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.options().max_template_cells, o.max_template_cells);
   EXPECT_EQ(back.options().template_cell_px, o.template_cell_px);
   EXPECT_EQ(back.options().occluded_positives, o.occluded_positives);
+  EXPECT_EQ(back.options().refine_subcell, o.refine_subcell);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
   // and was calibrated on the held-out validation frames alone.
@@ -477,6 +515,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   j["options"].erase("context_widths");
   j["options"].erase("max_template_cells");
   j["options"].erase("occluded_positives");
+  j["options"].erase("refine_subcell");
   for (auto& l : j["landmarks"]) l.erase("context"), l.erase("context_width");
   WriteFileAtomic(root_ / "det" / "model.json", j.dump());
   const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
@@ -489,6 +528,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_TRUE(old.options().context_widths.empty());
   EXPECT_EQ(old.options().max_template_cells, old.options().template_cells);  // one template size for all
   EXPECT_EQ(old.options().occluded_positives, 0);                              // and no occluded positives
+  EXPECT_FALSE(old.options().refine_subcell);                                  // and grid boxes
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;
