@@ -593,6 +593,8 @@ void DetectorOptions::Check() const {
   for (size_t i = 0; i < contexts.size(); ++i)
     CheckOption(contexts[i] >= 1 && contexts[i] <= 3 && (i == 0 || contexts[i] > contexts[i - 1]), "DetectorOptions",
                 "contexts", "must increase, each in [1, 3]", contexts[i]);
+  CheckOption(context_above_camera == 0 || (context_above_camera >= 1 && context_above_camera <= 3), "DetectorOptions",
+              "context_above_camera", "must be 0 (off) or in [1, 3]", context_above_camera);
   CheckOption(context_widths.empty() || context_widths.size() == contexts.size(), "DetectorOptions", "context_widths",
               "must be empty or have one per context", double(context_widths.size()));
   for (double w : context_widths)
@@ -691,6 +693,7 @@ nlohmann::json OptionsJson(const DetectorOptions& o) {
           {"calibration_frames", o.calibration_frames},
           {"refine_steps", o.refine_steps},
           {"refine_subcell", o.refine_subcell},
+          {"context_above_camera", o.context_above_camera},
           {"contexts", o.contexts},
           {"context_widths", o.context_widths},
           {"far_validation_scales", o.far_validation_scales},
@@ -753,6 +756,8 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
   o.refine_steps = j.contains("refine_steps") ? JsonGet<int>(j, "refine_steps", where) : 0;
   // Models before refine_subcell kept the refinement's grid boxes.
   o.refine_subcell = j.contains("refine_subcell") ? JsonGet<bool>(j, "refine_subcell", where) : false;
+  // Models before context_above_camera chose every landmark's context from `contexts`.
+  o.context_above_camera = j.contains("context_above_camera") ? JsonGet<double>(j, "context_above_camera", where) : 0.0;
   // Models before contexts had none.
   o.contexts = j.contains("contexts") ? JsonGet<std::vector<double>>(j, "contexts", where) : std::vector<double>{1.0};
   // Models before context_widths grew the width as the height.
@@ -924,6 +929,50 @@ struct TrainSet {
   }
 };
 
+// The row prior (DetectorOptions::row_prior): centre row = a + b · box height, fitted by least
+// squares to the boxes, then again without the residuals beyond 3 robust sigmas; tolerance =
+// max(min_tolerance, 3 sigma of the inliers).
+struct RowPrior {
+  double a = 0, b = 0, tolerance = 0;
+};
+RowPrior FitRowPrior(const std::vector<Box>& boxes, double min_tolerance) {
+  std::vector<std::pair<double, double>> pts;
+  for (const Box& box : boxes) pts.push_back({box.h, box.CenterY()});
+  RowPrior p;
+  auto fit = [&](const std::vector<std::pair<double, double>>& v) {
+    double mx = 0, my = 0;
+    for (const auto& [h, c] : v) mx += h, my += c;
+    mx /= double(v.size());
+    my /= double(v.size());
+    double sxx = 0, sxy = 0;
+    for (const auto& [h, c] : v) sxx += (h - mx) * (h - mx), sxy += (h - mx) * (c - my);
+    p.b = sxx > 1e-6 * double(v.size()) ? sxy / sxx : 0.0;
+    p.a = my - p.b * mx;
+  };
+  auto sigma = [&](const std::vector<std::pair<double, double>>& v) {
+    std::vector<double> r;
+    for (const auto& [h, c] : v) r.push_back(std::abs(c - p.a - p.b * h));
+    std::nth_element(r.begin(), r.begin() + long(r.size() / 2), r.end());
+    return 1.4826 * r[r.size() / 2];
+  };
+  fit(pts);
+  const double s0 = std::max(1.0, sigma(pts));
+  std::vector<std::pair<double, double>> inliers;
+  for (const auto& q : pts)
+    if (std::abs(q.second - p.a - p.b * q.first) <= 3 * s0) inliers.push_back(q);
+  if (inliers.size() >= 3) fit(inliers);
+  p.tolerance = std::max(min_tolerance, 3 * sigma(inliers.size() >= 3 ? inliers : pts));
+  return p;
+}
+
+// Whether a landmark's lower edge lies below the camera's height (the row prior's horizon row
+// a), from the prior of its boxes grown by `context`: the label's bottom row a + (b +
+// 1/(2·context))·h grows with the box height h. A low camera sees over furniture, bushes and
+// low walls to what lies above it; what reaches below it (a door, a gate) gets partly hidden
+// (occluded positives), and what lies wholly above it is seen against its own wall or roof
+// (context_above_camera).
+bool LabelReachesBelowCamera(double prior_b, double context) { return prior_b + 0.5 / context > 0; }
+
 class ModelTrainer {
  public:
   // frames: the labelled frames to train on and hold out from (every validation_every-th);
@@ -1059,38 +1108,15 @@ class ModelTrainer {
 
   // Fits the row prior (centre row = a + b·height) to the labels, robustly.
   void FitPrior() {
-    std::vector<std::pair<double, double>> pts;
-    for (const auto& f : frames_) pts.push_back({f.second.h, f.second.CenterY()});
-    auto fit = [&](const std::vector<std::pair<double, double>>& v) {
-      double mx = 0, my = 0;
-      for (const auto& [h, c] : v) mx += h, my += c;
-      mx /= double(v.size());
-      my /= double(v.size());
-      double sxx = 0, sxy = 0;
-      for (const auto& [h, c] : v) sxx += (h - mx) * (h - mx), sxy += (h - mx) * (c - my);
-      m_.prior_b = sxx > 1e-6 * double(v.size()) ? sxy / sxx : 0.0;
-      m_.prior_a = my - m_.prior_b * mx;
-    };
-    auto sigma = [&](const std::vector<std::pair<double, double>>& v) {
-      std::vector<double> r;
-      for (const auto& [h, c] : v) r.push_back(std::abs(c - m_.prior_a - m_.prior_b * h));
-      std::nth_element(r.begin(), r.begin() + long(r.size() / 2), r.end());
-      return 1.4826 * r[r.size() / 2];
-    };
-    fit(pts);
-    const double s0 = std::max(1.0, sigma(pts));
-    std::vector<std::pair<double, double>> inliers;
-    for (const auto& p : pts)
-      if (std::abs(p.second - m_.prior_a - m_.prior_b * p.first) <= 3 * s0) inliers.push_back(p);
-    if (inliers.size() >= 3) fit(inliers);
-    m_.prior_tolerance = std::max(o_.prior_min_tolerance, 3 * sigma(inliers.size() >= 3 ? inliers : pts));
+    std::vector<Box> boxes;
+    for (const auto& f : frames_) boxes.push_back(f.second);
+    const RowPrior prior = FitRowPrior(boxes, o_.prior_min_tolerance);
+    m_.prior_a = prior.a;
+    m_.prior_b = prior.b;
+    m_.prior_tolerance = prior.tolerance;
   }
 
-  // Whether the label's lower edge lies below the camera's height (the row prior's horizon row
-  // a): its bottom row a + (b + 1/(2·context))·h grows with the box height h. A low camera sees
-  // over furniture, bushes and low walls to what lies above it; what reaches below it (a door,
-  // a gate) gets partly hidden, so only such landmarks get occluded positives.
-  bool ReachesBelowCamera() const { return m_.prior_b + 0.5 / m_.context > 0; }
+  bool ReachesBelowCamera() const { return LabelReachesBelowCamera(m_.prior_b, m_.context); }
 
   bool FitsPrior(const Box& box) const {
     const auto [lo, hi] = CentreRange(m_, box.h, o_, 0);
@@ -1444,12 +1470,19 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
     std::string name;
     for (const LandmarkSpec& s : specs)
       if (s.id == id) name = s.name;
-    // One model per candidate context; the best far validation recall wins (ties: the smaller).
+    // One model per candidate context; the best far validation score wins (ties: the smaller).
+    std::vector<std::pair<double, double>> candidates;  // context, width
+    for (size_t c = 0; c < options.contexts.size(); ++c)
+      candidates.push_back({options.contexts[c], options.context_widths.empty() ? options.contexts[c] : options.context_widths[c]});
+    if (options.context_above_camera > 0) {
+      std::vector<Box> boxes;
+      for (const auto& f : frames) boxes.push_back(f.second);
+      if (!LabelReachesBelowCamera(FitRowPrior(boxes, options.prior_min_tolerance).b, 1.0))
+        candidates = {{options.context_above_camera, options.context_above_camera}};
+    }
     std::optional<LandmarkModel> best;
     long train_frames = 0;
-    for (size_t c = 0; c < options.contexts.size(); ++c) {
-      const double context = options.contexts[c];
-      const double width = options.context_widths.empty() ? context : options.context_widths[c];
+    for (const auto& [context, width] : candidates) {
       LandmarkModel m = TrainLandmark(recording, id, name, frames, context, width, options, boards, &train_frames);
       if (report) r.contexts_tried[id].push_back({context, width, m.far_score});
       if (!best || m.far_score > best->far_score) best = std::move(m);

@@ -33,7 +33,10 @@
 // Context (contexts, context_widths): the template covers the label grown about its centre
 // (1.25 in height and width by default; the width may grow by its own factor); boxes are
 // shrunk back. With several candidates each landmark keeps the one with the best far
-// validation score (far_score).
+// validation score (far_score). With context_above_camera > 0 a landmark wholly above the
+// camera's height (from its labels' row prior: a window on a wall) gets that context instead:
+// what surrounds it is its own wall or roof, while what surrounds a door or a gate near the
+// ground changes with the furniture, bushes and lawn in front of it (off by default).
 //
 // Training frames are seen with the anchors' boards hidden (landmarks/anchor_boards.h), as the
 // test runs, made without anchors, show them. Training, per landmark: labelled frames are split
@@ -109,6 +112,10 @@ struct DetectorOptions {
   std::vector<double> contexts = {1.25};  // increasing, each in [1, 3] (one: no choice; several: see far_score)
   std::vector<double> context_widths;     // the width's factor for each candidate (empty: the same as its
                                           // height's; else one per context, each in [1, 3])
+  double context_above_camera = 0;        // > 0: the context (height and width) of a landmark wholly above the
+                                          // camera's height (a window, seen against its wall), instead of
+                                          // `contexts` (0: `contexts` for all; 1.5 helps sim18's window, not the
+                                          // demo garden's: docs/results/landmarks.md, session 15)
   std::vector<double> far_validation_scales = {0.3, 0.45};  // held-out frames also scaled by these (far views)
   int refine_steps = 2;               // box refinement around the best window: fractional scale and stretch steps
                                       // each side (0 = the pyramid level's box as found)

@@ -377,6 +377,10 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_option("--context-widths", t->options.context_widths,
                     "The width's context for each of --contexts (default: the same as the height's)")
       ->delimiter(',');
+  train->add_option("--context-above-camera", t->options.context_above_camera,
+                    "> 0: the context of a landmark wholly above the camera's height, seen against its own wall "
+                    "or roof, instead of --contexts (1.5 helps sim18's window, not the demo garden's; 0: off)")
+      ->capture_default_str();
   train->add_option("--refine-steps", t->options.refine_steps,
                     "Box refinement around each best window: fractional scale and stretch steps each side (0: off)")
       ->capture_default_str();

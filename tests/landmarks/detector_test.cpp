@@ -193,6 +193,9 @@ TEST(DetectorOptions, DefaultsPassCheck) {
   EXPECT_NO_THROW(o.Check());
   o.occluded_positives = -1;
   EXPECT_THROW(o.Check(), UsageError);
+  o = DetectorOptions();
+  o.context_above_camera = 0.5;  // 0 (off) or a context in [1, 3]
+  EXPECT_THROW(o.Check(), UsageError);
 }
 
 // The template's area follows the lower quartile of the training boxes, in cells of template_cell_px.
@@ -326,6 +329,29 @@ TEST_F(DetectorTest, SubcellRefinementTightensBoxes) {
   const BoxComparison c = CompareBoxes(grid, subcell, test_rec, test);
   EXPECT_GT(c.iou_b, c.iou_a + 0.02) << "grid " << c.iou_a << ", sub-cell " << c.iou_b;
   EXPECT_GE(c.b_better, 10);
+}
+
+// A landmark wholly above the camera's height (its boxes' row prior says so) gets
+// context_above_camera; one reaching below it, and every landmark with the option off, gets
+// `contexts`.
+TEST_F(DetectorTest, ContextAboveCameraFollowsTheRowPrior) {
+  SyntheticScene level, above;
+  level.frames = above.frames = 20;
+  above.horizon = 80;
+  above.rise = 0.8;  // centres 0.8 box heights above the horizon row: bottoms above it
+  const Recording level_rec = testing::MakeSyntheticRecording(root_ / "level", level, true, 1);
+  const Recording above_rec = testing::MakeSyntheticRecording(root_ / "above", above, true, 2);
+  DetectorOptions o = Options();
+  o.hard_rounds = 1;
+  o.contexts = {1.25};
+  o.context_above_camera = 1.5;
+  EXPECT_EQ(TrainDetector(level_rec, testing::SyntheticLabels(level), {}, o).models()[0].context, 1.25);
+  const LandmarkModel m = TrainDetector(above_rec, testing::SyntheticLabels(above), {}, o).models()[0];
+  EXPECT_EQ(m.context, 1.5);
+  EXPECT_EQ(m.context_width, 1.5);
+  EXPECT_LT(m.prior_b + 0.5 / m.context, 0);  // its boxes' lower edges lie above the horizon row
+  o.context_above_camera = 0;
+  EXPECT_EQ(TrainDetector(above_rec, testing::SyntheticLabels(above), {}, o).models()[0].context, 1.25);
 }
 
 // Occluded positives: a target with its left 45 % hidden behind clutter is found with its
@@ -504,6 +530,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.options().template_cell_px, o.template_cell_px);
   EXPECT_EQ(back.options().occluded_positives, o.occluded_positives);
   EXPECT_EQ(back.options().refine_subcell, o.refine_subcell);
+  EXPECT_EQ(back.options().context_above_camera, o.context_above_camera);
   // A model written before max_search_stretch existed searched every stretch it had.
   nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
   // and was calibrated on the held-out validation frames alone.
@@ -516,6 +543,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   j["options"].erase("max_template_cells");
   j["options"].erase("occluded_positives");
   j["options"].erase("refine_subcell");
+  j["options"].erase("context_above_camera");
   for (auto& l : j["landmarks"]) l.erase("context"), l.erase("context_width");
   WriteFileAtomic(root_ / "det" / "model.json", j.dump());
   const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
@@ -529,6 +557,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(old.options().max_template_cells, old.options().template_cells);  // one template size for all
   EXPECT_EQ(old.options().occluded_positives, 0);                              // and no occluded positives
   EXPECT_FALSE(old.options().refine_subcell);                                  // and grid boxes
+  EXPECT_EQ(old.options().context_above_camera, 0.0);                          // and `contexts` for all
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;

@@ -18,13 +18,16 @@ struct SyntheticScene {
   double x0 = 100, speed = 9;   // target left edge in frame 0, px per frame
   double min_h = 28, max_h = 40;  // target height range, px
   double aspect = 1.4;            // target width / height (smaller: an oblique view)
+  // Centre row = horizon - rise · height (0: centred on the horizon row; >= 0.5: wholly above it,
+  // as a window above a low camera).
+  double horizon = 50, rise = 0;
 };
 
 inline Box TargetBox(const SyntheticScene& s, int k) {
   const double h = s.min_h + (s.max_h - s.min_h) * (0.5 + 0.5 * std::sin(k * 0.4));
   double x = std::fmod(s.x0 + s.speed * k, double(s.width));
   if (x < 0) x += s.width;
-  return {x, 50 - 0.5 * h, s.aspect * h, h};
+  return {x, s.horizon - s.rise * h - 0.5 * h, s.aspect * h, h};
 }
 // The anchor: a square right of the target, as tall as 0.6 target heights.
 inline Box AnchorBox(const SyntheticScene& s, int k) {
