@@ -16,7 +16,7 @@ Runs, with the slowmark CLI:
   5. slowmark landmarks train on the mapping recording with the fill labels (the anchors' boards hidden, placed
      from anchors.csv and the labels), detect on the test recordings, compares
      the accepted detections with truth.csv (recall and precision at IoU 0.5, per landmark);
-  6. the detection time per frame on one thread;
+  6. the detection time per frame on one thread, pinned to one core (taskset) where the machine has it;
 and writes docs/results/landmarks.md and docs/results/landmarks.json.
 
 Definitions (docs/landmarks.md):
@@ -32,6 +32,7 @@ import datetime
 import json
 import os
 import platform
+import shutil
 import subprocess
 import sys
 import time
@@ -238,8 +239,12 @@ def main():
     if not os.path.exists(os.path.join(tdir, "frames.csv")):
         run([sm, "-q", "simulate", "--scene", "sim18", "--samples", str(a.samples), "--trajectory", "grid", "--anchors",
              "off", "--frames", str(a.timing_frames), "--seed", "12", "--out", tdir], log)
-    secs = run([sm, "-q", "landmarks", "detect", "--recording", tdir, "--detector", det, "--out",
-                os.path.join(w, "timing.csv"), "--threads", "1"], log)
+    # Pinned to one core: with --threads 1 OpenCV's own parallel loops (inside resize and the
+    # like) still use a second core, so unpinned wall time on 2 cores undercounts one core's
+    # time (session 15: 35 against 43 ms per frame).
+    pin = ["taskset", "-c", str(os.cpu_count() - 1)] if shutil.which("taskset") else []
+    secs = run(pin + [sm, "-q", "landmarks", "detect", "--recording", tdir, "--detector", det, "--out",
+                      os.path.join(w, "timing.csv"), "--threads", "1"], log)
     results["timing_ms_per_frame"] = 1000 * secs / a.timing_frames
     results["train_seconds"] = train_s
     results["defined"] = defined
@@ -303,7 +308,7 @@ def write_report(a, r, log, paths):
         L.append("")
     L.append("## Speed\n")
     train = "%.0f s" % r["train_seconds"] if r["train_seconds"] is not None else "not re-measured (--reuse)"
-    L.append("Detection time: %.1f ms per 1440x240 frame for 3 landmarks on one thread (JPEG decoding included; "
+    L.append("Detection time: %.1f ms per 1440x240 frame for 3 landmarks on one thread and one core (JPEG decoding included; "
              "target <= 50 ms). Training: %s on %d threads.\n" % (r["timing_ms_per_frame"], train, a.threads))
     L.append("## Detector models\n")
     L.append("| landmark | template (cells) | box heights in training (px) | threshold | validation recall | "
