@@ -100,14 +100,18 @@ def label_figures(labels, truth, landmark, width, source=None):
             "agreeing_over_visible": len(agree) / len(visible) if visible else 0.0}
 
 
-def detection_figures(dets, truth, landmark, width, bins=(0, 16, 24, 32, 48, 1e9)):
+def detection_figures(dets, truth, landmark, width, bins=(0, 16, 24, 32, 48, 1e9), min_width=4):
     visible = [k[2] for k, v in truth.items() if k[0] == "landmark" and k[1] == landmark and v[1]]
     found = 0
+    wide = [0, 0]  # visible frames whose truth box is at least min_width px wide, of them found
     per_bin = {}
     for f in visible:
         tbox = truth[("landmark", landmark, f)][0]
         ok = (landmark, f) in dets and iou(dets[(landmark, f)][0], tbox, width) >= 0.5
         found += ok
+        if tbox[2] >= min_width:
+            wide[0] += 1
+            wide[1] += ok
         h = tbox[3]
         for lo, hi in zip(bins[:-1], bins[1:]):
             if lo <= h < hi:
@@ -123,7 +127,11 @@ def detection_figures(dets, truth, landmark, width, bins=(0, 16, 24, 32, 48, 1e9
             "recall": found / len(visible) if visible else 0.0,
             "precision": correct / len(accepted) if accepted else 0.0,
             "recall_by_truth_height": {k: {"visible": v[0], "recall": v[1] / v[0] if v[0] else 0.0}
-                                       for k, v in per_bin.items()}}
+                                       for k, v in per_bin.items()},
+            # Not the target's definition: the visible frames showing the landmark at least
+            # min_width px wide (a sliver seen edge-on is `visible` in truth.csv down to 0 px).
+            "min_width_px": min_width, "visible_frames_min_width": wide[0],
+            "recall_min_width": wide[1] / wide[0] if wide[0] else 0.0}
 
 
 def drawing_frames(anchors, truth, landmark, boxes, height):
@@ -297,14 +305,16 @@ def write_report(a, r, log, paths):
     for k, title in (("test", a.condition + " (same condition, target >= 95 %)"),
                      ("test_other", a.other_condition + " (no target)")):
         L.append("## Detector on the grid test recording without anchors: %s\n" % title)
-        L.append("| landmark | visible frames | accepted detections | recall | precision | recall by truth box height |")
-        L.append("|---|---|---|---|---|---|")
+        L.append("| landmark | visible frames | accepted detections | recall | precision | recall by truth box height | "
+                 "recall over views >= 4 px wide (not the target's definition) |")
+        L.append("|---|---|---|---|---|---|---|")
         for i in (0, 1, 2):
             d = r["detection"][k][i]
             bins = "; ".join("%s: %.0f %% of %d" % (b, 100 * v["recall"], v["visible"])
                              for b, v in d["recall_by_truth_height"].items())
-            L.append("| %d %s | %d | %d | %.1f %% | %.1f %% | %s |" % (i, names[i], d["visible_frames"], d["detections"],
-                                                                   100 * d["recall"], 100 * d["precision"], bins))
+            L.append("| %d %s | %d | %d | %.1f %% | %.1f %% | %s | %.1f %% of %d |"
+                     % (i, names[i], d["visible_frames"], d["detections"], 100 * d["recall"], 100 * d["precision"], bins,
+                        100 * d["recall_min_width"], d["visible_frames_min_width"]))
         L.append("")
     L.append("## Speed\n")
     train = "%.0f s" % r["train_seconds"] if r["train_seconds"] is not None else "not re-measured (--reuse)"
