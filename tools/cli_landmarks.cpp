@@ -195,8 +195,9 @@ void RunTrain(const TrainArgs& a) {
   const std::vector<AnchorRow> anchors = a.anchors.empty() ? std::vector<AnchorRow>{} : ReadAnchors(a.anchors);
   CheckAnchorFrames(anchors, a.anchors, recording);
   if (a.options.anchor_boards.hide && specs.empty() && anchors.empty())
-    std::cerr << "note: without --landmarks or --anchors the anchors' boards cannot be placed; training on the frames "
-                 "as recorded\n";
+    throw UsageError("landmarks train: the anchors' boards are hidden by default (test runs lack them), but without "
+                     "--anchors anchors.csv or --landmarks landmarks.json they cannot be placed; give them, or "
+                     "--keep-anchors to train on the frames as recorded (the detector then also learns the boards)");
   TrainReport report;
   const LandmarkDetector detector = TrainDetector(recording, labels, specs, a.options, &report, anchors);
   detector.Save(a.out, a.force);

@@ -53,6 +53,19 @@ TEST_F(CliLandmarksTest, DefineLabelTrainDetectViews) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("threshold"), std::string::npos);
   EXPECT_NE(r.out.find("anchor boards hidden in " + std::to_string(scene_.frames) + " frames"), std::string::npos) << r.out;
+  // Without anchors.csv and landmarks.json the boards cannot be hidden: refused, unless --keep-anchors.
+  r = RunSlowmark("-q landmarks train --recording " + P("rec") + " --labels " + P("labels.csv") +
+                      " --hard-rounds 1 --out " + P("det_kept"),
+                  root_);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--keep-anchors"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(root_ / "det_kept"));
+  r = RunSlowmark("-q landmarks train --recording " + P("rec") + " --labels " + P("labels.csv") +
+                      " --keep-anchors --hard-rounds 1 --out " + P("det_kept"),
+                  root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.find("anchor boards hidden"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(root_ / "det_kept" / "model.json"));
   r = RunSlowmark("-q landmarks detect --recording " + P("rec") + " --detector " + P("det") + " --out " + P("det.csv"),
                   root_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
