@@ -6,10 +6,12 @@ slowmark_add_library(core
     error.cpp
     geometry.cpp
     image_crop.cpp
+    lawn.cpp
     progress.cpp
     recording.cpp
     reproject.cpp
     truth.cpp
+    verdict.cpp
   DEPS
     Eigen3::Eigen
     ${OpenCV_LIBS}

@@ -1,6 +1,7 @@
 slowmark_add_library(localize
   SOURCES
     estimates.cpp
+    coverage.cpp
     estimator.cpp
     evaluation.cpp
     fourier_sfa.cpp
@@ -13,6 +14,7 @@ slowmark_add_library(localize
     report.cpp
     scaling.cpp
     sequences.cpp
+    support.cpp
   DEPS
     slowmark::core
     slowmark::sfa

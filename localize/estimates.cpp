@@ -16,9 +16,10 @@ bool KnownEstimator(const std::string& name) {
 std::string LandmarkEstimatorName(int landmark_id) { return "landmark/" + std::to_string(landmark_id); }
 
 std::string EstimatesCsv(const std::vector<Estimate>& rows) {
-  CsvWriter csv({"frame", "estimator", "x", "y", "weight"});
+  CsvWriter csv({"frame", "estimator", "x", "y", "weight", "support", "low_confidence"});
   for (const Estimate& e : rows)
-    csv.AddRow({std::to_string(e.frame), e.estimator, FormatFixed(e.x, 4), FormatFixed(e.y, 4), FormatNumber(e.weight)});
+    csv.AddRow({std::to_string(e.frame), e.estimator, FormatFixed(e.x, 4), FormatFixed(e.y, 4), FormatNumber(e.weight),
+                e.support ? FormatFixed(*e.support, 4) : "", e.low_confidence ? "1" : "0"});
   return csv.str();
 }
 
@@ -28,10 +29,11 @@ void WriteEstimates(const std::filesystem::path& file, const std::vector<Estimat
 
 std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
   const CsvReader csv(file);
-  const std::vector<std::string> expected = {"frame", "estimator", "x", "y", "weight"};
-  for (const std::string& name : expected) csv.RequireColumn(name);
-  if (csv.header().size() != expected.size())
-    ThrowAt(file.string(), 1, "", "expected the header frame,estimator,x,y,weight");
+  const std::vector<std::string> old_header = {"frame", "estimator", "x", "y", "weight"};
+  const std::vector<std::string> header = {"frame", "estimator", "x", "y", "weight", "support", "low_confidence"};
+  if (csv.header() != header && csv.header() != old_header)
+    ThrowAt(file.string(), 1, "", "expected the header frame,estimator,x,y,weight,support,low_confidence");
+  const bool has_support = csv.header().size() == header.size();
   const size_t f = csv.RequireColumn("frame"), e = csv.RequireColumn("estimator"), x = csv.RequireColumn("x"),
                y = csv.RequireColumn("y"), w = csv.RequireColumn("weight");
   std::vector<Estimate> rows;
@@ -45,6 +47,13 @@ std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
     est.y = csv.Number(r, y);
     est.weight = csv.Number(r, w);
     if (est.weight < 0) csv.Fail(r, w, "must be >= 0");
+    if (has_support) {
+      est.support = csv.OptionalNumber(r, 5);
+      if (est.support && *est.support < 0) csv.Fail(r, 5, "must be >= 0");
+      const std::string& low = csv.Field(r, 6);
+      if (low != "0" && low != "1") csv.Fail(r, 6, "must be 0 or 1");
+      est.low_confidence = low == "1";
+    }
     rows.push_back(est);
   }
   return rows;

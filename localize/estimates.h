@@ -1,25 +1,41 @@
 // estimates.csv: what `slowmark localize` writes and `evaluate` / `report` read (docs/localize.md).
 //
-// Header: frame,estimator,x,y,weight
-//   estimator  "fused" (the weighted average of the landmarks seen in the frame),
-//              "landmark/<id>" (one landmark's SFA estimate), "fourier-sfa" (whole-panorama
-//              baseline) or "prior" (binary-code prior)
-//   x, y       estimated robot position in the world frame, metres
-//   weight     the estimate's fusion weight (1 / validation error, 1/m); 1 for fused rows
+// Header: frame,estimator,x,y,weight,support,low_confidence
+//   estimator       "fused" (the robust weighted average of the landmarks seen in the frame,
+//                   localize/fusion.h), "landmark/<id>" (one landmark's SFA estimate),
+//                   "fourier-sfa" (whole-panorama baseline) or "prior" (binary-code prior)
+//   x, y            estimated robot position in the world frame, metres
+//   weight          the estimate's fusion weight (1 / validation error, 1/m); 1 for fused rows
+//   support         landmark rows: how like the mapping views the view is (localize/support.h:
+//                   1 / the distance ratio; >= 1 as near as the reference held-out view, near 0
+//                   unlike every mapping view); fused rows: the share of the fused weight from
+//                   supported landmarks that agree, 0..1; empty where not measured
+//   low_confidence  1 when the estimate lacks support (landmark rows: support.h's rule; fused
+//                   rows: no supported landmark, or the supported ones disagree), else 0
 // Rows are ordered by frame, then estimator. A frame where no landmark is seen has no fused row.
+// Files with the older header frame,estimator,x,y,weight are read with empty support and
+// low_confidence 0.
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace slowmark {
 
 struct Estimate {
+  Estimate() = default;
+  Estimate(long frame_, std::string estimator_, double x_, double y_, double weight_,
+           std::optional<double> support_ = std::nullopt, bool low_confidence_ = false)
+      : frame(frame_), estimator(std::move(estimator_)), x(x_), y(y_), weight(weight_), support(support_),
+        low_confidence(low_confidence_) {}
   long frame = 0;
   std::string estimator;
   double x = 0, y = 0;  // m
   double weight = 1;    // 1/m
+  std::optional<double> support;  // see the header comment; empty: not measured
+  bool low_confidence = false;
 };
 
 std::string EstimatesCsv(const std::vector<Estimate>& rows);

@@ -19,6 +19,13 @@ void AreaBounds::Clamp(RowMatrix* xy) const {
   xy->col(1) = xy->col(1).cwiseMax(min_y).cwiseMin(max_y);
 }
 
+double ConstantGuessMedian(const RowMatrix& targets, const std::vector<bool>& mask) {
+  const RowMatrix train = SelectRows(targets, mask, false), held = SelectRows(targets, mask, true);
+  if (train.rows() == 0 || held.rows() == 0) return 0;
+  const Eigen::RowVectorXd mean = train.colwise().mean();
+  return sfa::Median((held.rowwise() - mean).rowwise().norm());
+}
+
 RowMatrix SelectRows(const RowMatrix& samples, const std::vector<bool>& mask, bool keep) {
   long n = 0;
   for (bool m : mask) n += m == keep;

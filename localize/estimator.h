@@ -25,7 +25,12 @@ struct EstimatorReport {
   double relit_validation_median = 0;  // landmark SFA: m, the held-out views under another light (RelitView)
   int knn_k = 0;                 // the kNN regressor averaged in: neighbours (0: ridge alone)
   int knn_features = 0;          // and slow features used
+  double constant_validation_median = 0;  // m: the held-out median of always answering the training views' mean position
 };
+
+// The held-out median error of the constant guess: always answering the mean of the training
+// rows' targets (m). A regressor no better than about half of it cannot help the fusion.
+double ConstantGuessMedian(const RowMatrix& targets, const std::vector<bool>& validation_mask);
 
 // The regressor of an SFA position estimator: the ridge regressor, or, when a kNN regressor is
 // present, the mean of the two predictions (the global cubic fit and the local neighbours err

@@ -59,6 +59,7 @@ Metrics Evaluate(const Recording& recording, const std::vector<Estimate>& estima
     m.estimator = e.estimator;
     m.errors.push_back(std::hypot(e.x - t->second.x, e.y - t->second.y));
     m.error_frames.push_back(e.frame);
+    m.low_confidence.push_back(e.low_confidence);
   }
   Metrics out;
   out.recording_frames = long(recording.frames.size());
@@ -68,7 +69,18 @@ Metrics Evaluate(const Recording& recording, const std::vector<Estimate>& estima
     m.median = Percentile(m.errors, 0.5);
     m.mean = m.errors.empty() ? 0 : std::accumulate(m.errors.begin(), m.errors.end(), 0.0) / m.errors.size();
     m.p90 = Percentile(m.errors, 0.9);
-    if (name == "fused") out.coverage = m.detection_rate;
+    std::vector<double> confident;
+    for (size_t i = 0; i < m.errors.size(); ++i)
+      if (!m.low_confidence[i]) confident.push_back(m.errors[i]);
+    m.confident_frames = long(confident.size());
+    m.confident_rate = out.recording_frames ? double(m.confident_frames) / out.recording_frames : 0;
+    m.confident_median = Percentile(confident, 0.5);
+    m.confident_mean = confident.empty() ? 0 : std::accumulate(confident.begin(), confident.end(), 0.0) / confident.size();
+    m.confident_p90 = Percentile(confident, 0.9);
+    if (name == "fused") {
+      out.coverage = m.detection_rate;
+      out.confident_coverage = m.confident_rate;
+    }
     out.estimators.push_back(m);
   }
   return out;
@@ -78,9 +90,13 @@ nlohmann::json MetricsJson(const Metrics& metrics) {
   nlohmann::json j;
   j["recording_frames"] = metrics.recording_frames;
   j["coverage"] = metrics.coverage;
+  j["confident_coverage"] = metrics.confident_coverage;
   for (const EstimatorMetrics& m : metrics.estimators)
     j["estimators"].push_back({{"estimator", m.estimator}, {"frames", m.frames}, {"detection_rate", m.detection_rate},
-                               {"median_m", m.median}, {"mean_m", m.mean}, {"p90_m", m.p90}});
+                               {"median_m", m.median}, {"mean_m", m.mean}, {"p90_m", m.p90},
+                               {"confident", {{"frames", m.confident_frames}, {"detection_rate", m.confident_rate},
+                                              {"median_m", m.confident_median}, {"mean_m", m.confident_mean},
+                                              {"p90_m", m.confident_p90}}}});
   return j;
 }
 
@@ -100,10 +116,14 @@ std::string MetricsMarkdown(const Metrics& metrics) {
   for (const EstimatorMetrics& m : metrics.estimators)
     if (Rank(m.estimator) >= 2) add(m.estimator == "fourier-sfa" ? "Fourier-SFA" : m.estimator,
                                     Metres(m.median) + " [" + Percent(m.detection_rate) + "]");
-  std::string detail = "\n| estimator | frames | detection | median | mean | p90 |\n|---|---|---|---|---|---|\n";
+  std::string detail =
+      "\n| estimator | frames | detection | median | mean | p90 | without low-confidence rows: frames | median | p90 |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
   for (const EstimatorMetrics& m : metrics.estimators)
     detail += "| " + m.estimator + " | " + std::to_string(m.frames) + " | " + Percent(m.detection_rate) + " | " +
-              Metres(m.median) + " | " + Metres(m.mean) + " | " + Metres(m.p90) + " |\n";
+              Metres(m.median) + " | " + Metres(m.mean) + " | " + Metres(m.p90) + " | " +
+              std::to_string(m.confident_frames) + " (" + Percent(m.confident_rate) + ") | " +
+              Metres(m.confident_median) + " | " + Metres(m.confident_p90) + " |\n";
   return head + "\n" + rule + "\n" + row + "\n" + detail;
 }
 

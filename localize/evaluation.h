@@ -6,6 +6,8 @@
 // pose of the same frame, their median, mean and 90th percentile, and its detection rate = the
 // share of the recording's frames that have a row of that estimator. "coverage" is the
 // detection rate of "fused": the share of frames in which at least one landmark was seen.
+// Every figure is also given over the rows not flagged low-confidence (estimates.csv's
+// low_confidence column, localize/support.h): `confident`, and `confident_coverage` for fused.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -24,11 +26,17 @@ struct EstimatorMetrics {
   double median = 0, mean = 0, p90 = 0;  // m
   std::vector<double> errors;            // m, per estimate, in row order
   std::vector<long> error_frames;        // the frame of each error
+  std::vector<bool> low_confidence;      // the flag of each error's row
+  // The same figures over the rows not flagged low-confidence.
+  long confident_frames = 0;
+  double confident_rate = 0;             // confident frames / recording frames
+  double confident_median = 0, confident_mean = 0, confident_p90 = 0;  // m
 };
 
 struct Metrics {
   long recording_frames = 0;
   double coverage = 0;                       // share of frames with a fused estimate
+  double confident_coverage = 0;             // share of frames with a fused estimate not flagged low-confidence
   std::vector<EstimatorMetrics> estimators;  // fused first, then landmarks by id, then baselines
   const EstimatorMetrics* Find(const std::string& estimator) const;
 };

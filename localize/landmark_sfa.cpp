@@ -48,6 +48,7 @@ void LandmarkSfaOptions::Check() const {
   if (regression.empty()) throw UsageError("LandmarkSfaOptions.regression: needs at least one candidate");
   for (const auto& r : regression) r.Check();
   for (const auto& k : knn) k.Check();
+  support.Check();
   CheckOption(min_views >= 10, "LandmarkSfaOptions", "min_views", "must be >= 10", min_views);
   if (view_normalizations.empty()) throw UsageError("LandmarkSfaOptions.view_normalizations: needs at least one entry");
   for (int d : top_degrees) CheckOption(d >= 1 && d <= 3, "LandmarkSfaOptions", "top_degrees", "must be 1..3", d);
@@ -143,6 +144,15 @@ RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, int t
   return xy;
 }
 
+RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, std::vector<Support>* support,
+                                        int threads) const {
+  const RowMatrix features = Features(views, threads);
+  RowMatrix xy = regressor_.Predict(features);
+  bounds_.Clamp(&xy);
+  *support = support_.Evaluate(features, ViewThumbnails(views));
+  return xy;
+}
+
 void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
   sfa::ModelWriter w("landmark_sfa_estimator");
   w.meta()["landmark"] = landmark_;
@@ -151,6 +161,7 @@ void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
   regressor_.Write(w, &w.meta());
   w.meta()["area_m"] = {bounds_.min_x, bounds_.min_y, bounds_.max_x, bounds_.max_y};
   w.meta()["normalize_views"] = normalize_views_;
+  if (!support_.empty()) w.meta()["support"] = support_.Write(w, "support.");
   w.Save(dir);
 }
 
@@ -166,6 +177,9 @@ LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir
   est.set_bounds(ReadArea(r));
   // Absent in models written before the option (they never normalized).
   if (r.meta().contains("normalize_views")) est.set_normalize_views(r.Meta<bool>(r.meta(), "normalize_views"));
+  // Absent in models written before the support figures (their estimates all count as supported).
+  if (r.meta().contains("support"))
+    est.set_support(SupportModel::Read(r, r.Meta<nlohmann::json>(r.meta(), "support"), "support."));
   return est;
 }
 
@@ -184,6 +198,7 @@ struct NetworkChoice {
   PositionRegressor regressor;
   EstimatorReport report;
   bool normalize = false;
+  RowMatrix features;  // the network's output for every view of the stream
 };
 
 void CheckEnoughViews(const ViewStream& stream, const LandmarkSfaOptions& options) {
@@ -224,9 +239,10 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
   }
   for (sfa::HierarchicalNetwork& network : networks) {
     EstimatorReport r;
+    RowMatrix features = network.Execute(views);
     PositionRegressor reg = [&] {
       try {
-        return FitAndValidate(network.Execute(views), targets, mask, options.regression, options.knn, &r);
+        return FitAndValidate(features, targets, mask, options.regression, options.knn, &r);
       } catch (const Error& e) {
         throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
       }
@@ -236,7 +252,7 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
       continue;
     r.top_degree = network.options().layers.back().node.degree;
     r.normalized_views = normalize;
-    *best = NetworkChoice{std::move(network), std::move(reg), r, normalize};
+    *best = NetworkChoice{std::move(network), std::move(reg), r, normalize, std::move(features)};
   }
 }
 
@@ -261,6 +277,9 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
                            std::move(best->regressor));
   est.set_normalize_views(best->normalize);
   est.set_bounds(AreaBounds::Of(targets));
+  SupportOptions so = options.support;
+  so.num_features = int(std::min<long>(so.num_features, best->features.cols()));
+  est.set_support(SupportModel::Fit(best->features, ViewThumbnails(stream.views), targets, mask, so));
   return est;
 }
 

@@ -9,6 +9,7 @@
 
 #include "landmarks/views.h"
 #include "localize/estimator.h"
+#include "localize/support.h"
 #include "sfa/hierarchy.h"
 
 namespace slowmark {
@@ -39,6 +40,7 @@ struct LandmarkSfaOptions {
   // (docs/results/localize_table1.md); `slowmark map --light-robust`.
   bool light_robust = false;
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
+  SupportOptions support;              // is a test view like the mapping views (localize/support.h)
   void Check() const;
   // The 4 layers of sfa/hierarchy.h on 120 x 120 grey views, with training noise 0.01 (not
   // 0.05) on every expansion.
@@ -70,6 +72,9 @@ class LandmarkSfaEstimator {
   void set_normalize_views(bool on) { normalize_views_ = on; }
   // Rows of (x, y), m, one per view.
   RowMatrix Predict(const std::vector<cv::Mat>& views, int threads = 0) const;
+  // Predict, with each view's support (localize/support.h) in *support (full support when
+  // the model has no support model: models written before it).
+  RowMatrix Predict(const std::vector<cv::Mat>& views, std::vector<Support>* support, int threads = 0) const;
   // The network's slow features of each view (after NormalizeView when the estimator
   // normalizes): the regressor's input, one row per view.
   RowMatrix Features(const std::vector<cv::Mat>& views, int threads = 0) const;
@@ -88,6 +93,11 @@ class LandmarkSfaEstimator {
  public:
   void set_bounds(const AreaBounds& b) { bounds_ = b; }
   const AreaBounds& bounds() const { return bounds_; }
+  void set_support(SupportModel s) { support_ = std::move(s); }
+  const SupportModel& support() const { return support_; }
+
+ private:
+  SupportModel support_;  // empty in models written before it
 };
 
 // A view with its brightness and contrast normalized: 8-bit, per channel 128 + 40·(v − mean) /

@@ -47,6 +47,7 @@ void WriteManifest(const fs::path& dir, const ModelManifest& m) {
   j["options"] = m.options;
   j["detector"] = m.detector_folder;
   j["prior"] = m.prior_folder;
+  j["coverage"] = m.coverage;
   j["estimators"] = nlohmann::json::array();
   for (const EstimatorEntry& e : m.estimators) {
     nlohmann::json x = {{"name", e.name}, {"folder", e.folder}, {"landmark_id", e.landmark_id},
@@ -61,6 +62,9 @@ void WriteManifest(const fs::path& dir, const ModelManifest& m) {
       x["knn_k"] = e.report.knn_k;  // 0: ridge alone
       x["knn_features"] = e.report.knn_features;
     }
+    if (e.report.constant_validation_median > 0)
+      x["constant_validation_median_m"] = e.report.constant_validation_median;
+    x.update(e.verdict.ToJson());
     j["estimators"].push_back(x);
   }
   j["files"] = Checksums(dir);
@@ -87,6 +91,7 @@ ModelManifest ReadManifest(const fs::path& dir) {
   m.options = Field<nlohmann::json>(j, "options", file);
   m.detector_folder = Field<std::string>(j, "detector", file);
   m.prior_folder = j.contains("prior") ? Field<std::string>(j, "prior", file) : "";
+  if (j.contains("coverage")) m.coverage = Field<nlohmann::json>(j, "coverage", file);
   for (const auto& e : Field<nlohmann::json>(j, "estimators", file)) {
     EstimatorEntry x;
     x.name = Field<std::string>(e, "name", file);
@@ -105,6 +110,16 @@ ModelManifest ReadManifest(const fs::path& dir) {
       x.report.relit_validation_median = Field<double>(e, "relit_validation_median_m", file);
     if (e.contains("knn_k")) x.report.knn_k = Field<int>(e, "knn_k", file);
     if (e.contains("knn_features")) x.report.knn_features = Field<int>(e, "knn_features", file);
+    if (e.contains("constant_validation_median_m"))
+      x.report.constant_validation_median = Field<double>(e, "constant_validation_median_m", file);
+    if (e.contains("verdict")) {  // models written before the verdicts have none
+      const std::string level = Field<std::string>(e, "verdict", file);
+      if (level != "ok" && level != "weak" && level != "unusable")
+        ThrowAt(file, 0, "verdict", "expected ok, weak or unusable, got '" + level + "'");
+      x.verdict.level = level == "ok" ? Verdict::Level::kOk : level == "weak" ? Verdict::Level::kWeak : Verdict::Level::kUnusable;
+      x.verdict.reason = e.contains("reason") ? Field<std::string>(e, "reason", file) : "";
+      x.verdict.suggestion = e.contains("suggestion") ? Field<std::string>(e, "suggestion", file) : "";
+    }
     m.estimators.push_back(x);
   }
   const nlohmann::json files = Field<nlohmann::json>(j, "files", file);

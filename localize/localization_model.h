@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/verdict.h"
 #include "localize/estimator.h"
 
 namespace slowmark {
@@ -27,6 +28,7 @@ struct EstimatorEntry {
   int landmark_id = -1;   // -1 for whole-image estimators
   double weight = 1;      // 1 / validation median error, 1/m
   EstimatorReport report;
+  Verdict verdict;        // map's verdict on the landmark (ok, or weak kept with --keep-weak)
 };
 
 struct ModelManifest {
@@ -36,6 +38,7 @@ struct ModelManifest {
   std::vector<EstimatorEntry> estimators;
   std::string detector_folder;  // "" when the method needs none
   std::string prior_folder;     // the binary-code prior (ICRA 2010), "" when not built
+  nlohmann::json coverage = nlohmann::json::object();  // localize/coverage.h: "total" and per landmark
 };
 
 // Writes model.json into `dir`, computing the checksum of every file under it.

@@ -81,11 +81,17 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
         }
     });
     std::vector<std::vector<LandmarkEstimate>> per_frame(images.size());
+    std::map<std::pair<size_t, int>, double> support_of;  // (frame in batch, landmark) -> support figure
     for (size_t e = 0; e < estimators.size(); ++e) {
       if (views[e].empty()) continue;
-      const RowMatrix xy = estimators[e].Predict(views[e]);
-      for (size_t i = 0; i < owner[e].size(); ++i)
-        per_frame[owner[e][i]].push_back({estimators[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, m.estimators[e].weight});
+      std::vector<Support> support;
+      const RowMatrix xy = estimators[e].Predict(views[e], &support);
+      for (size_t i = 0; i < owner[e].size(); ++i) {
+        LandmarkEstimate le{estimators[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, m.estimators[e].weight,
+                            !support[i].low_confidence};
+        per_frame[owner[e][i]].push_back(le);
+        if (!estimators[e].support().empty()) support_of[{owner[e][i], le.landmark}] = support[i].Figure();
+      }
     }
     for (size_t k = 0; k < images.size(); ++k) {
       const long frame = test.frames[first + k].frame;
@@ -102,10 +108,15 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
       }
       FusionOptions frame_fusion = fusion;
       if (prior_xy && o.prior_votes) frame_fusion.prior_weight = prior_weight;
-      if (const auto fused = FuseWeighted(per_frame[k], prior_xy, frame_fusion))
-        rows.push_back({frame, "fused", fused->x(), fused->y(), 1.0});
-      for (const LandmarkEstimate& le : per_frame[k])
-        rows.push_back({frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight});
+      if (const auto fused = Fuse(per_frame[k], prior_xy, frame_fusion))
+        rows.push_back({frame, "fused", fused->position.x(), fused->position.y(), 1.0, fused->support,
+                        fused->low_confidence});
+      for (const LandmarkEstimate& le : per_frame[k]) {
+        Estimate row{frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight};
+        if (const auto it = support_of.find({k, le.landmark}); it != support_of.end()) row.support = it->second;
+        row.low_confidence = !le.supported;
+        rows.push_back(row);
+      }
     }
   }, "localize");
   return rows;

@@ -6,7 +6,9 @@
 #include <opencv2/core/utility.hpp>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
+#include "core/lawn.h"
 #include "core/options.h"
 #include "core/progress.h"
 #include "landmarks/detections.h"
@@ -23,6 +25,24 @@ void MapOptions::Check() const {
   fourier.Check();
   landmark.Check();
   CheckOption(batch >= 1, "MapOptions", "batch", "must be >= 1", batch);
+  CheckOption(max_weak_ratio > 0, "MapOptions", "max_weak_ratio", "must be > 0", max_weak_ratio);
+  coverage.Check();
+}
+
+std::string MapReport::BriefReport(const std::string& out) const {
+  char line[512];
+  std::snprintf(line, sizeof line, "wrote %s (%s) in %.1f s, peak memory %ld MiB\n", out.c_str(), manifest.method.c_str(),
+                seconds, peak_rss_mb);
+  std::string s = line;
+  for (const EstimatorEntry& e : manifest.estimators) {
+    std::snprintf(line, sizeof line,
+                  "  %-14s validation median %.2f m, mean %.2f m (%ld held-out, %ld training samples), weight %.2f\n",
+                  e.name.c_str(), e.report.validation_median, e.report.validation_mean, e.report.validation_samples,
+                  e.report.train_samples, e.weight);
+    s += line;
+  }
+  for (const std::string& v : verdicts) s += v + "\n";
+  return s + coverage.BriefReport("the mapping run");
 }
 
 long PeakRssMb() {
@@ -65,6 +85,24 @@ void RequireTruth(const Recording& rec) {
                   ": field 'x': empty, but mapping needs the truth pose of every frame (x, y)");
 }
 
+std::vector<Eigen::Vector2d> TruthPositions(const Recording& rec) {
+  std::vector<Eigen::Vector2d> out;
+  for (const FrameRecord& f : rec.frames)
+    if (f.truth) out.emplace_back(f.truth->x, f.truth->y);
+  return out;
+}
+
+// The mapping run's coverage: computed, printed to stderr (before any long work, so that a
+// user learns at once that the run is too short) and written as coverage.png into `dir`.
+CoverageReport TotalCoverage(const Recording& rec, const Lawn& lawn, const CoverageOptions& o,
+                             const std::filesystem::path& dir) {
+  const std::vector<Eigen::Vector2d> positions = TruthPositions(rec);
+  CoverageReport r = ComputeCoverage(lawn, positions, o);
+  std::fputs(r.BriefReport("the mapping run").c_str(), stderr);
+  WriteCoveragePng(dir / "coverage.png", lawn, positions, r, "mapping run " + rec.dir.filename().string());
+  return r;
+}
+
 RowMatrix Targets(const Recording& rec) {
   RowMatrix t(long(rec.frames.size()), 2);
   for (size_t i = 0; i < rec.frames.size(); ++i) t.row(long(i)) << rec.frames[i].truth->x, rec.frames[i].truth->y;
@@ -76,7 +114,11 @@ MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, con
   options.Check();
   const auto start = std::chrono::steady_clock::now();
   RequireTruth(mapping);
+  const Lawn lawn = ReadLawn(mapping);
   AtomicDirectory dir(out, options.overwrite);
+  MapReport report;
+  report.coverage = TotalCoverage(mapping, lawn, options.coverage, dir.path());
+  report.manifest.coverage = {{"total", report.coverage.ToJson()}};
   std::vector<long> frames;
   for (const FrameRecord& f : mapping.frames) frames.push_back(f.frame);
   const std::vector<bool> mask = ValidationMask(frames.size(), options.split);
@@ -87,7 +129,6 @@ MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, con
   const FourierSfaEstimator est = TrainFourierSfa(fourier, frames, Targets(mapping), mask, options.fourier, &entry.report);
   entry.weight = WeightFromValidationError(entry.report.validation_median);
   est.Save(dir.path() / entry.folder);
-  MapReport report;
   report.manifest.method = "fourier-sfa";
   report.manifest.camera = mapping.info.camera;
   report.manifest.options = {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}}};
@@ -109,6 +150,43 @@ RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& frames) {
 }
 }  // namespace
 
+CoverageReport MapCoverageOnly(const Recording& mapping, const MapOptions& options, const std::filesystem::path& out) {
+  options.Check();
+  RequireTruth(mapping);
+  const Lawn lawn = ReadLawn(mapping);
+  AtomicDirectory dir(out, options.overwrite);
+  const CoverageReport r = TotalCoverage(mapping, lawn, options.coverage, dir.path());
+  WriteFileAtomic(dir.path() / "coverage.json", r.ToJson().dump(2) + "\n");
+  dir.Commit();
+  return r;
+}
+
+namespace {
+
+// A landmark's own coverage: the positions its mapping views came from.
+nlohmann::json LandmarkCoverage(int id, const RowMatrix& targets, const Lawn& lawn, const CoverageOptions& o) {
+  std::vector<Eigen::Vector2d> positions;
+  for (long i = 0; i < targets.rows(); ++i) positions.emplace_back(targets(i, 0), targets(i, 1));
+  nlohmann::json j = ComputeCoverage(lawn, positions, o).ToJson();
+  j["landmark"] = id;
+  return j;
+}
+
+// map's verdict: the validation median against the constant guess's (the garden's size as the
+// held-out views see it).
+Verdict MapVerdict(const EstimatorReport& r, const MapOptions& o) {
+  char reason[256];
+  const double ratio = r.constant_validation_median > 0 ? r.validation_median / r.constant_validation_median : 0;
+  std::snprintf(reason, sizeof reason, "validation median %.2f m, %.2f of the %.2f m of always answering the mean position",
+                r.validation_median, ratio, r.constant_validation_median);
+  if (ratio <= o.max_weak_ratio) return Verdict::Ok(reason);
+  return Verdict::Weak(std::string(reason) + " (above " + FormatNumber(o.max_weak_ratio) + ": it cannot help the fusion)",
+                       "define a region that is one distinctive object (landmarks define --auto, or a box around a "
+                       "whole window, door or gate), or drive the mapping run where it is seen; --keep-weak keeps it");
+}
+
+}  // namespace
+
 MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& landmarks_json,
                          const std::filesystem::path& detector_dir, const MapOptions& options,
                          const std::filesystem::path& out) {
@@ -123,7 +201,11 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
                 std::to_string(cam.width) + "x" + std::to_string(cam.height) + " images, the recording has " +
                 std::to_string(mapping.info.camera.width) + "x" + std::to_string(mapping.info.camera.height));
   for (const LandmarkSpec& s : specs) detector.model(s.id);  // every defined landmark has a detector model
+  const Lawn lawn = ReadLawn(mapping);
   AtomicDirectory dir(out, options.overwrite);
+  MapReport report;
+  report.coverage = TotalCoverage(mapping, lawn, options.coverage, dir.path());
+  nlohmann::json landmark_coverage = nlohmann::json::array();
   DetectRecordingOptions dro;
   dro.quiet = DefaultProgressOptions().quiet;
   const std::vector<DetectionRow> detections = DetectRecording(mapping, detector, dro);
@@ -138,7 +220,6 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   const AnchorBoardOptions& bo = detector.options().anchor_boards;
   const AnchorBoards boards = bo.hide ? AnchorBoards(mapping, placed, specs, {}, bo) : AnchorBoards();
   const std::vector<ViewStream> streams = ExtractViewStreams(mapping, detections, detector, vo, &boards);
-  MapReport report;
   report.manifest.method = "landmark-sfa";
   report.manifest.camera = mapping.info.camera;
   nlohmann::json dropped = nlohmann::json::array();
@@ -150,7 +231,12 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
     if (long(views) < options.landmark.min_views && options.drop_undetected) {
       std::fprintf(stderr, "warning: landmark %d (%s) was detected in only %zu frames (at least %ld needed): dropped\n",
                    spec.id, spec.name.c_str(), views, options.landmark.min_views);
-      dropped.push_back({{"landmark", spec.id}, {"views", views}});
+      dropped.push_back({{"landmark", spec.id}, {"views", views}, {"reason", "detected in too few mapping frames"}});
+      report.verdicts.push_back(
+          Verdict::Unusable("detected in " + std::to_string(views) + " mapping frames (at least " +
+                                std::to_string(options.landmark.min_views) + " needed)",
+                            "retrain its detector, or define a region seen from more of the garden")
+              .Line("map", spec.id, spec.name) + " (dropped)");
       continue;
     }
     if (long(views) < options.landmark.min_views)
@@ -162,16 +248,29 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
     entry.name = LandmarkEstimatorName(spec.id);
     entry.folder = "landmark_" + std::to_string(spec.id);
     entry.landmark_id = spec.id;
+    const RowMatrix targets = TargetsOf(mapping, stream->frames);
+    landmark_coverage.push_back(LandmarkCoverage(spec.id, targets, lawn, options.coverage));
     std::fprintf(stderr, "training landmark %d (%s) on %zu views\n", spec.id, spec.name.c_str(), stream->views.size());
-    const LandmarkSfaEstimator est =
-        TrainLandmarkSfa(*stream, TargetsOf(mapping, stream->frames), mask, options.landmark, &entry.report);
+    const LandmarkSfaEstimator est = TrainLandmarkSfa(*stream, targets, mask, options.landmark, &entry.report);
+    entry.report.constant_validation_median = ConstantGuessMedian(targets, mask);
     entry.weight = WeightFromValidationError(entry.report.validation_median);
+    entry.verdict = MapVerdict(entry.report, options);
+    report.verdicts.push_back(entry.verdict.Line("map", spec.id, spec.name) +
+                              (!entry.verdict.ok() && !options.keep_weak ? " (dropped)" : ""));
+    std::fprintf(stderr, "%s\n", report.verdicts.back().c_str());
+    if (!entry.verdict.ok() && !options.keep_weak) {
+      dropped.push_back({{"landmark", spec.id}, {"views", views}, {"validation_median_m", entry.report.validation_median},
+                         {"reason", entry.verdict.reason}});
+      continue;
+    }
     est.Save(dir.path() / entry.folder);
     report.manifest.estimators.push_back(entry);
   }
   if (report.manifest.estimators.empty())
-    throw Error(landmarks_json.string() + ": every landmark was detected in fewer than " +
-                std::to_string(options.landmark.min_views) + " frames of " + mapping.dir.string() + ": nothing to map");
+    throw Error(landmarks_json.string() + ": nothing to map: no landmark is left from " + mapping.dir.string() + " (" +
+                std::to_string(dropped.size()) + " dropped: detected in fewer than " +
+                std::to_string(options.landmark.min_views) + " frames, or weak; map --keep-weak keeps weak ones)");
+  report.manifest.coverage = {{"total", report.coverage.ToJson()}, {"landmarks", landmark_coverage}};
   detector.Save(dir.path() / "detector");
   if (options.binary_prior) {
     std::fprintf(stderr, "training the binary-code prior\n");

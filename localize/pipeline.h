@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/recording.h"
+#include "localize/coverage.h"
 #include "localize/estimates.h"
 #include "localize/fourier_sfa.h"
 #include "localize/landmark_sfa.h"
@@ -30,14 +31,30 @@ struct MapOptions {
   // Skip (with a warning, listed in model.json options.dropped_landmarks) a landmark detected in
   // fewer than landmark.min_views frames instead of failing; map still fails when none is left.
   bool drop_undetected = false;
+  // A landmark whose validation median exceeds max_weak_ratio times the constant guess's
+  // (ConstantGuessMedian: the garden's size as the held-out views see it) cannot help the
+  // fusion: its verdict is `weak` and it is dropped (listed in options.dropped_landmarks),
+  // unless keep_weak. map fails only when no landmark is left.
+  double max_weak_ratio = 0.5;
+  bool keep_weak = false;
+  CoverageOptions coverage;             // where the map holds (localize/coverage.h)
   void Check() const;
 };
 
 struct MapReport {
   ModelManifest manifest;
+  CoverageReport coverage;                          // the mapping run's positions
+  std::vector<std::string> verdicts;                // one line per landmark (Verdict::Line)
   double seconds = 0;
   long peak_rss_mb = 0;  // peak resident memory of the process, MiB
+  // What `slowmark map` prints: the model, each estimator, the verdicts and the coverage.
+  std::string BriefReport(const std::string& out) const;
 };
+
+// Coverage alone, in seconds, before an hour of training (`map --coverage-only`): the mapping
+// run's truth positions against its lawn (core/lawn.h). Writes coverage.json and coverage.png
+// into the folder `out` (atomic; replaced when options.overwrite).
+CoverageReport MapCoverageOnly(const Recording& mapping, const MapOptions& options, const std::filesystem::path& out);
 
 // Fourier-SFA mapping. Throws Error (and leaves no model folder) on a recording without truth.
 MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, const std::filesystem::path& out);

@@ -80,10 +80,15 @@ cv::Mat TrajectoryPlot(const Recording& rec, const std::vector<Estimate>& estima
     cv::line(c.image, a, b, cv::Scalar(120, 120, 255), 1, cv::LINE_AA);
   }
   for (const cv::Point& p : path) cv::circle(c.image, p, 2, cv::Scalar(60, 60, 60), -1, cv::LINE_AA);
-  for (const Estimate& e : estimates)
-    if (e.estimator == "fused") cv::circle(c.image, c.ToPixel(e.x, e.y), 2, cv::Scalar(20, 20, 220), -1, cv::LINE_AA);
-  DrawText(c.image, "truth (grey), fused estimate (red), error (pink line)", {10, c.image.rows - 12}, 0.55,
-           cv::Scalar(20, 20, 20), 2);
+  for (const Estimate& e : estimates) {
+    if (e.estimator != "fused") continue;
+    if (e.low_confidence)
+      cv::circle(c.image, c.ToPixel(e.x, e.y), 3, cv::Scalar(0, 150, 255), 1, cv::LINE_AA);
+    else
+      cv::circle(c.image, c.ToPixel(e.x, e.y), 2, cv::Scalar(20, 20, 220), -1, cv::LINE_AA);
+  }
+  DrawText(c.image, "truth (grey), fused estimate (red; orange rings: low-confidence), error (pink line)",
+           {10, c.image.rows - 12}, 0.55, cv::Scalar(20, 20, 20), 2);
   const int bar = int(5.0 / c.mpp);
   cv::line(c.image, {10, 20}, {10 + bar, 20}, cv::Scalar(20, 20, 20), 3);
   DrawText(c.image, "5 m", {14 + bar, 26}, 0.55, cv::Scalar(20, 20, 20), 2);
@@ -109,6 +114,20 @@ cv::Mat CdfPlot(const Metrics& metrics) {
     }
     fig.Line(xs, ys, SeriesColor(i++), m.estimator == "fused" ? 3 : 2,
              m.estimator + " (median " + FormatFixed(m.median, 2) + " m)");
+    if (m.estimator != "fused" || m.confident_frames == m.frames || m.confident_frames == 0) continue;
+    std::vector<double> c;  // fused without its low-confidence rows: the share of all fused rows
+    for (size_t k = 0; k < m.errors.size(); ++k)
+      if (!m.low_confidence[k]) c.push_back(m.errors[k]);
+    std::sort(c.begin(), c.end());
+    xs.clear();
+    ys.clear();
+    for (size_t k = 0; k < c.size(); ++k) {
+      xs.push_back(std::min(c[k], max_err));
+      ys.push_back(double(k + 1) / c.size());
+    }
+    fig.Line(xs, ys, cv::Scalar(40, 40, 40), 1,
+             "fused without low-confidence rows (" + std::to_string(m.confident_frames) + " of " +
+                 std::to_string(m.frames) + ", median " + FormatFixed(m.confident_median, 2) + " m)");
   }
   fig.Legend(Figure::Corner::kBottomRight);  // CDFs rise on the left and run along the top
   return fig.image();

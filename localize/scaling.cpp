@@ -49,7 +49,7 @@ std::vector<FrameRows> GroupLandmarkRows(const Recording& recording, const std::
     const int index = int(std::lower_bound(ids->begin(), ids->end(), std::stoi(e.estimator.substr(9))) - ids->begin());
     FrameRows& f = by_frame[e.frame];
     f.truth = t->second;
-    f.landmarks.push_back({index, {e.x, e.y}, e.weight});
+    f.landmarks.push_back({index, {e.x, e.y}, e.weight, true});
   }
   std::vector<FrameRows> out;
   for (auto& [frame, rows] : by_frame) out.push_back(std::move(rows));

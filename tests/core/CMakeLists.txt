@@ -4,6 +4,7 @@ slowmark_add_test(slowmark_core_tests
     camera_test.cpp
     csv_test.cpp
     geometry_test.cpp
+    lawn_test.cpp
     progress_test.cpp
     recording_test.cpp
     reproject_test.cpp

@@ -1,10 +1,12 @@
 slowmark_add_test(slowmark_localize_tests
   SOURCES
+    coverage_test.cpp
     estimates_test.cpp
     estimator_test.cpp
     fusion_test.cpp
     scaling_test.cpp
     sequences_test.cpp
+    support_test.cpp
     evaluation_test.cpp
     fourier_pipeline_test.cpp
     landmark_pipeline_test.cpp

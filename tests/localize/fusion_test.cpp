@@ -54,5 +54,67 @@ TEST(Fusion, VotingPriorIsAveragedInWithItsWeight) {
   EXPECT_THROW(FuseWeighted(e, Eigen::Vector2d(0, 1), o), Error);
 }
 
+// Issue 22: an estimate far from the others' consensus is down-weighted; unsupported estimates
+// are left out where a supported one exists; disagreement and lack of support are flagged.
+TEST(RobustFusion, OutlierFarFromTheConsensusIsDownWeighted) {
+  const std::vector<LandmarkEstimate> e = {{0, {1, 1}, 2}, {1, {1.2, 1.1}, 2}, {2, {6, 6}, 3}};
+  const auto plain = FuseWeighted(e);
+  const auto f = Fuse(e);
+  ASSERT_TRUE(f && plain);
+  EXPECT_GT((*plain - Eigen::Vector2d(1.1, 1.05)).norm(), 2.0);  // the plain average is pulled away
+  EXPECT_LT((f->position - Eigen::Vector2d(1.1, 1.05)).norm(), 0.3);
+  EXPECT_NEAR(f->support, 4.0 / 7, 1e-9);  // the outlier's weight 3 of 7 disagrees
+  EXPECT_TRUE(f->low_confidence);           // below min_agreement 0.6
+  const auto g = Fuse({{0, {1, 1}, 3}, {1, {1.2, 1.1}, 2}, {2, {6, 6}, 1}});
+  ASSERT_TRUE(g);
+  EXPECT_FALSE(g->low_confidence);
+  EXPECT_NEAR(g->support, 5.0 / 6, 1e-9);
+}
+
+TEST(RobustFusion, AgreeingEstimatesGiveTheWeightedAverage) {
+  const std::vector<LandmarkEstimate> e = {{0, {1, 1}, 1}, {1, {1.1, 1.0}, 3}};
+  const auto f = Fuse(e);
+  ASSERT_TRUE(f);
+  // Cauchy weights of residuals under 0.1 m differ from the raw weights by < 1 %.
+  EXPECT_NEAR(f->position.x(), (1 * 1 + 3 * 1.1) / 4.0, 2e-3);
+  EXPECT_DOUBLE_EQ(f->support, 1.0);
+  EXPECT_FALSE(f->low_confidence);
+  const auto one = Fuse({{4, {2, 3}, 0.5}});
+  ASSERT_TRUE(one);
+  EXPECT_EQ(one->position, Eigen::Vector2d(2, 3));
+  EXPECT_FALSE(one->low_confidence);
+  EXPECT_FALSE(Fuse({}).has_value());
+}
+
+TEST(RobustFusion, UnsupportedEstimatesNeverDecideBesideSupportedOnes) {
+  const std::vector<LandmarkEstimate> e = {{0, {1, 1}, 1, true}, {1, {5, 5}, 10, false}};
+  const auto f = Fuse(e);
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->position, Eigen::Vector2d(1, 1));
+  EXPECT_FALSE(f->low_confidence);
+  const auto g = Fuse({{1, {5, 5}, 10, false}});  // nothing supported: fused, but flagged
+  ASSERT_TRUE(g);
+  EXPECT_EQ(g->position, Eigen::Vector2d(5, 5));
+  EXPECT_TRUE(g->low_confidence);
+  EXPECT_EQ(g->support, 0);
+}
+
+TEST(RobustFusion, PriorGatesVotesAndFillsAsTheWeightedAverage) {
+  FusionOptions o;
+  o.gate_radius = 5.0;
+  o.fill_from_prior = true;
+  o.prior_weight = 3.0;
+  const std::vector<LandmarkEstimate> e = {{0, {1, 4}, 1}, {1, {2, 1}, 2}};
+  const auto plain = FuseWeighted(e, Eigen::Vector2d(0, 1), o);
+  const auto f = Fuse({{0, {1, 1.2}, 1}, {1, {1.1, 1}, 2}}, Eigen::Vector2d(0, 1), o);
+  ASSERT_TRUE(plain && f);
+  EXPECT_NEAR(f->position.x(), (3 * 1.0667 + 3 * 0.0) / 6, 0.01);
+  const auto filled = Fuse({{0, {20, 20}, 10}}, Eigen::Vector2d(0, 1), o);
+  ASSERT_TRUE(filled);
+  EXPECT_TRUE(filled->from_prior);
+  EXPECT_TRUE(filled->low_confidence);
+  EXPECT_EQ(filled->position, Eigen::Vector2d(0, 1));
+}
+
 }  // namespace
 }  // namespace slowmark

@@ -162,6 +162,43 @@ TEST(LandmarkSfa, NormalizationChoiceSurvivesSaveAndLoad) {
   EXPECT_GT((raw.Predict(views) - est.Predict(views)).cwiseAbs().maxCoeff(), 1e-6);
 }
 
+// Issue 22: a view unlike every mapping view is flagged low-confidence; a mapping view is not.
+TEST(LandmarkSfa, ViewUnlikeTheMappingViewsIsLowConfidence) {
+  const Stream s = MakeStream(600);
+  const std::vector<bool> mask = ValidationMask(s.stream.views.size(), SplitOptions());
+  LandmarkSfaOptions o = SmallOptions();
+  o.view_normalizations = {false};
+  o.top_degrees = {1};
+  const LandmarkSfaEstimator trained = TrainLandmarkSfa(s.stream, s.targets, mask, o, nullptr);
+  TempFolder dir("landmark_sfa_support_test");
+  trained.Save(dir.path() / "est");
+  const LandmarkSfaEstimator est = LandmarkSfaEstimator::Load(dir.path() / "est");
+  ASSERT_FALSE(est.support().empty());
+  std::vector<cv::Mat> views;
+  for (size_t i = 0; i < s.stream.views.size(); i += 10)
+    if (!mask[i]) views.push_back(s.stream.views[i]);  // training views
+  const size_t training = views.size();
+  cv::RNG rng(7);
+  for (int i = 0; i < 10; ++i) {  // views of something else: noise, a checkerboard, a flat grey
+    cv::Mat v(16, 16, CV_8UC1);
+    if (i < 6) rng.fill(v, cv::RNG::UNIFORM, 0, 256);
+    else if (i < 9) for (int r = 0; r < 16; ++r) for (int c = 0; c < 16; ++c) v.at<uchar>(r, c) = ((r / (i - 5) + c / (i - 5)) % 2) ? 230 : 20;
+    else v.setTo(cv::Scalar(128));
+    views.push_back(v);
+  }
+  std::vector<Support> support;
+  est.Predict(views, &support);
+  ASSERT_EQ(support.size(), views.size());
+  int training_flagged = 0, other_flagged = 0;
+  for (size_t i = 0; i < views.size(); ++i) (i < training ? training_flagged : other_flagged) += support[i].low_confidence;
+  EXPECT_EQ(training_flagged, 0);
+  EXPECT_EQ(other_flagged, 10);
+  for (size_t i = 0; i < training; ++i) {
+    EXPECT_LT(support[i].distance_ratio, 1.0) << i;
+    EXPECT_LT(support[i].appearance_ratio, 1.0) << i;
+  }
+}
+
 TEST(LandmarkSfa, RejectsAnEmptyNormalizationList) {
   LandmarkSfaOptions o;
   o.view_normalizations.clear();

@@ -76,6 +76,18 @@ nlohmann::json SceneJson(const Scene& scene, const MapGeometry& map) {
   j["name"] = scene.name;
   j["lawn_area_m2"] = scene.LawnArea();
   for (const Vec2& p : scene.lawn) j["lawn"].push_back({p.x(), p.y()});
+  // What the mower cannot drive over (core/lawn.h reads it for the coverage of a map).
+  j["obstacles"] = nlohmann::json::array();
+  for (const Footprint& f : scene.obstacles) {
+    nlohmann::json o = {{"center", {f.center.x(), f.center.y()}}, {"low", f.low}};
+    if (f.radius > 0) {
+      o["radius"] = f.radius;
+    } else {
+      o["half"] = {f.half.x(), f.half.y()};
+      o["yaw"] = f.yaw;
+    }
+    j["obstacles"].push_back(o);
+  }
   for (const TagBoard& t : scene.tags) {
     nlohmann::json c;
     for (const Vec3& p : t.BorderCorners()) c.push_back(Vec3Json(p));

@@ -1,0 +1,184 @@
+#include "localize/support.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/options.h"
+#include "localize/estimator.h"
+
+namespace slowmark {
+
+void SupportOptions::Check() const {
+  CheckOption(num_features >= 1, "SupportOptions", "num_features", "must be >= 1", num_features);
+  CheckOption(k >= 1 && k <= 1000, "SupportOptions", "k", "must be 1..1000", k);
+  CheckOption(reference_quantile > 0 && reference_quantile <= 1, "SupportOptions", "reference_quantile",
+              "must be in (0, 1]", reference_quantile);
+  CheckOption(max_distance_ratio > 0, "SupportOptions", "max_distance_ratio", "must be > 0", max_distance_ratio);
+  CheckOption(max_appearance_ratio > 0, "SupportOptions", "max_appearance_ratio", "must be > 0", max_appearance_ratio);
+  CheckOption(max_spread_m > 0, "SupportOptions", "max_spread_m", "must be > 0 m", max_spread_m);
+}
+
+sfa::RowMatrix ViewThumbnails(const std::vector<cv::Mat>& views) {
+  constexpr int kSide = 12;
+  sfa::RowMatrix out(long(views.size()), kSide * kSide);
+  cv::parallel_for_(cv::Range(0, int(views.size())), [&](const cv::Range& r) {
+    cv::Mat grey, small;
+    for (int i = r.start; i < r.end; ++i) {
+      const cv::Mat& v = views[size_t(i)];
+      if (v.channels() == 3) cv::cvtColor(v, grey, cv::COLOR_BGR2GRAY);
+      else grey = v;
+      cv::resize(grey, small, cv::Size(kSide, kSide), 0, 0, cv::INTER_AREA);
+      small.convertTo(small, CV_64F);
+      cv::Scalar mean, stddev;
+      cv::meanStdDev(small, mean, stddev);
+      const double scale = stddev[0] > 1.0 ? 1.0 / stddev[0] : 0.0;  // flatter than 1 grey level: zeros
+      for (int k = 0; k < kSide * kSide; ++k) out(i, k) = (small.at<double>(k) - mean[0]) * scale;
+    }
+  });
+  return out;
+}
+
+namespace {
+
+double Quantile(const Eigen::VectorXd& v, double q) {
+  std::vector<double> sorted(v.data(), v.data() + v.size());
+  std::sort(sorted.begin(), sorted.end());
+  const size_t at = std::min(sorted.size() - 1, size_t(std::max(1.0, std::ceil(q * double(sorted.size())))) - 1);
+  return std::max(sorted[at], 1e-9);
+}
+
+}  // namespace
+
+void SupportModel::Neighbours(const sfa::RowMatrix& ref, const sfa::RowMatrix& ref_pos,
+                              const Eigen::Ref<const sfa::RowMatrix>& q_all, int k, Eigen::VectorXd* distance,
+                              Eigen::VectorXd* spread) {
+  const long n = ref.rows(), m = ref.cols(), kk = std::min<long>(k, n);
+  distance->resize(q_all.rows());
+  spread->resize(q_all.rows());
+  const Eigen::VectorXd ref_sq = ref.rowwise().squaredNorm();
+  constexpr long kChunk = 128;  // queries per blocked distance product
+  const long chunks = (q_all.rows() + kChunk - 1) / kChunk;
+  cv::parallel_for_(cv::Range(0, int(chunks)), [&](const cv::Range& range) {
+    std::vector<std::pair<double, long>> d(static_cast<size_t>(n));
+    for (long chunk = range.start; chunk < range.end; ++chunk) {
+      const long r0 = chunk * kChunk, rows = std::min(kChunk, q_all.rows() - r0);
+      const sfa::RowMatrix q = q_all.middleRows(r0, rows).leftCols(m);
+      const sfa::RowMatrix cross = q * ref.transpose();  // ‖q − t‖² = ‖q‖² + ‖t‖² − 2 q·t
+      for (long i = 0; i < rows; ++i) {
+        const double q_sq = q.row(i).squaredNorm();
+        for (long j = 0; j < n; ++j) d[size_t(j)] = {std::max(0.0, q_sq + ref_sq(j) - 2.0 * cross(i, j)), j};
+        std::nth_element(d.begin(), d.begin() + (kk - 1), d.end());
+        double sum = 0;
+        Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+        for (long c = 0; c < kk; ++c) {
+          sum += std::sqrt(d[size_t(c)].first);
+          mean += ref_pos.row(d[size_t(c)].second).transpose();
+        }
+        mean /= double(kk);
+        double var = 0;
+        for (long c = 0; c < kk; ++c) var += (ref_pos.row(d[size_t(c)].second).transpose() - mean).squaredNorm();
+        (*distance)(r0 + i) = sum / double(kk);
+        (*spread)(r0 + i) = std::sqrt(var / double(kk));
+      }
+    }
+  });
+}
+
+SupportModel SupportModel::Fit(const sfa::RowMatrix& features, const sfa::RowMatrix& thumbnails,
+                               const sfa::RowMatrix& positions, const std::vector<bool>& mask, const SupportOptions& o) {
+  o.Check();
+  if (features.rows() != positions.rows() || thumbnails.rows() != positions.rows() || positions.cols() != 2 ||
+      size_t(features.rows()) != mask.size())
+    throw Error("support model: " + std::to_string(features.rows()) + " feature rows, " +
+                std::to_string(thumbnails.rows()) + " thumbnails, " + std::to_string(positions.rows()) +
+                " positions and " + std::to_string(mask.size()) +
+                " mask entries (need the same number, positions of 2 columns)");
+  if (features.cols() < o.num_features)
+    throw Error("support model: " + std::to_string(o.num_features) + " features asked for, " +
+                std::to_string(features.cols()) + " given");
+  const sfa::RowMatrix f = features.leftCols(o.num_features);
+  const sfa::RowMatrix train = SelectRows(f, mask, false), held = SelectRows(f, mask, true);
+  if (train.rows() == 0 || held.rows() == 0)
+    throw Error("support model: needs both training and held-out views (" + std::to_string(train.rows()) + " and " +
+                std::to_string(held.rows()) + ")");
+  const sfa::RowMatrix train_pos = SelectRows(positions, mask, false);
+  Eigen::VectorXd dist, spread;
+  Neighbours(train, train_pos, held, o.k, &dist, &spread);
+  SupportModel model;
+  model.options_ = o;
+  model.reference_distance_ = Quantile(dist, o.reference_quantile);
+  Neighbours(SelectRows(thumbnails, mask, false), train_pos, SelectRows(thumbnails, mask, true), o.k, &dist, &spread);
+  model.appearance_reference_ = Quantile(dist, o.reference_quantile);
+  model.features_ = f;
+  model.thumbnails_ = thumbnails;
+  model.positions_ = positions;
+  return model;
+}
+
+std::vector<Support> SupportModel::Evaluate(const Eigen::Ref<const sfa::RowMatrix>& features,
+                                            const Eigen::Ref<const sfa::RowMatrix>& thumbnails) const {
+  std::vector<Support> out(size_t(features.rows()));
+  if (empty() || features.rows() == 0) return out;
+  if (features.cols() < features_.cols() || thumbnails.rows() != features.rows() || thumbnails.cols() != thumbnails_.cols())
+    throw Error("support model: uses " + std::to_string(features_.cols()) + " features and thumbnails of " +
+                std::to_string(thumbnails_.cols()) + ", given " + std::to_string(features.cols()) + " and " +
+                std::to_string(thumbnails.rows()) + " x " + std::to_string(thumbnails.cols()));
+  Eigen::VectorXd dist, spread, appearance, unused;
+  Neighbours(features_, positions_, features, options_.k, &dist, &spread);
+  Neighbours(thumbnails_, positions_, thumbnails, options_.k, &appearance, &unused);
+  for (size_t i = 0; i < out.size(); ++i) {
+    Support& s = out[i];
+    s.distance_ratio = dist(long(i)) / reference_distance_;
+    // A view without contrast (a thumbnail of zeros) is like no mapping view: no support.
+    const bool flat = thumbnails.row(long(i)).squaredNorm() == 0;
+    s.appearance_ratio = flat ? 1e3 : appearance(long(i)) / appearance_reference_;
+    s.spread_m = spread(long(i));
+    s.low_confidence = s.distance_ratio > options_.max_distance_ratio ||
+                       s.appearance_ratio > options_.max_appearance_ratio || s.spread_m > options_.max_spread_m;
+  }
+  return out;
+}
+
+nlohmann::json SupportModel::Write(sfa::ModelWriter& w, const std::string& prefix) const {
+  w.Put(prefix + "features", features_);
+  w.Put(prefix + "positions", positions_);
+  w.Put(prefix + "thumbnails", thumbnails_);
+  return {{"num_features", features_.cols()}, {"samples", features_.rows()}, {"k", options_.k},
+          {"thumbnail_size", thumbnails_.cols()},
+          {"reference_quantile", options_.reference_quantile}, {"reference_distance", reference_distance_},
+          {"appearance_reference_distance", appearance_reference_},
+          {"max_distance_ratio", options_.max_distance_ratio},
+          {"max_appearance_ratio", options_.max_appearance_ratio}, {"max_spread_m", options_.max_spread_m}};
+}
+
+SupportModel SupportModel::Read(const sfa::ModelReader& r, const nlohmann::json& meta, const std::string& prefix) {
+  SupportModel m;
+  const std::string where = (r.dir() / "model.json").string() + ": field 'support'";
+  m.options_.num_features = r.Meta<int>(meta, "num_features");
+  m.options_.k = r.Meta<int>(meta, "k");
+  m.options_.reference_quantile = r.Meta<double>(meta, "reference_quantile");
+  m.options_.max_distance_ratio = r.Meta<double>(meta, "max_distance_ratio");
+  m.options_.max_spread_m = r.Meta<double>(meta, "max_spread_m");
+  m.options_.max_appearance_ratio = r.Meta<double>(meta, "max_appearance_ratio");
+  m.reference_distance_ = r.Meta<double>(meta, "reference_distance");
+  m.appearance_reference_ = r.Meta<double>(meta, "appearance_reference_distance");
+  const long thumb = r.Meta<long>(meta, "thumbnail_size");
+  const long n = r.Meta<long>(meta, "samples");
+  try {
+    m.options_.Check();
+  } catch (const Error& e) {
+    throw Error(where + ": " + e.what());
+  }
+  if (n < 1 || thumb < 1 || !(m.reference_distance_ > 0) || !std::isfinite(m.reference_distance_) ||
+      !(m.appearance_reference_ > 0) || !std::isfinite(m.appearance_reference_))
+    throw Error(where + ": samples and thumbnail_size must be >= 1 and the reference distances finite numbers > 0");
+  m.features_ = r.Get(prefix + "features", n, m.options_.num_features);
+  m.positions_ = r.Get(prefix + "positions", n, 2);
+  m.thumbnails_ = r.Get(prefix + "thumbnails", n, thumb);
+  return m;
+}
+
+}  // namespace slowmark
