@@ -10,6 +10,7 @@ slowmark_add_library(landmarks
     detector.cpp
     hog.cpp
     labels.cpp
+    landmark_check.cpp
     landmark_region.cpp
     landmark_spec.cpp
     linear_svm.cpp

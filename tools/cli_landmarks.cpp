@@ -17,6 +17,7 @@
 #include "landmarks/detections.h"
 #include "landmarks/detector.h"
 #include "landmarks/labels.h"
+#include "landmarks/landmark_check.h"
 #include "landmarks/odometry_fill.h"
 #include "landmarks/views.h"
 #include "tools/cli_common.h"
@@ -48,7 +49,7 @@ struct DefineArgs {
   std::vector<long> frames;
   double size = 1.0;
   std::uint64_t seed = 1;
-  bool auto_mode = false, append = false, box_units = false;
+  bool auto_mode = false, append = false, box_units = false, force = false;
 };
 
 void RunDefine(const DefineArgs& a) {
@@ -93,6 +94,19 @@ void RunDefine(const DefineArgs& a) {
     note = " (distinctiveness " + std::to_string(choice.score) + " best of " + std::to_string(choice.candidates) +
            " candidates)";
   }
+  // The region's verdict (landmarks/landmark_check.h), stored with the spec; an unusable
+  // region is refused unless --force (random regions, the scaling experiment's, are kept).
+  std::vector<std::string> refused;
+  for (LandmarkSpec& s : added) {
+    const LandmarkCheck check = CheckLandmarkRegion(recording, anchors, s);
+    s.defined["check"] = check.ToJson();
+    std::cout << check.verdict.Line("define", s.id, s.name) << "\n";
+    if (check.verdict.level == Verdict::Level::kUnusable && a.random == 0 && !a.force)
+      refused.push_back(s.name.empty() ? "landmark " + std::to_string(s.id) : "'" + s.name + "'");
+  }
+  if (!refused.empty())
+    throw Error("landmarks define: " + refused.front() + " is unusable as a landmark (above); nothing was written to " +
+                a.out + " (--force writes it anyway)");
   std::vector<LandmarkSpec> existing;
   if (a.append && std::filesystem::exists(a.out)) existing = ReadLandmarks(a.out);
   const std::vector<LandmarkSpec> all = AppendSpecs(existing, added);
@@ -294,6 +308,9 @@ void AddLandmarksCommand(CLI::App& app) {
   define->add_option("--id", d->id, "Landmark id (default: the next free one)");
   define->add_option("--name", d->name, "Landmark name");
   define->add_flag("--append", d->append, "Add to an existing landmarks.json");
+  define->add_flag("--force", d->force,
+                   "Write a region even when its check (distinctiveness, share of frames in the image, parallax) "
+                   "finds it unusable");
   define->add_flag("--box-units", d->box_units,
                    "(a) measure the drawn boxes in anchor-box units (the paper's fixed 2D offset) even where the\n"
                    "tag's corners are known (default: on the tag's wall, which stays right in close oblique views)");

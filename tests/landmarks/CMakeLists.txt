@@ -7,6 +7,7 @@ slowmark_add_test(slowmark_landmarks_tests
     define_labels_test.cpp
     detection_sheet_test.cpp
     detector_test.cpp
+    landmark_check_test.cpp
     landmark_spec_test.cpp
     odometry_fill_test.cpp
     views_test.cpp

@@ -1,0 +1,147 @@
+#include "landmarks/landmark_check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "anchors/parallel_for.h"
+#include "core/image_crop.h"
+#include "core/options.h"
+#include "landmarks/define.h"
+#include "landmarks/labels.h"
+
+namespace slowmark {
+
+void LandmarkCheckOptions::Check() const {
+  CheckOption(sample_frames >= 1, "LandmarkCheckOptions", "sample_frames", "must be >= 1", sample_frames);
+  CheckOption(min_box_px >= 2, "LandmarkCheckOptions", "min_box_px", "must be >= 2 px", min_box_px);
+  CheckOption(parallax_gap >= 1, "LandmarkCheckOptions", "parallax_gap", "must be >= 1 frame", parallax_gap);
+  CheckOption(unusable_distinctiveness <= weak_distinctiveness, "LandmarkCheckOptions", "unusable_distinctiveness",
+              "must be <= weak_distinctiveness", unusable_distinctiveness);
+  CheckOption(unusable_in_image <= weak_in_image, "LandmarkCheckOptions", "unusable_in_image",
+              "must be <= weak_in_image", unusable_in_image);
+  CheckOption(weak_parallax > 0, "LandmarkCheckOptions", "weak_parallax", "must be > 0", weak_parallax);
+}
+
+nlohmann::json LandmarkCheck::ToJson() const {
+  nlohmann::json j = verdict.ToJson();
+  j.update({{"landmark", landmark}, {"anchor_frames", anchor_frames}, {"labelled_frames", labelled_frames},
+            {"in_image", in_image}, {"distinctiveness", distinctiveness},
+            {"distinctiveness_frames", distinctiveness_frames}, {"parallax", parallax},
+            {"parallax_pairs", parallax_pairs}});
+  return j;
+}
+
+namespace {
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+cv::Mat Grey(const Recording& rec, size_t index) {
+  cv::Mat grey;
+  cv::cvtColor(rec.LoadImage(index), grey, cv::COLOR_BGR2GRAY);
+  return grey;
+}
+
+// The shift (box sides) of the best match of frame a's patch in frame b, around b's label box;
+// nullopt when the patches are too small or flat.
+std::optional<double> ParallaxShift(const cv::Mat& a, const Box& box_a, const cv::Mat& b, const Box& box_b,
+                                    bool panorama, double min_contrast) {
+  const int w = int(std::lround(box_b.w)), h = int(std::lround(box_b.h));
+  if (w < 6 || h < 6 || box_a.w < 6 || box_a.h < 6) return std::nullopt;
+  cv::Mat patch = CropWrapped(a, int(std::lround(box_a.x)), int(std::lround(box_a.y)), int(std::lround(box_a.w)),
+                              int(std::lround(box_a.h)), panorama);
+  cv::resize(patch, patch, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(patch, mean, stddev);
+  if (stddev[0] < min_contrast) return std::nullopt;
+  const int mx = w / 2, my = h / 2;
+  const cv::Mat area = CropWrapped(b, int(std::lround(box_b.x)) - mx, int(std::lround(box_b.y)) - my, w + 2 * mx,
+                                   h + 2 * my, panorama);
+  cv::Mat response;
+  cv::matchTemplate(area, patch, response, cv::TM_CCOEFF_NORMED);
+  cv::Point best;
+  cv::minMaxLoc(response, nullptr, nullptr, nullptr, &best);
+  return std::hypot(best.x - mx, best.y - my) / std::max(w, h);
+}
+
+Verdict Judge(const LandmarkCheck& c, const LandmarkCheckOptions& o) {
+  char reason[320];
+  std::snprintf(reason, sizeof reason,
+                "in the image in %.0f %% of its anchor's %ld frames, distinctiveness %.2f, parallax %.2f of its size "
+                "(%d frame pairs)",
+                100 * c.in_image, c.anchor_frames, c.distinctiveness, c.parallax, c.parallax_pairs);
+  const std::string r = reason;
+  const std::string other = "define another region: a box around one whole object that occurs once "
+                            "(a window, a door, a sign), or --auto";
+  if (c.in_image < o.unusable_in_image)
+    return Verdict::Unusable(r + ": it is almost never in the image", "move it nearer the tag, or " + other);
+  if (c.distinctiveness < o.unusable_distinctiveness)
+    return Verdict::Unusable(r + ": its patch repeats along its row band (a plain or repeated texture)", other);
+  if (c.distinctiveness < o.weak_distinctiveness)
+    return Verdict::Weak(r + ": its patch has near copies elsewhere in the image", other);
+  if (c.in_image < o.weak_in_image)
+    return Verdict::Weak(r + ": it is cut off by the image in most of its frames", "move it nearer the tag, or " + other);
+  if (c.parallax > o.weak_parallax)
+    return Verdict::Weak(r + ": its content moves against the tag's plane (background, sky or something in front)",
+                         "choose a region on the tag's own wall, or " + other);
+  return Verdict::Ok(r);
+}
+
+}  // namespace
+
+LandmarkCheck CheckLandmarkRegion(const Recording& rec, const std::vector<AnchorRow>& anchors, const LandmarkSpec& spec,
+                                  const LandmarkCheckOptions& o) {
+  o.Check();
+  LabelReport report;
+  const std::vector<LabelRow> labels = GenerateLabels(rec, anchors, {spec}, &report);
+  LandmarkCheck c;
+  c.landmark = spec.id;
+  c.name = spec.name;
+  c.anchor_frames = report.anchor_frames.empty() ? 0 : report.anchor_frames[0];
+  c.labelled_frames = long(labels.size());
+  c.in_image = c.anchor_frames > 0 ? double(c.labelled_frames) / double(c.anchor_frames) : 0;
+  const bool panorama = rec.info.camera.type == CameraModelType::kPanorama;
+  std::map<long, size_t> index_of;
+  for (size_t i = 0; i < rec.frames.size(); ++i) index_of[rec.frames[i].frame] = i;
+  std::map<long, Box> label_of;
+  std::vector<const LabelRow*> usable;
+  for (const LabelRow& l : labels) {
+    label_of[l.frame] = l.box;
+    if (l.source == AnchorSource::kDetector && l.box.h >= o.min_box_px) usable.push_back(&l);
+  }
+  if (usable.empty())
+    for (const LabelRow& l : labels) usable.push_back(&l);
+  const int n = std::min<int>(o.sample_frames, int(usable.size()));
+  std::vector<double> distinct(size_t(n), -1), shift(size_t(n), -1);
+  ParallelTasks(n, 0, [&](int k) {
+    const LabelRow& l = *usable[size_t((long(k) * long(usable.size())) / n)];
+    const cv::Mat grey = Grey(rec, index_of.at(l.frame));
+    distinct[size_t(k)] = Distinctiveness(grey, l.box, panorama, o.min_contrast);
+    for (long later = l.frame + o.parallax_gap; later <= l.frame + 3 * o.parallax_gap; ++later) {
+      const auto it = label_of.find(later);
+      if (it == label_of.end() || !index_of.count(later)) continue;
+      if (const auto s = ParallaxShift(grey, l.box, Grey(rec, index_of.at(later)), it->second, panorama, o.min_contrast))
+        shift[size_t(k)] = *s;
+      break;
+    }
+  });
+  std::vector<double> d, p;
+  for (double v : distinct)
+    if (v >= 0) d.push_back(v);
+  for (double v : shift)
+    if (v >= 0) p.push_back(v);
+  c.distinctiveness = MedianOf(d);
+  c.distinctiveness_frames = int(d.size());
+  c.parallax = MedianOf(p);
+  c.parallax_pairs = int(p.size());
+  c.verdict = Judge(c, o);
+  return c;
+}
+
+}  // namespace slowmark
