@@ -2,6 +2,7 @@ slowmark_add_library(core
   SOURCES
     atomic_file.cpp
     camera.cpp
+    coverage.cpp
     csv.cpp
     error.cpp
     geometry.cpp

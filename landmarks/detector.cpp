@@ -1,4 +1,5 @@
 #include "landmarks/detector.h"
+#include "landmarks/landmark_check.h"
 
 #include <algorithm>
 #include <chrono>
@@ -822,7 +823,9 @@ void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) co
                                          {"recall", m.validation_recall},
                                          {"precision", m.validation_precision},
                                          {"far_recall", m.far_recall},
-                                         {"far_score", m.far_score}}}});
+                                         {"far_score", m.far_score}}},
+                         // derived from the figures above; not read back
+                         {"check", TrainVerdict(m.validation_frames, m.validation_recall, m.validation_precision).ToJson()}});
   }
   const std::string bytes = arrays.Serialize();
   nlohmann::json j = {{"format", kFormat},

@@ -7,6 +7,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "anchors/parallel_for.h"
+#include "core/coverage.h"
+#include "core/lawn.h"
 #include "core/image_crop.h"
 #include "core/options.h"
 #include "landmarks/define.h"
@@ -142,6 +144,87 @@ LandmarkCheck CheckLandmarkRegion(const Recording& rec, const std::vector<Anchor
   c.parallax_pairs = int(p.size());
   c.verdict = Judge(c, o);
   return c;
+}
+
+void LabelCheckOptions::Check() const {
+  CheckOption(min_labels >= 1, "LabelCheckOptions", "min_labels", "must be >= 1", min_labels);
+  CheckOption(min_area_share >= 0 && min_area_share <= 1, "LabelCheckOptions", "min_area_share", "must be in [0, 1]",
+              min_area_share);
+}
+
+nlohmann::json LabelCheck::ToJson() const {
+  nlohmann::json j = verdict.ToJson();
+  j.update({{"landmark", landmark}, {"labels", labels}, {"area_m2", area_m2}});
+  if (area_share >= 0) j["area_share"] = area_share;
+  return j;
+}
+
+LabelCheck CheckLabels(const Recording& rec, const std::vector<LabelRow>& labels, int landmark,
+                       const LabelCheckOptions& o) {
+  o.Check();
+  LabelCheck c;
+  c.landmark = landmark;
+  std::map<long, const FrameRecord*> frame_of;
+  for (const FrameRecord& f : rec.frames) frame_of[f.frame] = &f;
+  std::vector<Eigen::Vector2d> positions;
+  bool truth = true, odometry = true;
+  for (const FrameRecord& f : rec.frames) {
+    truth = truth && f.truth.has_value();
+    odometry = odometry && f.odom.has_value();
+  }
+  for (const LabelRow& l : labels) {
+    if (l.landmark != landmark) continue;
+    ++c.labels;
+    const auto it = frame_of.find(l.frame);
+    if (it == frame_of.end()) continue;
+    if (truth) positions.emplace_back(it->second->truth->x, it->second->truth->y);
+    else if (odometry) positions.emplace_back(it->second->odom->x, it->second->odom->y);
+  }
+  std::string area;
+  if ((truth || odometry) && c.labels > 0) {
+    Lawn lawn;
+    if (truth) {
+      lawn = ReadLawn(rec);
+    } else {  // odometry only: the hull of the odometry positions
+      std::vector<Eigen::Vector2d> all;
+      for (const FrameRecord& f : rec.frames) all.emplace_back(f.odom->x, f.odom->y);
+      lawn.polygon = ConvexHull(all);
+      lawn.source = "convex hull of the odometry positions";
+    }
+    if (lawn.polygon.size() >= 3) {
+      const CoverageReport r = ComputeCoverage(lawn, positions);
+      c.area_share = r.share;
+      c.area_m2 = r.covered_m2;
+      char buf[160];
+      std::snprintf(buf, sizeof buf, ", labelled from %.1f m2 (%.0f %% of the lawn within 0.5 m)", r.covered_m2,
+                    100 * r.share);
+      area = buf;
+    }
+  }
+  const std::string reason = std::to_string(c.labels) + " labels" + area;
+  if (c.labels == 0)
+    c.verdict = Verdict::Unusable(reason, "its anchor is never known while the region is in the image: check "
+                                          "anchors.csv, or define a region nearer the tag");
+  else if (c.labels < o.min_labels)
+    c.verdict = Verdict::Weak(reason + " (fewer than " + std::to_string(o.min_labels) + ")",
+                              "drive the mapping run past the tag more often, or define a region seen with it more");
+  else if (c.area_share >= 0 && c.area_share < o.min_area_share)
+    c.verdict = Verdict::Weak(reason + " (below " + std::to_string(int(std::lround(100 * o.min_area_share))) + " %" + " of the lawn)",
+                              "drive past the tag from more places, so that the landmark is seen from more of the garden");
+  else
+    c.verdict = Verdict::Ok(reason);
+  return c;
+}
+
+Verdict TrainVerdict(long frames, double recall, double precision) {
+  char reason[160];
+  std::snprintf(reason, sizeof reason, "held-out recall %.0f %%, precision %.0f %% on %ld labelled frames", 100 * recall,
+                100 * precision, frames);
+  const std::string more = "label more frames (drive past the tag more often), or define a more distinctive region";
+  if (frames == 0) return Verdict::Unusable("no labelled frame was held out", more);
+  if (recall < 0.3) return Verdict::Unusable(reason, more);
+  if (recall < 0.8 || precision < 0.9) return Verdict::Weak(reason, more);
+  return Verdict::Ok(reason);
 }
 
 }  // namespace slowmark

@@ -27,6 +27,7 @@
 #include "anchors/anchors_csv.h"
 #include "core/recording.h"
 #include "core/verdict.h"
+#include "landmarks/labels.h"
 #include "landmarks/landmark_spec.h"
 
 namespace slowmark {
@@ -60,5 +61,32 @@ struct LandmarkCheck {
 
 LandmarkCheck CheckLandmarkRegion(const Recording& recording, const std::vector<AnchorRow>& anchors,
                                   const LandmarkSpec& spec, const LandmarkCheckOptions& options = {});
+
+// `landmarks label`'s verdict on one landmark's labels: their count, and the area they were
+// labelled from (core/coverage.h: the share of the lawn within 0.5 m of the labelled frames'
+// truth positions, or odometry positions where the recording has no truth; not measured when
+// it has neither). Unusable without labels; weak with fewer than min_labels (map needs 50
+// detected views, and the detector learns a landmark from few views badly) or when the area
+// is below min_area_share (the detector and the map learn it from one corner of the garden).
+struct LabelCheckOptions {
+  long min_labels = 100;
+  double min_area_share = 0.05;
+  void Check() const;
+};
+struct LabelCheck {
+  int landmark = 0;
+  long labels = 0;
+  double area_share = -1;  // share of the lawn; < 0: not measured
+  double area_m2 = 0;
+  Verdict verdict;
+  nlohmann::json ToJson() const;
+};
+LabelCheck CheckLabels(const Recording& recording, const std::vector<LabelRow>& labels, int landmark,
+                       const LabelCheckOptions& options = {});
+
+// `landmarks train`'s verdict on one landmark's detector model, from its held-out labelled
+// frames (LandmarkModel::validation_*): unusable when no frame was held out or the recall is
+// below 0.3; weak when the recall is below 0.8 or the precision below 0.9; else ok.
+Verdict TrainVerdict(long validation_frames, double recall, double precision);
 
 }  // namespace slowmark

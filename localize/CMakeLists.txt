@@ -1,7 +1,6 @@
 slowmark_add_library(localize
   SOURCES
     estimates.cpp
-    coverage.cpp
     estimator.cpp
     evaluation.cpp
     fourier_sfa.cpp

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "core/recording.h"
-#include "localize/coverage.h"
+#include "core/coverage.h"
 #include "localize/estimates.h"
 #include "localize/fourier_sfa.h"
 #include "localize/landmark_sfa.h"

@@ -94,22 +94,22 @@ void RunDefine(const DefineArgs& a) {
     note = " (distinctiveness " + std::to_string(choice.score) + " best of " + std::to_string(choice.candidates) +
            " candidates)";
   }
+  std::vector<LandmarkSpec> existing;
+  if (a.append && std::filesystem::exists(a.out)) existing = ReadLandmarks(a.out);
+  std::vector<LandmarkSpec> all = AppendSpecs(existing, added);
   // The region's verdict (landmarks/landmark_check.h), stored with the spec; an unusable
   // region is refused unless --force (random regions, the scaling experiment's, are kept).
   std::vector<std::string> refused;
-  for (LandmarkSpec& s : added) {
+  for (size_t k = existing.size(); k < all.size(); ++k) {
+    LandmarkSpec& s = all[k];
     const LandmarkCheck check = CheckLandmarkRegion(recording, anchors, s);
     s.defined["check"] = check.ToJson();
     std::cout << check.verdict.Line("define", s.id, s.name) << "\n";
-    if (check.verdict.level == Verdict::Level::kUnusable && a.random == 0 && !a.force)
-      refused.push_back(s.name.empty() ? "landmark " + std::to_string(s.id) : "'" + s.name + "'");
+    if (check.verdict.level == Verdict::Level::kUnusable && a.random == 0 && !a.force) refused.push_back("'" + s.name + "'");
   }
   if (!refused.empty())
     throw Error("landmarks define: " + refused.front() + " is unusable as a landmark (above); nothing was written to " +
                 a.out + " (--force writes it anyway)");
-  std::vector<LandmarkSpec> existing;
-  if (a.append && std::filesystem::exists(a.out)) existing = ReadLandmarks(a.out);
-  const std::vector<LandmarkSpec> all = AppendSpecs(existing, added);
   WriteLandmarks(a.out, all);
   for (size_t k = existing.size(); k < all.size(); ++k) {
     const LandmarkSpec& s = all[k];
@@ -152,8 +152,18 @@ void RunLabel(const LabelArgs& a) {
     labels = FillLabelsByOdometry(recording, labels, a.fill, &fill);
     PrintFillReport(fill);
   }
+  // One verdict per landmark, printed and stored beside the labels (<labels stem>.check.json).
+  nlohmann::json checks = nlohmann::json::array();
+  for (const LandmarkSpec& s : specs) {
+    const LabelCheck check = CheckLabels(recording, labels, s.id);
+    std::cout << check.verdict.Line("label", s.id, s.name) << "\n";
+    checks.push_back(check.ToJson());
+  }
   WriteLabels(a.out, labels);
-  std::cout << "wrote " << a.out << ": " << labels.size() << " labels\n";
+  std::filesystem::path check_file = a.out;
+  check_file.replace_extension(".check.json");
+  WriteFileAtomic(check_file, nlohmann::json{{"landmarks", checks}}.dump(2) + "\n");
+  std::cout << "wrote " << a.out << ": " << labels.size() << " labels (verdicts in " << check_file.string() << ")\n";
   if (!a.yolo.empty()) {
     ExportYolo(recording, labels, specs, a.yolo);
     std::cout << "wrote YOLO labels to " << a.yolo << "\n";
@@ -222,6 +232,9 @@ void RunTrain(const TrainArgs& a) {
               << m.validation_precision << ", far recall " << m.far_recall << "; context " << m.context
               << (m.context_width != m.context ? " (width " + FormatNumber(m.context_width) + ")" : std::string())
               << ContextsTried(report, m.id) << "\n";
+  for (const LandmarkModel& m : detector.models())
+    std::cout << TrainVerdict(m.validation_frames, m.validation_recall, m.validation_precision).Line("train", m.id, m.name)
+              << "\n";
   if (report.board_frames > 0) std::cout << "anchor boards hidden in " << report.board_frames << " frames\n";
   std::cout << "wrote " << a.out << " (" << report.seconds << " s)\n";
 }

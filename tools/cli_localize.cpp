@@ -31,14 +31,7 @@ struct MapArgs {
   MapOptions options;
 };
 
-void PrintManifest(const MapReport& r, const std::string& out) {
-  std::printf("wrote %s (%s) in %.1f s, peak memory %ld MiB\n", out.c_str(), r.manifest.method.c_str(), r.seconds,
-              r.peak_rss_mb);
-  for (const EstimatorEntry& e : r.manifest.estimators)
-    std::printf("  %-14s validation median %.2f m, mean %.2f m (%ld held-out, %ld training samples), weight %.2f\n",
-                e.name.c_str(), e.report.validation_median, e.report.validation_mean, e.report.validation_samples,
-                e.report.train_samples, e.weight);
-}
+void PrintManifest(const MapReport& r, const std::string& out) { std::fputs(r.BriefReport(out).c_str(), stdout); }
 }  // namespace
 
 void AddLocalizeCommand(CLI::App& app) {
@@ -56,12 +49,31 @@ void AddLocalizeCommand(CLI::App& app) {
   m->add_flag("--light-robust", map->options.landmark.light_robust,
               "Choose each landmark's network also by its error on relit held-out views (tests under other light; "
               "costs accuracy under the mapping run's light)");
+  m->add_flag("--keep-weak", map->options.keep_weak,
+              "Keep landmarks whose validation median is above --max-weak-ratio of the constant guess's (by default "
+              "they are dropped: they cannot help the fusion)");
+  m->add_option("--max-weak-ratio", map->options.max_weak_ratio,
+                "A landmark is weak when its validation median exceeds this share of always answering the mean position")
+      ->capture_default_str();
+  auto coverage_only = std::make_shared<bool>(false);
+  m->add_flag("--coverage-only", *coverage_only,
+              "Only measure where the mapping run holds (share of the lawn within --coverage-radius of its path, the "
+              "areas left out) and write coverage.json and coverage.png into --out; takes seconds");
+  m->add_option("--coverage-radius", map->options.coverage.radius_m,
+                "Coverage: a mapping position covers the lawn within this distance, m")->capture_default_str();
+  m->add_option("--min-coverage", map->options.coverage.min_share,
+                "Coverage: warn, naming the areas to drive through, below this share of the lawn")->capture_default_str();
   auto map_prior = std::make_shared<std::string>();
   m->add_option("--prior", *map_prior, "Also build a coarse prior: binary (GIST codes + particle filter, landmark-sfa)")
       ->check(CLI::IsMember({"binary"}));
-  m->callback([map, map_prior]() {
+  m->callback([map, map_prior, coverage_only]() {
     map->options.binary_prior = *map_prior == "binary";
     const Recording rec = ReadRecording(map->recording);
+    if (*coverage_only) {
+      MapCoverageOnly(rec, map->options, map->out);  // prints the coverage on stderr
+      std::printf("wrote %s/coverage.json and coverage.png\n", map->out.c_str());
+      return;
+    }
     if (map->options.method == "fourier-sfa") {
       PrintManifest(MapFourierSfa(rec, map->options, map->out), map->out);
       return;

@@ -2,6 +2,7 @@ slowmark_add_test(slowmark_core_tests
   SOURCES
     atomic_file_test.cpp
     camera_test.cpp
+    coverage_test.cpp
     csv_test.cpp
     geometry_test.cpp
     lawn_test.cpp

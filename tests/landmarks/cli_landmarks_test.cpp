@@ -35,14 +35,21 @@ TEST_F(CliLandmarksTest, DefineLabelTrainDetectViews) {
                            P("lm.json"),
                        root_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = RunSlowmark("-q landmarks define" + Common() + " --anchor 4 --offset below --size 1 --append --out " + P("lm.json"),
+  EXPECT_NE(r.out.find("define: landmark 0 (target): ok"), std::string::npos) << r.out;
+  // The region below the anchor is the cluttered background: whatever its verdict, --force
+  // keeps it for the rest of this test, and the verdict is stored with the spec.
+  r = RunSlowmark("-q landmarks define" + Common() + " --anchor 4 --offset below --size 1 --force --append --out " +
+                      P("lm.json"),
                   root_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(ReadLandmarks(root_ / "lm.json").back().defined.at("check").at("verdict").get<std::string>(), "");
   EXPECT_NE(r.out.find("landmark 1"), std::string::npos) << r.out;
   r = RunSlowmark("-q landmarks label" + Common() + " --landmarks " + P("lm.json") + " --out " + P("labels.csv") +
                       " --yolo " + P("yolo") + " --coco " + P("coco.json"),
                   root_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("label: landmark 0"), std::string::npos) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(root_ / "labels.check.json"));
   const auto labels = ReadLabels(root_ / "labels.csv");
   EXPECT_EQ(labels.size(), size_t(2 * scene_.frames));
   EXPECT_TRUE(std::filesystem::exists(root_ / "yolo" / "classes.txt"));
@@ -52,6 +59,7 @@ TEST_F(CliLandmarksTest, DefineLabelTrainDetectViews) {
                   root_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("threshold"), std::string::npos);
+  EXPECT_NE(r.out.find("train: landmark 0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("anchor boards hidden in " + std::to_string(scene_.frames) + " frames"), std::string::npos) << r.out;
   // Without anchors.csv and landmarks.json the boards cannot be hidden: refused, unless --keep-anchors.
   r = RunSlowmark("-q landmarks train --recording " + P("rec") + " --labels " + P("labels.csv") +

@@ -1,6 +1,5 @@
 slowmark_add_test(slowmark_localize_tests
   SOURCES
-    coverage_test.cpp
     estimates_test.cpp
     estimator_test.cpp
     fusion_test.cpp

@@ -1,4 +1,4 @@
-#include "localize/coverage.h"
+#include "core/coverage.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,14 @@
 
 #include "core/atomic_file.h"
 #include "core/options.h"
-#include "localize/plot.h"
 
 namespace slowmark {
+namespace {
+void Text(cv::Mat& img, const std::string& s, cv::Point at, double scale, const cv::Scalar& colour = cv::Scalar(30, 30, 30),
+          int thickness = 1) {
+  cv::putText(img, s, at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, thickness, cv::LINE_AA);
+}
+}  // namespace
 
 void CoverageOptions::Check() const {
   CheckOption(radius_m > 0 && radius_m <= 100, "CoverageOptions", "radius_m", "must be in (0, 100] m", radius_m);
@@ -170,18 +175,18 @@ void WriteCoveragePng(const std::filesystem::path& file, const Lawn& lawn, const
     const cv::Point c = px(report.uncovered[i].centroid);
     cv::circle(img, c, 11, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
     cv::circle(img, c, 11, cv::Scalar(30, 30, 200), 2, cv::LINE_AA);
-    DrawText(img, std::to_string(i + 1), c + cv::Point(-5, 5), 0.5, cv::Scalar(30, 30, 200), 2);
+    Text(img, std::to_string(i + 1), c + cv::Point(-5, 5), 0.5, cv::Scalar(30, 30, 200), 2);
   }
   char head[256];
   std::snprintf(head, sizeof head, "%s: %.0f %% of the lawn within %.1f m", title.c_str(), 100 * report.share, o.radius_m);
-  DrawText(img, head, {margin, 30}, 0.6);
+  Text(img, head, {margin, 30}, 0.6);
   const int ly = h - 12;
   cv::rectangle(img, {margin, ly - 12}, {margin + 14, ly + 2}, kCovered, cv::FILLED);
-  DrawText(img, "covered", {margin + 20, ly}, 0.45);
+  Text(img, "covered", {margin + 20, ly}, 0.45);
   cv::rectangle(img, {margin + 100, ly - 12}, {margin + 114, ly + 2}, kUncovered, cv::FILLED);
-  DrawText(img, "not covered (numbered: the largest areas)", {margin + 120, ly}, 0.45);
+  Text(img, "not covered (numbered: the largest areas)", {margin + 120, ly}, 0.45);
   cv::rectangle(img, {margin + 420, ly - 12}, {margin + 434, ly + 2}, kObstacle, cv::FILLED);
-  DrawText(img, "obstacle", {margin + 440, ly}, 0.45);
+  Text(img, "obstacle", {margin + 440, ly}, 0.45);
   WriteImageAtomic(file, img);
 }
 

@@ -1,5 +1,5 @@
 // Coverage of the lawn by the mapping positions (issue 22, "where the map holds").
-#include "localize/coverage.h"
+#include "core/coverage.h"
 
 #include <gtest/gtest.h>
 

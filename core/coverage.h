@@ -1,4 +1,4 @@
-// Where a map holds (issue 22, "the map covers little of the garden, and nothing says so";
+// Where a map holds, and where labels came from (issue 22, "the map covers little of the garden, and nothing says so";
 // DESIGN.md §5 localize): the share of the lawn within `radius_m` of the positions the mapping
 // views came from, the largest areas left out, and a top-down picture of both.
 //
@@ -6,7 +6,8 @@
 // centre is drivable. It is covered when its centre lies within radius_m of a mapping position
 // (exact Euclidean distance, not a distance transform). A test frame taken within radius_m of
 // the mapping path is one the regressors have seen the like of; elsewhere a landmark's
-// regressor answers near the positions it knows (docs/localize.md, "Coverage").
+// regressor answers near the positions it knows (docs/localize.md, "Coverage"). In core
+// because `landmarks label` (the area labelled from) and `map` both use it.
 // Areas left out: the 8-connected components of drivable, uncovered cells of at least
 // min_area_m2, largest first, each with its centroid and a compass name relative to the
 // lawn's centre ("north-east").

@@ -1,0 +1,319 @@
+#!/usr/bin/env python3
+"""Accuracy beyond the tuned settings (issue 22): does the map say where it holds, are weak
+landmarks caught, do the low-confidence flags mark the wrong estimates?
+
+For each scene (small, sim18, big; --scenes) the script simulates a sunny `random` mapping run
+with the AprilTag boards (--map-frames, default 1200) and four test runs without them
+(--test-frames, default 300): `infield` and `stripes`, each sunny and overcast with moving
+objects (--dynamic). Then, for each way of defining the landmarks (--defines):
+
+  drawn   the user's one box per landmark (`landmarks define --frame --box`), simulated with the
+          truth box in the frame where the landmark's tag is detected largest (what `--pick`
+          writes when the user drags the box around the landmark)
+  auto    `landmarks define --auto` for every tag
+
+it labels, trains the detector (boards hidden), maps (`map --prior binary` is not used: the
+figures are the landmarks' own), localizes each test run and evaluates it against the truth.
+With --offsets it also defines `--offset above|below|left|right` for every tag, maps with
+--keep-weak, and tabulates each landmark's verdicts before `localize` against its test median
+(target 4).
+
+Per cell it reports, from estimates.csv and the recordings' truth:
+  near        test frames within 0.5 m of the mapping path (the mapping run's truth positions)
+  near fused  the fused median over those frames (targets: <= 0.4 m sunny, <= 0.6 m overcast)
+  flags       of the fused rows off by more than 1.5 m, the share flagged low-confidence
+              (target >= 90 %); of those within 0.5 m, the share flagged (target <= 20 %)
+  unflagged   the median of the unflagged fused rows against always answering the lawn's centre
+              (target: at least 3x better)
+  coverage    `map --coverage-only`'s share against the share of near test frames (target:
+              within 10 points)
+
+Seeds: --seed (default 900) + small offsets; the development of issue 22 used other seeds.
+Results go to docs/results/landmarks_quality.md and .json.
+
+Example:
+  python3 bench/landmarks_quality.py --scenes small --work /tmp/lq
+"""
+import argparse
+import csv
+import datetime
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import landmarks_accuracy as la  # noqa: E402  (read_truth, read_rows, define_command, cpu_model)
+
+LOG = []
+SCENE_OFFSET = {"small": 0, "sim18": 10, "big": 20}
+TESTS = [("infield", "sunny"), ("infield", "overcast"), ("stripes", "sunny"), ("stripes", "overcast")]
+
+
+def run(cmd, output=None, reuse=False, check=True):
+    """Runs cmd; returns {wall_s, cpu_s, peak_mib, code, stderr}, or None when reused."""
+    if reuse and output and os.path.exists(output):
+        return None
+    LOG.append(" ".join(cmd))
+    print("+", " ".join(cmd), flush=True)
+    t0 = time.time()
+    p = subprocess.Popen(cmd, stderr=subprocess.PIPE, text=True)
+    err = []
+    for line in p.stderr:
+        sys.stderr.write(line)
+        err.append(line)
+    _, status, ru = os.wait4(p.pid, 0)
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0 and check:
+        sys.exit("command failed (exit %d): %s" % (code, " ".join(cmd)))
+    return {"wall_s": time.time() - t0, "cpu_s": ru.ru_utime + ru.ru_stime, "peak_mib": ru.ru_maxrss / 1024.0,
+            "code": code, "stderr": "".join(err)}
+
+
+def read_frames(rec):
+    rows = {}
+    with open(os.path.join(rec, "frames.csv")) as f:
+        for r in csv.DictReader(f):
+            rows[int(r["frame"])] = (float(r["x"]), float(r["y"]))
+    return rows
+
+
+def read_estimates(path):
+    out = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            out.append({"frame": int(r["frame"]), "estimator": r["estimator"], "x": float(r["x"]), "y": float(r["y"]),
+                        "low": r.get("low_confidence", "0") == "1"})
+    return out
+
+
+def path_distance(mapping_xy, xy):
+    """Distance (m) from each point of xy to the nearest mapping position."""
+    return [min(math.hypot(mx - x, my - y) for mx, my in mapping_xy) for x, y in xy]
+
+
+def lawn_centre(rec):
+    scene = os.path.join(rec, "scene.json")
+    if os.path.exists(scene):  # simulated: the centre of the lawn polygon's bounding box
+        return box_centre(json.load(open(scene))["lawn"])
+    return box_centre(list(read_frames(rec).values()))
+
+
+def box_centre(points):
+    xs, ys = [p[0] for p in points], [p[1] for p in points]
+    return (min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2
+
+
+def median(v):
+    return statistics.median(v) if v else None
+
+
+def cell_figures(mapping, test, estimates_csv):
+    truth = read_frames(test)
+    mapping_xy = list(read_frames(mapping).values())
+    frames = sorted(truth)
+    dist = dict(zip(frames, path_distance(mapping_xy, [truth[f] for f in frames])))
+    near = {f for f in frames if dist[f] <= 0.5}
+    cx, cy = lawn_centre(test)
+    centre = median([math.hypot(truth[f][0] - cx, truth[f][1] - cy) for f in frames])
+    fused = [e for e in read_estimates(estimates_csv) if e["estimator"] == "fused"]
+    err = {e["frame"]: math.hypot(e["x"] - truth[e["frame"]][0], e["y"] - truth[e["frame"]][1]) for e in fused}
+    low = {e["frame"]: e["low"] for e in fused}
+    bad = [f for f in err if err[f] > 1.5]
+    good = [f for f in err if err[f] <= 0.5]
+    unflagged = [err[f] for f in err if not low[f]]
+    return {
+        "frames": len(frames), "near_frames": len(near), "near_share": len(near) / len(frames),
+        "fused_rows": len(err), "fused_median_m": median(list(err.values())),
+        "near_fused_median_m": median([err[f] for f in err if f in near]),
+        "near_fused_rows": sum(f in near for f in err),
+        "far_fused_median_m": median([err[f] for f in err if f not in near]),
+        "bad_rows": len(bad), "bad_flagged": sum(low[f] for f in bad) / len(bad) if bad else None,
+        "good_rows": len(good), "good_flagged": sum(low[f] for f in good) / len(good) if good else None,
+        "unflagged_rows": len(unflagged), "unflagged_median_m": median(unflagged),
+        "centre_median_m": centre,
+    }
+
+
+def simulate(a, scene, out, opts):
+    if not os.path.exists(os.path.join(out, "frames.csv")):
+        run([a.slowmark, "-q", "simulate", "--scene", scene, "--samples", str(a.samples), "--out", out, "--force"]
+            + opts)
+
+
+def tag_ids(anchors_csv):
+    return sorted({k[0] for k in la.read_rows(anchors_csv, "id")})
+
+
+def define_drawn(a, mapping, anchors_csv, out):
+    truth = la.read_truth(mapping)
+    anchors = la.read_rows(anchors_csv, "id")
+    if os.path.exists(out):
+        os.remove(out)
+    for i in sorted({k[1] for k in truth if k[0] == "landmark"}):
+        cmd, _ = la.define_command(a.slowmark, mapping, anchors_csv, anchors, truth, i, 1, out)
+        if cmd is not None:
+            run(cmd + ["--force"] if a.force_define else cmd)
+
+
+def define_mode(a, mapping, anchors_csv, out, mode):
+    if os.path.exists(out):
+        os.remove(out)
+    for i in tag_ids(anchors_csv):
+        cmd = [a.slowmark, "-q", "landmarks", "define", "--recording", mapping, "--anchors", anchors_csv, "--anchor",
+               str(i), "--out", out, "--append"] + (["--auto"] if mode == "auto" else ["--offset", mode])
+        if a.force_define:
+            cmd.append("--force")
+        run(cmd)
+
+
+def learn_and_map(a, mapping, anchors_csv, work, mode, keep_weak):
+    os.makedirs(work, exist_ok=True)
+    lm = os.path.join(work, "landmarks.json")
+    if not (a.reuse and os.path.exists(lm)):
+        define_drawn(a, mapping, anchors_csv, lm) if mode == "drawn" else define_mode(a, mapping, anchors_csv, lm, mode)
+    th = ["--threads", str(a.threads)]
+    labels = os.path.join(work, "labels.csv")
+    r = {"stages": {}}
+    r["stages"]["label"] = run([a.slowmark, "-q", "landmarks", "label", "--recording", mapping, "--anchors",
+                                anchors_csv, "--landmarks", lm, "--out", labels], labels, a.reuse)
+    det = os.path.join(work, "detector")
+    r["stages"]["train"] = run([a.slowmark, "-q", "landmarks", "train", "--recording", mapping, "--labels", labels,
+                                "--landmarks", lm, "--anchors", anchors_csv, "--out", det, "--force"] + th,
+                               os.path.join(det, "model.json"), a.reuse)
+    model = os.path.join(work, "model")
+    cmd = [a.slowmark, "-q", "map", "--recording", mapping, "--landmarks", lm, "--detector", det, "--out", model,
+           "--force", "--drop-undetected"] + (["--keep-weak"] if keep_weak else [])
+    r["stages"]["map"] = run(cmd, os.path.join(model, "model.json"), a.reuse, check=False)
+    if not os.path.exists(os.path.join(model, "model.json")):
+        r["map_failed"] = (r["stages"]["map"] or {}).get("stderr", "").strip().splitlines()[-1:]
+        return r, None
+    manifest = json.load(open(os.path.join(model, "model.json")))
+    r["estimators"] = [{k: e.get(k) for k in ("name", "landmark_id", "validation_median_m", "verdict", "reason")}
+                       for e in manifest["estimators"]]
+    r["dropped"] = manifest["options"].get("dropped_landmarks", [])
+    r["coverage"] = manifest.get("coverage", {})
+    return r, model
+
+
+def run_scene(a, scene):
+    w = os.path.join(a.work, scene)
+    os.makedirs(w, exist_ok=True)
+    seed = a.seed + SCENE_OFFSET[scene]
+    mapping = os.path.join(w, "map_random_sunny")
+    simulate(a, scene, mapping, ["--trajectory", "random", "--frames", str(a.map_frames), "--anchors", "on",
+                                 "--condition", "sunny", "--seed", str(seed)])
+    tests = {}
+    for k, (traj, light) in enumerate(TESTS):
+        name = "%s_%s" % (traj, light)
+        tests[name] = os.path.join(w, "test_" + name)
+        simulate(a, scene, tests[name], ["--trajectory", traj, "--frames", str(a.test_frames), "--anchors", "off",
+                                         "--condition", light, "--seed", str(seed + 1 + k)]
+                 + (["--dynamic"] if light != "sunny" else []))
+    anchors = os.path.join(w, "anchors.csv")
+    run([a.slowmark, "-q", "anchors", "--recording", mapping, "--out", anchors, "--threads", str(a.threads)], anchors,
+        a.reuse)
+    cov = os.path.join(w, "coverage")
+    run([a.slowmark, "-q", "map", "--coverage-only", "--recording", mapping, "--out", cov, "--force"],
+        os.path.join(cov, "coverage.json"), a.reuse)
+    result = {"seed": seed, "coverage": json.load(open(os.path.join(cov, "coverage.json"))), "defines": {},
+              "offsets": {}}
+    modes = [m for m in a.defines.split(",") if m] + (["above", "below", "left", "right"] if a.offsets else [])
+    for mode in modes:
+        mw = os.path.join(w, mode)
+        r, model = learn_and_map(a, mapping, anchors, mw, mode, keep_weak=mode not in ("drawn", "auto"))
+        r["tests"] = {}
+        for name, test in tests.items():
+            if model is None:
+                continue
+            est = os.path.join(mw, name + ".csv")
+            r["tests"][name] = {"localize": run([a.slowmark, "-q", "localize", "--recording", test, "--model", model,
+                                                 "--out", est], est, a.reuse)}
+            metrics = os.path.join(mw, name + "_metrics.json")
+            run([a.slowmark, "-q", "evaluate", "--recording", test, "--estimates", est, "--out", metrics],
+                metrics, a.reuse)
+            r["tests"][name]["metrics"] = json.load(open(metrics))
+            r["tests"][name]["figures"] = cell_figures(mapping, test, est)
+        (result["defines"] if mode in ("drawn", "auto") else result["offsets"])[mode] = r
+    return result
+
+
+def fmt(v, unit=" m", pct=False):
+    if v is None:
+        return "-"
+    return "%.0f %%" % (100 * v) if pct else "%.2f%s" % (v, unit)
+
+
+def tables(results):
+    L = ["| scene | define | test | near frames | coverage share | fused median near the path | flagged of > 1.5 m | "
+         "flagged of <= 0.5 m | unflagged median | centre guess | unflagged / centre |",
+         "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for scene, r in results.items():
+        share = r["coverage"].get("share")
+        for mode, d in r["defines"].items():
+            for name, t in d["tests"].items():
+                f = t["figures"]
+                ratio = f["centre_median_m"] / f["unflagged_median_m"] if f["unflagged_median_m"] else None
+                L.append("| %s | %s | %s | %d of %d | %s | %s (%d rows) | %s of %d | %s of %d | %s (%d rows) | %s | %s |" % (
+                    scene, mode, name, f["near_frames"], f["frames"], fmt(share, pct=True), fmt(f["near_fused_median_m"]),
+                    f["near_fused_rows"], fmt(f["bad_flagged"], pct=True), f["bad_rows"],
+                    fmt(f["good_flagged"], pct=True), f["good_rows"], fmt(f["unflagged_median_m"]),
+                    f["unflagged_rows"], fmt(f["centre_median_m"]), "%.1f x" % ratio if ratio else "-"))
+    L.append("")
+    L.append("| scene | define | landmark | validation median | verdict | reason |")
+    L.append("|---|---|---|---|---|---|")
+    for scene, r in results.items():
+        for mode, d in list(r["defines"].items()) + list(r["offsets"].items()):
+            for e in d.get("estimators", []):
+                L.append("| %s | %s | %s | %s | %s | %s |" % (scene, mode, e["name"], fmt(e["validation_median_m"]),
+                                                             e.get("verdict") or "-", e.get("reason") or ""))
+            for x in d.get("dropped", []):
+                L.append("| %s | %s | landmark/%d | %s | dropped | %s |" % (
+                    scene, mode, x["landmark"], fmt(x.get("validation_median_m")), x.get("reason", "")))
+            if d.get("map_failed"):
+                L.append("| %s | %s | - | - | map failed | %s |" % (scene, mode, " ".join(d["map_failed"])))
+    L.append("")
+    return L
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--slowmark", default="build/bin/slowmark")
+    p.add_argument("--work", default="/tmp/slowmark_landmarks_quality")
+    p.add_argument("--scenes", default="small,sim18,big")
+    p.add_argument("--defines", default="drawn,auto")
+    p.add_argument("--offsets", action="store_true", help="also --offset above|below|left|right (target 4)")
+    p.add_argument("--map-frames", type=int, default=1200)
+    p.add_argument("--test-frames", type=int, default=300)
+    p.add_argument("--seed", type=int, default=900)
+    p.add_argument("--samples", type=int, default=1)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--force-define", action="store_true", help="pass --force to define (keep unusable regions)")
+    p.add_argument("--out", default="docs/results")
+    p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
+    a = p.parse_args()
+    commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
+    results = {scene: run_scene(a, scene) for scene in a.scenes.split(",")}
+    doc = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
+           "machine": {"cpu": la.cpu_model(), "nproc": os.cpu_count()}, "commit": commit,
+           "options": vars(a), "results": results, "commands": LOG}
+    os.makedirs(a.out, exist_ok=True)
+    base = os.path.join(a.out, "landmarks_quality")
+    with open(base + ".json.tmp", "w") as f:
+        json.dump(doc, f, indent=1, default=str)
+    os.replace(base + ".json.tmp", base + ".json")
+    L = ["# Accuracy beyond the tuned settings\n",
+         "Measured %s (UTC) at %s on %s (%d cores): `python3 bench/landmarks_quality.py %s`.\n" % (
+             doc["date"], commit, doc["machine"]["cpu"], doc["machine"]["nproc"], " ".join(sys.argv[1:]))]
+    L += tables(results)
+    with open(base + ".md.tmp", "w") as f:
+        f.write("\n".join(L) + "\n")
+    os.replace(base + ".md.tmp", base + ".md")
+    print("wrote", base + ".md")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
