@@ -22,7 +22,7 @@ if(SLOWMARK_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video tracking)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d video tracking highgui)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(apriltag REQUIRED)
 find_package(CLI11 REQUIRED)

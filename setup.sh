@@ -16,6 +16,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev       # CLI parsing, JSON formats
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-mdp     # MDP: reference semantics for the SFA tests
+  xvfb xauth xdotool                    # the test of `landmarks define --pick` drags a box in a window
 )
 
 missing=()

@@ -181,12 +181,14 @@ void WriteCoveragePng(const std::filesystem::path& file, const Lawn& lawn, const
   std::snprintf(head, sizeof head, "%s: %.0f %% of the lawn within %.1f m", title.c_str(), 100 * report.share, o.radius_m);
   Text(img, head, {margin, 30}, 0.6);
   const int ly = h - 12;
-  cv::rectangle(img, {margin, ly - 12}, {margin + 14, ly + 2}, kCovered, cv::FILLED);
-  Text(img, "covered", {margin + 20, ly}, 0.45);
-  cv::rectangle(img, {margin + 100, ly - 12}, {margin + 114, ly + 2}, kUncovered, cv::FILLED);
-  Text(img, "not covered (numbered: the largest areas)", {margin + 120, ly}, 0.45);
-  cv::rectangle(img, {margin + 420, ly - 12}, {margin + 434, ly + 2}, kObstacle, cv::FILLED);
-  Text(img, "obstacle", {margin + 440, ly}, 0.45);
+  int lx = margin;
+  for (const auto& [colour, label] : std::vector<std::pair<cv::Scalar, std::string>>{
+           {kCovered, "covered"}, {kUncovered, "not covered (numbered: the largest areas)"}, {kObstacle, "obstacle"}}) {
+    cv::rectangle(img, {lx, ly - 12}, {lx + 14, ly + 2}, colour, cv::FILLED);
+    Text(img, label, {lx + 20, ly}, 0.45);
+    int baseline = 0;
+    lx += 20 + cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline).width + 24;
+  }
   WriteImageAtomic(file, img);
 }
 

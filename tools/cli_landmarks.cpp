@@ -21,6 +21,7 @@
 #include "landmarks/odometry_fill.h"
 #include "landmarks/views.h"
 #include "tools/cli_common.h"
+#include "tools/landmark_pick.h"
 
 namespace slowmark::cli {
 namespace {
@@ -49,12 +50,14 @@ struct DefineArgs {
   std::vector<long> frames;
   double size = 1.0;
   std::uint64_t seed = 1;
-  bool auto_mode = false, append = false, box_units = false, force = false;
+  bool auto_mode = false, append = false, box_units = false, force = false, pick = false;
 };
 
 void RunDefine(const DefineArgs& a) {
-  const int modes = int(!a.boxes.empty()) + int(!a.offset.empty()) + int(a.random > 0) + int(a.auto_mode);
-  if (modes != 1) throw UsageError("landmarks define: give exactly one of --box (with --frame), --offset, --random, --auto");
+  const int modes =
+      int(!a.boxes.empty()) + int(!a.offset.empty()) + int(a.random > 0) + int(a.auto_mode) + int(a.pick);
+  if (modes != 1)
+    throw UsageError("landmarks define: give exactly one of --box (with --frame), --pick, --offset, --random, --auto");
   if (a.boxes.size() != a.frames.size())
     throw UsageError("landmarks define: " + std::to_string(a.boxes.size()) + " --box but " +
                      std::to_string(a.frames.size()) + " --frame: give one --frame F per --box, in the same order");
@@ -63,13 +66,30 @@ void RunDefine(const DefineArgs& a) {
   DefineContext c{&recording, &anchors, a.anchor, a.id, a.name, !a.box_units};
   std::vector<LandmarkSpec> added;
   std::string note;
-  if (!a.boxes.empty()) {
+  std::vector<long> frames = a.frames;
+  std::vector<Box> boxes;
+  for (const std::string& b : a.boxes) boxes.push_back(ParseBox(b));
+  if (a.pick) {  // the box dragged in the frame where the tag is seen largest: as --frame F --box B
+    const long frame = LargestAnchorFrame(anchors, a.anchor);
+    Box anchor_box;
+    for (const AnchorRow& r : anchors)
+      if (r.id == a.anchor && r.frame == frame) anchor_box = r.box;
+    const std::string fallback = "slowmark landmarks define --recording " + a.recording + " --anchors " + a.anchors +
+                                 " --anchor " + std::to_string(a.anchor) + " --frame " + std::to_string(frame) +
+                                 " --box X,Y,W,H --out " + a.out + (a.append ? " --append" : "");
+    boxes.push_back(PickBox(recording, frame, anchor_box, fallback));
+    frames.push_back(frame);
+    std::cout << "picked frame " << frame << " box " << FormatFixed(boxes.back().x, 1) << ","
+              << FormatFixed(boxes.back().y, 1) << "," << FormatFixed(boxes.back().w, 1) << ","
+              << FormatFixed(boxes.back().h, 1) << "\n";
+  }
+  if (!boxes.empty()) {
     std::vector<DrawnBox> drawn;
-    for (size_t i = 0; i < a.boxes.size(); ++i) {
-      drawn.push_back({a.frames[i], ParseBox(a.boxes[i])});
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      drawn.push_back({frames[i], boxes[i]});
       const Box& b = drawn.back().box;
       if (b.y < 1 || b.y + b.h > recording.info.camera.height - 1)
-        std::cerr << "warning: the box in frame " << a.frames[i] << " touches the image's top or bottom edge: if the "
+        std::cerr << "warning: the box in frame " << frames[i] << " touches the image's top or bottom edge: if the "
                   << "image cuts the landmark there, its offset and size come out wrong; draw it where it is in full view\n";
     }
     added.push_back(DefineFromBoxes(c, drawn));
@@ -318,6 +338,9 @@ void AddLandmarksCommand(CLI::App& app) {
   define->add_option("--random", d->random, "N random regions around the anchor")->check(CLI::PositiveNumber);
   define->add_option("--seed", d->seed, "Random seed for --random")->capture_default_str();
   define->add_flag("--auto", d->auto_mode, "(b) the most distinctive region around the anchor");
+  define->add_flag("--pick", d->pick,
+                   "(a) drag the landmark's box in a window showing the frame where the tag is seen largest "
+                   "(needs a display; writes what --frame F --box x,y,w,h writes)");
   define->add_option("--id", d->id, "Landmark id (default: the next free one)");
   define->add_option("--name", d->name, "Landmark name");
   define->add_flag("--append", d->append, "Add to an existing landmarks.json");

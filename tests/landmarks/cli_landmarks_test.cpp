@@ -1,6 +1,10 @@
 // `slowmark landmarks define|label|train|detect|views` end to end on a synthetic recording,
 // and the bad inputs of issue 4 (one clear line, non-zero exit).
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
 
 #include "landmarks/detections.h"
 #include "landmarks/labels.h"
@@ -89,6 +93,72 @@ TEST_F(CliLandmarksTest, DefineLabelTrainDetectViews) {
   const ViewStream s = ReadViewStream(root_ / "views", 0);
   EXPECT_EQ(s.views.size(), size_t(std::count_if(detections.begin(), detections.end(),
                                                   [](const DetectionRow& d) { return d.landmark == 0; })));
+}
+
+// Issue 22: `define --pick` under Xvfb, the box dragged with xdotool (setup.sh installs both).
+TEST_F(CliLandmarksTest, PickWritesTheDraggedBox) {
+  ASSERT_EQ(std::system("command -v Xvfb >/dev/null && command -v xdotool >/dev/null"), 0)
+      << "Xvfb and xdotool are needed (./setup.sh installs them)";
+  const std::string display = ":" + std::to_string(70 + getpid() % 200);
+  const std::string env = "DISPLAY=" + display + " XDG_RUNTIME_DIR=" + root_.string() + " ";
+  ASSERT_EQ(std::system(("Xvfb " + display + " -screen 0 1280x720x24 -nolisten tcp >/dev/null 2>&1 & echo $! > '" +
+                         (root_ / "xvfb.pid").string() + "'").c_str()), 0);
+  struct StopXvfb {
+    std::filesystem::path pid;
+    ~StopXvfb() { std::system(("kill $(cat '" + pid.string() + "') 2>/dev/null").c_str()); }
+  } stop{root_ / "xvfb.pid"};
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  // slowmark in the background; the window shows the frame where the tag is largest.
+  ASSERT_EQ(std::system(("(" + env + "'" + testing::SlowmarkBinary().string() + "' landmarks define" + Common() +
+                         " --anchor 4 --pick --name picked --out " + P("picked.json") + " >" + P("pick.out") +
+                         " 2>&1; echo $? > " + P("pick.code") + ") &").c_str()), 0);
+  std::string window;
+  for (int i = 0; i < 100 && window.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::system((env + "xdotool search --name 'slowmark: drag' 2>/dev/null | head -1 > " + P("win")).c_str());
+    window = testing::ReadText(root_ / "win");
+    while (!window.empty() && window.back() == '\n') window.pop_back();
+  }
+  ASSERT_FALSE(window.empty()) << testing::ReadText(root_ / "pick.out");
+  const int x0 = 60, y0 = 30, x1 = 131, y1 = 77;  // the drag: a box at (60, 30) of 71 x 47 px
+  const std::string drag = env + "xdotool mousemove --window " + window + " " + std::to_string(x0) + " " +
+                           std::to_string(y0) + " mousedown 1 mousemove --window " + window + " 100 50 mousemove --window " +
+                           window + " " + std::to_string(x1) + " " + std::to_string(y1) + " mouseup 1 && sleep 0.3 && " +
+                           env + "xdotool key --window " + window + " Return";
+  ASSERT_EQ(std::system(drag.c_str()), 0);
+  for (int i = 0; i < 100 && !std::filesystem::exists(root_ / "pick.code"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_EQ(testing::ReadText(root_ / "pick.code"), "0\n") << testing::ReadText(root_ / "pick.out");
+  const std::vector<LandmarkSpec> specs = ReadLandmarks(root_ / "picked.json");
+  ASSERT_EQ(specs.size(), 1u);
+  const auto box = specs[0].defined.at("box").get<std::vector<double>>();
+  ASSERT_EQ(box.size(), 4u);
+  EXPECT_NEAR(box[0], x0, 1.0);
+  EXPECT_NEAR(box[1], y0, 1.0);
+  EXPECT_NEAR(box[2], x1 - x0, 1.0);
+  EXPECT_NEAR(box[3], y1 - y0, 1.0);
+  // The frame is the one where the tag's detector box is largest.
+  long largest = 0;
+  double area = 0;
+  for (const AnchorRow& a : testing::SyntheticAnchors(scene_))
+    if (a.box.w * a.box.h > area) {
+      area = a.box.w * a.box.h;
+      largest = a.frame;
+    }
+  EXPECT_EQ(specs[0].defined.at("frame").get<long>(), largest);
+}
+
+TEST_F(CliLandmarksTest, PickWithoutADisplayPrintsTheCommandToUse) {
+  // Whatever the environment has: no DISPLAY for this run.
+  const std::string cmd = "env -u DISPLAY '" + testing::SlowmarkBinary().string() + "' landmarks define" + Common() +
+                          " --anchor 4 --pick --out " + P("picked.json") + " 2>" + P("err.txt");
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  const std::string err = testing::ReadText(root_ / "err.txt");
+  EXPECT_NE(err.find("needs a display"), std::string::npos) << err;
+  EXPECT_NE(err.find("--frame"), std::string::npos) << err;
+  EXPECT_NE(err.find("--box X,Y,W,H"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(root_ / "picked.json"));
 }
 
 TEST_F(CliLandmarksTest, BadInputGetsOneClearLine) {
