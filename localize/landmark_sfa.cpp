@@ -145,11 +145,11 @@ RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, int t
 }
 
 RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, std::vector<Support>* support,
-                                        int threads) const {
+                                        const SupportThresholds& thresholds, int threads) const {
   const RowMatrix features = Features(views, threads);
   RowMatrix xy = regressor_.Predict(features);
   bounds_.Clamp(&xy);
-  *support = support_.Evaluate(features, ViewThumbnails(views));
+  *support = support_.Evaluate(features, ViewThumbnails(views), thresholds);
   return xy;
 }
 

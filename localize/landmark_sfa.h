@@ -74,7 +74,8 @@ class LandmarkSfaEstimator {
   RowMatrix Predict(const std::vector<cv::Mat>& views, int threads = 0) const;
   // Predict, with each view's support (localize/support.h) in *support (full support when
   // the model has no support model: models written before it).
-  RowMatrix Predict(const std::vector<cv::Mat>& views, std::vector<Support>* support, int threads = 0) const;
+  RowMatrix Predict(const std::vector<cv::Mat>& views, std::vector<Support>* support,
+                    const SupportThresholds& thresholds = {}, int threads = 0) const;
   // The network's slow features of each view (after NormalizeView when the estimator
   // normalizes): the regressor's input, one row per view.
   RowMatrix Features(const std::vector<cv::Mat>& views, int threads = 0) const;

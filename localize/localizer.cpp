@@ -21,6 +21,8 @@ namespace slowmark {
 void LocalizeOptions::Check() const {
   CheckOption(batch >= 1, "LocalizeOptions", "batch", "must be >= 1", batch);
   CheckOption(gate_radius > 0, "LocalizeOptions", "gate_radius", "must be > 0 m", gate_radius);
+  support.Check();
+  fusion.Check();
 }
 
 namespace {
@@ -54,7 +56,7 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
     prior = binary::BinaryPrior::Load(model / m.prior_folder);
     tracker.emplace(*prior);
   }
-  FusionOptions fusion;
+  FusionOptions fusion = o.fusion;
   if (o.prior) {
     fusion.gate_radius = o.gate_radius;
     fusion.fill_from_prior = true;
@@ -85,7 +87,7 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
     for (size_t e = 0; e < estimators.size(); ++e) {
       if (views[e].empty()) continue;
       std::vector<Support> support;
-      const RowMatrix xy = estimators[e].Predict(views[e], &support);
+      const RowMatrix xy = estimators[e].Predict(views[e], &support, o.support);
       for (size_t i = 0; i < owner[e].size(); ++i) {
         LandmarkEstimate le{estimators[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, m.estimators[e].weight,
                             !support[i].low_confidence};

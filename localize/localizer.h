@@ -10,6 +10,8 @@
 
 #include "core/recording.h"
 #include "localize/estimates.h"
+#include "localize/fusion.h"
+#include "localize/support.h"
 
 namespace slowmark {
 
@@ -21,6 +23,8 @@ struct LocalizeOptions {
   bool prior = false;
   double gate_radius = 3.0;  // m
   bool prior_votes = true;
+  SupportThresholds support;  // when a landmark estimate is low-confidence (localize/support.h)
+  FusionOptions fusion;       // the robust combination (gate and prior fields are set from the above)
   void Check() const;
 };
 

@@ -16,9 +16,13 @@ void SupportOptions::Check() const {
   CheckOption(k >= 1 && k <= 1000, "SupportOptions", "k", "must be 1..1000", k);
   CheckOption(reference_quantile > 0 && reference_quantile <= 1, "SupportOptions", "reference_quantile",
               "must be in (0, 1]", reference_quantile);
-  CheckOption(max_distance_ratio > 0, "SupportOptions", "max_distance_ratio", "must be > 0", max_distance_ratio);
-  CheckOption(max_appearance_ratio > 0, "SupportOptions", "max_appearance_ratio", "must be > 0", max_appearance_ratio);
-  CheckOption(max_spread_m > 0, "SupportOptions", "max_spread_m", "must be > 0 m", max_spread_m);
+}
+
+void SupportThresholds::Check() const {
+  CheckOption(max_distance_ratio > 0, "SupportThresholds", "max_distance_ratio", "must be > 0", max_distance_ratio);
+  CheckOption(max_appearance_ratio > 0, "SupportThresholds", "max_appearance_ratio", "must be > 0",
+              max_appearance_ratio);
+  CheckOption(max_spread_m > 0, "SupportThresholds", "max_spread_m", "must be > 0 m", max_spread_m);
 }
 
 sfa::RowMatrix ViewThumbnails(const std::vector<cv::Mat>& views) {
@@ -119,7 +123,9 @@ SupportModel SupportModel::Fit(const sfa::RowMatrix& features, const sfa::RowMat
 }
 
 std::vector<Support> SupportModel::Evaluate(const Eigen::Ref<const sfa::RowMatrix>& features,
-                                            const Eigen::Ref<const sfa::RowMatrix>& thumbnails) const {
+                                            const Eigen::Ref<const sfa::RowMatrix>& thumbnails,
+                                            const SupportThresholds& t) const {
+  t.Check();
   std::vector<Support> out(size_t(features.rows()));
   if (empty() || features.rows() == 0) return out;
   if (features.cols() < features_.cols() || thumbnails.rows() != features.rows() || thumbnails.cols() != thumbnails_.cols())
@@ -136,8 +142,8 @@ std::vector<Support> SupportModel::Evaluate(const Eigen::Ref<const sfa::RowMatri
     const bool flat = thumbnails.row(long(i)).squaredNorm() == 0;
     s.appearance_ratio = flat ? 1e3 : appearance(long(i)) / appearance_reference_;
     s.spread_m = spread(long(i));
-    s.low_confidence = s.distance_ratio > options_.max_distance_ratio ||
-                       s.appearance_ratio > options_.max_appearance_ratio || s.spread_m > options_.max_spread_m;
+    s.low_confidence =
+        s.distance_ratio > t.max_distance_ratio || s.appearance_ratio > t.max_appearance_ratio || s.spread_m > t.max_spread_m;
   }
   return out;
 }
@@ -149,9 +155,7 @@ nlohmann::json SupportModel::Write(sfa::ModelWriter& w, const std::string& prefi
   return {{"num_features", features_.cols()}, {"samples", features_.rows()}, {"k", options_.k},
           {"thumbnail_size", thumbnails_.cols()},
           {"reference_quantile", options_.reference_quantile}, {"reference_distance", reference_distance_},
-          {"appearance_reference_distance", appearance_reference_},
-          {"max_distance_ratio", options_.max_distance_ratio},
-          {"max_appearance_ratio", options_.max_appearance_ratio}, {"max_spread_m", options_.max_spread_m}};
+          {"appearance_reference_distance", appearance_reference_}};
 }
 
 SupportModel SupportModel::Read(const sfa::ModelReader& r, const nlohmann::json& meta, const std::string& prefix) {
@@ -160,9 +164,6 @@ SupportModel SupportModel::Read(const sfa::ModelReader& r, const nlohmann::json&
   m.options_.num_features = r.Meta<int>(meta, "num_features");
   m.options_.k = r.Meta<int>(meta, "k");
   m.options_.reference_quantile = r.Meta<double>(meta, "reference_quantile");
-  m.options_.max_distance_ratio = r.Meta<double>(meta, "max_distance_ratio");
-  m.options_.max_spread_m = r.Meta<double>(meta, "max_spread_m");
-  m.options_.max_appearance_ratio = r.Meta<double>(meta, "max_appearance_ratio");
   m.reference_distance_ = r.Meta<double>(meta, "reference_distance");
   m.appearance_reference_ = r.Meta<double>(meta, "appearance_reference_distance");
   const long thumb = r.Meta<long>(meta, "thumbnail_size");

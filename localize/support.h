@@ -21,7 +21,7 @@
 //                   thumbnail cannot. A view without contrast (flatter than one grey level)
 //                   has no appearance to compare and gets no support (ratio 1000).
 // An estimate is low-confidence when distance_ratio > max_distance_ratio, appearance_ratio >
-// max_appearance_ratio or spread_m > max_spread_m. The support figure written to
+// max_appearance_ratio or spread_m > max_spread_m (SupportThresholds). The support figure written to
 // estimates.csv is 1 / the larger of the two ratios (1 = as like the mapping views as the
 // reference held-out view; near 0 = unlike them).
 #pragma once
@@ -37,13 +37,20 @@
 
 namespace slowmark {
 
+// How the support model is fitted (`slowmark map`).
 struct SupportOptions {
   int num_features = 16;            // slowest features compared (<= the network's outputs)
   int k = 5;                        // neighbours
   double reference_quantile = 0.9;  // of the held-out views' distance, in (0, 1]
-  double max_distance_ratio = 2.0;  // above: low-confidence
-  double max_appearance_ratio = 2.0;  // above: low-confidence
-  double max_spread_m = 1.5;        // m; above: low-confidence
+  void Check() const;
+};
+
+// When an estimate is low-confidence (`slowmark localize`; not stored in the model).
+struct SupportThresholds {
+  // Chosen on a development seed of the small garden (not the bench's): docs/localize.md.
+  double max_distance_ratio = 0.65;   // above: low-confidence
+  double max_appearance_ratio = 0.75; // above: low-confidence
+  double max_spread_m = 1.0;          // m; above: low-confidence
   void Check() const;
 };
 
@@ -75,7 +82,8 @@ class SupportModel {
   // columns are used) and of `thumbnails` (ViewThumbnails of the same views). An empty model
   // gives full support.
   std::vector<Support> Evaluate(const Eigen::Ref<const sfa::RowMatrix>& features,
-                                const Eigen::Ref<const sfa::RowMatrix>& thumbnails) const;
+                                const Eigen::Ref<const sfa::RowMatrix>& thumbnails,
+                                const SupportThresholds& thresholds = {}) const;
 
   nlohmann::json Write(sfa::ModelWriter& writer, const std::string& prefix) const;
   static SupportModel Read(const sfa::ModelReader& reader, const nlohmann::json& meta, const std::string& prefix);

@@ -96,6 +96,17 @@ void AddLocalizeCommand(CLI::App& app) {
       ->capture_default_str();
   l->add_flag("!--prior-no-vote", loc_options->prior_votes,
               "With --prior: only gate and fill; by default the prior also joins the fused average (weight 1 / its spread)");
+  l->add_option("--max-support-ratio", loc_options->support.max_distance_ratio,
+                "A landmark estimate is low-confidence when its view lies farther from the mapping views, in slow-feature "
+                "space, than this many times a typical held-out view")->capture_default_str();
+  l->add_option("--max-appearance-ratio", loc_options->support.max_appearance_ratio,
+                "The same for the view's 12x12 thumbnail")->capture_default_str();
+  l->add_option("--max-neighbour-spread", loc_options->support.max_spread_m,
+                "... or when its nearest mapping views come from places spread more than this, m")->capture_default_str();
+  l->add_option("--agree", loc_options->fusion.agree_m,
+                "Fusion: a landmark within this distance of the consensus agrees with it, m")->capture_default_str();
+  l->add_option("--min-agreement", loc_options->fusion.min_agreement,
+                "Fusion: below this share of agreeing weight the fused estimate is low-confidence")->capture_default_str();
   l->callback([loc, loc_prior, loc_options]() {
     const Recording rec = ReadRecording((*loc)[0]);
     loc_options->prior = *loc_prior == "binary";

@@ -46,8 +46,11 @@ TEST(SupportModel, FarFeaturesAreLowConfidenceNearOnesAreNot) {
   const std::vector<Support> s = m.Evaluate(far, far);
   EXPECT_TRUE(s[0].low_confidence);
   EXPECT_TRUE(s[1].low_confidence);
-  EXPECT_GT(s[0].distance_ratio, o.max_distance_ratio);
-  EXPECT_LT(s[0].Figure(), 1.0 / o.max_distance_ratio);
+  EXPECT_GT(s[0].distance_ratio, SupportThresholds().max_distance_ratio);
+  EXPECT_LT(s[0].Figure(), 1.0 / SupportThresholds().max_distance_ratio);
+  SupportThresholds loose;
+  loose.max_distance_ratio = loose.max_appearance_ratio = 1e6;
+  EXPECT_FALSE(m.Evaluate(far, far, loose)[0].low_confidence);
 }
 
 // Views that look alike but come from places far apart: the neighbours' positions spread.
@@ -59,7 +62,7 @@ TEST(SupportModel, AmbiguousFeaturesSpreadTheirNeighbours) {
   const SupportModel m = SupportModel::Fit(d.features, d.thumbnails, d.positions, d.mask, o);
   const std::vector<Support> s = m.Evaluate(d.features.topRows(20), d.thumbnails.topRows(20));
   for (const Support& x : s) {
-    EXPECT_GT(x.spread_m, o.max_spread_m);
+    EXPECT_GT(x.spread_m, SupportThresholds().max_spread_m);
     EXPECT_TRUE(x.low_confidence);
   }
 }
@@ -73,6 +76,9 @@ TEST(SupportModel, RejectsBadShapesAndOptions) {
   EXPECT_THROW(SupportModel::Fit(d.features, d.thumbnails, d.positions, std::vector<bool>(50, false), o), Error);
   o.k = 0;
   EXPECT_THROW(o.Check(), Error);
+  SupportThresholds t;
+  t.max_spread_m = 0;
+  EXPECT_THROW(t.Check(), Error);
 }
 
 TEST(ViewThumbnails, IgnoreBrightnessAndContrastAndZeroAFlatView) {
