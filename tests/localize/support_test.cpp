@@ -27,7 +27,8 @@ Data Line(int n, unsigned seed) {
     const double x = 10.0 * i / (n - 1);
     d.features.row(i) << x / 3 + noise(rng), std::sin(x) + noise(rng);
     d.positions.row(i) << x, 0;
-    d.mask.push_back(i % 10 == 3);
+    const int block = 10 * i / n;  // held out: blocks 2 and 7 of 10, as ValidationMask cuts them
+    d.mask.push_back(block == 2 || block == 7);
   }
   d.thumbnails = d.features;  // the appearance term on the same data
   return d;
