@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/image_crop.h"
 #include "core/options.h"
+#include "landmarks/landmark_check.h"
 #include "landmarks/landmark_region.h"
 
 namespace slowmark {
@@ -111,6 +112,7 @@ void AutoRegionOptions::Check() const {
   CheckOption(offset_step > 0, "AutoRegionOptions", "offset_step", "must be > 0", offset_step);
   CheckOption(sample_frames >= 1, "AutoRegionOptions", "sample_frames", "must be >= 1", sample_frames);
   CheckOption(min_contrast >= 0, "AutoRegionOptions", "min_contrast", "must be >= 0", min_contrast);
+  CheckOption(checked_candidates >= 1, "AutoRegionOptions", "checked_candidates", "must be >= 1", checked_candidates);
   CheckOption(min_in_image >= 0 && min_in_image <= 1, "AutoRegionOptions", "min_in_image", "must be in [0, 1]",
               min_in_image);
   CheckOption(min_box_px >= 0, "AutoRegionOptions", "min_box_px", "must be >= 0", min_box_px);
@@ -318,14 +320,35 @@ AutoChoice DefineAuto(const DefineContext& c, const AutoRegionOptions& options) 
     std::nth_element(per_frame.begin(), per_frame.begin() + long(per_frame.size() / 2), per_frame.end());
     scores[size_t(i)] = per_frame[per_frame.size() / 2];
   });
-  const size_t best = size_t(std::max_element(scores.begin(), scores.end()) - scores.begin());
+  // The most distinctive candidates are checked as `define` checks a region
+  // (landmark_check.h); the first whose verdict is ok wins, else the best weak one.
+  std::vector<size_t> order(candidates.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scores[a] > scores[b]; });
+  size_t best = order.front();
+  int checked = 0;
+  Verdict::Level best_level = Verdict::Level::kUnusable;
+  for (size_t k = 0; k < order.size() && k < size_t(options.checked_candidates); ++k) {
+    LandmarkSpec s = candidates[order[k]];
+    s.id = 0;
+    s.anchor = c.anchor;
+    const Verdict::Level level = CheckLandmarkRegion(rec, *c.anchors, s).verdict.level;
+    ++checked;
+    if (int(level) < int(best_level)) {
+      best_level = level;
+      best = order[k];
+    }
+    if (level == Verdict::Level::kOk) break;
+  }
   AutoChoice choice;
   choice.spec = Named(candidates[best], c, "auto", 0);
   choice.score = scores[best];
   choice.candidates = int(candidates.size());
-  choice.spec.defined = {{"criterion", "median over frames of 1 - best NCC elsewhere in the row band"},
+  choice.spec.defined = {{"criterion", "median over frames of 1 - best NCC elsewhere in the row band, "
+                                       "the first of the most distinctive whose region check is ok"},
                          {"score", choice.score},
                          {"candidates", choice.candidates},
+                         {"checked", checked},
                          {"sample_frames", int(samples.size())}};
   return choice;
 }

@@ -19,7 +19,9 @@
 // its true position. Distinctiveness in that frame = 1 − (best correlation elsewhere),
 // or 0 when the patch is flat (grey-level std < min_contrast). A candidate's score is the
 // median over frames; a region of brick wall or lawn that repeats along the image scores
-// low, a window or a door scores high. The best-scoring candidate is chosen.
+// low, a window or a door scores high. The most distinctive candidates are then checked in
+// turn as `define` checks any region (landmark_check.h: in the image often enough, not moving
+// against the tag's plane): the first whose verdict is ok is chosen, else the best weak one.
 #pragma once
 
 #include <cstdint>
@@ -86,6 +88,7 @@ struct AutoRegionOptions {
   double min_contrast = 8.0;   // grey levels: flatter patches score 0
   double min_in_image = 0.5;   // fraction of the anchor's frames where the region must lie in the image
   double min_box_px = 12.0;    // sample frames need an anchor at least this many pixels high
+  int checked_candidates = 8;  // the most distinctive candidates checked (landmark_check.h) in turn
   void Check() const;
 };
 struct AutoChoice {

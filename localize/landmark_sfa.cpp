@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
 
@@ -83,15 +84,21 @@ std::vector<cv::Mat> NormalizedViews(const std::vector<cv::Mat>& views) {
 }
 
 // Training sequences: the stream's sequences of `views` (the stream's views or their
-// normalized copies), cut where a held-out block starts or ends.
+// normalized copies), cut where a held-out block starts or ends. With `jitter`, each view is
+// followed by a copy under another light (LightJitter of the stream's view, normalized like
+// the rest when `normalize`).
 std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream, const std::vector<cv::Mat>& views,
-                                                        const std::vector<bool>& mask) {
+                                                        const std::vector<bool>& mask, bool jitter, bool normalize,
+                                                        std::uint64_t seed) {
   std::vector<std::vector<cv::Mat>> sequences;
   for (size_t i = 0; i < views.size(); ++i) {
     if (mask[i]) continue;
     const bool start = i == 0 || mask[i - 1] || stream.sequences[i] != stream.sequences[i - 1];
     if (start || sequences.empty()) sequences.emplace_back();
     sequences.back().push_back(views[i]);
+    if (!jitter) continue;
+    const cv::Mat j = LightJitter(stream.views[i], seed * 1000003 + i);
+    sequences.back().push_back(normalize ? NormalizeView(j) : j);
   }
   return sequences;
 }
@@ -122,6 +129,29 @@ double SelectionError(const EstimatorReport& r, bool light_robust) {
 }
 
 }  // namespace
+
+cv::Mat LightJitter(const cv::Mat& view, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat gains(3, 3, CV_32F);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) gains.at<float>(r, c) = float(rng.uniform(0.55, 1.45));
+  cv::Mat field;
+  cv::resize(gains, field, view.size(), 0, 0, cv::INTER_CUBIC);
+  const double gamma = std::exp(rng.uniform(std::log(0.67), std::log(1.5)));
+  cv::Mat f;
+  view.convertTo(f, CV_32F, 1.0 / 255);
+  std::vector<cv::Mat> channels;
+  cv::split(f, channels);
+  for (cv::Mat& c : channels) {
+    c = c.mul(field);
+    cv::max(c, 0, c);
+    cv::pow(c, gamma, c);
+  }
+  cv::merge(channels, f);
+  cv::Mat out;
+  f.convertTo(out, CV_8U, 255);
+  return out;
+}
 
 cv::Mat RelitView(const cv::Mat& view) {
   static const cv::Mat lut = [] {
@@ -229,7 +259,9 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
   const std::vector<cv::Mat> views = normalize ? NormalizedViews(stream.views) : stream.views;
   std::vector<sfa::HierarchicalNetwork> networks;
   try {
-    networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask)), net,
+    networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask, options.light_jitter,
+                                                                                 normalize, options.light_jitter_seed)),
+                                       net,
                                        TopAlternatives(net, options));
   } catch (const Error& e) {
     if (first_error->empty()) *first_error = e.what();

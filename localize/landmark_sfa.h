@@ -4,6 +4,7 @@
 // mapping recording) sets its fusion weight.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
@@ -39,6 +40,13 @@ struct LandmarkSfaOptions {
   // picked normalized views for all three landmarks and the fused median rose 0.75 -> 0.89 m
   // (docs/results/localize_table1.md); `slowmark map --light-robust`.
   bool light_robust = false;
+  // Teach the network that light is not place (issue 22, "Light"): every training sequence
+  // v1, v2, ... becomes v1, J(v1), v2, J(v2), ..., where J is a random change of light
+  // (LightJitter: a smooth gain field over the view, as shade moving, and a gamma change). SFA
+  // minimizes the change between neighbours in a sequence, so features that follow the light
+  // are the fastest and are dropped. Seeded (light_jitter_seed). `slowmark map --light-jitter`.
+  bool light_jitter = false;
+  std::uint64_t light_jitter_seed = 1;
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
   SupportOptions support;              // is a test view like the mapping views (localize/support.h)
   void Check() const;
@@ -113,6 +121,11 @@ cv::Mat NormalizeView(const cv::Mat& view);
 // the held-out median (the mapping run has one light: the held-out blocks alone cannot tell a
 // network that only works in it).
 cv::Mat RelitView(const cv::Mat& view);
+
+// A random change of light for LandmarkSfaOptions::light_jitter: the view times a smooth gain
+// field (3 x 3 gains in [0.55, 1.45], bicubic over the view), then a gamma in [0.67, 1.5];
+// 8-bit, saturated. Deterministic for a seed.
+cv::Mat LightJitter(const cv::Mat& view, std::uint64_t seed);
 
 // The "area_m" field of an estimator's model.json (shared by the estimator types).
 AreaBounds ReadArea(const sfa::ModelReader& reader);

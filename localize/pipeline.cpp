@@ -282,7 +282,8 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
                              {"view_size", vo.size}, {"colour", vo.colour}, {"dropped_landmarks", dropped},
                              {"top_degrees", options.landmark.top_degrees},
                              {"view_normalizations", options.landmark.view_normalizations},
-                             {"light_robust", options.landmark.light_robust}};
+                             {"light_robust", options.landmark.light_robust},
+                             {"light_jitter", options.landmark.light_jitter}};
   WriteManifest(dir.path(), report.manifest);
   dir.Commit();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
