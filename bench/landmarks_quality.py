@@ -50,7 +50,9 @@ import landmarks_accuracy as la  # noqa: E402  (read_truth, read_rows, define_co
 
 LOG = []
 SCENE_OFFSET = {"small": 0, "sim18": 10, "big": 20}
-TESTS = [("infield", "sunny"), ("infield", "overcast"), ("stripes", "sunny"), ("stripes", "overcast")]
+# The issue's four test runs, and a sunny grid (an evenly spread subset of the 0.5 m grid): the
+# one test whose frames spread over the lawn as its area does, for the coverage target.
+TESTS = [("infield", "sunny"), ("infield", "overcast"), ("stripes", "sunny"), ("stripes", "overcast"), ("grid", "sunny")]
 
 
 def run(cmd, output=None, reuse=False, check=True):
@@ -165,7 +167,7 @@ def define_mode(a, mapping, anchors_csv, out, mode):
     for i in tag_ids(anchors_csv):
         cmd = [a.slowmark, "-q", "landmarks", "define", "--recording", mapping, "--anchors", anchors_csv, "--anchor",
                str(i), "--out", out, "--append"] + (["--auto"] if mode == "auto" else ["--offset", mode])
-        if a.force_define:
+        if a.force_define or mode not in ("auto",):  # offsets: keep unusable ones, to measure their outcome
             cmd.append("--force")
         run(cmd)
 
@@ -191,12 +193,32 @@ def learn_and_map(a, mapping, anchors_csv, work, mode, keep_weak):
     if not os.path.exists(os.path.join(model, "model.json")):
         r["map_failed"] = (r["stages"]["map"] or {}).get("stderr", "").strip().splitlines()[-1:]
         return r, None
+    r["verdicts"] = step_verdicts(lm, labels, det, model)
     manifest = json.load(open(os.path.join(model, "model.json")))
     r["estimators"] = [{k: e.get(k) for k in ("name", "landmark_id", "validation_median_m", "verdict", "reason")}
                        for e in manifest["estimators"]]
     r["dropped"] = manifest["options"].get("dropped_landmarks", [])
     r["coverage"] = manifest.get("coverage", {})
     return r, model
+
+
+def step_verdicts(landmarks_json, labels_csv, detector, model):
+    """{landmark id: {step: verdict}} from what define, label, train and map stored."""
+    out = {}
+    for spec in json.load(open(landmarks_json))["landmarks"]:
+        out.setdefault(spec["id"], {})["define"] = spec.get("defined", {}).get("check", {}).get("verdict")
+    check = os.path.splitext(labels_csv)[0] + ".check.json"
+    if os.path.exists(check):
+        for c in json.load(open(check))["landmarks"]:
+            out.setdefault(c["landmark"], {})["label"] = c["verdict"]
+    for m in json.load(open(os.path.join(detector, "model.json")))["landmarks"]:
+        out.setdefault(m["id"], {})["train"] = m.get("check", {}).get("verdict")
+    manifest = json.load(open(os.path.join(model, "model.json")))
+    for e in manifest["estimators"]:
+        out.setdefault(e["landmark_id"], {})["map"] = e.get("verdict")
+    for d in manifest["options"].get("dropped_landmarks", []):
+        out.setdefault(d["landmark"], {})["map"] = "dropped"
+    return out
 
 
 def run_scene(a, scene):
@@ -247,22 +269,56 @@ def fmt(v, unit=" m", pct=False):
     return "%.0f %%" % (100 * v) if pct else "%.2f%s" % (v, unit)
 
 
+def mark(ok):
+    return "" if ok is None else (" ✓" if ok else " ✗")
+
+
 def tables(results):
-    L = ["| scene | define | test | near frames | coverage share | fused median near the path | flagged of > 1.5 m | "
-         "flagged of <= 0.5 m | unflagged median | centre guess | unflagged / centre |",
+    L = ["Targets per cell (✓ met, ✗ not): fused median over the test frames within 0.5 m of the mapping path "
+         "<= 0.4 m sunny, <= 0.6 m overcast; of the fused rows off by more than 1.5 m at least 90 % flagged "
+         "low-confidence; of those within 0.5 m at most 20 % flagged; the unflagged fused median at least 3x better "
+         "than always answering the lawn's centre; the coverage share within 10 points of the share of test frames "
+         "within 0.5 m of the mapping path.\n",
+         "| scene | define | test | fused median near the path | flagged of > 1.5 m | flagged of <= 0.5 m | "
+         "unflagged median | centre guess | centre / unflagged | near frames | coverage share |",
          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for scene, r in results.items():
         share = r["coverage"].get("share")
         for mode, d in r["defines"].items():
             for name, t in d["tests"].items():
                 f = t["figures"]
+                limit = 0.6 if "overcast" in name else 0.4
+                near = f["near_fused_median_m"]
                 ratio = f["centre_median_m"] / f["unflagged_median_m"] if f["unflagged_median_m"] else None
-                L.append("| %s | %s | %s | %d of %d | %s | %s (%d rows) | %s of %d | %s of %d | %s (%d rows) | %s | %s |" % (
-                    scene, mode, name, f["near_frames"], f["frames"], fmt(share, pct=True), fmt(f["near_fused_median_m"]),
-                    f["near_fused_rows"], fmt(f["bad_flagged"], pct=True), f["bad_rows"],
-                    fmt(f["good_flagged"], pct=True), f["good_rows"], fmt(f["unflagged_median_m"]),
-                    f["unflagged_rows"], fmt(f["centre_median_m"]), "%.1f x" % ratio if ratio else "-"))
+                L.append("| %s | %s | %s | %s%s (%d rows) | %s%s of %d | %s%s of %d | %s (%d rows) | %s | %s%s | %d of %d | %s%s |" % (
+                    scene, mode, name, fmt(near), mark(None if near is None else near <= limit), f["near_fused_rows"],
+                    fmt(f["bad_flagged"], pct=True), mark(None if f["bad_flagged"] is None else f["bad_flagged"] >= 0.9),
+                    f["bad_rows"], fmt(f["good_flagged"], pct=True),
+                    mark(None if f["good_flagged"] is None else f["good_flagged"] <= 0.2), f["good_rows"],
+                    fmt(f["unflagged_median_m"]), f["unflagged_rows"], fmt(f["centre_median_m"]),
+                    "%.1f x" % ratio if ratio else "-", mark(ratio >= 3 if ratio else False),
+                    f["near_frames"], f["frames"], fmt(share, pct=True),
+                    mark(abs(share - f["near_share"]) <= 0.1 if share is not None else None)))
     L.append("")
+    L.append("Verdicts before `localize` against the outcome (target 4): each landmark's median error on the "
+             "grid test; flagged = any step said weak or unusable, or map dropped it.\n")
+    L.append("| scene | define | landmark | define | label | train | map | grid median | above 1 m and flagged? |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
+    for scene, r in results.items():
+        for mode, d in list(r["defines"].items()) + list(r["offsets"].items()):
+            grid = d.get("tests", {}).get("grid_sunny", {}).get("metrics", {}).get("estimators", [])
+            med = {e["estimator"]: e["median_m"] for e in grid}
+            for lid, v in sorted(d.get("verdicts", {}).items(), key=lambda kv: int(kv[0])):
+                m = med.get("landmark/%s" % lid)
+                flagged = any(x in ("weak", "unusable", "dropped") for x in v.values())
+                outcome = "-" if m is None else ("yes ✓" if flagged else "no ✗") if m > 1 else "(below 1 m)"
+                if m is None and flagged:
+                    outcome = "flagged, not localized"
+                L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                    scene, mode, lid, v.get("define") or "-", v.get("label") or "-", v.get("train") or "-",
+                    v.get("map") or "-", fmt(m), outcome))
+    L.append("")
+    L.append("Verdicts of `map` per landmark (weak ones are dropped; the offsets run with --keep-weak):\n")
     L.append("| scene | define | landmark | validation median | verdict | reason |")
     L.append("|---|---|---|---|---|---|")
     for scene, r in results.items():

@@ -88,8 +88,8 @@ std::vector<cv::Mat> NormalizedViews(const std::vector<cv::Mat>& views) {
 // followed by a copy under another light (LightJitter of the stream's view, normalized like
 // the rest when `normalize`).
 std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream, const std::vector<cv::Mat>& views,
-                                                        const std::vector<bool>& mask, bool jitter, bool normalize,
-                                                        std::uint64_t seed) {
+                                                        const std::vector<bool>& mask, bool jitter, bool occlude,
+                                                        bool normalize, std::uint64_t seed) {
   std::vector<std::vector<cv::Mat>> sequences;
   for (size_t i = 0; i < views.size(); ++i) {
     if (mask[i]) continue;
@@ -97,7 +97,8 @@ std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream
     if (start || sequences.empty()) sequences.emplace_back();
     sequences.back().push_back(views[i]);
     if (!jitter) continue;
-    const cv::Mat j = LightJitter(stream.views[i], seed * 1000003 + i);
+    cv::Mat j = LightJitter(stream.views[i], seed * 1000003 + i);
+    if (occlude && i % 2 == 1) j = OccluderJitter(j, seed * 1000033 + i);
     sequences.back().push_back(normalize ? NormalizeView(j) : j);
   }
   return sequences;
@@ -150,6 +151,20 @@ cv::Mat LightJitter(const cv::Mat& view, std::uint64_t seed) {
   cv::merge(channels, f);
   cv::Mat out;
   f.convertTo(out, CV_8U, 255);
+  return out;
+}
+
+cv::Mat OccluderJitter(const cv::Mat& view, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat out = view.clone();
+  const int w = std::max(1, int(view.cols * rng.uniform(0.2, 0.4)));
+  const int h = std::max(1, int(view.rows * rng.uniform(0.4, 1.0)));
+  const int x = rng.uniform(0, std::max(1, view.cols - w));
+  cv::Mat band = out(cv::Rect(x, view.rows - h, w, h));
+  cv::Mat noise(band.size(), band.type());
+  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(12));
+  band.setTo(cv::Scalar(rng.uniform(20, 235), rng.uniform(20, 235), rng.uniform(20, 235)));
+  band += noise;
   return out;
 }
 
@@ -260,7 +275,8 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
   std::vector<sfa::HierarchicalNetwork> networks;
   try {
     networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask, options.light_jitter,
-                                                                                 normalize, options.light_jitter_seed)),
+                                                                                 options.occluder_jitter, normalize,
+                                                                                 options.light_jitter_seed)),
                                        net,
                                        TopAlternatives(net, options));
   } catch (const Error& e) {

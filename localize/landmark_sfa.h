@@ -45,7 +45,10 @@ struct LandmarkSfaOptions {
   // (LightJitter: a smooth gain field over the view, as shade moving, and a gamma change). SFA
   // minimizes the change between neighbours in a sequence, so features that follow the light
   // are the fastest and are dropped. Seeded (light_jitter_seed). `slowmark map --light-jitter`.
-  bool light_jitter = false;
+  bool light_jitter = true;
+  // With light_jitter, half of the jittered copies also get an occluder (OccluderJitter): a
+  // person or a moved chair in front of the landmark is not a change of place either.
+  bool occluder_jitter = false;
   std::uint64_t light_jitter_seed = 1;
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
   SupportOptions support;              // is a test view like the mapping views (localize/support.h)
@@ -126,6 +129,11 @@ cv::Mat RelitView(const cv::Mat& view);
 // field (3 x 3 gains in [0.55, 1.45], bicubic over the view), then a gamma in [0.67, 1.5];
 // 8-bit, saturated. Deterministic for a seed.
 cv::Mat LightJitter(const cv::Mat& view, std::uint64_t seed);
+
+// An occluder for LandmarkSfaOptions::occluder_jitter: a vertical band (20-40 % of the width,
+// the lower 40-100 % of the height) at a random column, filled with a flat random colour and
+// noise. Deterministic for a seed.
+cv::Mat OccluderJitter(const cv::Mat& view, std::uint64_t seed);
 
 // The "area_m" field of an estimator's model.json (shared by the estimator types).
 AreaBounds ReadArea(const sfa::ModelReader& reader);

@@ -283,7 +283,8 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
                              {"top_degrees", options.landmark.top_degrees},
                              {"view_normalizations", options.landmark.view_normalizations},
                              {"light_robust", options.landmark.light_robust},
-                             {"light_jitter", options.landmark.light_jitter}};
+                             {"light_jitter", options.landmark.light_jitter},
+                             {"occluder_jitter", options.landmark.occluder_jitter}};
   WriteManifest(dir.path(), report.manifest);
   dir.Commit();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -63,9 +63,11 @@ void AddLocalizeCommand(CLI::App& app) {
                 "Coverage: a mapping position covers the lawn within this distance, m")->capture_default_str();
   m->add_option("--min-coverage", map->options.coverage.min_share,
                 "Coverage: warn, naming the areas to drive through, below this share of the lawn")->capture_default_str();
-  m->add_flag("--light-jitter", map->options.landmark.light_jitter,
-              "Train each landmark's network with every view followed by a copy under another light (a smooth gain "
-              "field and a gamma change), so that its slow features ignore the light");
+  m->add_flag("!--no-light-jitter", map->options.landmark.light_jitter,
+              "Train each landmark's network on its views alone (by default every view is followed by a copy under "
+              "another light, a smooth gain field and a gamma change, so that its slow features ignore the light)");
+  m->add_flag("--occluder-jitter", map->options.landmark.occluder_jitter,
+              "Also put an occluder (a band of flat colour) into half of the light-jittered copies");
   auto map_prior = std::make_shared<std::string>();
   m->add_option("--prior", *map_prior, "Also build a coarse prior: binary (GIST codes + particle filter, landmark-sfa)")
       ->check(CLI::IsMember({"binary"}));
