@@ -352,7 +352,13 @@ def main():
     p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
     a = p.parse_args()
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
-    results = {scene: run_scene(a, scene) for scene in a.scenes.split(",")}
+    results = {}
+    for scene in a.scenes.split(","):  # the page is rewritten after each scene: a long run shows what it has
+        results[scene] = run_scene(a, scene)
+        write_results(a, commit, results)
+
+
+def write_results(a, commit, results):
     doc = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
            "machine": {"cpu": la.cpu_model(), "nproc": os.cpu_count()}, "commit": commit,
            "options": vars(a), "results": results, "commands": LOG}
@@ -362,13 +368,14 @@ def main():
         json.dump(doc, f, indent=1, default=str)
     os.replace(base + ".json.tmp", base + ".json")
     L = ["# Accuracy beyond the tuned settings\n",
-         "Measured %s (UTC) at %s on %s (%d cores): `python3 bench/landmarks_quality.py %s`.\n" % (
-             doc["date"], commit, doc["machine"]["cpu"], doc["machine"]["nproc"], " ".join(sys.argv[1:]))]
+         "Measured %s (UTC) at %s on %s (%d cores), scenes %s: `python3 bench/landmarks_quality.py %s`.\n" % (
+             doc["date"], commit, doc["machine"]["cpu"], doc["machine"]["nproc"], ", ".join(results),
+             " ".join(sys.argv[1:]))]
     L += tables(results)
     with open(base + ".md.tmp", "w") as f:
         f.write("\n".join(L) + "\n")
     os.replace(base + ".md.tmp", base + ".md")
-    print("wrote", base + ".md")
+    print("wrote", base + ".md", flush=True)
 
 
 if __name__ == "__main__":
