@@ -50,6 +50,20 @@ cv::Mat Grey(const Recording& rec, size_t index) {
   return grey;
 }
 
+// Distinctiveness in colour: the largest of define.h's Distinctiveness on the image's CIELab
+// channels (lightness with min_contrast, the two chroma channels with half of it). A green
+// letter box on a beige brick wall has the wall's texture in grey, and stands out in chroma.
+double ColourDistinctiveness(const cv::Mat& bgr, const Box& box, bool panorama, double min_contrast) {
+  cv::Mat lab;
+  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  std::vector<cv::Mat> channels;
+  cv::split(lab, channels);
+  double best = 0;
+  for (size_t c = 0; c < channels.size(); ++c)
+    best = std::max(best, Distinctiveness(channels[c], box, panorama, c == 0 ? min_contrast : 0.5 * min_contrast));
+  return best;
+}
+
 // The shift (box sides) of the best match of frame a's patch in frame b, around b's label box;
 // nullopt when the patches are too small or flat.
 std::optional<double> ParallaxShift(const cv::Mat& a, const Box& box_a, const cv::Mat& b, const Box& box_b,
@@ -123,8 +137,10 @@ LandmarkCheck CheckLandmarkRegion(const Recording& rec, const std::vector<Anchor
   std::vector<double> distinct(size_t(n), -1), shift(size_t(n), -1);
   ParallelTasks(n, 0, [&](int k) {
     const LabelRow& l = *usable[size_t((long(k) * long(usable.size())) / n)];
-    const cv::Mat grey = Grey(rec, index_of.at(l.frame));
-    distinct[size_t(k)] = Distinctiveness(grey, l.box, panorama, o.min_contrast);
+    const cv::Mat image = rec.LoadImage(index_of.at(l.frame));
+    cv::Mat grey;
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    distinct[size_t(k)] = ColourDistinctiveness(image, l.box, panorama, o.min_contrast);
     for (long later = l.frame + o.parallax_gap; later <= l.frame + 3 * o.parallax_gap; ++later) {
       const auto it = label_of.find(later);
       if (it == label_of.end() || !index_of.count(later)) continue;

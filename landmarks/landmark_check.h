@@ -5,9 +5,11 @@
 //
 //  in_image         the share of the anchor's frames in which the region lies inside the image
 //                   (a region mostly cut off by the image's edge gets few labels);
-//  distinctiveness  the median over up to sample_frames frames of define.h's Distinctiveness:
-//                   1 − the best normalized cross-correlation of the region's patch elsewhere in
-//                   its row band (a repeated texture, lawn or plain wall scores low);
+//  distinctiveness  the median over up to sample_frames frames of define.h's Distinctiveness,
+//                   the largest over the CIELab channels (1 − the best normalized
+//                   cross-correlation of the region's patch elsewhere in its row band; a
+//                   repeated texture, lawn or plain wall scores low, and an object that stands
+//                   out only by its colour still scores high in a chroma channel);
 //  parallax         whether the region lies in the anchor's plane, as its labels assume: the
 //                   region's patch in a frame is searched for in a frame `parallax_gap` frames
 //                   later, over its label box there grown by half its size on each side; the

@@ -13,6 +13,7 @@ add_executable(slowmark
   cli_demo.cpp
   cli_inspect.cpp
   cli_landmarks.cpp
+  cli_landmarks_check.cpp
   cli_localize.cpp
   cli_reproject.cpp
   cli_sfa.cpp

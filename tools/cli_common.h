@@ -19,6 +19,8 @@ void AddReprojectCommand(CLI::App& app);
 void AddSfaCommand(CLI::App& app);
 void AddAnchorsCommand(CLI::App& app);
 void AddLandmarksCommand(CLI::App& app);
+// `landmarks check` (tools/cli_landmarks_check.cpp), attached to the landmarks group.
+void AddLandmarksCheckCommand(CLI::App* landmarks_group);
 
 // Applies the global --quiet flag to DefaultProgressOptions().
 void SetQuiet(bool quiet);

@@ -487,6 +487,7 @@ void AddLandmarksCommand(CLI::App& app) {
   views->add_option("--max-gap", v->options.max_sequence_gap, "Frames between views of one sequence")->capture_default_str();
   views->add_option("--threads", v->options.threads, "Worker threads (0 = all)")->capture_default_str();
   views->callback([v]() { RunViews(*v); });
+  AddLandmarksCheckCommand(group);
 }
 
 }  // namespace slowmark::cli
