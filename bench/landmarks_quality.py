@@ -350,7 +350,22 @@ def main():
     p.add_argument("--force-define", action="store_true", help="pass --force to define (keep unusable regions)")
     p.add_argument("--out", default="docs/results")
     p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
+    p.add_argument("--render", metavar="JSON", help="only write the page again from a results JSON of this script")
     a = p.parse_args()
+    if a.render:
+        doc = json.load(open(a.render))
+        global LOG
+        LOG = doc.get("commands", [])
+        argv = [sys.argv[0]]
+        for k in ("scenes", "defines", "seed"):
+            if k in doc["options"]:
+                argv += ["--" + k, str(doc["options"][k])]
+        sys.argv = argv
+        a.work = doc["options"].get("work", a.work)
+        a.slowmark = doc["options"].get("slowmark", a.slowmark)
+        a.out = os.path.dirname(os.path.abspath(a.render)) if a.out == "docs/results" else a.out
+        write_results(a, doc["commit"], doc["results"], doc["date"])
+        return
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
     results = {}
     for scene in a.scenes.split(","):  # the page is rewritten after each scene: a long run shows what it has
@@ -358,19 +373,41 @@ def main():
         write_results(a, commit, results)
 
 
-def write_results(a, commit, results):
-    doc = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
+def reproduce_command():
+    """This run's command line without the machine's paths (--slowmark, --work, --out, --reuse)."""
+    args, skip = [], False
+    for x in sys.argv[1:]:
+        if skip:
+            skip = False
+            continue
+        if x in ("--slowmark", "--work", "--out"):
+            skip = True
+            continue
+        if x != "--reuse":
+            args.append(x)
+    return "python3 bench/landmarks_quality.py " + " ".join(args)
+
+
+def write_results(a, commit, results, date=None):
+    def portable(text):  # the work folder and the binary by role, not by this machine's paths
+        for path, role in ((a.work, "WORK"), (a.slowmark, "slowmark")):
+            text = text.replace(path, role)
+        return text
+    options = {k: v for k, v in vars(a).items() if k not in ("slowmark", "work", "out", "render")}
+    doc = {"date": date or datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
            "machine": {"cpu": la.cpu_model(), "nproc": os.cpu_count()}, "commit": commit,
-           "options": vars(a), "results": results, "commands": LOG}
+           "options": options, "results": json.loads(portable(json.dumps(results, default=str))),
+           "commands": [portable(c) for c in LOG]}
     os.makedirs(a.out, exist_ok=True)
     base = os.path.join(a.out, "landmarks_quality")
     with open(base + ".json.tmp", "w") as f:
         json.dump(doc, f, indent=1, default=str)
     os.replace(base + ".json.tmp", base + ".json")
     L = ["# Accuracy beyond the tuned settings\n",
-         "Measured %s (UTC) at %s on %s (%d cores), scenes %s: `python3 bench/landmarks_quality.py %s`.\n" % (
+         "Measured %s (UTC) at %s on %s (%d cores), scenes %s. Reproduce with `%s` (the binary built by "
+         "./setup.sh; recordings and models go to --work).\n" % (
              doc["date"], commit, doc["machine"]["cpu"], doc["machine"]["nproc"], ", ".join(results),
-             " ".join(sys.argv[1:]))]
+             reproduce_command())]
     L += tables(results)
     with open(base + ".md.tmp", "w") as f:
         f.write("\n".join(L) + "\n")
