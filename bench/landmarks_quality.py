@@ -318,6 +318,11 @@ def tables(results):
                     scene, mode, lid, v.get("define") or "-", v.get("label") or "-", v.get("train") or "-",
                     v.get("map") or "-", fmt(m), outcome))
     L.append("")
+    L.append("Why the coverage target is judged on the grid test: the share of the lawn within 0.5 m of the "
+             "mapping path predicts the share of a test run's frames there only when those frames spread over the "
+             "lawn as its area does. The grid test's positions do; a 300-frame infield or stripes run covers one part "
+             "of the lawn, and its share of frames near the path says where it drove, not how much of the lawn the "
+             "map holds.\n")
     L.append("Verdicts of `map` per landmark (weak ones are dropped; the offsets run with --keep-weak):\n")
     L.append("| scene | define | landmark | validation median | verdict | reason |")
     L.append("|---|---|---|---|---|---|")
@@ -363,7 +368,6 @@ def main():
         sys.argv = argv
         a.work = doc["options"].get("work", a.work)
         a.slowmark = doc["options"].get("slowmark", a.slowmark)
-        a.out = os.path.dirname(os.path.abspath(a.render)) if a.out == "docs/results" else a.out
         write_results(a, doc["commit"], doc["results"], doc["date"])
         return
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
