@@ -13,6 +13,7 @@ void FusionOptions::Check() const {
   CheckOption(agree_m > 0, "FusionOptions", "agree_m", "must be > 0 m", agree_m);
   CheckOption(min_agreement >= 0 && min_agreement <= 1, "FusionOptions", "min_agreement", "must be in [0, 1]",
               min_agreement);
+  CheckOption(max_expected_error_m > 0, "FusionOptions", "max_expected_error_m", "must be > 0 m", max_expected_error_m);
 }
 
 double WeightFromValidationError(double validation_error) { return 1.0 / std::max(validation_error, 1e-3); }
@@ -100,7 +101,8 @@ std::optional<FusedEstimate> Fuse(const std::vector<LandmarkEstimate>& estimates
   }
   out.position = mu;
   out.support = any_supported ? agreeing / all : 0;
-  out.low_confidence = !any_supported || out.support < options.min_agreement;
+  out.low_confidence = !any_supported || out.support < options.min_agreement ||
+                       !(agreeing > 0) || 1.0 / agreeing > options.max_expected_error_m;
   return out;
 }
 

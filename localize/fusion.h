@@ -34,6 +34,10 @@ struct FusionOptions {
   double consensus_scale_m = 1.0;  // m: Cauchy scale c of the consensus weights 1 / (1 + (r / c)^2)
   double agree_m = 1.5;            // m: an estimate this close to the consensus agrees with it
   double min_agreement = 0.6;      // share of the supported weight that must agree, else low-confidence
+  // m: the fused row is low-confidence when 1 / (the agreeing supported landmarks' summed
+  // weight), the error their validation errors let one expect, exceeds this. A landmark with a
+  // validation median of 2 m never decides alone (DESIGN.md §5); two agreeing ones of 1 m do.
+  double max_expected_error_m = 1.0;
   void Check() const;
 };
 
@@ -54,7 +58,8 @@ std::optional<Eigen::Vector2d> FuseWeighted(const std::vector<LandmarkEstimate>&
 //     With one estimate μ is that estimate; with two that disagree μ leans to the heavier;
 //  4. the prior joins the final average with prior_weight, as in FuseWeighted;
 //  5. support = the share of the fused estimates' weight w_i within agree_m of μ;
-//     low-confidence when nothing was supported or support < min_agreement.
+//     low-confidence when nothing was supported, support < min_agreement, or 1 / (the
+//     agreeing weight) > max_expected_error_m.
 struct FusedEstimate {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m, world
   double support = 0;          // 0..1

@@ -110,6 +110,9 @@ void AddLocalizeCommand(CLI::App& app) {
                 "... or when its nearest mapping views come from places spread more than this, m")->capture_default_str();
   l->add_option("--agree", loc_options->fusion.agree_m,
                 "Fusion: a landmark within this distance of the consensus agrees with it, m")->capture_default_str();
+  l->add_option("--max-expected-error", loc_options->fusion.max_expected_error_m,
+                "Fusion: low-confidence when 1 / the agreeing landmarks' summed weight (1 / validation error) exceeds "
+                "this, m: a weak landmark never decides alone")->capture_default_str();
   l->add_option("--min-agreement", loc_options->fusion.min_agreement,
                 "Fusion: below this share of agreeing weight the fused estimate is low-confidence")->capture_default_str();
   l->callback([loc, loc_prior, loc_options]() {

@@ -79,11 +79,25 @@ TEST(RobustFusion, AgreeingEstimatesGiveTheWeightedAverage) {
   EXPECT_NEAR(f->position.x(), (1 * 1 + 3 * 1.1) / 4.0, 2e-3);
   EXPECT_DOUBLE_EQ(f->support, 1.0);
   EXPECT_FALSE(f->low_confidence);
-  const auto one = Fuse({{4, {2, 3}, 0.5}});
+  const auto one = Fuse({{4, {2, 3}, 2.0}});  // validation median 0.5 m: it may decide alone
   ASSERT_TRUE(one);
   EXPECT_EQ(one->position, Eigen::Vector2d(2, 3));
   EXPECT_FALSE(one->low_confidence);
   EXPECT_FALSE(Fuse({}).has_value());
+}
+
+TEST(RobustFusion, AWeakLandmarkNeverDecidesAlone) {
+  // Validation medians of 2 m (weight 0.5): alone it is low-confidence; with a second agreeing
+  // one of 1 m the expected error is 1 / 1.5 m, under the 1 m default.
+  const auto alone = Fuse({{2, {4, 4}, 0.5}});
+  ASSERT_TRUE(alone);
+  EXPECT_TRUE(alone->low_confidence);
+  const auto two = Fuse({{2, {4, 4}, 0.5}, {3, {4.2, 4.1}, 1.0}});
+  ASSERT_TRUE(two);
+  EXPECT_FALSE(two->low_confidence);
+  FusionOptions o;
+  o.max_expected_error_m = 2.5;
+  EXPECT_FALSE(Fuse({{2, {4, 4}, 0.5}}, std::nullopt, o)->low_confidence);
 }
 
 TEST(RobustFusion, UnsupportedEstimatesNeverDecideBesideSupportedOnes) {
