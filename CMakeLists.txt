@@ -32,13 +32,14 @@ find_package(Threads REQUIRED)
 include(cmake/slowmark_helpers.cmake)
 
 # Layers, in dependency order (DESIGN.md §3): core <- anchors <- landmarks; core <- sfa;
-# landmarks, sfa <- localize; everything <- tools.
+# landmarks, sfa <- localize; anchors <- poses; everything <- tools.
 add_subdirectory(core)
 add_subdirectory(sfa)
 add_subdirectory(anchors)
 add_subdirectory(landmarks)
 add_subdirectory(localize)
 add_subdirectory(localize/binary)
+add_subdirectory(poses)
 add_subdirectory(tools)
 
 if(SLOWMARK_BUILD_TESTS)

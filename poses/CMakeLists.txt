@@ -1,0 +1,12 @@
+# The poses layer (DESIGN.md §5): ground truth for real recordings. COLMAP runner and model
+# readers, similarity alignment (Umeyama + RANSAC), ground-plane fit, TUM trajectories,
+# import of a real camera's frames. Depends on core and anchors.
+slowmark_add_library(poses
+  SOURCES
+    similarity.cpp
+  DEPS
+    slowmark::core
+    slowmark::anchors
+    Eigen3::Eigen
+    ${OpenCV_LIBS}
+)

@@ -1,0 +1,8 @@
+# Tests of the poses layer: similarity alignment, COLMAP model readers, TUM, import.
+slowmark_add_test(slowmark_poses_tests
+  SOURCES
+    similarity_test.cpp
+  DEPS
+    slowmark::poses
+)
+add_dependencies(slowmark_poses_tests slowmark)
