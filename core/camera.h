@@ -1,4 +1,5 @@
-// Camera models: panorama (equirectangular), pinhole and fisheye (OpenCV's model).
+// Camera models: panorama (equirectangular), pinhole (with OpenCV's optional lens distortion)
+// and fisheye (OpenCV's model).
 //
 // Why: the simulator renders panoramas; real mowers carry fisheye cameras (the ICIAP
 // paper unwrapped them into panoramas); photogrammetry (COLMAP) wants pinhole views.
@@ -14,6 +15,14 @@
 //       v = (center_elevation + vertical_fov/2 - lat) / vertical_fov * height - 0.5.
 //   * Fisheye: OpenCV's cv::fisheye model, theta_d = theta (1 + k1 t^2 + k2 t^4 + k3 t^6 + k4 t^8)
 //       with theta the angle to the optical axis; valid beyond 90 degrees (theta up to pi).
+//   * Pinhole: OpenCV's radial-tangential ("plumb bob") model, as cv::projectPoints with five
+//       coefficients {k1, k2, p1, p2, k3}: with x = X/Z, y = Y/Z, r^2 = x^2 + y^2,
+//         x_d = x (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x y + p2 (r^2 + 2 x^2)
+//         y_d = y (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y^2) + 2 p2 x y
+//       and u = fx x_d + cx, v = fy y_d + cy. All five zero is the ideal pinhole, computed by
+//       the undistorted formulas (bit-identical to a pinhole without the field). Valid up to
+//       the first radius where the radial part r (1 + k1 r^2 + k2 r^4 + k3 r^6) stops
+//       increasing (beyond it the lens folds back; cv::projectPoints gives ghost pixels there).
 #pragma once
 
 #include <Eigen/Core>
@@ -39,24 +48,40 @@ struct CameraModel {
   // Pinhole and fisheye.
   double fx = 0, fy = 0, cx = 0, cy = 0;     // pixels
   std::array<double, 4> k{{0, 0, 0, 0}};     // fisheye distortion k1..k4 (pinhole: unused)
+  // Pinhole only: OpenCV's distortion coefficients in OpenCV's order {k1, k2, p1, p2, k3}
+  // (dimensionless; the model is in the file comment). Must stay all zero for the others.
+  std::array<double, 5> distortion{{0, 0, 0, 0, 0}};
 
   static CameraModel Panorama(int width, int height, double vertical_fov,
                               double center_elevation = 0.0);
   // Square-pixel pinhole with the given horizontal field of view (rad), centred.
   static CameraModel Pinhole(int width, int height, double horizontal_fov);
+  // Pinhole with OpenCV's lens distortion {k1, k2, p1, p2, k3} (a 4-coefficient calibration
+  // is {k1, k2, p1, p2, 0}); intrinsics in pixels.
+  static CameraModel PinholeWithDistortion(int width, int height, double fx, double fy,
+                                           double cx, double cy,
+                                           const std::array<double, 5>& distortion);
   static CameraModel Fisheye(int width, int height, double fx, double fy, double cx, double cy,
                              const std::array<double, 4>& k);
 
-  void Check() const;  // throws UsageError on non-positive size or intrinsics
+  // Throws UsageError on non-positive size or intrinsics, non-finite values, or distortion
+  // on a model other than the pinhole.
+  void Check() const;
+  // True when a pinhole has any non-zero distortion coefficient.
+  bool HasDistortion() const;
 
   // Projects a direction in the camera frame (need not be unit). Returns false when the
-  // model cannot image it (behind a pinhole, beyond the first angle where the fisheye's
-  // theta_d(theta) stops increasing, zero vector);
+  // model cannot image it (behind a pinhole, beyond a distorted pinhole's fold radius, beyond
+  // the first angle where the fisheye's theta_d(theta) stops increasing, zero vector);
   // the pixel may still lie outside the image: use Contains().
   bool Project(const Eigen::Vector3d& ray_in_camera, Eigen::Vector2d* pixel) const;
   // Unit ray in the camera frame through the pixel (any pixel, also outside the image).
   // Fisheye: a pixel farther out than the lens's largest theta_d gives the ray at the edge
   // of its increasing range (no ray projects there).
+  // Distorted pinhole: inverts the distortion by Newton's method (started from the radial
+  // inverse), to a residual below 1e-15 in normalised coordinates (~1e-12 px) for realistic
+  // lenses; Project(Unproject(p)) == p within 1e-9 px inside the image. A pixel farther out
+  // than the largest radius the lens reaches gives the ray at the fold radius.
   Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
   bool Contains(const Eigen::Vector2d& pixel) const;
 
@@ -64,8 +89,11 @@ struct CameraModel {
   double PixelsPerRadian() const;
   double WrapU(double u) const;
 
+  // The "camera" object of recording.json. A pinhole writes "distortion" ([k1, k2, p1, p2, k3])
+  // only when HasDistortion(), so an undistorted pinhole's JSON is unchanged.
   nlohmann::json ToJson() const;
   // Parses the "camera" object of recording.json; errors name `file` and the field.
+  // "distortion" is optional (absent = zero), pinhole only, 5 finite numbers.
   static CameraModel FromJson(const nlohmann::json& j, const std::string& file);
 };
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <random>
 
@@ -14,10 +15,41 @@ namespace {
 
 constexpr double kDeg = kPi / 180.0;
 
+// Realistic lenses: a webcam-like barrel lens, and one like KITTI's raw (unrectified) colour
+// cameras, 1392 x 512, whose five coefficients (k3 != 0) put the image corners near the fold.
+CameraModel WebcamLikePinhole() {
+  return CameraModel::PinholeWithDistortion(640, 480, 500, 502, 321.3, 238.7,
+                                            {-0.28, 0.07, 1e-4, -2e-4, 0});
+}
+CameraModel KittiLikePinhole() {
+  return CameraModel::PinholeWithDistortion(1392, 512, 984.2439, 980.8141, 690.0, 233.1966,
+                                            {-0.3728755, 0.2037299, 2.219027e-3, 1.383707e-3,
+                                             -0.07233722});
+}
+
+// A grid of rays whose undistorted image-plane points (x/z, y/z) cover the camera's image
+// (the image's corners, unprojected, bound the grid), plus a margin.
+std::vector<Eigen::Vector3d> RayGrid(const CameraModel& c, int n) {
+  double x_max = 0, y_max = 0;
+  for (double u : {-0.5, c.width - 0.5})
+    for (double v : {-0.5, c.height - 0.5}) {
+      const Eigen::Vector3d r = c.Unproject({u, v});
+      x_max = std::max(x_max, std::abs(r.x() / r.z()));
+      y_max = std::max(y_max, std::abs(r.y() / r.z()));
+    }
+  std::vector<Eigen::Vector3d> rays;
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j)
+      rays.emplace_back(x_max * (2.0 * i / n - 1), y_max * (2.0 * j / n - 1), 1.0);
+  return rays;
+}
+
 std::vector<CameraModel> AllModels() {
   return {CameraModel::Panorama(1440, 240, 60 * kDeg),
           CameraModel::Panorama(360, 100, 90 * kDeg, 20 * kDeg),
           CameraModel::Pinhole(640, 480, 90 * kDeg),
+          WebcamLikePinhole(),
+          KittiLikePinhole(),
           CameraModel::Fisheye(800, 800, 300, 302, 401.5, 398.5, {0.05, -0.01, 0.002, -0.0003})};
 }
 
@@ -39,6 +71,18 @@ TEST(CameraModel, CheckRejectsBadValues) {
   EXPECT_THROW(c.Check(), UsageError);
   c = CameraModel();
   c.center_elevation = 70 * kDeg;  // 40..100 deg: past the zenith
+  EXPECT_THROW(c.Check(), UsageError);
+  c = WebcamLikePinhole();
+  c.distortion[4] = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(c.Check(), UsageError);
+  c = WebcamLikePinhole();
+  c.distortion[2] = std::nan("");
+  EXPECT_THROW(c.Check(), UsageError);
+  c = CameraModel::Fisheye(64, 64, 20, 20, 31.5, 31.5, {0, 0, 0, 0});
+  c.k[1] = std::nan("");
+  EXPECT_THROW(c.Check(), UsageError);
+  c = CameraModel::Fisheye(64, 64, 20, 20, 31.5, 31.5, {0, 0, 0, 0});
+  c.distortion[0] = 0.1;  // the fisheye's lens is k
   EXPECT_THROW(c.Check(), UsageError);
 }
 
@@ -133,6 +177,98 @@ TEST(CameraModel, PinholeRejectsPointsBehind) {
   EXPECT_NEAR(p.x(), 639.5, 1e-9);
 }
 
+TEST(CameraModel, DistortedPinholeAgreesWithOpenCv) {
+  for (const CameraModel& c : {WebcamLikePinhole(), KittiLikePinhole()}) {
+    std::vector<cv::Point3d> points;
+    for (const Eigen::Vector3d& r : RayGrid(c, 40)) points.emplace_back(r.x(), r.y(), r.z());
+    for (const Eigen::Vector3d& r : RayGrid(c, 7))  // farther away, not unit depth
+      points.emplace_back(3.5 * r.x(), 3.5 * r.y(), 3.5 * r.z());
+    std::vector<cv::Point2d> expected;
+    const cv::Matx33d k(c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
+    const std::vector<double> d(c.distortion.begin(), c.distortion.end());
+    cv::projectPoints(points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), k, d, expected);
+    for (size_t i = 0; i < points.size(); ++i) {
+      Eigen::Vector2d p;
+      ASSERT_TRUE(c.Project({points[i].x, points[i].y, points[i].z}, &p)) << c.width << " " << i;
+      EXPECT_NEAR(p.x(), expected[i].x, 1e-9) << c.width << " " << i;
+      EXPECT_NEAR(p.y(), expected[i].y, 1e-9) << c.width << " " << i;
+    }
+  }
+}
+
+TEST(CameraModel, DistortedPinholeRoundTripsAcrossTheImage) {
+  for (const CameraModel& c : {WebcamLikePinhole(), KittiLikePinhole()}) {
+    double worst_rad = 0, worst_px = 0;
+    for (const Eigen::Vector3d& r : RayGrid(c, 60)) {
+      const Eigen::Vector3d ray = r.normalized();
+      Eigen::Vector2d p;
+      ASSERT_TRUE(c.Project(ray, &p));
+      worst_rad = std::max(worst_rad, (c.Unproject(p) - ray).norm());
+    }
+    for (double v = -0.5; v <= c.height - 0.5; v += c.height / 31.0)
+      for (double u = -0.5; u <= c.width - 0.5; u += c.width / 37.0) {
+        Eigen::Vector2d p;
+        ASSERT_TRUE(c.Project(c.Unproject({u, v}), &p)) << u << "," << v;
+        worst_px = std::max(worst_px, (p - Eigen::Vector2d(u, v)).norm());
+      }
+    EXPECT_LT(worst_rad, 1e-9) << c.width;
+    EXPECT_LT(worst_px, 1e-9) << c.width;
+    // The distortion is not negligible: the corner moves by tens of pixels.
+    const Eigen::Vector3d corner = c.Unproject({-0.5, -0.5});
+    const double ideal_u = c.fx * corner.x() / corner.z() + c.cx;
+    EXPECT_LT(ideal_u, -20) << c.width;
+  }
+}
+
+TEST(CameraModel, ZeroDistortionIsTheIdealPinholeBitForBit) {
+  const CameraModel ideal = CameraModel::Pinhole(640, 480, 70 * kDeg);
+  const CameraModel zero = CameraModel::PinholeWithDistortion(
+      640, 480, ideal.fx, ideal.fy, ideal.cx, ideal.cy, {0, -0.0, 0, 0, 0});
+  EXPECT_FALSE(zero.HasDistortion());
+  EXPECT_EQ(zero.ToJson().dump(), ideal.ToJson().dump());
+  EXPECT_EQ(zero.ToJson().count("distortion"), 0u);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector3d ray(uni(rng), uni(rng), 0.2 + std::abs(uni(rng)));
+    Eigen::Vector2d p;
+    ASSERT_TRUE(zero.Project(ray, &p));
+    // The formulas of the pinhole before distortion existed.
+    EXPECT_EQ(p.x(), ideal.fx * ray.x() / ray.z() + ideal.cx);
+    EXPECT_EQ(p.y(), ideal.fy * ray.y() / ray.z() + ideal.cy);
+    const Eigen::Vector2d q(uni(rng) * 700, uni(rng) * 500);
+    const Eigen::Vector3d back = zero.Unproject(q);
+    const Eigen::Vector3d old =
+        Eigen::Vector3d((q.x() - ideal.cx) / ideal.fx, (q.y() - ideal.cy) / ideal.fy, 1.0)
+            .normalized();
+    EXPECT_EQ(back.x(), old.x());
+    EXPECT_EQ(back.y(), old.y());
+    EXPECT_EQ(back.z(), old.z());
+  }
+}
+
+TEST(CameraModel, DistortedPinholeRejectsFoldedRange) {
+  // r (1 - 0.3 r^2) stops increasing at r = 1/sqrt(0.9) ~ 1.054 (46.5 deg off axis), where it
+  // reaches 0.703; OpenCV would put rays beyond it back inside the image.
+  const CameraModel c =
+      CameraModel::PinholeWithDistortion(400, 400, 100, 100, 199.5, 199.5, {-0.3, 0, 0, 0, 0});
+  Eigen::Vector2d p;
+  EXPECT_TRUE(c.Project({1.0, 0, 1}, &p));
+  EXPECT_FALSE(c.Project({1.1, 0, 1}, &p));
+  EXPECT_FALSE(c.Project({0, 2.0, 1}, &p));
+  // A pixel farther out than 0.703 * fx from the centre has no ray: the fold's edge.
+  const Eigen::Vector3d edge = c.Unproject({199.5 + 90, 199.5});
+  EXPECT_NEAR(edge.x() / edge.z(), 1 / std::sqrt(0.9), 1e-6);
+  EXPECT_NEAR(edge.y(), 0, 1e-12);
+  // With k3 the slope is a cubic in r^2, here 1 - 2.2 r^2 + r^4 + 0.007 r^6: negative for r^2
+  // in about (0.65, 1.55) only.
+  const CameraModel dip = CameraModel::PinholeWithDistortion(400, 400, 100, 100, 199.5, 199.5,
+                                                             {-2.2 / 3, 0.2, 0, 0, 0.001});
+  EXPECT_TRUE(dip.Project({0.7, 0, 1}, &p));
+  EXPECT_FALSE(dip.Project({1.0, 0, 1}, &p));
+  EXPECT_FALSE(dip.Project({2.0, 0, 1}, &p));  // the slope is positive again out here
+}
+
 TEST(CameraModel, FisheyeAgreesWithOpenCv) {
   const CameraModel c =
       CameraModel::Fisheye(800, 800, 230, 232, 401.5, 398.5, {0.05, -0.01, 0.002, -0.0003});
@@ -191,6 +327,52 @@ TEST(CameraModel, JsonRoundTrip) {
     EXPECT_EQ(back.k, c.k);
   }
   EXPECT_EQ(CameraModel::Pinhole(64, 48, 1).ToJson().count("k"), 0u);
+  EXPECT_EQ(CameraModel::Pinhole(64, 48, 1).ToJson().count("distortion"), 0u);
+}
+
+TEST(CameraModel, DistortionJsonRoundTrip) {
+  const CameraModel c = KittiLikePinhole();
+  const nlohmann::json j = c.ToJson();
+  ASSERT_TRUE(j.contains("distortion"));
+  EXPECT_EQ(j["distortion"].size(), 5u);
+  EXPECT_EQ(j["distortion"][4].get<double>(), -0.07233722);
+  // Through text, as recording.json stores it.
+  const CameraModel back = CameraModel::FromJson(nlohmann::json::parse(j.dump()), "r.json");
+  EXPECT_EQ(back.distortion, c.distortion);
+  EXPECT_EQ(back.fx, c.fx);
+  EXPECT_EQ(back.ToJson().dump(), j.dump());
+  // A camera object written before distortion existed reads as zero and writes unchanged.
+  const std::string old_text =
+      R"({"cx":319.5,"cy":239.5,"fx":457.1,"fy":457.1,"height":480,"model":"pinhole","width":640})";
+  const CameraModel old = CameraModel::FromJson(nlohmann::json::parse(old_text), "old.json");
+  EXPECT_EQ(old.distortion, (std::array<double, 5>{{0, 0, 0, 0, 0}}));
+  EXPECT_FALSE(old.HasDistortion());
+  EXPECT_EQ(old.ToJson().dump(), old_text);
+  // An explicit all-zero field is accepted and not written back.
+  nlohmann::json zero = nlohmann::json::parse(old_text);
+  zero["distortion"] = {0, 0, 0, 0, 0};
+  EXPECT_EQ(CameraModel::FromJson(zero, "z.json").ToJson().dump(), old_text);
+}
+
+TEST(CameraModel, BadDistortionJsonNamesTheField) {
+  const nlohmann::json good = WebcamLikePinhole().ToJson();
+  std::vector<nlohmann::json> bad(6, good);
+  bad[0]["distortion"] = {-0.28, 0.07, 1e-4, -2e-4};  // 4: OpenCV's short form, not ours
+  bad[1]["distortion"] = {-0.28, 0.07, 1e-4, -2e-4, 0, 0};
+  bad[2]["distortion"] = {-0.28, "0.07", 1e-4, -2e-4, 0};
+  bad[3]["distortion"] = {-0.28, 0.07, std::nan(""), -2e-4, 0};
+  bad[4]["distortion"] = -0.28;
+  bad[5] = CameraModel::Fisheye(64, 64, 20, 20, 31.5, 31.5, {0, 0, 0, 0}).ToJson();
+  bad[5]["distortion"] = {0, 0, 0, 0, 0};  // only the pinhole has it
+  for (size_t i = 0; i < bad.size(); ++i) {
+    try {
+      CameraModel::FromJson(bad[i], "rec/recording.json");
+      ADD_FAILURE() << i;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.field(), "camera.distortion") << i << ": " << e.what();
+      EXPECT_EQ(e.file(), "rec/recording.json") << i;
+    }
+  }
 }
 
 TEST(CameraModel, JsonErrorsNameTheField) {

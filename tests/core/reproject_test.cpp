@@ -118,6 +118,25 @@ TEST(Reproject, UpwardFisheyeToPanorama) {
   EXPECT_LT(d.max, 4.0);
 }
 
+TEST(Reproject, DistortedPinholeToIdealPinhole) {
+  // A webcam-like barrel lens, undistorted into an ideal pinhole of a narrower view.
+  const CameraModel lens = CameraModel::PinholeWithDistortion(320, 240, 250, 251, 160.7, 119.2,
+                                                              {-0.28, 0.07, 1e-4, -2e-4, 0});
+  const CameraModel ideal = CameraModel::Pinhole(240, 180, 60 * kDeg);
+  const RemapTable t = BuildRemapTable(lens, kForward, ideal, kForward);
+  const Diff d = Compare(ApplyRemapTable(Render(lens, kForward), t), Render(ideal, kForward), t,
+                         lens);
+  EXPECT_EQ(d.valid, 240 * 180);
+  EXPECT_LT(d.mean, 0.5);
+  EXPECT_LT(d.max, 3.0);
+  // Ignoring the distortion misregisters by pixels: the same map for the ideal lens fails.
+  CameraModel no_lens = lens;
+  no_lens.distortion = {0, 0, 0, 0, 0};
+  const RemapTable wrong = BuildRemapTable(no_lens, kForward, ideal, kForward);
+  EXPECT_GT(Compare(ApplyRemapTable(Render(lens, kForward), wrong), Render(ideal, kForward), wrong,
+                    lens).mean, 2.0);
+}
+
 TEST(Reproject, PinholeToPanoramaLeavesUnseenBlack) {
   const CameraModel pinhole = CameraModel::Pinhole(320, 240, 90 * kDeg);
   const CameraModel pano = CameraModel::Panorama(360, 60, 60 * kDeg);
