@@ -3,6 +3,7 @@
 # import of a real camera's frames. Depends on core and anchors.
 slowmark_add_library(poses
   SOURCES
+    colmap_model.cpp
     similarity.cpp
   DEPS
     slowmark::core

@@ -1,6 +1,7 @@
 # Tests of the poses layer: similarity alignment, COLMAP model readers, TUM, import.
 slowmark_add_test(slowmark_poses_tests
   SOURCES
+    colmap_model_test.cpp
     similarity_test.cpp
   DEPS
     slowmark::poses
