@@ -38,6 +38,7 @@ std::optional<std::pair<Axis, Axis>> AffineBetween(const CameraModel& from,
                                                    const Eigen::Matrix3d& r_to) {
   if (from.type != to.type || from.type == CameraModelType::kFisheye) return std::nullopt;
   if ((r_from - r_to).norm() > 1e-9) return std::nullopt;
+  if (from.distortion != to.distortion) return std::nullopt;  // undistortion is not affine
   Axis ax, ay;
   if (from.type == CameraModelType::kPanorama) {
     if (std::abs(from.vertical_fov - to.vertical_fov) > 1e-12 ||

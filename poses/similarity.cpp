@@ -11,51 +11,48 @@
 
 namespace slowmark {
 
-Eigen::Matrix3Xd Similarity3::Apply(const Eigen::Matrix3Xd& points) const {
-  return (scale * (rotation * points)).colwise() + translation;
-}
+namespace {
 
-Similarity3 Umeyama(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
-                    bool estimate_scale) {
+template <int D>
+using Points = Eigen::Matrix<double, D, Eigen::Dynamic>;
+
+template <int D>
+Similarity<D> UmeyamaT(const Points<D>& src, const Points<D>& dst, bool estimate_scale) {
+  using Vector = Eigen::Matrix<double, D, 1>;
+  using Matrix = Eigen::Matrix<double, D, D>;
   const Eigen::Index n = src.cols();
   if (n != dst.cols()) throw Error("Umeyama: point sets differ in size");
   if (n < 2) throw Error("Umeyama: needs at least 2 point pairs, got " + std::to_string(n));
-  const Eigen::Vector3d src_mean = src.rowwise().mean();
-  const Eigen::Vector3d dst_mean = dst.rowwise().mean();
-  const Eigen::Matrix3Xd src_c = src.colwise() - src_mean;
-  const Eigen::Matrix3Xd dst_c = dst.colwise() - dst_mean;
+  const Vector src_mean = src.rowwise().mean();
+  const Vector dst_mean = dst.rowwise().mean();
+  const Points<D> src_c = src.colwise() - src_mean;
+  const Points<D> dst_c = dst.colwise() - dst_mean;
   const double src_var = src_c.squaredNorm() / n;
   if (src_var <= 1e-24) throw Error("Umeyama: the source points all coincide");
-  const Eigen::Matrix3d sigma = dst_c * src_c.transpose() / n;
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Vector3d s = Eigen::Vector3d::Ones();
-  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) s(2) = -1;
-  Similarity3 t;
+  const Matrix sigma = dst_c * src_c.transpose() / n;
+  Eigen::JacobiSVD<Matrix> svd(sigma, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Vector s = Vector::Ones();
+  if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0) s(D - 1) = -1;
+  Similarity<D> t;
   t.rotation = svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
   t.scale = estimate_scale ? svd.singularValues().dot(s) / src_var : 1.0;
   t.translation = dst_mean - t.scale * (t.rotation * src_mean);
   return t;
 }
 
-std::vector<double> AlignmentResiduals(const Similarity3& transform, const Eigen::Matrix3Xd& src,
-                                       const Eigen::Matrix3Xd& dst) {
+template <int D>
+std::vector<double> ResidualsT(const Similarity<D>& transform, const Points<D>& src,
+                               const Points<D>& dst) {
   std::vector<double> r(src.cols());
-  for (Eigen::Index i = 0; i < src.cols(); ++i) r[i] = (dst.col(i) - transform(src.col(i))).norm();
+  for (Eigen::Index i = 0; i < src.cols(); ++i)
+    r[i] = (dst.col(i) - transform(src.col(i))).norm();
   return r;
 }
 
-void RansacSimilarityOptions::Check() const {
-  if (!(inlier_threshold > 0)) throw UsageError("ransac: inlier_threshold must be > 0");
-  if (max_iterations < 1) throw UsageError("ransac: max_iterations must be >= 1");
-  if (!(confidence > 0 && confidence < 1)) throw UsageError("ransac: confidence must be in (0, 1)");
-  if (min_inliers < 2) throw UsageError("ransac: min_inliers must be >= 2");
-}
-
-namespace {
-
 // Selects the columns where mask is true.
-Eigen::Matrix3Xd Select(const Eigen::Matrix3Xd& points, const std::vector<bool>& mask, int count) {
-  Eigen::Matrix3Xd out(3, count);
+template <int D>
+Points<D> Select(const Points<D>& points, const std::vector<bool>& mask, int count) {
+  Points<D> out(D, count);
   int j = 0;
   for (Eigen::Index i = 0; i < points.cols(); ++i)
     if (mask[i]) out.col(j++) = points.col(i);
@@ -80,39 +77,79 @@ int NeededIterations(double inlier_ratio, int sample_size, double confidence, in
   return static_cast<int>(std::min<double>(cap, std::ceil(k)));
 }
 
-}  // namespace
+// D distinct random column indices.
+template <int D>
+std::array<int, D> Sample(int n, std::mt19937_64* rng) {
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  std::array<int, D> idx;
+  for (int k = 0; k < D; ++k) {
+    bool repeated = true;
+    while (repeated) {
+      idx[k] = pick(*rng);
+      repeated = std::find(idx.begin(), idx.begin() + k, idx[k]) != idx.begin() + k;
+    }
+  }
+  return idx;
+}
 
-RansacSimilarityResult RansacSimilarity(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
-                                        const RansacSimilarityOptions& options) {
+// Refits on the inliers until the set stops growing; fills the RMS residual.
+template <int D>
+void Refine(const Points<D>& src, const Points<D>& dst, const RansacSimilarityOptions& options,
+            RansacSimilarityResult<D>* best) {
+  std::vector<bool> mask(src.cols());
+  for (int round = 0; round < 3; ++round) {
+    const Similarity<D> refit = UmeyamaT<D>(Select<D>(src, best->inliers, best->inlier_count),
+                                            Select<D>(dst, best->inliers, best->inlier_count),
+                                            options.estimate_scale);
+    const int count = CountInliers(ResidualsT<D>(refit, src, dst), options.inlier_threshold, &mask);
+    if (count < best->inlier_count) break;
+    const bool same = mask == best->inliers;
+    best->transform = refit;
+    best->inliers = mask;
+    best->inlier_count = count;
+    if (same) break;
+  }
+  double sum = 0;
+  const auto residuals = ResidualsT<D>(best->transform, src, dst);
+  for (size_t i = 0; i < residuals.size(); ++i)
+    if (best->inliers[i]) sum += residuals[i] * residuals[i];
+  best->rms_inlier_residual = std::sqrt(sum / best->inlier_count);
+}
+
+template <int D>
+RansacSimilarityResult<D> RansacT(const Points<D>& src, const Points<D>& dst,
+                                  const RansacSimilarityOptions& options) {
   options.Check();
   const int n = static_cast<int>(src.cols());
   if (n != dst.cols()) throw Error("RansacSimilarity: point sets differ in size");
-  if (n < options.min_inliers)
+  if (n < std::max(options.min_inliers, D))
     throw Error("RansacSimilarity: " + std::to_string(n) + " point pairs, fewer than the " +
-                std::to_string(options.min_inliers) + " inliers required");
-  constexpr int kSample = 3;
-  std::mt19937_64 rng(options.seed);
-  std::uniform_int_distribution<int> pick(0, n - 1);
-  RansacSimilarityResult best;
+                std::to_string(std::max(options.min_inliers, D)) + " required");
+  std::mt19937_64 rng(options.random_seed);
+  RansacSimilarityResult<D> best;
   std::vector<bool> mask(n);
   int needed = options.max_iterations;
   int it = 0;
-  for (; it < needed && it < options.max_iterations; ++it) {
-    int idx[kSample];
-    idx[0] = pick(rng);
-    do idx[1] = pick(rng); while (n > 1 && idx[1] == idx[0]);
-    do idx[2] = pick(rng); while (n > 2 && (idx[2] == idx[0] || idx[2] == idx[1]));
-    Eigen::Matrix3Xd s(3, kSample), d(3, kSample);
-    for (int k = 0; k < kSample; ++k) { s.col(k) = src.col(idx[k]); d.col(k) = dst.col(idx[k]); }
-    Similarity3 t;
-    try { t = Umeyama(s, d, options.estimate_scale); } catch (const Error&) { continue; }
+  for (; it < needed; ++it) {
+    const std::array<int, D> idx = Sample<D>(n, &rng);
+    Points<D> s(D, D), d(D, D);
+    for (int k = 0; k < D; ++k) {
+      s.col(k) = src.col(idx[k]);
+      d.col(k) = dst.col(idx[k]);
+    }
+    Similarity<D> t;
+    try {
+      t = UmeyamaT<D>(s, d, options.estimate_scale);
+    } catch (const Error&) {
+      continue;  // a degenerate sample
+    }
     if (!(t.scale > 0) || !std::isfinite(t.scale)) continue;
-    const int count = CountInliers(AlignmentResiduals(t, src, dst), options.inlier_threshold, &mask);
+    const int count = CountInliers(ResidualsT<D>(t, src, dst), options.inlier_threshold, &mask);
     if (count > best.inlier_count) {
       best.inlier_count = count;
       best.inliers = mask;
       best.transform = t;
-      needed = NeededIterations(static_cast<double>(count) / n, kSample, options.confidence,
+      needed = NeededIterations(static_cast<double>(count) / n, D, options.confidence,
                                 options.max_iterations);
     }
   }
@@ -122,24 +159,47 @@ RansacSimilarityResult RansacSimilarity(const Eigen::Matrix3Xd& src, const Eigen
                 std::to_string(best.inlier_count) + " inliers within " +
                 std::to_string(options.inlier_threshold) + ", fewer than the " +
                 std::to_string(options.min_inliers) + " required");
-  // Refit on the inliers, then take the inliers of the refit (twice converges in practice).
-  for (int round = 0; round < 2; ++round) {
-    const Similarity3 refit = Umeyama(Select(src, best.inliers, best.inlier_count),
-                                      Select(dst, best.inliers, best.inlier_count),
-                                      options.estimate_scale);
-    const int count =
-        CountInliers(AlignmentResiduals(refit, src, dst), options.inlier_threshold, &mask);
-    if (count < best.inlier_count) break;
-    best.transform = refit;
-    best.inliers = mask;
-    best.inlier_count = count;
-  }
-  double sum = 0;
-  const auto residuals = AlignmentResiduals(best.transform, src, dst);
-  for (int i = 0; i < n; ++i)
-    if (best.inliers[i]) sum += residuals[i] * residuals[i];
-  best.rms_inlier_residual = std::sqrt(sum / best.inlier_count);
+  Refine<D>(src, dst, options, &best);
   return best;
+}
+
+}  // namespace
+
+Similarity2 Umeyama(const Eigen::Matrix2Xd& src, const Eigen::Matrix2Xd& dst,
+                    bool estimate_scale) {
+  return UmeyamaT<2>(src, dst, estimate_scale);
+}
+Similarity3 Umeyama(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
+                    bool estimate_scale) {
+  return UmeyamaT<3>(src, dst, estimate_scale);
+}
+
+std::vector<double> AlignmentResiduals(const Similarity2& transform, const Eigen::Matrix2Xd& src,
+                                       const Eigen::Matrix2Xd& dst) {
+  return ResidualsT<2>(transform, src, dst);
+}
+std::vector<double> AlignmentResiduals(const Similarity3& transform, const Eigen::Matrix3Xd& src,
+                                       const Eigen::Matrix3Xd& dst) {
+  return ResidualsT<3>(transform, src, dst);
+}
+
+void RansacSimilarityOptions::Check() const {
+  if (!(inlier_threshold > 0)) throw UsageError("ransac: inlier_threshold must be > 0");
+  if (max_iterations < 1) throw UsageError("ransac: max_iterations must be >= 1");
+  if (!(confidence > 0 && confidence < 1))
+    throw UsageError("ransac: confidence must be in (0, 1)");
+  if (min_inliers < 2) throw UsageError("ransac: min_inliers must be >= 2");
+}
+
+RansacSimilarityResult<2> RansacSimilarity(const Eigen::Matrix2Xd& src,
+                                           const Eigen::Matrix2Xd& dst,
+                                           const RansacSimilarityOptions& options) {
+  return RansacT<2>(src, dst, options);
+}
+RansacSimilarityResult<3> RansacSimilarity(const Eigen::Matrix3Xd& src,
+                                           const Eigen::Matrix3Xd& dst,
+                                           const RansacSimilarityOptions& options) {
+  return RansacT<3>(src, dst, options);
 }
 
 }  // namespace slowmark

@@ -4,7 +4,7 @@
 //   * Umeyama (1991), "Least-squares estimation of transformation parameters between two
 //     point patterns": the closed-form least-squares similarity, through an SVD of the
 //     cross-covariance, with the reflection fix.
-//   * RANSAC around it: minimal samples of 3 points (2 in the plane), inliers within a
+//   * RANSAC around it: minimal samples of D points (2 in the plane, 3 in space), inliers within a
 //     residual threshold (m, in the destination frame), refit on the best inlier set.
 // Points are columns; src and dst have the same count. Units: whatever dst is in (m).
 #pragma once
@@ -15,26 +15,37 @@
 
 namespace slowmark {
 
-struct Similarity3 {
+// dst = scale * rotation * src + translation, in D = 2 (the ground plane) or 3 dimensions.
+template <int D>
+struct Similarity {
+  using Vector = Eigen::Matrix<double, D, 1>;
+  using Matrix = Eigen::Matrix<double, D, D>;
+  using Points = Eigen::Matrix<double, D, Eigen::Dynamic>;
   double scale = 1.0;
-  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  Matrix rotation = Matrix::Identity();
+  Vector translation = Vector::Zero();
 
-  Eigen::Vector3d operator()(const Eigen::Vector3d& p) const {
-    return scale * (rotation * p) + translation;
-  }
+  Vector operator()(const Vector& p) const { return scale * (rotation * p) + translation; }
   // Applies to each column.
-  Eigen::Matrix3Xd Apply(const Eigen::Matrix3Xd& points) const;
+  Points Apply(const Points& points) const {
+    return (scale * (rotation * points)).colwise() + translation;
+  }
 };
+using Similarity2 = Similarity<2>;
+using Similarity3 = Similarity<3>;
 
 // Least-squares similarity taking src onto dst. With estimate_scale = false, scale is 1
-// (a rigid fit). Needs at least 3 points that are not all collinear for a unique rotation;
-// with collinear points the rotation about their line is the one of smallest angle that
-// Umeyama's SVD gives. Throws Error when fewer than 2 points or all points coincide.
+// (a rigid fit). The rotation is always proper (determinant +1). In 3D, points on one line
+// leave the rotation about that line undetermined (the SVD picks one); in 2D, two distinct
+// points determine it. Throws Error when fewer than 2 points or all source points coincide.
+Similarity2 Umeyama(const Eigen::Matrix2Xd& src, const Eigen::Matrix2Xd& dst,
+                    bool estimate_scale = true);
 Similarity3 Umeyama(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
                     bool estimate_scale = true);
 
-// Per-column residual |dst_i - T(src_i)| (m).
+// Per-column residual |dst_i - T(src_i)| (dst units).
+std::vector<double> AlignmentResiduals(const Similarity2& transform, const Eigen::Matrix2Xd& src,
+                                       const Eigen::Matrix2Xd& dst);
 std::vector<double> AlignmentResiduals(const Similarity3& transform, const Eigen::Matrix3Xd& src,
                                        const Eigen::Matrix3Xd& dst);
 
@@ -44,20 +55,26 @@ struct RansacSimilarityOptions {
   double confidence = 0.999;      // stop once a better set is this unlikely to exist
   int min_inliers = 3;
   bool estimate_scale = true;
-  uint64_t seed = 1;              // deterministic sampling
+  uint64_t random_seed = 1;       // deterministic sampling
   void Check() const;             // throws UsageError
 };
 
+template <int D>
 struct RansacSimilarityResult {
-  Similarity3 transform;          // refit on all inliers
+  Similarity<D> transform;        // refit on all inliers
   std::vector<bool> inliers;      // per column
   int inlier_count = 0;
   int iterations = 0;
-  double rms_inlier_residual = 0; // m
+  double rms_inlier_residual = 0; // dst units
 };
 
-// RANSAC + Umeyama. Throws Error when no sample reaches options.min_inliers.
-RansacSimilarityResult RansacSimilarity(const Eigen::Matrix3Xd& src, const Eigen::Matrix3Xd& dst,
-                                        const RansacSimilarityOptions& options = {});
+// RANSAC + Umeyama: minimal samples of D points (2 in the plane, 3 in space). Throws Error
+// when no sample reaches options.min_inliers.
+RansacSimilarityResult<2> RansacSimilarity(const Eigen::Matrix2Xd& src,
+                                           const Eigen::Matrix2Xd& dst,
+                                           const RansacSimilarityOptions& options = {});
+RansacSimilarityResult<3> RansacSimilarity(const Eigen::Matrix3Xd& src,
+                                           const Eigen::Matrix3Xd& dst,
+                                           const RansacSimilarityOptions& options = {});
 
 }  // namespace slowmark

@@ -44,6 +44,10 @@ std::string CameraText(const CameraModel& c) {
   if (c.type == CameraModelType::kFisheye)
     text += ", k " + Fixed(c.k[0], 4) + " " + Fixed(c.k[1], 4) + " " + Fixed(c.k[2], 4) + " " +
             Fixed(c.k[3], 4);
+  if (c.HasDistortion()) {
+    text += ", distortion k1 k2 p1 p2 k3";
+    for (double d : c.distortion) text += " " + Fixed(d, 5);
+  }
   return text;
 }
 

@@ -61,7 +61,8 @@ TEST(Similarity, CoincidentPointsAreAnError) {
   Eigen::Matrix3Xd src(3, 4);
   src.colwise() = Eigen::Vector3d(1, 2, 3);
   EXPECT_THROW(Umeyama(src, src), Error);
-  EXPECT_THROW(Umeyama(src.leftCols(1), src.leftCols(1)), Error);
+  const Eigen::Matrix3Xd one = src.leftCols(1);
+  EXPECT_THROW(Umeyama(one, one), Error);
 }
 
 TEST(Similarity, RansacIgnoresOutliersThatBreakUmeyama) {
@@ -80,7 +81,7 @@ TEST(Similarity, RansacIgnoresOutliersThatBreakUmeyama) {
 
   RansacSimilarityOptions options;
   options.inlier_threshold = 0.1;
-  const RansacSimilarityResult r = RansacSimilarity(src, dst, options);
+  const RansacSimilarityResult<3> r = RansacSimilarity(src, dst, options);
   EXPECT_EQ(r.inlier_count, n - n / 3);
   for (int i = 0; i < n; ++i) EXPECT_EQ(r.inliers[i], i % 3 != 0) << i;
   EXPECT_NEAR(r.transform.scale, truth.scale, 0.01);
@@ -97,6 +98,30 @@ TEST(Similarity, RansacFailsClearlyWithoutEnoughInliers) {
   EXPECT_THROW(RansacSimilarity(src, dst, options), Error);
   options.inlier_threshold = -1;
   EXPECT_THROW(RansacSimilarity(src, dst, options), UsageError);
+}
+
+
+TEST(Similarity, PlanarFitOfAStraightDriveIsUnique) {
+  // Collinear points: in the plane two distinct points fix scale, angle and translation.
+  Similarity2 truth;
+  truth.scale = 0.37;
+  truth.rotation = Eigen::Rotation2Dd(2.1).toRotationMatrix();
+  truth.translation = Eigen::Vector2d(10, -4);
+  Eigen::Matrix2Xd src(2, 12);
+  for (int i = 0; i < 12; ++i) src.col(i) = Eigen::Vector2d(1.0 + 0.8 * i, -0.5 + 0.3 * i);
+  const Similarity2 fit = Umeyama(src, truth.Apply(src));
+  EXPECT_NEAR(fit.scale, truth.scale, 1e-12);
+  EXPECT_LT((fit.rotation - truth.rotation).norm(), 1e-12);
+  EXPECT_LT((fit.translation - truth.translation).norm(), 1e-11);
+
+  Eigen::Matrix2Xd dst = truth.Apply(src);
+  dst.col(4) += Eigen::Vector2d(3, 3);  // one outlier
+  RansacSimilarityOptions options;
+  options.inlier_threshold = 0.01;
+  const RansacSimilarityResult<2> r = RansacSimilarity(src, dst, options);
+  EXPECT_EQ(r.inlier_count, 11);
+  EXPECT_FALSE(r.inliers[4]);
+  EXPECT_NEAR(r.transform.scale, truth.scale, 1e-9);
 }
 
 }  // namespace
