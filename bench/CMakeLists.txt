@@ -32,3 +32,8 @@ target_link_libraries(landmarks_bench PRIVATE slowmark::landmarks benchmark::ben
 # localize (issue 5): ridge against k-nearest-neighbour regressors on a mapped model's slow features.
 add_executable(regressor_variants regressor_variants.cpp)
 target_link_libraries(regressor_variants PRIVATE slowmark::localize)
+
+# real photos (issue 23 §4): every AprilTag detection with its corners, for
+# bench/apriltag_photos.py (anchors.csv keeps one row per (frame, id)).
+add_executable(apriltag_photos_detect apriltag_photos_detect.cpp)
+target_link_libraries(apriltag_photos_detect PRIVATE slowmark::anchors slowmark::core)
