@@ -248,6 +248,14 @@ def compare(name, refs, dets, by_id):
     return r
 
 
+def same_rows(a, b):
+    """The same detections, corners within anchors.csv's 2-decimal rounding."""
+    a, b = sorted(a), sorted(b)
+    return len(a) == len(b) and all(
+        da == db and max(math.dist(p, q) for p, q in zip(ca, cb)) < 0.01
+        for (da, ca), (db, cb) in zip(a, b))
+
+
 # ---- driver ---------------------------------------------------------------------------------
 def images_in(folder):
     return sorted(f for f in os.listdir(folder) if f.lower().endswith(IMAGE_EXT))
@@ -332,7 +340,7 @@ def main():
         helper = read_detections(run([a.detect, visp_rec] + flags), "apriltag_photos_detect visp")
         for frame, name in visp_frames:
             r = compare("visp/" + name, visp_ref, cli.get(frame, []), by_id=True)
-            same = sorted(cli.get(frame, [])) == sorted(helper.get(frame, []))
+            same = same_rows(cli.get(frame, []), helper.get(frame, []))
             r.update(setting=setting, path="slowmark anchors (anchors.csv)",
                      helper_gives_same_rows=same, licence=LICENCES["visp"])
             results["photos"].append(r)
