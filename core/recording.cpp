@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -142,6 +143,19 @@ std::optional<cv::Size> HeaderImageSize(const fs::path& path) {
     if (std::string(reinterpret_cast<char*>(b + 12), 4) != "IHDR") return cv::Size(0, 0);
     return cv::Size(be32(b + 16), be32(b + 20));
   }
+  if (b[0] == 'B' && b[1] == 'M') {  // BMP: BITMAPINFOHEADER width, height (may be negative)
+    const auto le32 = [](const unsigned char* p) {
+      return int32_t(uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 |
+                     uint32_t(p[3]) << 24);
+    };
+    unsigned char d[8];
+    in.clear();
+    in.seekg(18);
+    if (!in.read(reinterpret_cast<char*>(d), 8)) return cv::Size(0, 0);
+    const int32_t w = le32(d), h = le32(d + 4);
+    if (w <= 0 || h == 0 || h == INT32_MIN) return cv::Size(0, 0);
+    return cv::Size(w, h < 0 ? -h : h);
+  }
   if (b[0] != 0xFF || b[1] != 0xD8) return std::nullopt;
   // JPEG: walk the marker segments up to a start-of-frame marker.
   in.clear();
@@ -259,17 +273,13 @@ void CheckImage(const Recording& rec, const CsvReader& csv, size_t row, size_t c
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) csv.Fail(row, col, "image missing: " + path.string());
   if (!check_size) return;
-  std::optional<cv::Size> size = HeaderImageSize(path);
-  if (!size) {
-    const cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-    size = image.empty() ? cv::Size(0, 0) : image.size();
-  }
-  if (size->width <= 0 || size->height <= 0)
+  const cv::Size size = ImageFileSize(path);
+  if (size.width <= 0 || size.height <= 0)
     csv.Fail(row, col, "image unreadable (corrupt or not an image): " + path.string());
   const cv::Size expected(rec.info.camera.width, rec.info.camera.height);
-  if (*size != expected)
+  if (size != expected)
     csv.Fail(row, col,
-             "image is " + SizeText(*size) + " but recording.json's camera is " +
+             "image is " + SizeText(size) + " but recording.json's camera is " +
                  SizeText(expected) + ": " + path.string());
 }
 
@@ -482,6 +492,14 @@ cv::Mat Recording::LoadImage(size_t index) const {
   return image;
 }
 
+cv::Size ImageFileSize(const fs::path& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return cv::Size(0, 0);
+  if (const std::optional<cv::Size> size = HeaderImageSize(path)) return *size;
+  const cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+  return image.empty() ? cv::Size(0, 0) : image.size();
+}
+
 Recording ReadRecording(const fs::path& dir, const ReadRecordingOptions& options) {
   options.Check();
   Recording rec;
@@ -530,6 +548,41 @@ std::string RecordingWriter::WriteImage(long frame, const cv::Mat& image) {
   std::snprintf(name, sizeof(name), "images/%06ld%s", frame, options_.image_extension.c_str());
   WriteImageFile(name, image);
   return name;
+}
+
+std::string RecordingWriter::AddImageFile(long frame, const fs::path& source, bool link) {
+  const cv::Size size = ImageFileSize(source);
+  if (size.width <= 0 || size.height <= 0)
+    ThrowAt(source.string(), 0, "", "image unreadable (missing, corrupt or not an image)");
+  const cv::Size expected(info_.camera.width, info_.camera.height);
+  if (size != expected)
+    ThrowAt(source.string(), 0, "",
+            "image is " + SizeText(size) + " but the camera is " + SizeText(expected));
+  std::string extension = source.extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return char(std::tolower(c)); });
+  char name[64];
+  std::snprintf(name, sizeof(name), "images/%06ld", frame);
+  const std::string relative = name + extension;
+  const fs::path target = temp_dir_ / relative;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fs::create_directories(target.parent_path());
+  }
+  std::error_code ec;
+  if (link) {
+    fs::create_hard_link(source, target, ec);
+    if (ec)
+      ThrowAt(source.string(), 0, "",
+              "cannot hard-link into " + target.parent_path().string() + " (" + ec.message() +
+                  "; links need one file system: copy instead)");
+  } else {
+    fs::copy_file(source, target, fs::copy_options::overwrite_existing, ec);
+    if (ec)
+      ThrowAt(source.string(), 0, "",
+              "cannot copy to " + target.string() + " (" + ec.message() + ")");
+  }
+  return relative;
 }
 
 void RecordingWriter::WriteFile(const std::string& relative, const std::string& content) {

@@ -86,6 +86,10 @@ struct ReadRecordingOptions {
 
 Recording ReadRecording(const std::filesystem::path& dir, const ReadRecordingOptions& options = {});
 
+// Size of an encoded image file, read from its PNG, JPEG or BMP header without decoding
+// (other formats are decoded). Size(0, 0) when the file is missing, unreadable or not an image.
+cv::Size ImageFileSize(const std::filesystem::path& path);
+
 struct RecordingWriterOptions {
   bool overwrite = false;              // replace an existing folder at Commit()
   std::string image_extension = ".jpg";  // ".jpg" or ".png"
@@ -105,6 +109,12 @@ class RecordingWriter {
   // Thread-safe. Writes images/<frame, 6 digits><ext> and returns that relative name.
   // The image must be 8-bit, 1 or 3 channels, and of the camera's size (else Error).
   std::string WriteImage(long frame, const cv::Mat& image);
+  // Thread-safe. Copies the encoded file `source` byte for byte (or, with link = true,
+  // hard-links it: same inode, source and folder must share a file system) to
+  // images/<frame, 6 digits><source's extension, lower case> and returns that relative name.
+  // Only the header is read (ImageFileSize): Error naming `source` when it is unreadable or
+  // not of the camera's size.
+  std::string AddImageFile(long frame, const std::filesystem::path& source, bool link);
   // Writes an extra file (relative path, e.g. "truth.csv" or "pinhole/000001.jpg") into
   // the temporary folder; thread-safe.
   void WriteFile(const std::string& relative, const std::string& content);

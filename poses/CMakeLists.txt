@@ -4,7 +4,9 @@
 slowmark_add_library(poses
   SOURCES
     colmap_model.cpp
+    recording_import.cpp
     similarity.cpp
+    tum.cpp
   DEPS
     slowmark::core
     slowmark::anchors

@@ -2,7 +2,9 @@
 slowmark_add_test(slowmark_poses_tests
   SOURCES
     colmap_model_test.cpp
+    recording_import_test.cpp
     similarity_test.cpp
+    tum_test.cpp
   DEPS
     slowmark::poses
 )

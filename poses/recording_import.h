@@ -1,0 +1,139 @@
+// Import of a real camera's frames into a recording (issue 23 §1; `slowmark import`).
+//
+// Why: every other verb reads a recording (core/recording.h). A real camera gives a folder
+// of photos or a video, a calibration, perhaps wheel odometry and a reference trajectory
+// (RTK GPS, motion capture); ImportRecording turns those into a recording folder.
+//
+// Stages, in order:
+//   1. inputs: the images of a folder in name order (png, jpg, jpeg, bmp, tif, tiff; case
+//      insensitive), or the frames of a video through cv::VideoCapture;
+//   2. selection: input indices start, start + every, ... below end, at most max_frames;
+//      a frame's id in the recording is its input index (0-based), so gaps show the step;
+//   3. times (s): a timestamps file (one per input image), the video's own time stamps
+//      (CAP_PROP_POS_MSEC), or index / fps. They must strictly increase;
+//   4. camera: a spec string or a calibration file, at the images' size (all images must have
+//      one size); mounting camera_in_robot from the height and pitch;
+//   5. images: copied byte for byte or hard-linked (image folders, only headers are read, so
+//      linking runs at hundreds of frames per second), or encoded (video frames);
+//   6. odometry and truth: SE(2)-interpolated at each frame's time; frames outside a file's
+//      time span keep empty poses (never extrapolated), counted in the report's warnings;
+//   7. commit: RecordingWriter renames its temporary folder into place (atomic).
+// Errors are slowmark::Error naming the file, and the 1-based line and field where there is
+// one; option mistakes are UsageError.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/geometry.h"
+#include "poses/tum.h"
+
+namespace slowmark {
+
+struct ImportOptions {
+  // Input: exactly one of the two.
+  std::filesystem::path images_dir;  // folder of photos, imported in name order
+  std::filesystem::path video_file;  // a video OpenCV's videoio can read
+  // Selection, in input frame indices (0-based).
+  long every = 1;       // keep every N-th input frame (>= 1)
+  long start = 0;       // first input frame considered (>= 0)
+  long end = -1;        // one past the last input frame considered; -1: to the end
+  long max_frames = 0;  // stop after this many imported frames; 0: no limit
+  // Times: a timestamps file, or fps, or (videos only) neither: the video's own time stamps.
+  std::filesystem::path timestamps_file;  // one time (s) per input frame; or a CSV with a 't' column
+  double fps = 0;                         // Hz; t = index / fps; 0: not given
+  // Camera: exactly one of the two.
+  std::string camera;  // "pinhole:fx,fy,cx,cy[,k1,k2,p1,p2[,k3]]" (px; OpenCV's distortion),
+                       // "fisheye:fx,fy,cx,cy,k1,k2,k3,k4" (cv::fisheye),
+                       // "panorama:VFOV_DEG[,ELEVATION_DEG]"
+  std::filesystem::path calibration_file;   // OpenCV calibration YAML/XML, or COLMAP cameras.txt
+  double camera_height = 0.3;  // m, optical centre above the ground
+  double camera_pitch = 0;     // rad, camera tilted up from the robot's forward axis (pi/2: up)
+  // Poses.
+  std::filesystem::path odometry_file;  // CSV t,x,y,yaw (header) or TUM; empty: none
+  TrajectoryFrame odometry_frame = TrajectoryFrame::kBody;  // TUM odometry: body or camera poses
+  std::filesystem::path truth_file;     // TUM; empty: no truth
+  TrajectoryFrame truth_frame = TrajectoryFrame::kBody;
+  // Output.
+  bool link = false;         // hard-link the images instead of copying (image folders only)
+  bool overwrite = false;    // replace an existing output folder
+  std::string video_image_extension = ".jpg";  // video frames: ".jpg" or ".png"
+  int jpeg_quality = 95;     // 1..100, video frames as JPEG
+  bool progress = true;      // show a progress bar (DefaultProgressOptions())
+
+  void Check() const;  // throws UsageError naming the field
+};
+
+struct ImportReport {
+  std::filesystem::path out_dir;
+  long input_frames = 0;       // images in the folder / frames read from the video
+  long frames = 0;             // frames imported
+  CameraModel camera;
+  std::string time_source;     // "timestamps file", "video time stamps" or "fps"
+  double first_t = 0, last_t = 0;  // s
+  double frame_rate = 0;       // Hz, written to recording.json
+  bool linked = false;
+  bool has_odometry = false;
+  long odometry_frames = 0;    // frames given an odometry pose
+  bool has_truth = false;
+  long truth_frames = 0;       // frames given a truth pose
+  double seconds = 0;          // wall time of the import
+  std::vector<std::string> warnings;
+
+  void Print(std::ostream& out) const;  // a few readable lines, warnings last
+};
+
+// Runs the stages above and writes the recording at out_dir. Calls options.Check() first.
+ImportReport ImportRecording(const ImportOptions& options, const std::filesystem::path& out_dir);
+
+// ---------------------------------------------------------------------------------------
+// The pieces, public for tests and for other importers.
+
+struct TimedPose2 {
+  double t = 0;  // s
+  Pose2 pose;    // m, m, rad
+};
+
+// Pose at time t from samples with strictly increasing t: the relative motion between the
+// two bracketing samples, a = samples[i], b = samples[i+1], is interpolated on SE(2)'s
+// geodesic (a constant-curvature arc): pose = a * exp(s * log(a⁻¹ b)), s = (t - ta)/(tb - ta),
+// the rotation by the shortest arc (|Δyaw| <= pi). Exact at the samples (the sample itself
+// is returned). The yaw is a.yaw + s * Δyaw, not wrapped, so unwrapped input stays
+// continuous. nullopt outside [t_first, t_last]: never extrapolated.
+std::optional<Pose2> InterpolatePose2(const std::vector<TimedPose2>& samples, double t);
+
+// An odometry file: a CSV with a header holding t,x,y,yaw (other columns ignored), or a TUM
+// trajectory (told apart by a comma on the first data line), converted to the ground plane
+// with GroundPoseFromTum(frame, robot_from_camera). Errors name file, line and field
+// (NaN, non-increasing t).
+std::vector<TimedPose2> ReadPoseFile(const std::filesystem::path& file, TrajectoryFrame frame,
+                                     const Eigen::Matrix3d& robot_from_camera);
+
+// Times from a timestamps file: one number per line ('#' comments and blank lines skipped),
+// or a CSV whose header has a 't' column. Strictly increasing, finite; errors name the line.
+// `lines` receives the 1-based line of each time.
+std::vector<double> ReadTimestamps(const std::filesystem::path& file,
+                                   std::vector<long>* lines = nullptr);
+
+// The camera of a spec string (ImportOptions::camera), for images of width x height.
+// Angles in the spec are degrees. Throws UsageError naming the spec's field.
+CameraModel ParseCameraSpec(const std::string& spec, int width, int height);
+
+// The camera of a calibration file for images of width x height: an OpenCV FileStorage file
+// (YAML/XML: camera_matrix, distortion_coefficients {k1, k2, p1, p2[, k3]} (further
+// coefficients must be 0), image_width, image_height; a non-zero fisheye_model marks
+// cv::fisheye's four coefficients) or a COLMAP cameras.txt (.txt, one camera: SIMPLE_PINHOLE,
+// PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV with k4..k6 = 0, OPENCV_FISHEYE; its
+// principal point is moved by -0.5 px to slowmark's integer pixel centres). A stated image
+// size must match. Errors name the file and field.
+CameraModel ReadCalibrationFile(const std::filesystem::path& file, int width, int height);
+
+// Image files of a folder in name order (the extensions above); Error when none.
+std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& dir);
+
+}  // namespace slowmark
