@@ -11,6 +11,8 @@ add_executable(slowmark
   cli_anchors.cpp
   cli_common.cpp
   cli_demo.cpp
+  cli_export.cpp
+  cli_import.cpp
   cli_inspect.cpp
   cli_landmarks.cpp
   cli_landmarks_check.cpp
@@ -20,5 +22,5 @@ add_executable(slowmark
   cli_simulate.cpp
   landmark_pick.cpp
 )
-target_link_libraries(slowmark PRIVATE slowmark_demo slowmark::core slowmark::anchors slowmark::landmarks slowmark::localize slowmark::sfa slowmark::simgarden CLI11::CLI11 opencv_highgui)
+target_link_libraries(slowmark PRIVATE slowmark_demo slowmark::core slowmark::anchors slowmark::landmarks slowmark::localize slowmark::sfa slowmark::simgarden slowmark::poses CLI11::CLI11 opencv_highgui)
 target_compile_definitions(slowmark PRIVATE SLOWMARK_VERSION="${PROJECT_VERSION}")

@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   slowmark::cli::AddSfaCommand(app);
   slowmark::cli::AddAnchorsCommand(app);
   slowmark::cli::AddLandmarksCommand(app);
+  slowmark::cli::AddImportCommand(app);
+  slowmark::cli::AddExportCommand(app);
 
   try {
     app.parse(argc, argv);
