@@ -17,6 +17,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-mdp     # MDP: reference semantics for the SFA tests
   xvfb xauth xdotool                    # the test of `landmarks define --pick` drags a box in a window
+  colmap                                # `slowmark poses colmap`: ground truth for real recordings
 )
 
 missing=()

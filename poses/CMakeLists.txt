@@ -4,8 +4,13 @@
 slowmark_add_library(poses
   SOURCES
     colmap_model.cpp
+    colmap_input.cpp
+    colmap_poses.cpp
+    colmap_runner.cpp
+    ground_plane.cpp
     recording_import.cpp
     similarity.cpp
+    trajectory_compare.cpp
     tum.cpp
   DEPS
     slowmark::core

@@ -16,6 +16,7 @@ add_executable(slowmark
   cli_inspect.cpp
   cli_landmarks.cpp
   cli_landmarks_check.cpp
+  cli_poses.cpp
   cli_localize.cpp
   cli_reproject.cpp
   cli_sfa.cpp

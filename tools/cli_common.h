@@ -19,6 +19,7 @@ void AddReprojectCommand(CLI::App& app);
 void AddSfaCommand(CLI::App& app);
 void AddAnchorsCommand(CLI::App& app);
 void AddLandmarksCommand(CLI::App& app);
+void AddPosesCommand(CLI::App& app);   // tools/cli_poses.cpp
 void AddImportCommand(CLI::App& app);  // tools/cli_import.cpp
 void AddExportCommand(CLI::App& app);  // tools/cli_export.cpp
 // `landmarks check` (tools/cli_landmarks_check.cpp), attached to the landmarks group.

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   slowmark::cli::AddSfaCommand(app);
   slowmark::cli::AddAnchorsCommand(app);
   slowmark::cli::AddLandmarksCommand(app);
+  slowmark::cli::AddPosesCommand(app);
   slowmark::cli::AddImportCommand(app);
   slowmark::cli::AddExportCommand(app);
 

@@ -2,6 +2,8 @@
 slowmark_add_test(slowmark_poses_tests
   SOURCES
     colmap_model_test.cpp
+    colmap_poses_test.cpp
+    ground_plane_test.cpp
     recording_import_test.cpp
     similarity_test.cpp
     tum_test.cpp
