@@ -166,14 +166,70 @@ void LabelCheckOptions::Check() const {
   CheckOption(min_labels >= 1, "LabelCheckOptions", "min_labels", "must be >= 1", min_labels);
   CheckOption(min_area_share >= 0 && min_area_share <= 1, "LabelCheckOptions", "min_area_share", "must be in [0, 1]",
               min_area_share);
+  CheckOption(spread_samples >= 0, "LabelCheckOptions", "spread_samples", "must be >= 0", spread_samples);
 }
 
 nlohmann::json LabelCheck::ToJson() const {
   nlohmann::json j = verdict.ToJson();
   j.update({{"landmark", landmark}, {"labels", labels}, {"area_m2", area_m2}});
   if (area_share >= 0) j["area_share"] = area_share;
+  if (appearance_spread >= 0) {
+    j["appearance_spread"] = appearance_spread;
+    j["appearance_samples"] = appearance_samples;
+  }
   return j;
 }
+
+namespace {
+
+// A labelled box as a 16 x 16 grey patch with zero mean and unit norm (empty when flat).
+cv::Mat NormalizedPatch(const cv::Mat& image, const Box& box, bool panorama) {
+  constexpr int kSide = 16;
+  const cv::Mat crop = CropWrapped(image, int(std::lround(box.x)), int(std::lround(box.y)),
+                                   std::max(1, int(std::lround(box.w))), std::max(1, int(std::lround(box.h))),
+                                   panorama);
+  cv::Mat grey, small;
+  if (crop.channels() == 3) cv::cvtColor(crop, grey, cv::COLOR_BGR2GRAY); else grey = crop;
+  cv::resize(grey, small, cv::Size(kSide, kSide), 0, 0, cv::INTER_AREA);
+  small.convertTo(small, CV_64F);
+  small -= cv::mean(small)[0];
+  const double norm = cv::norm(small);
+  if (norm < 1e-6) return cv::Mat();
+  return small / norm;
+}
+
+// Median 1 - NCC of up to `samples` evenly spaced labels to their mean patch.
+void MeasureAppearanceSpread(const Recording& rec, const std::vector<const LabelRow*>& rows, int samples,
+                             LabelCheck* c) {
+  if (samples <= 0 || rows.empty()) return;
+  std::map<long, size_t> index_of;
+  for (size_t i = 0; i < rec.frames.size(); ++i) index_of[rec.frames[i].frame] = i;
+  const bool panorama = rec.info.camera.type == CameraModelType::kPanorama;
+  const size_t n = std::min<size_t>(size_t(samples), rows.size());
+  std::vector<cv::Mat> patches(n);
+  ParallelTasks(int(n), 0, [&](int k) {
+    const LabelRow& row = *rows[size_t(k) * rows.size() / n];
+    const auto it = index_of.find(row.frame);
+    if (it != index_of.end()) patches[size_t(k)] = NormalizedPatch(rec.LoadImage(it->second), row.box, panorama);
+  });
+  std::vector<cv::Mat> valid;
+  for (const cv::Mat& p : patches)
+    if (!p.empty()) valid.push_back(p);
+  if (valid.size() < 2) return;
+  cv::Mat mean = cv::Mat::zeros(valid[0].size(), CV_64F);
+  for (const cv::Mat& p : valid) mean += p;
+  mean -= cv::mean(mean)[0];
+  const double norm = cv::norm(mean);
+  if (norm < 1e-9) return;
+  mean /= norm;
+  std::vector<double> distances;
+  for (const cv::Mat& p : valid) distances.push_back(1.0 - p.dot(mean));
+  std::nth_element(distances.begin(), distances.begin() + distances.size() / 2, distances.end());
+  c->appearance_spread = distances[distances.size() / 2];
+  c->appearance_samples = int(valid.size());
+}
+
+}  // namespace
 
 LabelCheck CheckLabels(const Recording& rec, const std::vector<LabelRow>& labels, int landmark,
                        const LabelCheckOptions& o) {
@@ -183,6 +239,7 @@ LabelCheck CheckLabels(const Recording& rec, const std::vector<LabelRow>& labels
   std::map<long, const FrameRecord*> frame_of;
   for (const FrameRecord& f : rec.frames) frame_of[f.frame] = &f;
   std::vector<Eigen::Vector2d> positions;
+  std::vector<const LabelRow*> rows;
   bool truth = true, odometry = true;
   for (const FrameRecord& f : rec.frames) {
     truth = truth && f.truth.has_value();
@@ -191,6 +248,7 @@ LabelCheck CheckLabels(const Recording& rec, const std::vector<LabelRow>& labels
   for (const LabelRow& l : labels) {
     if (l.landmark != landmark) continue;
     ++c.labels;
+    rows.push_back(&l);
     const auto it = frame_of.find(l.frame);
     if (it == frame_of.end()) continue;
     if (truth) positions.emplace_back(it->second->truth->x, it->second->truth->y);
@@ -216,6 +274,13 @@ LabelCheck CheckLabels(const Recording& rec, const std::vector<LabelRow>& labels
                     100 * r.share);
       area = buf;
     }
+  }
+  MeasureAppearanceSpread(rec, rows, o.spread_samples, &c);
+  if (c.appearance_spread >= 0) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, ", appearance spread %.2f (1 - NCC to the mean view, %d views)",
+                  c.appearance_spread, c.appearance_samples);
+    area += buf;
   }
   const std::string reason = std::to_string(c.labels) + " labels" + area;
   if (c.labels == 0)

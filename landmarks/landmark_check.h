@@ -70,9 +70,15 @@ LandmarkCheck CheckLandmarkRegion(const Recording& recording, const std::vector<
 // it has neither). Unusable without labels; weak with fewer than min_labels (map needs 50
 // detected views, and the detector learns a landmark from few views badly) or when the area
 // is below min_area_share (the detector and the map learn it from one corner of the garden).
+// The spread of the region's appearance is measured on up to spread_samples labels, evenly
+// spaced: each labelled box is cropped, resized to 16 x 16 grey and normalised (zero mean, unit
+// norm); the spread is the median of 1 - NCC between each crop and the mean crop (0: every
+// view alike, as from one place; towards 1: views share little, as when labels drift off the
+// landmark). It is reported and stored, not judged: no threshold was tuned for it.
 struct LabelCheckOptions {
   long min_labels = 100;
   double min_area_share = 0.05;
+  int spread_samples = 60;       // labels decoded for the appearance spread; 0 = not measured
   void Check() const;
 };
 struct LabelCheck {
@@ -80,6 +86,8 @@ struct LabelCheck {
   long labels = 0;
   double area_share = -1;  // share of the lawn; < 0: not measured
   double area_m2 = 0;
+  double appearance_spread = -1;  // median 1 - NCC to the mean view; < 0: not measured
+  int appearance_samples = 0;
   Verdict verdict;
   nlohmann::json ToJson() const;
 };

@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "landmarks/define.h"
+#include "landmarks/labels.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
 
@@ -88,6 +91,28 @@ TEST_F(LandmarkCheckTest, ARegionThatMovesAgainstTheAnchorShowsParallax) {
   EXPECT_GT(c.parallax, LandmarkCheckOptions().weak_parallax);
   // Labelled where the anchor's plane puts it, the box soon holds the stripes behind: not ok.
   EXPECT_FALSE(c.verdict.ok()) << c.verdict.Line("define", 2, "drifter");
+}
+
+TEST_F(LandmarkCheckTest, LabelsThatFollowTheLandmarkSpreadLessThanLabelsThatDrift) {
+  std::vector<LabelRow> labels;
+  for (int k = 0; k < scene_.frames; ++k) {
+    LabelRow on;
+    on.frame = 10 + k;
+    on.landmark = 1;
+    on.box = testing::TargetBox(scene_, k);
+    labels.push_back(on);
+    LabelRow off = on;  // the same size, sliding over the stripes and the other objects
+    off.landmark = 2;
+    off.box.x = std::fmod(on.box.x + 31.0 * k, scene_.width - on.box.w);  // stripes in every phase
+    labels.push_back(off);
+  }
+  const LabelCheck following = CheckLabels(rec_, labels, 1);
+  const LabelCheck drifting = CheckLabels(rec_, labels, 2);
+  ASSERT_EQ(following.appearance_samples, scene_.frames);
+  EXPECT_LT(following.appearance_spread, 0.1);
+  EXPECT_GT(drifting.appearance_spread, following.appearance_spread + 0.3);
+  EXPECT_NE(following.verdict.reason.find("appearance spread"), std::string::npos);
+  EXPECT_TRUE(following.ToJson().contains("appearance_spread"));
 }
 
 TEST(LandmarkCheckOptions, DefaultsPassCheck) {
