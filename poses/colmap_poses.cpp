@@ -141,10 +141,11 @@ std::optional<fs::path> Map(const ColmapInput& input, bool forward, const fs::pa
   fs::create_directories(sparse);
   std::vector<std::string> args = {
       "--database_path", work.database.string(), "--image_path", work.images.string(),
-      "--output_path", sparse.string(), "--Mapper.num_threads", Threads(options),
-      // The intrinsics are known (recording.json): keep them fixed.
-      "--Mapper.ba_refine_focal_length", "0", "--Mapper.ba_refine_principal_point", "0",
-      "--Mapper.ba_refine_extra_params", "0"};
+      "--output_path", sparse.string(), "--Mapper.num_threads", Threads(options)};
+  if (options.fix_intrinsics)
+    args.insert(args.end(), {"--Mapper.ba_refine_focal_length", "0",
+                             "--Mapper.ba_refine_principal_point", "0",
+                             "--Mapper.ba_refine_extra_params", "0"});
   if (forward) {
     std::ostringstream angle;
     angle << ForwardInit::kMinTriAngle;

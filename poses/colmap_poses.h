@@ -54,6 +54,10 @@ struct ColmapPosesOptions {
   std::filesystem::path vocab_tree;       // enables loop detection with this vocabulary tree
   std::string init = "auto";              // auto | default | forward (mapper initialisation)
   double align_threshold = 1.0;           // m, RANSAC inlier residual of the alignment
+  bool fix_intrinsics = false;            // hold recording.json's intrinsics in bundle
+                                          // adjustment (default: COLMAP refines the focal
+                                          // length and distortion from them, as it does by
+                                          // default; on kitti_seq2 that is 4x more accurate)
   int num_threads = -1;                   // COLMAP threads; -1 = all cores
   std::filesystem::path model;            // import this sparse model instead of running COLMAP
   bool keep_work = false;                 // keep COLMAP's database and image copies

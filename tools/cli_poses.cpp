@@ -22,7 +22,7 @@ struct ColmapArgs {
   std::string recording, out, align = "auto", init = "auto", colmap = "colmap", model, vocab_tree;
   int views = 4, overlap = 10, threads = -1;
   double view_fov_deg = 100, align_threshold = 1.0;
-  bool keep_work = false, force = false;
+  bool keep_work = false, force = false, fix_intrinsics = false;
 };
 
 void RunColmapPoses(const ColmapArgs& args) {
@@ -35,6 +35,7 @@ void RunColmapPoses(const ColmapArgs& args) {
   options.vocab_tree = args.vocab_tree;
   options.init = args.init;
   options.align_threshold = args.align_threshold;
+  options.fix_intrinsics = args.fix_intrinsics;
   options.num_threads = args.threads;
   options.model = args.model;
   options.keep_work = args.keep_work;
@@ -88,6 +89,9 @@ void AddColmap(CLI::App* group) {
   cmd->add_option("--colmap", args->colmap, "The COLMAP executable")->capture_default_str();
   cmd->add_option("--threads", args->threads, "COLMAP threads (-1: all cores)")
       ->capture_default_str();
+  cmd->add_flag("--fix-intrinsics", args->fix_intrinsics,
+                "Hold recording.json's intrinsics fixed in bundle adjustment (default: COLMAP\n"
+                "refines the focal length and distortion, starting from them)");
   cmd->add_flag("--keep-work", args->keep_work,
                 "Keep COLMAP's database and image copies in <out>/colmap");
   cmd->add_flag("--force", args->force, "Replace the output folder if it exists");

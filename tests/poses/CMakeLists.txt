@@ -1,6 +1,7 @@
 # Tests of the poses layer: similarity alignment, COLMAP model readers, TUM, import.
 slowmark_add_test(slowmark_poses_tests
   SOURCES
+    colmap_chain_test.cpp
     colmap_model_test.cpp
     colmap_poses_test.cpp
     ground_plane_test.cpp
