@@ -10,6 +10,7 @@ slowmark_add_library(poses
     ground_plane.cpp
     recording_import.cpp
     similarity.cpp
+    tag_scale.cpp
     trajectory_compare.cpp
     tum.cpp
   DEPS

@@ -32,6 +32,7 @@ std::string ToString(PoseAlignment alignment) {
     case PoseAlignment::kAuto: return "auto";
     case PoseAlignment::kOdometry: return "odometry";
     case PoseAlignment::kTruth: return "truth";
+    case PoseAlignment::kTags: return "tags";
     case PoseAlignment::kNone: return "none";
   }
   return "?";
@@ -39,13 +40,14 @@ std::string ToString(PoseAlignment alignment) {
 
 PoseAlignment PoseAlignmentFromString(const std::string& name) {
   for (PoseAlignment a : {PoseAlignment::kAuto, PoseAlignment::kOdometry, PoseAlignment::kTruth,
-                          PoseAlignment::kNone})
+                          PoseAlignment::kTags, PoseAlignment::kNone})
     if (ToString(a) == name) return a;
-  throw UsageError("--align must be auto, odometry, truth or none, not '" + name + "'");
+  throw UsageError("--align must be auto, odometry, truth, tags or none, not '" + name + "'");
 }
 
 void ColmapPosesOptions::Check() const {
   input.Check();
+  if (align == PoseAlignment::kTags) tags.Check();
   if (colmap.empty()) throw UsageError("--colmap must name the COLMAP executable");
   if (overlap < 1) throw UsageError("--overlap must be >= 1 frame");
   if (init != "auto" && init != "default" && init != "forward")
@@ -298,15 +300,46 @@ Similarity2 FitPlanar(const std::vector<FrameInModel>& frames, const Recording& 
   return r.transform;
 }
 
+// The lowest-id tag's frame: origin below its centre, x along its outward normal, metric.
+Similarity2 TagFrame(const std::vector<FrameInModel>& frames, const Recording& rec,
+                     const GroundPlane& plane, const ColmapPosesOptions& options,
+                     ColmapPosesReport* report) {
+  std::vector<ModelCamera> cameras;
+  for (size_t i = 0; i < frames.size(); ++i)
+    if (frames[i].registered)
+      cameras.push_back({i, frames[i].centre, frames[i].world_from_robot * rec.info.robot_from_camera});
+  const TagScaleResult tags = MeasureTagScale(rec, cameras, options.tags);
+  report->tags = tags.tags;
+  report->tag_side_spread = tags.side_spread;
+  if (tags.side_spread > 0.05)
+    report->warnings.push_back("the triangulated tags' sides differ by " +
+                               std::to_string(int(std::lround(100 * tags.side_spread))) +
+                               " %: are all boards of --tag-size?");
+  const TriangulatedTag& first = tags.tags.front();
+  const Eigen::Vector3d centre = plane.level_from_model * first.centre;
+  const Eigen::Vector3d normal = plane.level_from_model * first.normal;
+  if (std::hypot(normal.x(), normal.y()) < 0.3)
+    report->warnings.push_back("tag " + std::to_string(first.id) +
+                               " lies nearly flat: its normal gives a poor heading");
+  Similarity2 t;
+  t.scale = tags.metres_per_unit;
+  t.rotation = Eigen::Rotation2Dd(-std::atan2(normal.y(), normal.x())).toRotationMatrix();
+  t.translation = -t.scale * (t.rotation * centre.head<2>());
+  return t;
+}
+
 Aligned AlignFrames(const std::vector<FrameInModel>& frames, const Recording& rec,
-                    const ColmapPosesOptions& options, PoseAlignment align) {
+                    const ColmapPosesOptions& options, PoseAlignment align,
+                    ColmapPosesReport* report) {
   Aligned a;
   std::vector<Eigen::Matrix3d> rotations;
   for (const FrameInModel& f : frames)
     if (f.registered) rotations.push_back(f.world_from_robot);
   a.plane = FitGroundPlane(rotations);
   a.inlier.assign(frames.size(), false);
-  if (align != PoseAlignment::kNone)
+  if (align == PoseAlignment::kTags)
+    a.planar = TagFrame(frames, rec, a.plane, options, report);
+  else if (align != PoseAlignment::kNone)
     a.planar = FitPlanar(frames, rec, a.plane, options, align, &a.inlier);
   const double heading = std::atan2(a.planar.rotation(1, 0), a.planar.rotation(0, 0));
   a.robot_in_world.resize(frames.size());
@@ -319,7 +352,7 @@ Aligned AlignFrames(const std::vector<FrameInModel>& frames, const Recording& re
     a.robot_in_world[i] =
         Pose2{xy.x(), xy.y(), WrapAngle(LevelYaw(a.plane, frames[i].world_from_robot) + heading)};
     heights.push_back(a.planar.scale * level.z());
-    if (align == PoseAlignment::kNone) continue;
+    if (align == PoseAlignment::kNone || align == PoseAlignment::kTags) continue;
     if (const auto t = Target(rec.frames[i], align))
       a.residual[i] = std::hypot(xy.x() - t->x, xy.y() - t->y);
   }
@@ -396,6 +429,14 @@ nlohmann::json ReportJson(const ColmapPosesReport& r, const Aligned& a) {
   j["median_tilt_deg"] = r.median_tilt_deg;
   j["colmap_seconds"] = r.colmap_seconds;
   j["own_seconds"] = r.own_seconds;
+  if (!r.tags.empty()) {
+    nlohmann::json tags = nlohmann::json::array();
+    for (const TriangulatedTag& t : r.tags)
+      tags.push_back({{"id", t.id}, {"views", t.views}, {"side_m", t.side * r.scale},
+                      {"rms_ray_distance_m", t.rms_ray_distance * r.scale}});
+    j["tags"] = tags;
+    j["tag_side_spread"] = r.tag_side_spread;
+  }
   j["warnings"] = r.warnings;
   return j;
 }
@@ -515,7 +556,7 @@ ColmapPosesReport ComputeColmapPoses(const fs::path& recording, const fs::path& 
   }
   const ColmapModel model = ReadColmapModel(model_dir);
   const std::vector<FrameInModel> frames = CombineViews(model, input, rec, &report.warnings);
-  const Aligned aligned = AlignFrames(frames, rec, options, report.align);
+  const Aligned aligned = AlignFrames(frames, rec, options, report.align, &report);
   Summarise(frames, aligned, &report);
   report.colmap_seconds = colmap_seconds;
   report.own_seconds = Seconds(start) - colmap_seconds;
@@ -527,7 +568,10 @@ void ColmapPosesReport::Print(std::ostream& out) const {
   out << "registered " << registered_frames << " of " << frames << " frames (" << registered_images
       << " of " << images << " images; mapper init " << mapper_init << ")\n";
   out << "aligned to " << ToString(align);
-  if (align != PoseAlignment::kNone)
+  if (align == PoseAlignment::kTags) {
+    out << ": scale " << scale << " m per unit from " << tags.size() << " tags (sides differ by "
+        << 100 * tag_side_spread << " %); world frame of tag " << tags.front().id;
+  } else if (align != PoseAlignment::kNone)
     out << ": scale " << scale << " m per unit, " << inliers << " inliers, residual median "
         << median_residual << " m, max " << max_residual << " m";
   out << "\nreprojection error median " << median_reprojection_error << " px; cameras' tilt "

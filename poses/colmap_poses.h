@@ -15,7 +15,8 @@
 //                 over views), position = the camera centre;
 //   4. level      the ground plane from the cameras' orientations (poses/ground_plane.h);
 //   5. align      a planar similarity (scale, heading, offset) by RANSAC + Umeyama onto the
-//                 odometry, or the recording's truth, or none (COLMAP's scale, levelled);
+//                 odometry, or the recording's truth; or the metric scale and frame of the
+//                 AprilTag boards (poses/tag_scale.h); or none (COLMAP's scale, levelled);
 //   6. write      a new recording with x, y, yaw from COLMAP (empty where a frame was not
 //                 registered), never overwriting the input, plus colmap/: quality.csv,
 //                 poses.json, camera_poses.tum (aligned 3D camera poses), the sparse model
@@ -30,10 +31,11 @@
 
 #include "core/progress.h"
 #include "poses/colmap_input.h"
+#include "poses/tag_scale.h"
 
 namespace slowmark {
 
-enum class PoseAlignment { kAuto, kOdometry, kTruth, kNone };
+enum class PoseAlignment { kAuto, kOdometry, kTruth, kTags, kNone };
 std::string ToString(PoseAlignment alignment);
 PoseAlignment PoseAlignmentFromString(const std::string& name);  // throws UsageError
 
@@ -50,6 +52,7 @@ struct ColmapPosesOptions {
   std::string colmap = "colmap";          // the COLMAP executable
   PoseAlignment align = PoseAlignment::kAuto;  // auto: odometry when the recording has it
   ColmapInputOptions input;               // how panoramas are cut
+  TagScaleOptions tags;                   // --align tags: tag size and detector
   int overlap = 10;                       // frames matched with each frame (sequential)
   std::filesystem::path vocab_tree;       // enables loop detection with this vocabulary tree
   std::string init = "auto";              // auto | default | forward (mapper initialisation)
@@ -76,6 +79,8 @@ struct ColmapPosesReport {
   PoseAlignment align = PoseAlignment::kNone;
   double scale = 1;                       // m per model unit (1 with align none)
   size_t inliers = 0;                     // frames within align_threshold
+  std::vector<TriangulatedTag> tags;      // --align tags: the tags triangulated (model frame)
+  double tag_side_spread = 0;             // --align tags: (max - min) / median side
   double median_residual = 0;             // m, alignment residual over registered frames
   double max_residual = 0;                // m
   double median_reprojection_error = 0;   // px, over registered images

@@ -21,7 +21,8 @@ namespace {
 struct ColmapArgs {
   std::string recording, out, align = "auto", init = "auto", colmap = "colmap", model, vocab_tree;
   int views = 4, overlap = 10, threads = -1;
-  double view_fov_deg = 100, align_threshold = 1.0;
+  double view_fov_deg = 100, align_threshold = 1.0, tag_size = 0;
+  std::string tag_family = "tag36h11";
   bool keep_work = false, force = false, fix_intrinsics = false;
 };
 
@@ -36,6 +37,8 @@ void RunColmapPoses(const ColmapArgs& args) {
   options.init = args.init;
   options.align_threshold = args.align_threshold;
   options.fix_intrinsics = args.fix_intrinsics;
+  options.tags.tag_size = args.tag_size;
+  options.tags.detector.family = args.tag_family;
   options.num_threads = args.threads;
   options.model = args.model;
   options.keep_work = args.keep_work;
@@ -61,12 +64,18 @@ void AddColmap(CLI::App* group) {
       ->required();
   cmd->add_option("--align", args->align,
                   "What the model is aligned to: auto (odometry when the recording has it),\n"
-                  "odometry, truth (the recording's own x,y,yaw, e.g. imported RTK GPS), none\n"
-                  "(COLMAP's scale, levelled; a warning)")
-      ->check(CLI::IsMember({"auto", "odometry", "truth", "none"}))
+                  "odometry, truth (the recording's own x,y,yaw, e.g. imported RTK GPS), tags\n"
+                  "(metric scale from AprilTag boards of --tag-size; world frame of the lowest-id\n"
+                  "tag: origin below it, x along its normal), none (COLMAP's scale; a warning)")
+      ->check(CLI::IsMember({"auto", "odometry", "truth", "tags", "none"}))
       ->capture_default_str();
   cmd->add_option("--align-threshold", args->align_threshold,
                   "Alignment RANSAC inlier residual, m")
+      ->capture_default_str();
+  cmd->add_option("--tag-size", args->tag_size,
+                  "--align tags: side of each tag's black border, m (scene.json's tag_size_m in\n"
+                  "a simulated recording)");
+  cmd->add_option("--tag-family", args->tag_family, "--align tags: the AprilTag family")
       ->capture_default_str();
   cmd->add_option("--views", args->views, "Panoramas: pinhole views cut per frame")
       ->capture_default_str();

@@ -7,6 +7,7 @@ slowmark_add_test(slowmark_poses_tests
     ground_plane_test.cpp
     recording_import_test.cpp
     similarity_test.cpp
+    tag_scale_test.cpp
     tum_test.cpp
   DEPS
     slowmark::poses
