@@ -81,10 +81,11 @@ struct ColmapWork {
   fs::path dir, images, database, sparse, log;
 };
 
-// Runs one COLMAP command with a progress bar fed from its output. Throws on failure.
-void RunStage(const std::string& label, const std::string& command,
-              const std::vector<std::string>& args, long total, const ColmapPosesOptions& options,
-              const ColmapWork& work, const ProgressOptions& progress_options) {
+// Runs one COLMAP command with a progress bar fed from its output; returns its exit status.
+int RunStageStatus(const std::string& label, const std::string& command,
+                   const std::vector<std::string>& args, long total,
+                   const ColmapPosesOptions& options, const ColmapWork& work,
+                   const ProgressOptions& progress_options) {
   ColmapRunnerOptions runner;
   runner.executable = options.colmap;
   runner.log_file = work.log;
@@ -95,6 +96,14 @@ void RunStage(const std::string& label, const std::string& command,
       progress.Advance(std::min(done, total) - progress.done());
   });
   progress.Finish();
+  return status;
+}
+
+// As RunStageStatus; throws on failure.
+void RunStage(const std::string& label, const std::string& command,
+              const std::vector<std::string>& args, long total, const ColmapPosesOptions& options,
+              const ColmapWork& work, const ProgressOptions& progress_options) {
+  const int status = RunStageStatus(label, command, args, total, options, work, progress_options);
   if (status != 0)
     throw Error("COLMAP " + command + " failed (exit status " + std::to_string(status) +
                 "); its log: " + work.log.string());
@@ -158,8 +167,10 @@ std::optional<fs::path> Map(const ColmapInput& input, bool forward, const fs::pa
                              "--Mapper.init_min_num_inliers",
                              std::to_string(ForwardInit::kMinNumInliers)});
   }
-  RunStage(forward ? "COLMAP mapping (forward-motion init)" : "COLMAP mapping", "mapper", args,
-           long(input.images.size()), options, work, progress);
+  // The mapper exits non-zero when it finds no initial pair: that is "no model", and the
+  // caller may retry; its reason stays in the log.
+  RunStageStatus(forward ? "COLMAP mapping (forward-motion init)" : "COLMAP mapping", "mapper",
+                 args, long(input.images.size()), options, work, progress);
   return LargestModel(sparse, registered);
 }
 
