@@ -2,7 +2,8 @@
 //
 // COLMAP has no panorama camera. The choice made here:
 //   * A pinhole recording is given to COLMAP as it is (hard links to its images), with its
-//     intrinsics fixed: PINHOLE, or OPENCV / FULL_OPENCV when it has lens distortion.
+//     intrinsics as the starting point: SIMPLE_RADIAL for square pixels without distortion,
+//     PINHOLE when fx != fy, OPENCV / FULL_OPENCV when it has lens distortion.
 //   * A panorama (or fisheye) recording is cut into `views` pinhole views per frame, evenly
 //     spaced in yaw, each `view_fov` wide (neighbours overlap, so matches chain around the
 //     circle), at the panorama's own resolution, pitched to its middle row and as tall as its
@@ -44,7 +45,7 @@ struct ColmapInputImage {
 
 struct ColmapInput {
   CameraModel camera;            // the pinhole camera of every image (slowmark's convention)
-  std::string colmap_model;      // PINHOLE, OPENCV or FULL_OPENCV
+  std::string colmap_model;      // SIMPLE_RADIAL, PINHOLE, OPENCV or FULL_OPENCV
   std::vector<double> colmap_params;  // in COLMAP's order and pixel convention (+0.5)
   int views_per_frame = 1;
   bool cut = false;              // views were cut from panoramas / fisheye images
