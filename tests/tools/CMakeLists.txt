@@ -5,6 +5,7 @@ slowmark_add_test(slowmark_cli_tests
     cli_evaluate_test.cpp
     cli_import_test.cpp
     cli_inspect_test.cpp
+    cli_poses_test.cpp
     cli_reproject_test.cpp
     cli_simulate_test.cpp
   DEPS
