@@ -8,6 +8,7 @@ slowmark_add_library(poses
     colmap_poses.cpp
     colmap_runner.cpp
     ground_plane.cpp
+    odometry_alignment.cpp
     recording_import.cpp
     similarity.cpp
     tag_scale.cpp

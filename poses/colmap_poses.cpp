@@ -20,6 +20,7 @@
 #include "poses/colmap_model.h"
 #include "poses/colmap_runner.h"
 #include "poses/ground_plane.h"
+#include "poses/odometry_alignment.h"
 #include "poses/similarity.h"
 #include "poses/tum.h"
 
@@ -47,6 +48,7 @@ PoseAlignment PoseAlignmentFromString(const std::string& name) {
 
 void ColmapPosesOptions::Check() const {
   input.Check();
+  odometry.Check();
   if (align == PoseAlignment::kTags) tags.Check();
   if (colmap.empty()) throw UsageError("--colmap must name the COLMAP executable");
   if (overlap < 1) throw UsageError("--overlap must be >= 1 frame");
@@ -302,11 +304,26 @@ Similarity2 FitPlanar(const std::vector<FrameInModel>& frames, const Recording& 
     const Pose2 t = *Target(rec.frames[used[k]], align);
     dst.col(k) = Eigen::Vector2d(t.x, t.y);
   }
+  inlier->assign(frames.size(), false);
+  if (align == PoseAlignment::kOdometry) {
+    std::vector<Eigen::Vector2d> level_xy;
+    std::vector<double> level_yaw;
+    std::vector<Pose2> odometry;
+    for (size_t k = 0; k < used.size(); ++k) {
+      level_xy.push_back(src.col(k));
+      level_yaw.push_back(LevelYaw(plane, frames[used[k]].world_from_robot));
+      odometry.push_back(*Target(rec.frames[used[k]], align));
+    }
+    const Similarity2 t = AlignToOdometry(level_xy, level_yaw, odometry, options.odometry);
+    const std::vector<double> residuals = AlignmentResiduals(t, src, dst);
+    for (size_t k = 0; k < used.size(); ++k)
+      (*inlier)[used[k]] = residuals[k] <= options.align_threshold;
+    return t;
+  }
   RansacSimilarityOptions ransac;
   ransac.inlier_threshold = options.align_threshold;
   ransac.random_seed = options.random_seed;
   const RansacSimilarityResult<2> r = RansacSimilarity(src, dst, ransac);
-  inlier->assign(frames.size(), false);
   for (size_t k = 0; k < used.size(); ++k) (*inlier)[used[k]] = r.inliers[k];
   return r.transform;
 }

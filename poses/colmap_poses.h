@@ -14,8 +14,9 @@
 //                 world_from_robot = world_from_camera * robot_from_cameraᵀ (the chordal mean
 //                 over views), position = the camera centre;
 //   4. level      the ground plane from the cameras' orientations (poses/ground_plane.h);
-//   5. align      a planar similarity (scale, heading, offset) by RANSAC + Umeyama onto the
-//                 odometry, or the recording's truth; or the metric scale and frame of the
+//   5. align      a planar similarity (scale, heading, offset): onto the odometry's start and
+//                 path length (poses/odometry_alignment.h: odometry drifts), or by RANSAC +
+//                 Umeyama onto the recording's truth; or the metric scale and frame of the
 //                 AprilTag boards (poses/tag_scale.h); or none (COLMAP's scale, levelled);
 //   6. write      a new recording with x, y, yaw from COLMAP (empty where a frame was not
 //                 registered), never overwriting the input, plus colmap/: quality.csv,
@@ -31,6 +32,7 @@
 
 #include "core/progress.h"
 #include "poses/colmap_input.h"
+#include "poses/odometry_alignment.h"
 #include "poses/tag_scale.h"
 
 namespace slowmark {
@@ -53,10 +55,11 @@ struct ColmapPosesOptions {
   PoseAlignment align = PoseAlignment::kAuto;  // auto: odometry when the recording has it
   ColmapInputOptions input;               // how panoramas are cut
   TagScaleOptions tags;                   // --align tags: tag size and detector
+  OdometryAlignmentOptions odometry;      // --align odometry: the anchor at the start
   int overlap = 10;                       // frames matched with each frame (sequential)
   std::filesystem::path vocab_tree;       // enables loop detection with this vocabulary tree
   std::string init = "auto";              // auto | default | forward (mapper initialisation)
-  double align_threshold = 1.0;           // m, RANSAC inlier residual of the alignment
+  double align_threshold = 1.0;           // m, residual of an inlier (truth: RANSAC's threshold)
   bool fix_intrinsics = false;            // hold recording.json's intrinsics in bundle
                                           // adjustment (default: COLMAP refines the focal
                                           // length and distortion from them, as it does by

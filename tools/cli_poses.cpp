@@ -21,7 +21,7 @@ namespace {
 struct ColmapArgs {
   std::string recording, out, align = "auto", init = "auto", colmap = "colmap", model, vocab_tree;
   int views = 4, overlap = 10, threads = -1;
-  double view_fov_deg = 100, align_threshold = 1.0, tag_size = 0;
+  double view_fov_deg = 100, align_threshold = 1.0, tag_size = 0, odometry_anchor = 2.0;
   std::string tag_family = "tag36h11";
   bool keep_work = false, force = false, fix_intrinsics = false;
 };
@@ -38,6 +38,7 @@ void RunColmapPoses(const ColmapArgs& args) {
   options.align_threshold = args.align_threshold;
   options.fix_intrinsics = args.fix_intrinsics;
   options.tags.tag_size = args.tag_size;
+  options.odometry.anchor_distance = args.odometry_anchor;
   options.tags.detector.family = args.tag_family;
   options.num_threads = args.threads;
   options.model = args.model;
@@ -70,7 +71,12 @@ void AddColmap(CLI::App* group) {
       ->check(CLI::IsMember({"auto", "odometry", "truth", "tags", "none"}))
       ->capture_default_str();
   cmd->add_option("--align-threshold", args->align_threshold,
-                  "Alignment RANSAC inlier residual, m")
+                  "Residual of an alignment inlier, m (--align truth: RANSAC's threshold)")
+      ->capture_default_str();
+  cmd->add_option("--odometry-anchor", args->odometry_anchor,
+                  "--align odometry: metres driven at the start whose odometry fixes the heading\n"
+                  "and offset (odometry is exact at its start and drifts; the scale is the ratio\n"
+                  "of path lengths)")
       ->capture_default_str();
   cmd->add_option("--tag-size", args->tag_size,
                   "--align tags: side of each tag's black border, m (scene.json's tag_size_m in\n"

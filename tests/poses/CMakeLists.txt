@@ -5,6 +5,7 @@ slowmark_add_test(slowmark_poses_tests
     colmap_model_test.cpp
     colmap_poses_test.cpp
     ground_plane_test.cpp
+    odometry_alignment_test.cpp
     recording_import_test.cpp
     similarity_test.cpp
     tag_scale_test.cpp
