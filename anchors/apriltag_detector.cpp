@@ -64,7 +64,7 @@ AprilTagDetector::AprilTagDetector(const AprilTagOptions& options) : options_(op
   detector_->quad_decimate = float(options_.decimation);
   detector_->quad_sigma = float(options_.blur);
   detector_->nthreads = options_.threads;
-  detector_->refine_edges = 1;
+  detector_->refine_edges = options_.refine_edges ? 1 : 0;
 }
 
 AprilTagDetector::~AprilTagDetector() {
@@ -105,14 +105,29 @@ std::vector<AnchorDetection> AprilTagDetector::Detect(const cv::Mat& image, bool
       AnchorDetection a;
       a.id = det->id;
       a.score = det->decision_margin;
-      // Back to the original pixel grid (pixel centres at integers in both).
+      // Back to the original image in slowmark's convention (core/camera.h: pixel centres at
+      // integers, pixel (0,0) covers [-0.5,0.5)^2). Write e for "edge" coordinates, where pixel
+      // (0,0) covers [0,1)^2, so e = u + 0.5 for slowmark's u.
+      //  - libapriltag's p[k] are edge coordinates of the image it is given (the upsampled one):
+      //    apriltag_quad_thresh.c adds 0.5 to pixel indices ("adjust for pixel center bias"),
+      //    refine_edges samples pixel floor(x), and decimation by an integer f (pixel i of the
+      //    decimated image is pixel f*i of the full one) is undone in apriltag.c with
+      //    e = (e_d - 0.5) * f + 0.5, the edge coordinate of the same point. So p[k] is in the
+      //    upsampled image's edge coordinates whatever the decimation.
+      //  - cv::resize by U (INTER_LINEAR) puts upsampled pixel j's centre at original
+      //    u = (j + 0.5) / U - 0.5, i.e. e = e_up / U: edge coordinates scale by 1/U exactly.
+      //  So u = p * (1/U) - 0.5 (not (p + 0.5) / U - 0.5, which treats p as integer-centred:
+      //  +0.5 px at U = 1, +0.25 px at U = 2).
       for (int k = 0; k < 4; ++k)
-        a.corners[k] = Eigen::Vector2d((det->p[k][0] + 0.5) * scale - 0.5, (det->p[k][1] + 0.5) * scale - 0.5);
+        a.corners[k] = Eigen::Vector2d(det->p[k][0] * scale - 0.5, det->p[k][1] * scale - 0.5);
       found.push_back(a);
     }
     apriltag_detections_destroy(detections);
   }
-  // Panorama: bring every detection to x in [0, width); drop the copy of a tag seen twice.
+  // Panorama: bring every detection to x in [0, width); drop the copy of a tag seen twice
+  // (once near the left edge, once in the pad). Only there: on a pinhole image two detections
+  // of one id are two tags (libapriltag already drops overlapping detections of one id), and a
+  // copy coincides in x and y, so tags of one id stacked in a column are kept.
   std::vector<AnchorDetection> out;
   for (AnchorDetection& a : found) {
     a.box = BoxOf(a.corners);
@@ -121,10 +136,14 @@ std::vector<AnchorDetection> AprilTagDetector::Detect(const cv::Mat& image, bool
       a.box.x -= width;
     }
     bool duplicate = false;
-    for (AnchorDetection& b : out) {
-      if (b.id == a.id && std::abs(b.box.CenterX() - a.box.CenterX()) < 0.5 * std::max(a.box.w, 1.0)) {
-        duplicate = true;
-        if (a.score > b.score) b = a;
+    if (pad > 0) {
+      for (AnchorDetection& b : out) {
+        if (b.id == a.id && std::abs(b.box.CenterX() - a.box.CenterX()) < 0.5 * std::max(a.box.w, 1.0) &&
+            std::abs(b.box.CenterY() - a.box.CenterY()) < 0.5 * std::max(a.box.h, 1.0)) {
+          duplicate = true;
+          if (a.score > b.score) b = a;
+          break;
+        }
       }
     }
     if (!duplicate) out.push_back(a);

@@ -18,10 +18,12 @@ detector (anchors/apriltag_detector.h) on the same imported images. The visp fig
 anchors.csv itself; the helper's figures for visp are checked to be the same rows.
 
 Two detector settings are run:
-  reference  --decimation 1 --upsample 1 --min-margin 0: libapriltag's reference settings as far
-             as slowmark exposes them (slowmark always runs refine_edges on; the umich references
-             were made with it off, ViSP's with it on, ViSP's default);
-  default    slowmark anchors' defaults (decimation 1, upsample 2, min-margin 25).
+  reference  the settings each reference was made with: --decimation 1 --upsample 1
+             --min-margin 0 --max-hamming 2 (libapriltag's apriltag_detector_add_family default),
+             and for umich --no-refine-edges (libapriltag's test/test_detection.c turns
+             refine_edges off; ViSP's references were made with it on, ViSP's default);
+  default    slowmark anchors' defaults (decimation 1, upsample 2, min-margin 25, refine edges,
+             max-hamming as AprilTagOptions has it).
 
 Checks, per photo: (a) every reference tag is found with its id; (b) each of its 4 corners, in
 the reference's order, is within 0.5 px of the reference.
@@ -42,14 +44,20 @@ Matching (umich, many tags of one id): each reference tag takes the nearest unus
 centre (mean of the corners), if that centre is within a quarter of the tag's size; otherwise it
 is missed. visp: by id.
 
-Findings (the figures and the experiment behind them: this script's commit message):
-  * slowmark's corners are +0.5 px (upsample 1) or +0.25 px (upsample 2) off its own convention:
-    anchors/apriltag_detector.cpp maps p[k] as if libapriltag had centres at integers
-    ((p + 0.5) * scale - 0.5; p * scale - 0.5 is right). The comparison does not hide this.
-  * Detect() merges same-id detections whose centres are close in x even on a pinhole image
-    (the panorama seam merge), so stacked id-0 tags on the umich cubes are dropped.
-  * refine_edges is always on and max_hamming is 1 (libapriltag's default 2); neither is an
-    option, so the umich reference settings cannot be matched exactly.
+Findings (the figures and the experiment behind them: the commit messages of 504b18a and of
+the detector fix that followed it):
+  * slowmark's corners were +0.5 px (upsample 1) or +0.25 px (upsample 2) off its own
+    convention: anchors/apriltag_detector.cpp mapped p[k] as if libapriltag had centres at
+    integers ((p + 0.5) * scale - 0.5; p * scale - 0.5 is right). Fixed; the comparison does
+    not hide it.
+  * Detect() merged same-id detections whose centres were close in x even on a pinhole image
+    (the panorama seam merge), so stacked id-0 tags on the umich cubes were dropped. Fixed:
+    panoramas only, and the copies must coincide in y too.
+  * refine_edges was always on and max_hamming 1 (libapriltag's default 2) with no option:
+    now --no-refine-edges and --max-hamming (default 2), so the reference settings are matched.
+  * The "default" rows on umich compare corners found at upsample 2 with refine_edges on against
+    references made at upsample 1 with it off: a diagnostic, not the issue's criterion (which
+    the "reference" rows test).
 
 Usage: bench/apriltag_photos.py [--data DIR] [--slowmark BIN] [--detect BIN] [--json OUT]
 """
@@ -79,9 +87,10 @@ LICENCES = {
     "visp": "visp/AprilTag.png and its references: lagadic/visp-images, GPL-2.0+",
     "umich": "umich/*.jpg: AprilRobotics/apriltag test/data, photos CC BY-SA 2.0",
 }
-SETTINGS = {
-    "reference": ["--decimation", "1", "--upsample", "1", "--min-margin", "0"],
-    "default": [],
+_REFERENCE = ["--decimation", "1", "--upsample", "1", "--min-margin", "0", "--max-hamming", "2"]
+SETTINGS = {  # setting -> folder -> flags of `slowmark anchors` and apriltag_photos_detect
+    "reference": {"visp": _REFERENCE, "umich": _REFERENCE + ["--no-refine-edges"]},
+    "default": {"visp": [], "umich": []},
 }
 
 DATA_HELP = """apriltag_photos not found under {data}.
@@ -318,7 +327,8 @@ def main():
                    "reference_shift_px": LIBAPRILTAG_TO_SLOWMARK,
                    "note": "libapriltag and ViSP corners have pixel (0,0) covering [0,1)^2; ViSP's "
                            "(row, column) is read as (y, x); raw_* figures compare unshifted"},
-               "settings": {k: " ".join(v) or "(slowmark anchors defaults)" for k, v in SETTINGS.items()},
+               "settings": {k: {folder: " ".join(flags) or "(slowmark anchors defaults)"
+                                for folder, flags in v.items()} for k, v in SETTINGS.items()},
                "photos": []}
 
     visp_rec = os.path.join(work, "visp")
@@ -330,8 +340,9 @@ def main():
     umich_frames = import_folder(a.slowmark, umich_dir, UMICH_CAMERA, umich_rec)
     visp_ref = read_visp(os.path.join(visp_dir, "ground_truth_detection.txt"))
 
-    for setting, flags in SETTINGS.items():
+    for setting, folder_flags in SETTINGS.items():
         # visp: through the CLI, as a user would.
+        flags = folder_flags["visp"]
         out = os.path.join(work, "visp_anchors_%s.csv" % setting)
         run([a.slowmark, "anchors", "--recording", visp_rec, "--out", out, "--no-track",
              "--threads", "1"] + flags)
@@ -345,6 +356,7 @@ def main():
                      helper_gives_same_rows=same, licence=LICENCES["visp"])
             results["photos"].append(r)
         # umich: every detection from the helper; anchors.csv's one-per-id rows for the record.
+        flags = folder_flags["umich"]
         out = os.path.join(work, "umich_anchors_%s.csv" % setting)
         run([a.slowmark, "anchors", "--recording", umich_rec, "--out", out, "--no-track",
              "--threads", "1"] + flags)

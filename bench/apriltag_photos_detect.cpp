@@ -9,7 +9,8 @@
 // with the references.
 //
 // Usage: apriltag_photos_detect RECORDING [--decimation D] [--upsample U] [--min-margin M]
-//        [--family F]   (defaults: AprilTagOptions' defaults)
+//        [--family F] [--max-hamming H] [--no-refine-edges]   (defaults: AprilTagOptions'
+//        defaults; the flags are `slowmark anchors`' own)
 // Output (stdout): CSV "frame,id,score,corners", corners "x0 y0 x1 y1 x2 y2 x3 y3" in pixels
 // exactly as AnchorDetection::corners holds them (the detector's order and pixel convention).
 #include <cstdio>
@@ -26,7 +27,7 @@ namespace {
 int Usage() {
   std::fprintf(stderr,
                "usage: apriltag_photos_detect RECORDING [--decimation D] [--upsample U] "
-               "[--min-margin M] [--family F]\n");
+               "[--min-margin M] [--family F] [--max-hamming H] [--no-refine-edges]\n");
   return 2;
 }
 }  // namespace
@@ -38,12 +39,18 @@ int main(int argc, char** argv) {
     options.threads = 1;
     for (int i = 2; i < argc; i += 2) {
       const std::string flag = argv[i];
+      if (flag == "--no-refine-edges") {
+        options.refine_edges = false;
+        --i;
+        continue;
+      }
       if (i + 1 >= argc) return Usage();
       const char* value = argv[i + 1];
       if (flag == "--decimation") options.decimation = std::atof(value);
       else if (flag == "--upsample") options.upsample = std::atoi(value);
       else if (flag == "--min-margin") options.min_decision_margin = std::atof(value);
       else if (flag == "--family") options.family = value;
+      else if (flag == "--max-hamming") options.max_hamming = std::atoi(value);
       else return Usage();
     }
     const Recording recording = ReadRecording(argv[1]);

@@ -17,15 +17,17 @@ struct AnchorsArgs {
   AprilTagOptions tag;
   AnchorTrackOptions track;
   bool no_track = false;
+  bool no_refine_edges = false;
 };
 
 void RunAnchors(const AnchorsArgs& args) {
-  args.tag.Check();
+  AprilTagOptions tag = args.tag;
+  tag.refine_edges = !args.no_refine_edges;
+  tag.Check();
   AnchorTrackOptions track = args.track;
   track.track = !args.no_track;
   track.Check();
   const Recording recording = ReadRecording(args.recording);
-  const AprilTagOptions tag = args.tag;
   AnchorTrackReport report;
   const std::vector<AnchorRow> rows = TrackAnchors(
       recording, [tag]() { return std::make_unique<AprilTagDetector>(tag); }, track, &report);
@@ -56,6 +58,14 @@ void AddAnchorsCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--upsample", args->tag.upsample, "Upsample frames by this factor before detection (1..4)")
       ->capture_default_str();
+  cmd->add_option("--max-hamming", args->tag.max_hamming,
+                  "Bit errors corrected when decoding a tag (0..2; more finds damaged or blurred tags and\n"
+                  "risks wrong ids)")
+      ->check(CLI::Range(0, 2))
+      ->capture_default_str();
+  cmd->add_flag("--no-refine-edges", args->no_refine_edges,
+                "Keep libapriltag's quad corners as fitted (no edge refinement; libapriltag's test\n"
+                "references are made so)");
   cmd->add_flag("--no-track", args->no_track, "Detector rows only, no tracker gap filling");
   cmd->add_option("--tracker", args->track.tracker, "Gap-filling tracker")
       ->check(CLI::IsMember({"csrt", "kcf"}))

@@ -1,7 +1,9 @@
-# Tests of the anchors layer: anchors.csv, tracker gap filling, `slowmark anchors`.
+# Tests of the anchors layer: the AprilTag detector on synthetic tags, anchors.csv, tracker
+# gap filling, `slowmark anchors`.
 slowmark_add_test(slowmark_anchors_tests
   SOURCES
     anchors_csv_test.cpp
+    apriltag_detector_test.cpp
     anchor_track_test.cpp
     cli_anchors_test.cpp
   DEPS

@@ -39,6 +39,23 @@ TEST_F(CliAnchorsTest, BadInputIsOneLineAndNonZero) {
   const auto help = RunSlowmark("anchors --help", root_);
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.out.find("--no-track"), std::string::npos);
+  EXPECT_NE(help.out.find("--max-hamming"), std::string::npos);
+  EXPECT_NE(help.out.find("--no-refine-edges"), std::string::npos);
+  const auto hamming = RunSlowmark("anchors --recording r --out x.csv --max-hamming 3", root_);
+  EXPECT_EQ(hamming.exit_code, 2);
+}
+
+// --max-hamming and --no-refine-edges reach the detector: the run succeeds and the rows are
+// the detector's.
+TEST_F(CliAnchorsTest, DetectorOptions) {
+  const auto dir = testing::SimRecording(testing::SmallSimOptions("random", 40, true));
+  const auto r = RunSlowmark("-q anchors --no-track --max-hamming 0 --no-refine-edges --recording '" + dir.string() +
+                                 "' --out '" + (root_ / "a.csv").string() + "'",
+                             root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<AnchorRow> rows = ReadAnchors(root_ / "a.csv");
+  ASSERT_FALSE(rows.empty());
+  for (const AnchorRow& a : rows) EXPECT_EQ(a.source, AnchorSource::kDetector);
 }
 
 }  // namespace
