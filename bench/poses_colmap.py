@@ -23,8 +23,11 @@ Writes docs/results/poses_colmap.md and .json (--out). Real data: ../shared/data
 repository (--data); see its README. Licences: KITTI CC BY-NC-SA 3.0; Strecha et al. (EPFL),
 research use.
 
+  apriltag       bench/apriltag_photos.py: `anchors` on the imported apriltag_photos/ folders, every
+                 reference tag found with its corners within 0.5 px.
+
 Example:
-  python3 bench/poses_colmap.py --work /tmp/poses
+  SLOWMARK_BUILD_BENCH=ON ./setup.sh && python3 bench/poses_colmap.py --work /tmp/poses
 """
 import argparse
 import csv
@@ -108,12 +111,24 @@ def poses_json(rec):
 
 
 def colmap_case(a, name, rec, align, model=None, extra=()):
+    """Runs `poses colmap`. A case that runs COLMAP keeps its model in <work>/<name>_model;
+    with --reuse-models a later run takes it (--model) and redoes everything after COLMAP,
+    reporting the COLMAP time of the run that made it."""
     out = fresh(os.path.join(a.work, name))
+    kept = os.path.join(a.work, name + "_model")
+    reused = model is None and a.reuse_models and os.path.exists(os.path.join(kept, "poses.json"))
     cmd = [a.slowmark, "-q", "poses", "colmap", "--recording", rec, "--align", align, "--out", out] + list(extra)
-    if model:
-        cmd += ["--model", model]
+    if model or reused:
+        cmd += ["--model", model or os.path.join(kept, "sparse_text")]
     wall, _ = run(cmd)
     info = poses_json(out)
+    if reused:
+        made = json.load(open(os.path.join(kept, "poses.json")))
+        info["colmap_seconds"], info["mapper_init"] = made["colmap_seconds"], made["mapper_init"]
+    elif model is None:
+        fresh(kept)
+        shutil.copytree(os.path.join(out, "colmap", "sparse_text"), os.path.join(kept, "sparse_text"))
+        shutil.copy(os.path.join(out, "colmap", "poses.json"), kept)
     return out, wall, info
 
 
@@ -201,6 +216,17 @@ def case_small(a):
     return rows
 
 
+def case_apriltag(a):
+    """bench/apriltag_photos.py: slowmark's anchors on the imported apriltag_photos/ folders."""
+    out = os.path.join(a.work, "apriltag_photos.json")
+    cmd = [sys.executable, os.path.join(HERE, "apriltag_photos.py"), "--slowmark", a.slowmark,
+           "--detect", a.detect, "--data", a.data, "--work", fresh(os.path.join(a.work, "apriltag")), "--json", out]
+    LOG.append(" ".join(cmd))
+    print("+", " ".join(cmd), flush=True)
+    subprocess.run(cmd)  # exits 1 while a photo fails: the figures say which
+    return json.load(open(out))["photos"]
+
+
 def cpu_model():
     try:
         for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines():
@@ -213,6 +239,22 @@ def cpu_model():
 
 def fmt(v, digits=3):
     return "–" if v is None else ("%.*f" % (digits, v))
+
+
+def apriltag_lines(photos):
+    lines = ["", "AprilTag anchors on imported photos (`import --images`, then `slowmark anchors`; umich: "
+             "every detection, as anchors.csv keeps one row per frame and id). `reference`: the settings "
+             "each reference was made with; `default`: slowmark's defaults. Target: every reference tag "
+             "found, corners within 0.5 px.", "",
+             "| setting | photo | tags | found | id correct | corner error median / max (px) | result |",
+             "|---|---|---|---|---|---|---|"]
+    for r in photos:
+        lines.append("| %s | %s | %d | %d | %d | %s / %s | %s |" % (
+            r["setting"], r["photo"], r["tags_in_reference"], r["found"], r["id_correct"],
+            fmt(r["corner_error_median_px"]), fmt(r["corner_error_max_px"]), "pass" if r["pass"] else "fail"))
+    lines += ["", "Photos: visp/AprilTag.png (lagadic/visp-images, GPL-2.0+); umich/*.jpg (AprilRobotics/apriltag "
+              "test/data, CC BY-SA 2.0)."]
+    return lines
 
 
 def write(a, rows, extra):
@@ -236,6 +278,8 @@ def write(a, rows, extra):
     if "import_s" in extra:
         lines += ["", "`import --link` of kitti_seq2 (51 frames, with truth and odometry): %.2f s for the whole "
                   "command, %.0f frames/s." % (extra["import_s"], extra["import_frames"] / extra["import_s"])]
+    if extra.get("apriltag"):
+        lines += apriltag_lines(extra["apriltag"])
     lines += ["", "Errors are 2D positions against the reference (GPS/INS for KITTI, the simulator's truth), over "
               "registered frames; for Strecha, 3D camera centres after a similarity alignment. Targets: "
               "kitti ≥ 49/51 registered, ≤ 0.05 m median and ≤ 0.15 m max aligned to truth, ≤ 0.30 m aligned "
@@ -243,7 +287,7 @@ def write(a, rows, extra):
               "≤ 0.10 m (noisy odometry).", "",
               "Data: KITTI odometry (Geiger et al., CVPR 2012), CC BY-NC-SA 3.0; Strecha et al., CVPR 2008 "
               "(EPFL), research use.", "", "Reproduce:", "", "```",
-              "python3 bench/poses_colmap.py --work /tmp/poses", "```", ""]
+              "SLOWMARK_BUILD_BENCH=ON ./setup.sh && python3 bench/poses_colmap.py --work /tmp/poses", "```", ""]
     open(os.path.join(a.out, "poses_colmap.md"), "w").write("\n".join(lines))
     print("\n".join(lines))
 
@@ -255,9 +299,13 @@ def main():
                    help="the real photos (kitti_seq2/, strecha_herz_jesus_p8/)")
     p.add_argument("--work", required=True, help="scratch folder for recordings and models")
     p.add_argument("--out", default=os.path.join(REPO, "docs", "results"))
-    p.add_argument("--cases", default="kitti,strecha,small")
+    p.add_argument("--cases", default="kitti,strecha,small,apriltag")
+    p.add_argument("--detect", default=os.path.join(REPO, "build", "bin", "apriltag_photos_detect"),
+                   help="bench/apriltag_photos_detect (SLOWMARK_BUILD_BENCH=ON ./setup.sh builds it)")
     p.add_argument("--small-frames", type=int, default=300)
     p.add_argument("--seed", type=int, default=300)
+    p.add_argument("--reuse-models", action="store_true",
+                   help="take the COLMAP models a previous run kept in --work instead of running COLMAP")
     p.add_argument("--reuse-sim", action="store_true",
                    help="keep a simulated recording already in --work (same scene, frames and seed)")
     a = p.parse_args()
@@ -273,6 +321,8 @@ def main():
         rows += case_strecha(a)
     if "small" in cases:
         rows += case_small(a)
+    if "apriltag" in cases:
+        extra["apriltag"] = case_apriltag(a)
     write(a, rows, extra)
 
 

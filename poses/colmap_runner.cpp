@@ -122,7 +122,16 @@ int RunColmap(const std::string& command, const std::vector<std::string>& args,
   log << "$";
   for (const std::string& a : argv) log << " " << a;
   log << "\n";
-  Child child = Spawn(argv);
+  // COLMAP's output to a pipe is block-buffered, which would hold its progress lines back for
+  // minutes: coreutils' stdbuf makes it line-buffered; without stdbuf, COLMAP runs as is.
+  std::vector<std::string> line_buffered = {"stdbuf", "-oL", "-eL"};
+  line_buffered.insert(line_buffered.end(), argv.begin(), argv.end());
+  Child child;
+  try {
+    child = Spawn(line_buffered);
+  } catch (const Error&) {
+    child = Spawn(argv);
+  }
   Pump(child.read_fd, [&](const std::string& line) {
     log << line << "\n";
     if (on_line) on_line(line);
