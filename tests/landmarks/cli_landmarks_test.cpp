@@ -115,11 +115,14 @@ TEST_F(CliLandmarksTest, PickWritesTheDraggedBox) {
   std::string window;
   for (int i = 0; i < 100 && window.empty(); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    std::system((env + "xdotool search --name 'slowmark: drag' 2>/dev/null | head -1 > " + P("win")).c_str());
+    std::system((env + "xdotool search --onlyvisible --name 'slowmark: drag' 2>/dev/null | head -1 > " + P("win")).c_str());
     window = testing::ReadText(root_ / "win");
     while (!window.empty() && window.back() == '\n') window.pop_back();
   }
   ASSERT_FALSE(window.empty()) << testing::ReadText(root_ / "pick.out");
+  // A window is visible before selectROI listens to the mouse; on a loaded machine the drag
+  // could come first. Give the event loop a moment.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
   const int x0 = 60, y0 = 30, x1 = 131, y1 = 77;  // the drag: a box at (60, 30) of 71 x 47 px
   const std::string drag = env + "xdotool mousemove --window " + window + " " + std::to_string(x0) + " " +
                            std::to_string(y0) + " mousedown 1 mousemove --window " + window + " 100 50 mousemove --window " +

@@ -66,6 +66,7 @@ TEST_F(ColmapChain, TenKittiFramesRegisterAndAlignToTheirTruth) {
 
   ColmapPosesOptions options;
   options.align = PoseAlignment::kTruth;
+  options.num_threads = 1;  // ctest runs other tests beside it
   ProgressOptions quiet;
   quiet.quiet = true;
   const ColmapPosesReport report =
