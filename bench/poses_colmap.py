@@ -45,6 +45,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 LOG = []
+IMPORT = {}
 
 
 def run(cmd, capture=False):
@@ -192,6 +193,14 @@ def case_small(a):
     rec = os.path.join(sim, "pinhole")
     ref = truth(rec)
     rows = []
+    # import --link speed on a larger folder: the simulated pinhole images
+    images = os.path.join(rec, "images")
+    count = len([n for n in os.listdir(images) if n.endswith((".jpg", ".png"))])
+    t_import, text = run([a.slowmark, "-q", "import", "--images", images, "--fps", "5", "--camera",
+                          "pinhole:320,320,319.5,239.5", "--link", "--out", fresh(os.path.join(a.work, "small_import"))],
+                         capture=True)
+    IMPORT.update({"frames": count, "command_s": t_import,
+                   "reported": text.strip().splitlines()[-1] if text.strip() else ""})
     out, wall, info = colmap_case(a, "small_truth", rec, "truth")
     e, registered = errors(truth(out), ref)
     rows.append({"case": "small (simulated, pinhole), --align truth (= exact odometry)", "frames": len(ref),
@@ -244,8 +253,9 @@ def fmt(v, digits=3):
 def apriltag_lines(photos):
     lines = ["", "AprilTag anchors on imported photos (`import --images`, then `slowmark anchors`; umich: "
              "every detection, as anchors.csv keeps one row per frame and id). `reference`: the settings "
-             "each reference was made with; `default`: slowmark's defaults. Target: every reference tag "
-             "found, corners within 0.5 px.", "",
+             "each reference was made with (the target: every reference tag found, corners within 0.5 px); "
+             "`default`: slowmark's defaults (upsample 2, edge refinement on), a diagnostic only, as the umich "
+             "references were made at upsample 1 without refinement.", "",
              "| setting | photo | tags | found | id correct | corner error median / max (px) | result |",
              "|---|---|---|---|---|---|---|"]
     for r in photos:
@@ -264,7 +274,7 @@ def write(a, rows, extra):
             "cores": os.cpu_count(), "colmap": subprocess.run(["colmap", "help"], capture_output=True,
                                                                 text=True).stdout.splitlines()[0].strip()}
     os.makedirs(a.out, exist_ok=True)
-    json.dump({"meta": meta, "rows": rows, **extra, "commands": LOG},
+    json.dump({"meta": meta, "rows": rows, **extra, "import": IMPORT, "commands": LOG},
               open(os.path.join(a.out, "poses_colmap.json"), "w"), indent=2)
     lines = ["# Ground truth from COLMAP (`slowmark poses colmap`)", "",
              "Measured %s at commit %s on %s (%d cores), %s." % (meta["date"], meta["commit"], meta["machine"],
@@ -277,10 +287,16 @@ def write(a, rows, extra):
             fmt(r.get("reprojection_px"), 2), r["mapper_init"], r["colmap_s"], r["own_s"]))
     if "import_s" in extra:
         lines += ["", "`import --link` of kitti_seq2 (51 frames, with truth and odometry): %.2f s for the whole "
-                  "command, %.0f frames/s." % (extra["import_s"], extra["import_frames"] / extra["import_s"])]
+                  "command, process start included." % extra["import_s"]]
+    if IMPORT:
+        lines += ["", "`import --link` of a folder of %d images (the simulated run's pinhole views): %.2f s for the "
+                  "whole command, %.0f frames/s; import's own report: `%s`." % (
+                      IMPORT["frames"], IMPORT["command_s"], IMPORT["frames"] / IMPORT["command_s"], IMPORT["reported"])]
     if extra.get("apriltag"):
         lines += apriltag_lines(extra["apriltag"])
-    lines += ["", "Errors are 2D positions against the reference (GPS/INS for KITTI, the simulator's truth), over "
+    lines += ["", "COLMAP (s) is COLMAP's share of the time, slowmark (s) its own; with `--reuse-models` the "
+              "alignment is redone on the kept models and COLMAP's time is that of the run that made them. "
+              "Those runs shared the 2 cores with other work.", "", "Errors are 2D positions against the reference (GPS/INS for KITTI, the simulator's truth), over "
               "registered frames; for Strecha, 3D camera centres after a similarity alignment. Targets: "
               "kitti ≥ 49/51 registered, ≤ 0.05 m median and ≤ 0.15 m max aligned to truth, ≤ 0.30 m aligned "
               "to odometry; strecha 8/8 and ≤ 0.01 m median; small ≥ 90 % registered, ≤ 0.05 m (exact) and "
