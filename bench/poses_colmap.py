@@ -274,7 +274,17 @@ def write(a, rows, extra):
             "cores": os.cpu_count(), "colmap": subprocess.run(["colmap", "help"], capture_output=True,
                                                                 text=True).stdout.splitlines()[0].strip()}
     os.makedirs(a.out, exist_ok=True)
-    json.dump({"meta": meta, "rows": rows, **extra, "import": IMPORT, "commands": LOG},
+    def portable(text):  # no machine folders in the results: the work, data and repository folders named
+        for path, name in ((os.path.abspath(a.slowmark), "slowmark"), (os.path.abspath(a.detect), "apriltag_photos_detect"),
+                           (sys.executable, "python3"), (os.path.abspath(a.work), "$WORK"),
+                           (os.path.abspath(a.data), "$DATA"), (REPO, ".")):
+            text = text.replace(path, name)
+        return text
+    commands = [portable(c) for c in LOG]
+    if "apriltag" in extra:
+        extra = dict(extra, apriltag=json.loads(portable(json.dumps(extra["apriltag"]))))
+    json.dump({"meta": meta, "rows": rows, **extra, "import": json.loads(portable(json.dumps(IMPORT))),
+               "commands": commands},
               open(os.path.join(a.out, "poses_colmap.json"), "w"), indent=2)
     lines = ["# Ground truth from COLMAP (`slowmark poses colmap`)", "",
              "Measured %s at commit %s on %s (%d cores), %s." % (meta["date"], meta["commit"], meta["machine"],
