@@ -75,6 +75,8 @@ import subprocess
 import sys
 import tempfile
 
+from bench_common import replacing
+
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TARGET_PX = 0.5
 LIBAPRILTAG_TO_SLOWMARK = -0.5  # px, added to x and y of every reference corner
@@ -107,6 +109,7 @@ def fail(msg):
 
 
 def run(cmd):
+    cmd = replacing(cmd)
     p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     if p.returncode != 0:
         fail("command failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stderr.strip()))

@@ -21,7 +21,7 @@ while [ "$i" -le "$RUNS" ]; do
   for bin in "$@"; do
     n=$((n + 1))
     /usr/bin/time -a -o "$OUT/t$n" -f "%U" taskset -c "$CORE" "$bin" -q landmarks detect --recording "$REC" \
-      --detector "$DET" --out "$OUT/det.csv" --threads 1 >/dev/null 2>&1
+      --detector "$DET" --out "$OUT/det.csv" --force --threads 1 >/dev/null 2>&1
   done
   i=$((i + 1))
 done

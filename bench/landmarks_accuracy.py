@@ -37,12 +37,15 @@ import subprocess
 import sys
 import time
 
+from bench_common import replacing
+
 
 REUSE = False
 
 
 def run(cmd, log, output=None):
     """Runs a slowmark command; with --reuse, skips it when `output` exists (still logged)."""
+    cmd = replacing(cmd)
     print("+", " ".join(cmd), flush=True)
     log.append(" ".join(cmd))
     if REUSE and output and os.path.exists(output):

@@ -48,6 +48,8 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import landmarks_accuracy as la  # noqa: E402  (read_truth, read_rows, define_command, cpu_model)
 
+from bench_common import replacing
+
 LOG = []
 SCENE_OFFSET = {"small": 0, "sim18": 10, "big": 20}
 # The issue's four test runs, and a sunny grid (an evenly spread subset of the 0.5 m grid): the
@@ -57,6 +59,7 @@ TESTS = [("infield", "sunny"), ("infield", "overcast"), ("stripes", "sunny"), ("
 
 def run(cmd, output=None, reuse=False, check=True):
     """Runs cmd; returns {wall_s, cpu_s, peak_mib, code, stderr}, or None when reused."""
+    cmd = replacing(cmd)
     if reuse and output and os.path.exists(output):
         return None
     LOG.append(" ".join(cmd))

@@ -38,11 +38,14 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import landmarks_accuracy as la  # noqa: E402  (read_truth, read_rows, cpu_model)
 
+from bench_common import replacing
+
 LOG = []
 
 
 def run(cmd, output=None, reuse=False):
     """Runs cmd; returns {wall_s, cpu_s, peak_mib}, or None when reused."""
+    cmd = replacing(cmd)
     if reuse and output and os.path.exists(output):
         return None
     LOG.append(" ".join(cmd))

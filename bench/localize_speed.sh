@@ -15,7 +15,7 @@ trap 'rm -rf "$OUT"' EXIT
 echo "$(lscpu | sed -n 's/^Model name: *//p' | head -1), nproc $(nproc), load $(cut -d' ' -f1-3 /proc/loadavg); $FRAMES frames"
 i=1
 while [ "$i" -le "$RUNS" ]; do
-  /usr/bin/time -f "%e %U %S" -o "$OUT/time" "$BIN" -q localize --recording "$TEST" --model "$MODEL" --out "$OUT/est.csv" >/dev/null
+  /usr/bin/time -f "%e %U %S" -o "$OUT/time" "$BIN" -q localize --recording "$TEST" --model "$MODEL" --out "$OUT/est.csv" --force >/dev/null
   read -r wall user sys < "$OUT/time"
   awk -v w="$wall" -v u="$user" -v s="$sys" -v n="$FRAMES" -v i="$i" \
     'BEGIN { printf "run %d: wall %.2f s, CPU %.2f s, %.1f frames/s, %.0f ms CPU per frame\n", i, w, u + s, n / w, 1000 * (u + s) / n }'

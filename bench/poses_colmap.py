@@ -42,6 +42,8 @@ import subprocess
 import sys
 import time
 
+from bench_common import replacing
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 LOG = []
@@ -49,6 +51,7 @@ IMPORT = {}
 
 
 def run(cmd, capture=False):
+    cmd = replacing(cmd)
     LOG.append(" ".join(cmd))
     print("+", " ".join(cmd), flush=True)
     t0 = time.time()

@@ -1,6 +1,7 @@
 slowmark_add_library(core
   SOURCES
     atomic_file.cpp
+    command_outputs.cpp
     camera.cpp
     coverage.cpp
     csv.cpp

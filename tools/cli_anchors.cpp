@@ -47,8 +47,8 @@ void AddAnchorsCommand(CLI::App& app) {
       "Detect the AprilTag anchors in every frame of a recording and fill the detector's gaps\n"
       "with an OpenCV tracker (forwards and backwards, verified against the next detection).\n"
       "Writes anchors.csv: frame,id,x,y,w,h,source,score,corners (source = detector | tracker;\ncorners: the tag's four corners, detector rows only).");
-  cmd->add_option("--recording", args->recording, "Recording folder")->required();
-  cmd->add_option("--out", args->out, "Output anchors.csv")->required();
+  Input(cmd->add_option("--recording", args->recording, "Recording folder"))->required();
+  Output(cmd->add_option("--out", args->out, "Output anchors.csv"))->required();
   cmd->add_option("--family", args->tag.family, "AprilTag family")
       ->check(CLI::IsMember({"tag36h11", "tag25h9", "tag16h5", "tagStandard41h12"}))
       ->capture_default_str();
@@ -79,7 +79,7 @@ void AddAnchorsCommand(CLI::App& app) {
                   "A fill must meet the closing detection with at least this IoU")
       ->capture_default_str();
   cmd->add_option("--threads", args->track.threads, "Worker threads (0 = all)")->capture_default_str();
-  cmd->callback([args]() { RunAnchors(*args); });
+  SetCallback(cmd, [args]() { RunAnchors(*args); });
 }
 
 }  // namespace slowmark::cli

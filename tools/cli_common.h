@@ -7,7 +7,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <string>
+#include <vector>
 
 namespace slowmark::cli {
 
@@ -24,6 +26,23 @@ void AddImportCommand(CLI::App& app);  // tools/cli_import.cpp
 void AddExportCommand(CLI::App& app);  // tools/cli_export.cpp
 // `landmarks check` (tools/cli_landmarks_check.cpp), attached to the landmarks group.
 void AddLandmarksCheckCommand(CLI::App* landmarks_group);
+
+// Every verb declares the paths it reads and writes (core/command_outputs.h, issue 24):
+//   Input(cmd->add_option("--recording", ...))   help section "Inputs"
+//   Output(cmd->add_option("--out", ...))        help section "Outputs"; `companions` are the
+//       files written beside it, named by replacing its extension (".md" for metrics.json)
+// and sets its work with SetCallback(cmd, run) instead of cmd->callback(run). Before `run`
+// starts, the outputs are checked (not an input, not each other, not existing unless --force;
+// --append makes every output also an input); `run` then writes inside a WriteTransaction
+// (core/atomic_file.h), and all of its outputs are moved into place together when it returns.
+// SetCallback adds --force to a verb with outputs that has none.
+CLI::Option* Input(CLI::Option* option);
+CLI::Option* Output(CLI::Option* option, std::vector<std::string> companions = {});
+void SetCallback(CLI::App* cmd, std::function<void()> run);
+
+// The verbs with outputs and their output flags, one line each ("landmarks label: --out --yolo
+// --coco"), for the test that walks every verb's outputs (`slowmark --list-outputs`).
+std::string ListOutputs(CLI::App& app);
 
 // Applies the global --quiet flag to DefaultProgressOptions().
 void SetQuiet(bool quiet);

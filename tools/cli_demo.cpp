@@ -14,7 +14,7 @@ void AddDemoCommand(CLI::App& app) {
       "demo",
       "The main job: simulate a garden (a mapping run with AprilTag anchors, a test run without), then anchors, "
       "define, label, train the detector, map, localize, evaluate and report. Prints the results table.");
-  d->add_option("--out", *out, "Output folder (replaced)")->capture_default_str();
+  Output(d->add_option("--out", *out, "Output folder (replaced)"))->capture_default_str();
   d->add_option("--scene", o->scene, "small | sim18 | big")->check(CLI::IsMember({"small", "sim18", "big"}))->capture_default_str();
   d->add_option("--frames", o->mapping_frames, "Frames of the mapping run (random traversal, 5 Hz)")->capture_default_str();
   d->add_option("--test-trajectory", o->test_trajectory, "Trajectory of the test run")
@@ -27,7 +27,7 @@ void AddDemoCommand(CLI::App& app) {
   d->add_option("--width", o->width, "Panorama width, px (height = width / 6; smaller is faster, tags decode less far)")
       ->capture_default_str();
   d->add_flag("!--no-prior", o->binary_prior, "Skip the binary-code prior (GIST codes + particle filter)");
-  d->callback([o, out]() {
+  SetCallback(d, [o, out]() {
     const DemoResult r = RunDemo(*o, *out);
     std::printf("\nLandmarks alone:\n%s\n", r.table.c_str());
     if (o->binary_prior) std::printf("With the binary-code prior:\n%s\n", r.table_prior.c_str());

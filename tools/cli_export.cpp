@@ -124,18 +124,18 @@ void AddExportCommand(CLI::App& app) {
       "  slowmark export --tum --recording garden --estimates run/estimates.csv --out tum\n"
       "  evo_ape tum tum/truth.tum tum/fused.tum --pose_relation trans_part");
   cmd->add_flag("--tum", args->tum, "Write TUM trajectories")->required();
-  cmd->add_option("--recording", args->recording, "Recording folder (times, truth, odometry)")
+  Input(cmd->add_option("--recording", args->recording, "Recording folder (times, truth, odometry)"))
       ->required();
-  cmd->add_option("--estimates", args->estimates,
-                  "estimates.csv of `slowmark localize` on this recording");
-  cmd->add_option("--out", args->out, "Output folder (must not exist, see --force)")->required();
+  Input(cmd->add_option("--estimates", args->estimates,
+                  "estimates.csv of `slowmark localize` on this recording"));
+  Output(cmd->add_option("--out", args->out, "Output folder (must not exist, see --force)"))->required();
   cmd->add_option("--frame", args->frame,
                   "Truth and odometry as the robot's body poses (z = 0) or the camera's (at its "
                   "height, through the mounting)")
       ->check(CLI::IsMember({"body", "camera"}))
       ->capture_default_str();
   cmd->add_flag("--force", args->force, "Replace the output folder if it exists");
-  cmd->callback([args]() { RunExport(*args); });
+  SetCallback(cmd, [args]() { RunExport(*args); });
 }
 
 }  // namespace slowmark::cli

@@ -67,12 +67,12 @@ void AddImportCommand(CLI::App& app) {
       "      --odometry wheels.csv --truth rtk.tum --out mow1");
   ImportOptions& o = args->options;
   auto* input = cmd->add_option_group("input", "Exactly one input");
-  input->add_option("--images", args->images,
+  Input(input->add_option("--images", args->images,
                     "Folder of photos (png, jpg, jpeg, bmp, tif), imported in name order; "
-                    "every image must have one size");
-  input->add_option("--video", args->video, "A video file read through OpenCV's videoio");
+                    "every image must have one size"));
+  Input(input->add_option("--video", args->video, "A video file read through OpenCV's videoio"));
   input->require_option(1);
-  cmd->add_option("--out", args->out, "Output recording folder (must not exist, see --force)")
+  Output(cmd->add_option("--out", args->out, "Output recording folder (must not exist, see --force)"))
       ->required();
 
   cmd->add_option("--every", o.every, "Keep every N-th input frame")->capture_default_str();
@@ -83,9 +83,9 @@ void AddImportCommand(CLI::App& app) {
   cmd->add_option("--max-frames", o.max_frames, "Import at most this many frames; 0: all")
       ->capture_default_str();
 
-  cmd->add_option("--timestamps", args->timestamps,
+  Input(cmd->add_option("--timestamps", args->timestamps,
                   "Times, s: one per input image (per line, '#' comments), or a CSV with a "
-                  "header holding a 't' column (e.g. an odometry file with one row per image)");
+                  "header holding a 't' column (e.g. an odometry file with one row per image)"));
   cmd->add_option("--fps", o.fps,
                   "Frame rate, Hz: input frame i is at t = i / fps (s). Videos default to their "
                   "own time stamps");
@@ -95,10 +95,10 @@ void AddImportCommand(CLI::App& app) {
                   "  pinhole:fx,fy,cx,cy[,k1,k2,p1,p2[,k3]]  (OpenCV's lens distortion)\n"
                   "  fisheye:fx,fy,cx,cy,k1,k2,k3,k4        (cv::fisheye)\n"
                   "  panorama:VFOV_DEG                      (equirectangular, 360 deg wide)");
-  cmd->add_option("--calibration", args->calibration,
+  Input(cmd->add_option("--calibration", args->calibration,
                   "Calibration file instead of --camera: OpenCV's calibration YAML/XML "
                   "(camera_matrix, distortion_coefficients, image_width/height; fisheye_model: 1 "
-                  "for cv::fisheye), or a COLMAP cameras.txt");
+                  "for cv::fisheye), or a COLMAP cameras.txt"));
   cmd->add_option("--height", o.camera_height, "Camera height above the ground, m")
       ->capture_default_str();
   cmd->add_option("--pitch", args->pitch_deg,
@@ -106,17 +106,17 @@ void AddImportCommand(CLI::App& app) {
                   "90: looking straight up, e.g. an upward fisheye)")
       ->capture_default_str();
 
-  cmd->add_option("--odometry", args->odometry,
+  Input(cmd->add_option("--odometry", args->odometry,
                   "Wheel odometry: a CSV with header t,x,y,yaw (s, m, m, rad) or a TUM file; "
-                  "interpolated in SE(2) at each frame's time, empty outside its time span");
+                  "interpolated in SE(2) at each frame's time, empty outside its time span"));
   cmd->add_option("--odometry-frame", args->odometry_frame,
                   "TUM odometry poses are the robot's body (x forward, z up) or the camera's "
                   "(z forward, y down)")
       ->check(CLI::IsMember({"body", "camera"}))
       ->capture_default_str();
-  cmd->add_option("--truth", args->truth,
+  Input(cmd->add_option("--truth", args->truth,
                   "Reference trajectory, TUM 't x y z qx qy qz qw' (s, m; world z up), e.g. "
-                  "RTK GPS or motion capture; projected to (x, y, yaw) on the ground");
+                  "RTK GPS or motion capture; projected to (x, y, yaw) on the ground"));
   cmd->add_option("--truth-frame", args->truth_frame,
                   "The truth poses are the robot's body (x forward, z up) or the camera's "
                   "(z forward, y down, as KITTI and COLMAP write them; the mounting applies)")
@@ -130,7 +130,7 @@ void AddImportCommand(CLI::App& app) {
   cmd->add_option("--jpeg-quality", o.jpeg_quality, "Video frames: JPEG quality 1..100")
       ->capture_default_str();
   cmd->add_flag("--force", o.overwrite, "Replace the output folder if it exists");
-  cmd->callback([args]() { RunImport(*args); });
+  SetCallback(cmd, [args]() { RunImport(*args); });
 }
 
 }  // namespace slowmark::cli

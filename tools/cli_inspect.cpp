@@ -183,10 +183,10 @@ void AddInspectCommand(CLI::App& app) {
       "Validate a recording and print a summary: frames, duration, path length, area covered,\n"
       "camera, and whether truth, odometry, zones and truth.csv are present. A bad recording\n"
       "fails with one line naming the file, the line and the field (exit code 1).");
-  cmd->add_option("--recording", args->recording, "Recording folder")->required();
+  Input(cmd->add_option("--recording", args->recording, "Recording folder"))->required();
   cmd->add_flag("--decode", args->decode,
                 "Also decode every image fully (finds truncated files; slower)");
-  cmd->callback([args]() { RunInspect(*args); });
+  SetCallback(cmd, [args]() { RunInspect(*args); });
 }
 
 }  // namespace slowmark::cli

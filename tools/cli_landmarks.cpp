@@ -234,8 +234,6 @@ void RunTrain(const TrainArgs& a) {
   if (labels.empty()) throw Error(a.labels + ": the label set is empty (no labels to learn from)");
   CheckLabelFrames(labels, a.labels, recording);
   const std::vector<LandmarkSpec> specs = a.landmarks.empty() ? std::vector<LandmarkSpec>{} : ReadLandmarks(a.landmarks);
-  if (std::filesystem::exists(a.out) && !a.force)
-    throw Error(a.out + ": exists (use --force to replace it)");
   const std::vector<AnchorRow> anchors = a.anchors.empty() ? std::vector<AnchorRow>{} : ReadAnchors(a.anchors);
   CheckAnchorFrames(anchors, a.anchors, recording);
   if (a.options.anchor_boards.hide && specs.empty() && anchors.empty())
@@ -321,10 +319,10 @@ void AddLandmarksCommand(CLI::App& app) {
       "define",
       "Set a landmark relative to an anchor, once: (a) --frame F --box x,y,w,h; (c) --offset\n"
       "above|below|left|right [--size S]; --random N --seed S; (b) --auto (most distinctive region).");
-  define->add_option("--recording", d->recording, "Recording folder")->required();
-  define->add_option("--anchors", d->anchors, "anchors.csv (slowmark anchors)")->required();
+  Input(define->add_option("--recording", d->recording, "Recording folder"))->required();
+  Input(define->add_option("--anchors", d->anchors, "anchors.csv (slowmark anchors)"))->required();
   define->add_option("--anchor", d->anchor, "Anchor id")->required()->check(CLI::NonNegativeNumber);
-  define->add_option("--out", d->out, "landmarks.json to write")->required();
+  Output(define->add_option("--out", d->out, "landmarks.json to write"))->required();
   define->add_option("--frame", d->frames, "(a) frame id where --box is drawn (repeat with --box for several frames)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
@@ -345,24 +343,24 @@ void AddLandmarksCommand(CLI::App& app) {
   define->add_option("--name", d->name, "Landmark name");
   define->add_flag("--append", d->append, "Add to an existing landmarks.json");
   define->add_flag("--force", d->force,
-                   "Write a region even when its check (distinctiveness, share of frames in the image, parallax) "
-                   "finds it unusable");
+                   "Replace an existing --out, and write a region even when its check (distinctiveness, share of "
+                   "frames in the image, parallax) finds it unusable");
   define->add_flag("--box-units", d->box_units,
                    "(a) measure the drawn boxes in anchor-box units (the paper's fixed 2D offset) even where the\n"
                    "tag's corners are known (default: on the tag's wall, which stays right in close oblique views)");
-  define->callback([d]() { RunDefine(*d); });
+  SetCallback(define, [d]() { RunDefine(*d); });
 
   auto l = std::make_shared<LabelArgs>();
   CLI::App* label = group->add_subcommand(
       "label", "Label every frame where the landmark's anchor is known and its region lies in the image,\n"
                "then (with odometry) the far views around them. Writes labels.csv:\n"
                "frame,landmark,x,y,w,h,source (detector|tracker|odometry); optional YOLO and COCO export.");
-  label->add_option("--recording", l->recording, "Recording folder")->required();
-  label->add_option("--anchors", l->anchors, "anchors.csv")->required();
-  label->add_option("--landmarks", l->landmarks, "landmarks.json")->required();
-  label->add_option("--out", l->out, "labels.csv to write")->required();
-  label->add_option("--yolo", l->yolo, "Also export YOLO labels into this folder");
-  label->add_option("--coco", l->coco, "Also export COCO annotations to this JSON file");
+  Input(label->add_option("--recording", l->recording, "Recording folder"))->required();
+  Input(label->add_option("--anchors", l->anchors, "anchors.csv"))->required();
+  Input(label->add_option("--landmarks", l->landmarks, "landmarks.json"))->required();
+  Output(label->add_option("--out", l->out, "labels.csv to write"), {".check.json"})->required();
+  Output(label->add_option("--yolo", l->yolo, "Also export YOLO labels into this folder"));
+  Output(label->add_option("--coco", l->coco, "Also export COCO annotations to this JSON file"));
   label->add_flag("--odometry-fill,!--no-odometry-fill", l->odometry_fill,
                   "Also label the frames around each labelled stretch where the anchor is too small to detect: "
                   "the landmark's rectangle fitted to its labels, projected through odometry, placed by template "
@@ -374,20 +372,20 @@ void AddLandmarksCommand(CLI::App& app) {
   label->add_option("--fill-max-misses", l->fill.max_misses, "Odometry fill: failed matches in a row that end a walk")
       ->capture_default_str();
   label->add_option("--threads", l->fill.threads, "Worker threads (0 = all)")->capture_default_str();
-  label->callback([l]() { RunLabel(*l); });
+  SetCallback(label, [l]() { RunLabel(*l); });
 
   auto t = std::make_shared<TrainArgs>();
   CLI::App* train = group->add_subcommand(
       "train", "Train the landmark detector (HOG + linear SVM per landmark, hard negative mining,\n"
                "calibrated threshold) from labels.csv. Writes a model folder (model.json + weights.bin).");
-  train->add_option("--recording", t->recording, "Recording folder the labels belong to")->required();
-  train->add_option("--labels", t->labels, "labels.csv")->required();
-  train->add_option("--landmarks", t->landmarks,
-                    "landmarks.json (names; and where each label's anchor board is, to hide it)");
-  train->add_option("--anchors", t->anchors, "anchors.csv (the tags' exact corners, to hide their boards)");
+  Input(train->add_option("--recording", t->recording, "Recording folder the labels belong to"))->required();
+  Input(train->add_option("--labels", t->labels, "labels.csv"))->required();
+  Input(train->add_option("--landmarks", t->landmarks,
+                    "landmarks.json (names; and where each label's anchor board is, to hide it)"));
+  Input(train->add_option("--anchors", t->anchors, "anchors.csv (the tags' exact corners, to hide their boards)"));
   train->add_flag("!--keep-anchors", t->options.anchor_boards.hide,
                   "Train on the frames as recorded (default: the anchors' boards are hidden, as test runs lack them)");
-  train->add_option("--out", t->out, "Detector folder to write")->required();
+  Output(train->add_option("--out", t->out, "Detector folder to write"))->required();
   train->add_option("--hard-rounds", t->options.hard_rounds, "Hard negative mining rounds")->capture_default_str();
   train->add_option("--mining-frames", t->options.mining_frames, "Training frames scanned per mining round")
       ->capture_default_str();
@@ -458,35 +456,35 @@ void AddLandmarksCommand(CLI::App& app) {
   train->add_flag("!--no-colour", t->options.colour, "HOG only, no colour values per cell");
   train->add_option("--threads", t->options.threads, "Worker threads (0 = all)")->capture_default_str();
   train->add_flag("--force", t->force, "Replace the detector folder if it exists");
-  train->callback([t]() { RunTrain(*t); });
+  SetCallback(train, [t]() { RunTrain(*t); });
 
   auto x = std::make_shared<DetectArgs>();
   CLI::App* detect = group->add_subcommand(
       "detect", "Detect the landmarks in every frame: one best box per landmark per frame, kept when its\n"
                 "score reaches the calibrated threshold. Writes detections.csv: frame,landmark,x,y,w,h,score.");
-  detect->add_option("--recording", x->recording, "Recording folder")->required();
-  detect->add_option("--detector", x->detector, "Detector folder (landmarks train)")->required();
-  detect->add_option("--out", x->out, "detections.csv to write")->required();
+  Input(detect->add_option("--recording", x->recording, "Recording folder"))->required();
+  Input(detect->add_option("--detector", x->detector, "Detector folder (landmarks train)"))->required();
+  Output(detect->add_option("--out", x->out, "detections.csv to write"))->required();
   detect->add_flag("--all", x->options.all, "Also write the best box below the threshold");
   detect->add_option("--threads", x->options.threads, "Worker threads (0 = all)")->capture_default_str();
-  detect->add_option("--sheet", x->sheet, "Also draw the detections on evenly spaced frames into this PNG "
-                                          "(with the truth boxes in white when the recording has truth.csv)");
+  Output(detect->add_option("--sheet", x->sheet, "Also draw the detections on evenly spaced frames into this PNG "
+                                          "(with the truth boxes in white when the recording has truth.csv)"));
   detect->add_option("--sheet-frames", x->sheet_options.frames, "Frames on the --sheet")->capture_default_str();
-  detect->callback([x]() { RunDetect(*x); });
+  SetCallback(detect, [x]() { RunDetect(*x); });
 
   auto v = std::make_shared<ViewsArgs>();
   CLI::App* views = group->add_subcommand(
       "views", "Extract landmark views (ICIAP §3.3): each detection grown to its landmark's largest\n"
                "training box, cropped across the seam, resized to 120x120; one view stream per landmark.");
-  views->add_option("--recording", v->recording, "Recording folder")->required();
-  views->add_option("--detector", v->detector, "Detector folder (view box sizes)")->required();
-  views->add_option("--detections", v->detections, "detections.csv (default: detect now)");
-  views->add_option("--out", v->out, "View stream folder to write")->required();
+  Input(views->add_option("--recording", v->recording, "Recording folder"))->required();
+  Input(views->add_option("--detector", v->detector, "Detector folder (view box sizes)"))->required();
+  Input(views->add_option("--detections", v->detections, "detections.csv (default: detect now)"));
+  Output(views->add_option("--out", v->out, "View stream folder to write"))->required();
   views->add_option("--size", v->options.size, "View side, px")->capture_default_str();
   views->add_flag("--colour", v->options.colour, "BGR views (default grey)");
   views->add_option("--max-gap", v->options.max_sequence_gap, "Frames between views of one sequence")->capture_default_str();
   views->add_option("--threads", v->options.threads, "Worker threads (0 = all)")->capture_default_str();
-  views->callback([v]() { RunViews(*v); });
+  SetCallback(views, [v]() { RunViews(*v); });
   AddLandmarksCheckCommand(group);
 }
 

@@ -110,14 +110,14 @@ void AddLandmarksCheckCommand(CLI::App* group) {
       "check", "The verdict on each landmark: its region (distinctiveness, frames in the image, parallax), its\n"
                "labels (count, area labelled from) and, with --detector, its held-out recall and precision;\n"
                "with a contact sheet of its labelled views. Writes <out>/check.json and one PNG per landmark.");
-  c->add_option("--recording", a->recording, "Mapping recording (with the anchors)")->required();
-  c->add_option("--anchors", a->anchors, "anchors.csv")->required();
-  c->add_option("--landmarks", a->landmarks, "landmarks.json")->required();
-  c->add_option("--labels", a->labels, "labels.csv (default: labelled from the anchors now)");
-  c->add_option("--detector", a->detector, "Detector folder (adds the detector's verdict)");
+  Input(c->add_option("--recording", a->recording, "Mapping recording (with the anchors)"))->required();
+  Input(c->add_option("--anchors", a->anchors, "anchors.csv"))->required();
+  Input(c->add_option("--landmarks", a->landmarks, "landmarks.json"))->required();
+  Input(c->add_option("--labels", a->labels, "labels.csv (default: labelled from the anchors now)"));
+  Input(c->add_option("--detector", a->detector, "Detector folder (adds the detector's verdict)"));
   c->add_option("--sheet-views", a->sheet_views, "Views per contact sheet")->capture_default_str()->check(CLI::Range(1, 200));
-  c->add_option("--out", a->out, "Folder to write (replaced)")->required();
-  c->callback([a]() { RunCheck(*a); });
+  Output(c->add_option("--out", a->out, "Folder to write (replaced)"))->required();
+  SetCallback(c, [a]() { RunCheck(*a); });
 }
 
 }  // namespace slowmark::cli

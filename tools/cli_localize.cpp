@@ -37,12 +37,12 @@ void PrintManifest(const MapReport& r, const std::string& out) { std::fputs(r.Br
 void AddLocalizeCommand(CLI::App& app) {
   auto map = std::make_shared<MapArgs>();
   CLI::App* m = app.add_subcommand("map", "Train position estimators on a mapping recording and write a model folder");
-  m->add_option("--recording", map->recording, "Mapping recording (needs truth poses)")->required();
-  m->add_option("--out", map->out, "Model folder to write")->required();
+  Input(m->add_option("--recording", map->recording, "Mapping recording (needs truth poses)"))->required();
+  Output(m->add_option("--out", map->out, "Model folder to write"))->required();
   m->add_option("--method", map->options.method, "landmark-sfa (per-landmark SFA) or fourier-sfa (whole-panorama baseline)")
       ->check(CLI::IsMember({"landmark-sfa", "fourier-sfa"}))->capture_default_str();
-  m->add_option("--landmarks", map->landmarks, "landmarks.json (landmark-sfa)");
-  m->add_option("--detector", map->detector, "Landmark detector folder (landmark-sfa)");
+  Input(m->add_option("--landmarks", map->landmarks, "landmarks.json (landmark-sfa)"));
+  Input(m->add_option("--detector", map->detector, "Landmark detector folder (landmark-sfa)"));
   m->add_flag("--force", map->options.overwrite, "Replace the model folder if it exists");
   m->add_flag("--drop-undetected", map->options.drop_undetected,
               "Skip, with a warning, landmarks detected in too few mapping frames instead of failing");
@@ -71,7 +71,7 @@ void AddLocalizeCommand(CLI::App& app) {
   auto map_prior = std::make_shared<std::string>();
   m->add_option("--prior", *map_prior, "Also build a coarse prior: binary (GIST codes + particle filter, landmark-sfa)")
       ->check(CLI::IsMember({"binary"}));
-  m->callback([map, map_prior, coverage_only]() {
+  SetCallback(m, [map, map_prior, coverage_only]() {
     map->options.binary_prior = *map_prior == "binary";
     const Recording rec = ReadRecording(map->recording);
     if (*coverage_only) {
@@ -90,9 +90,9 @@ void AddLocalizeCommand(CLI::App& app) {
 
   auto loc = std::make_shared<std::array<std::string, 3>>();
   CLI::App* l = app.add_subcommand("localize", "Estimate the robot's (x, y) in every frame of a recording with a model");
-  l->add_option("--recording", (*loc)[0], "Test recording")->required();
-  l->add_option("--model", (*loc)[1], "Model folder from `slowmark map`")->required();
-  l->add_option("--out", (*loc)[2], "estimates.csv to write")->required();
+  Input(l->add_option("--recording", (*loc)[0], "Test recording"))->required();
+  Input(l->add_option("--model", (*loc)[1], "Model folder from `slowmark map`"))->required();
+  Output(l->add_option("--out", (*loc)[2], "estimates.csv to write"))->required();
   auto loc_prior = std::make_shared<std::string>();
   auto loc_options = std::make_shared<LocalizeOptions>();
   l->add_option("--prior", *loc_prior, "Use the model's coarse prior: binary (gates outliers, fills frames without landmarks)")
@@ -115,7 +115,7 @@ void AddLocalizeCommand(CLI::App& app) {
                 "this, m: a weak landmark never decides alone")->capture_default_str();
   l->add_option("--min-agreement", loc_options->fusion.min_agreement,
                 "Fusion: below this share of agreeing weight the fused estimate is low-confidence")->capture_default_str();
-  l->callback([loc, loc_prior, loc_options]() {
+  SetCallback(l, [loc, loc_prior, loc_options]() {
     const Recording rec = ReadRecording((*loc)[0]);
     loc_options->prior = *loc_prior == "binary";
     const std::vector<Estimate> rows = Localize(rec, (*loc)[1], *loc_options);
@@ -126,16 +126,16 @@ void AddLocalizeCommand(CLI::App& app) {
   auto ev = std::make_shared<std::array<std::string, 3>>();
   auto ev_files = std::make_shared<std::vector<std::string>>();
   CLI::App* e = app.add_subcommand("evaluate", "Compare estimates with the recording's truth: median, mean, p90 error, detection rate");
-  e->add_option("--recording", (*ev)[0], "Test recording with truth")->required();
-  e->add_option("--estimates", *ev_files, "estimates.csv (repeat to merge runs, e.g. landmark-sfa and fourier-sfa)")->required();
-  e->add_option("--out", (*ev)[2], "metrics.json to write (a markdown table goes next to it, .md)")->required();
+  Input(e->add_option("--recording", (*ev)[0], "Test recording with truth"))->required();
+  Input(e->add_option("--estimates", *ev_files, "estimates.csv (repeat to merge runs, e.g. landmark-sfa and fourier-sfa)"))->required();
+  Output(e->add_option("--out", (*ev)[2], "metrics.json to write (a markdown table goes next to it, .md)"), {".md"})->required();
   auto scaling = std::make_shared<ScalingOptions>();
-  e->add_option("--scaling", (*ev)[1],
+  Output(e->add_option("--scaling", (*ev)[1],
                 "Also run the scaling experiment (ICIAP 4.3): write scaling.json here (median error against the "
-                "number of landmarks, over random orders of the landmarks in the estimates)");
+                "number of landmarks, over random orders of the landmarks in the estimates)"));
   e->add_option("--permutations", scaling->permutations, "With --scaling: random landmark orders")->capture_default_str();
   e->add_option("--seed", scaling->seed, "With --scaling: seed of the orders")->capture_default_str();
-  e->callback([ev, ev_files, scaling]() {
+  SetCallback(e, [ev, ev_files, scaling]() {
     const Recording rec = ReadRecording((*ev)[0]);
     const std::vector<Estimate> rows = ReadAll(*ev_files);
     if (!(*ev)[1].empty()) {  // first, so that bad options fail before anything is written
@@ -155,11 +155,11 @@ void AddLocalizeCommand(CLI::App& app) {
   auto rep = std::make_shared<std::array<std::string, 4>>();
   auto rep_files = std::make_shared<std::vector<std::string>>();
   CLI::App* r = app.add_subcommand("report", "Write PNG plots and a readable summary (report.md) of a localization run");
-  r->add_option("--recording", (*rep)[0], "Test recording with truth")->required();
-  r->add_option("--estimates", *rep_files, "estimates.csv (repeat to merge runs)")->required();
-  r->add_option("--out", (*rep)[2], "Folder for the report")->required();
-  r->add_option("--scaling", (*rep)[3], "scaling.json from the scaling experiment (optional)");
-  r->callback([rep, rep_files]() {
+  Input(r->add_option("--recording", (*rep)[0], "Test recording with truth"))->required();
+  Input(r->add_option("--estimates", *rep_files, "estimates.csv (repeat to merge runs)"))->required();
+  Output(r->add_option("--out", (*rep)[2], "Folder for the report"))->required();
+  Input(r->add_option("--scaling", (*rep)[3], "scaling.json from the scaling experiment (optional)"));
+  SetCallback(r, [rep, rep_files]() {
     const Recording rec = ReadRecording((*rep)[0]);
     ReportOptions o;
     o.scaling_json = (*rep)[3];

@@ -59,9 +59,9 @@ void AddColmap(CLI::App* group) {
       "cameras' mounting, align it in the plane to the odometry (or the truth), and write a\n"
       "new recording with x, y, yaw filled in. Needs `colmap` on PATH (./setup.sh installs it).\n"
       "Example: slowmark poses colmap --recording kitti --align truth --out kitti_colmap");
-  cmd->add_option("--recording", args->recording, "Input recording folder (never modified)")
+  Input(cmd->add_option("--recording", args->recording, "Input recording folder (never modified)"))
       ->required();
-  cmd->add_option("--out", args->out, "Output recording folder (must not exist, see --force)")
+  Output(cmd->add_option("--out", args->out, "Output recording folder (must not exist, see --force)"))
       ->required();
   cmd->add_option("--align", args->align,
                   "What the model is aligned to: auto (odometry when the recording has it),\n"
@@ -91,16 +91,16 @@ void AddColmap(CLI::App* group) {
   cmd->add_option("--overlap", args->overlap,
                   "Sequential matching: each frame is matched with this many following frames")
       ->capture_default_str();
-  cmd->add_option("--vocab-tree", args->vocab_tree,
-                  "Loop detection with this COLMAP vocabulary tree file (none: no loop detection)");
+  Input(cmd->add_option("--vocab-tree", args->vocab_tree,
+                  "Loop detection with this COLMAP vocabulary tree file (none: no loop detection)"));
   cmd->add_option("--init", args->init,
                   "Mapper initialisation: auto (default, then forward-motion settings when under\n"
                   "half the images register), default, forward")
       ->check(CLI::IsMember({"auto", "default", "forward"}))
       ->capture_default_str();
-  cmd->add_option("--model", args->model,
+  Input(cmd->add_option("--model", args->model,
                   "Use this existing COLMAP sparse model (cameras/images/points3D, .bin or .txt)\n"
-                  "instead of running COLMAP; image names are the recording's file names");
+                  "instead of running COLMAP; image names are the recording's file names"));
   cmd->add_option("--colmap", args->colmap, "The COLMAP executable")->capture_default_str();
   cmd->add_option("--threads", args->threads, "COLMAP threads (-1: all cores)")
       ->capture_default_str();
@@ -110,7 +110,7 @@ void AddColmap(CLI::App* group) {
   cmd->add_flag("--keep-work", args->keep_work,
                 "Keep COLMAP's database and image copies in <out>/colmap");
   cmd->add_flag("--force", args->force, "Replace the output folder if it exists");
-  cmd->callback([args]() { RunColmapPoses(*args); });
+  SetCallback(cmd, [args]() { RunColmapPoses(*args); });
 }
 
 struct CompareArgs {
@@ -136,14 +136,14 @@ void AddCompare(CLI::App* group) {
       "Position error of a TUM trajectory against a reference, after a similarity (or rigid)\n"
       "alignment; poses are associated by time stamp.\n"
       "Example: slowmark poses compare --estimate R2/colmap/camera_poses.tum --reference gt.tum");
-  cmd->add_option("--estimate", args->estimate, "TUM trajectory to judge")->required();
-  cmd->add_option("--reference", args->reference, "TUM reference trajectory (m)")->required();
+  Input(cmd->add_option("--estimate", args->estimate, "TUM trajectory to judge"))->required();
+  Input(cmd->add_option("--reference", args->reference, "TUM reference trajectory (m)"))->required();
   cmd->add_option("--align", args->align, "similarity, rigid or none")
       ->check(CLI::IsMember({"similarity", "rigid", "none"}))
       ->capture_default_str();
   cmd->add_option("--max-dt", args->max_dt, "Largest time difference of an association, s")
       ->capture_default_str();
-  cmd->callback([args]() { RunCompare(*args); });
+  SetCallback(cmd, [args]() { RunCompare(*args); });
 }
 
 }  // namespace

@@ -50,8 +50,8 @@ void AddReprojectCommand(CLI::App& app) {
       "Convert a recording between camera models (input panorama, pinhole or fisheye; output\n"
       "panorama or pinhole) through the mounting in recording.json: e.g. unwrap an upward\n"
       "fisheye into a panorama, or cut pinhole views for photogrammetry.");
-  cmd->add_option("--recording", args->recording, "Input recording folder")->required();
-  cmd->add_option("--out", args->out, "Output recording folder (must not exist, see --force)")
+  Input(cmd->add_option("--recording", args->recording, "Input recording folder"))->required();
+  Output(cmd->add_option("--out", args->out, "Output recording folder (must not exist, see --force)"))
       ->required();
   cmd->add_option("--to", args->to, "Output camera model")
       ->check(CLI::IsMember({"panorama", "pinhole"}))
@@ -69,7 +69,7 @@ void AddReprojectCommand(CLI::App& app) {
   cmd->add_option("--jpeg-quality", args->jpeg_quality, "JPEG quality 1..100")
       ->capture_default_str();
   cmd->add_flag("--force", args->force, "Replace the output folder if it exists");
-  cmd->callback([args]() { RunReproject(*args); });
+  SetCallback(cmd, [args]() { RunReproject(*args); });
 }
 
 }  // namespace slowmark::cli

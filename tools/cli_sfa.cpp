@@ -77,8 +77,6 @@ sfa::RowMatrix Stack(const std::vector<sfa::RowMatrix>& parts) {
 }
 
 void CheckFitArgs(const SfaFitArgs& a) {
-  if (std::filesystem::exists(a.out) && !a.force)
-    throw UsageError("--out " + a.out + ": exists (use --force to replace it)");
   if (a.noise > 0 && a.degree == 1) throw UsageError("--noise applies to --degree 2 only");
 }
 
@@ -180,7 +178,7 @@ void AddSfaCommand(CLI::App& app) {
       "Train linear SFA (degree 1) or an SFA2 node (degree 2: quadratic expansion, then SFA) and print the\n"
       "Delta-values (mean squared time derivative of each unit-variance output, slowest first).\n"
       "Input: CSV with a header, one row per time step; an optional 'sequence' column separates sequences.");
-  fit->add_option("--input", fit_args->input, "Input CSV (header; numeric columns; optional 'sequence')")
+  Input(fit->add_option("--input", fit_args->input, "Input CSV (header; numeric columns; optional 'sequence')"))
       ->required()->check(CLI::ExistingFile);
   fit->add_option("--output-dim", fit_args->output_dim, "Number of slow features K (>= 1)")
       ->required()->check(CLI::Range(1, 1000000));
@@ -191,18 +189,18 @@ void AddSfaCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.999))->capture_default_str();
   fit->add_option("--noise", fit_args->noise, "Std. dev. of training noise on the expansion (degree 2)")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
-  fit->add_option("--out", fit_args->out, "Output model folder")->required();
+  Output(fit->add_option("--out", fit_args->out, "Output model folder"))->required();
   fit->add_flag("--force", fit_args->force, "Replace the model folder if it exists");
-  fit->callback([fit_args]() { RunFit(*fit_args); });
+  SetCallback(fit, [fit_args]() { RunFit(*fit_args); });
 
   auto apply_args = std::make_shared<SfaApplyArgs>();
   CLI::App* apply = sfa->add_subcommand(
       "apply", "Apply a model from 'slowmark sfa fit' to a CSV; writes one column per slow feature (sf1..sfK)");
-  apply->add_option("--model", apply_args->model, "Model folder written by 'slowmark sfa fit'")->required();
-  apply->add_option("--input", apply_args->input, "Input CSV with the training columns (any order)")
+  Input(apply->add_option("--model", apply_args->model, "Model folder written by 'slowmark sfa fit'"))->required();
+  Input(apply->add_option("--input", apply_args->input, "Input CSV with the training columns (any order)"))
       ->required()->check(CLI::ExistingFile);
-  apply->add_option("--out", apply_args->out, "Output CSV")->required();
-  apply->callback([apply_args]() { RunApply(*apply_args); });
+  Output(apply->add_option("--out", apply_args->out, "Output CSV"))->required();
+  SetCallback(apply, [apply_args]() { RunApply(*apply_args); });
 }
 
 }  // namespace slowmark::cli

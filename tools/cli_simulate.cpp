@@ -63,8 +63,8 @@ void AddSimulateCommand(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* cmd = app.add_subcommand("simulate", "Render a recording of a robot in a simulated garden");
   AddSimulateOptions(cmd, args.get());
-  cmd->add_option("--out", args->out, "Output recording folder")->required();
-  cmd->callback([args]() {
+  Output(cmd->add_option("--out", args->out, "Output recording folder"))->required();
+  SetCallback(cmd, [args]() {
     Finalize(args.get());
     PrintReport(sim::Simulate(args->options, args->out), args->out);
   });
@@ -72,9 +72,9 @@ void AddSimulateCommand(CLI::App& app) {
   auto preview_rec = std::make_shared<std::string>();
   auto preview_out = std::make_shared<std::string>();
   CLI::App* prev = app.add_subcommand("preview", "Write a contact sheet and a top-down map of a simulated recording");
-  prev->add_option("--recording", *preview_rec, "Recording folder")->required();
-  prev->add_option("--out", *preview_out, "Folder for contact_sheet.png and map.png")->required();
-  prev->callback([preview_rec, preview_out]() {
+  Input(prev->add_option("--recording", *preview_rec, "Recording folder"))->required();
+  Output(prev->add_option("--out", *preview_out, "Folder for contact_sheet.png and map.png"))->required();
+  SetCallback(prev, [preview_rec, preview_out]() {
     const Recording rec = ReadRecording(*preview_rec);
     for (const auto& p : sim::WritePreview(rec, *preview_out, {})) std::printf("wrote %s\n", p.c_str());
   });

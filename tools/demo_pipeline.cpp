@@ -104,11 +104,12 @@ void DemoOptions::Check() const {
   CheckOption(width >= 360 && width % 6 == 0, "DemoOptions", "width", "must be >= 360 and a multiple of 6", width);
 }
 
-DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
+DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
   o.Check();
   DemoResult result;
   StageTimer t(&result);
-  fs::create_directories(out);
+  AtomicDirectory folder(final_out, true);  // built aside: a failed demo leaves the old one
+  const fs::path out = folder.path();
   const Recording mapping = t.Run("simulate mapping recording (anchors on)", [&] {
     return Simulate(o, "random", o.mapping_frames, true, o.random_seed, out / "mapping");
   });
@@ -171,7 +172,7 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
     return Evaluate(test, estimates);
   });
   result.table = MetricsMarkdown(result.metrics);
-  result.report = out / "report" / "report.md";
+  result.report = final_out / "report" / "report.md";
   std::string md = "# slowmark demo\n\nScene `" + o.scene + "`, condition `" + o.condition + "`, seed " +
                    std::to_string(o.random_seed) + ": a " + std::to_string(mapping.frames.size()) +
                    "-frame mapping run with anchors, a " + std::to_string(test.frames.size()) + "-frame `" +
@@ -184,6 +185,7 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& out) {
   md += "\nReport: [report/report.md](report/report.md). Preview: [preview/contact_sheet.png](preview/contact_sheet.png), "
         "[preview/map.png](preview/map.png).\n";
   WriteFileAtomic(out / "summary.md", md);
+  folder.Commit();
   return result;
 }
 

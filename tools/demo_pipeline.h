@@ -39,7 +39,7 @@ struct DemoResult {
   std::filesystem::path report;        // report.md
 };
 
-// Runs everything into `out` (replacing it). Throws Error on any failing stage.
+// Runs everything into a folder built beside `out`, then moves it into place (replacing `out`). Throws Error on any failing stage.
 DemoResult RunDemo(const DemoOptions& options, const std::filesystem::path& out);
 
 }  // namespace slowmark

@@ -32,6 +32,12 @@ int main(int argc, char** argv) {
   slowmark::cli::AddPosesCommand(app);
   slowmark::cli::AddImportCommand(app);
   slowmark::cli::AddExportCommand(app);
+  // Every verb's output flags, for the test that walks them (hidden from --help).
+  app.add_flag_callback("--list-outputs", [&app]() {
+       std::cout << slowmark::cli::ListOutputs(app);
+       throw CLI::Success();
+     })
+      ->group("");
 
   try {
     app.parse(argc, argv);
@@ -41,6 +47,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::Success& e) {
+    return 0;
   } catch (const CLI::ParseError& e) {
     std::cerr << "slowmark: usage error: " << e.what() << " (see --help)" << std::endl;
     return 2;

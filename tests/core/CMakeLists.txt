@@ -1,6 +1,7 @@
 slowmark_add_test(slowmark_core_tests
   SOURCES
     atomic_file_test.cpp
+    command_outputs_test.cpp
     camera_test.cpp
     coverage_test.cpp
     csv_test.cpp

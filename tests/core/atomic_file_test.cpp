@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
@@ -90,6 +91,89 @@ TEST_F(AtomicFileTest, DirectoryTargetWithTrailingSlash) {
   }
   EXPECT_EQ(ReadFile(root_ / "out" / "x.txt"), "x");
   EXPECT_EQ(Entries(), std::vector<std::string>{"out"});
+}
+
+}  // namespace
+}  // namespace slowmark
+
+namespace slowmark {
+namespace {
+
+namespace fs = std::filesystem;
+class WriteTransactionTest : public testing::TempDirTest {};
+
+TEST_F(WriteTransactionTest, NothingMovesInBeforeCommitThenAllTogether) {
+  WriteFileAtomic(root_ / "old.csv", "old");
+  {
+    WriteTransaction tx;
+    WriteFileAtomic(root_ / "old.csv", "new");
+    WriteFileAtomic(root_ / "report" / "a.png", "png");
+    AtomicDirectory dir(root_ / "model", false);
+    WriteFileAtomic(dir.path() / "model.json", "{}");  // inside a folder being built: direct
+    EXPECT_EQ(ReadFile(dir.path() / "model.json"), "{}");
+    dir.Commit();
+    EXPECT_EQ(ReadFile(root_ / "old.csv"), "old");
+    EXPECT_FALSE(fs::exists(root_ / "report" / "a.png"));
+    EXPECT_FALSE(fs::exists(root_ / "model"));
+    WriteFileAtomic(root_ / "model" / "late.txt", "late");  // into an output already staged
+    tx.Commit();
+  }
+  EXPECT_EQ(ReadFile(root_ / "old.csv"), "new");
+  EXPECT_EQ(ReadFile(root_ / "report" / "a.png"), "png");
+  EXPECT_EQ(ReadFile(root_ / "model" / "model.json"), "{}");
+  EXPECT_EQ(ReadFile(root_ / "model" / "late.txt"), "late");
+  std::vector<std::string> names = Entries();
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"model", "old.csv", "report"}));  // no temporaries
+}
+
+TEST_F(WriteTransactionTest, AFailedCommandLeavesTheOldOutputsAndNoNewOnes) {
+  WriteFileAtomic(root_ / "labels.csv", "old");
+  {
+    WriteTransaction tx;
+    WriteFileAtomic(root_ / "labels.csv", "new");
+    WriteFileAtomic(root_ / "deep" / "er" / "coco.json", "new");
+    AtomicDirectory dir(root_ / "yolo", true);
+    WriteFileAtomic(dir.path() / "a.txt", "x");
+    dir.Commit();
+  }  // destroyed without Commit: the command failed
+  EXPECT_EQ(ReadFile(root_ / "labels.csv"), "old");
+  EXPECT_EQ(Entries(), std::vector<std::string>{"labels.csv"});  // the folders it made are gone too
+}
+
+TEST_F(WriteTransactionTest, AnExistingFolderIsReplacedWhole) {
+  WriteFileAtomic(root_ / "views" / "stale.bin", "stale");
+  {
+    WriteTransaction tx;
+    AtomicDirectory dir(root_ / "views", true);
+    WriteFileAtomic(dir.path() / "fresh.bin", "fresh");
+    dir.Commit();
+    tx.Commit();
+  }
+  EXPECT_FALSE(fs::exists(root_ / "views" / "stale.bin"));
+  EXPECT_EQ(ReadFile(root_ / "views" / "fresh.bin"), "fresh");
+  EXPECT_EQ(Entries(), std::vector<std::string>{"views"});
+}
+
+TEST_F(WriteTransactionTest, AnOutputWrittenMeanwhileByAnotherRunIsRefused) {
+  WriteTransaction tx;
+  WriteFileAtomic(root_ / "a.csv", "mine");
+  WriteFileAtomic(root_ / "b.csv", "mine");
+  testing::WriteText(root_ / "b.csv", "theirs");  // a concurrent run committed b.csv first
+  try {
+    tx.Commit({root_ / "a.csv", root_ / "b.csv"});
+    ADD_FAILURE() << "expected a refusal";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("b.csv: another run wrote it"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(root_ / "a.csv"));  // none of this run's outputs
+  EXPECT_EQ(ReadFile(root_ / "b.csv"), "theirs");
+}
+
+TEST_F(WriteTransactionTest, OnlyOneAtATime) {
+  WriteTransaction tx;
+  EXPECT_EQ(WriteTransaction::Current(), &tx);
+  EXPECT_THROW(WriteTransaction second, InternalError);
 }
 
 }  // namespace

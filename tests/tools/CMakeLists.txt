@@ -3,6 +3,7 @@
 slowmark_add_test(slowmark_cli_tests
   SOURCES
     cli_evaluate_test.cpp
+    cli_outputs_test.cpp
     cli_import_test.cpp
     cli_inspect_test.cpp
     cli_poses_test.cpp

@@ -76,8 +76,8 @@ TEST_F(CliImportTest, ImportThenExportTum) {
   EXPECT_NE(truth.find("\n0.25 0.25 0 0 0 0 0 1\n"), std::string::npos) << truth;
 
   const auto again = RunSlowmark(exp, root_);
-  EXPECT_EQ(again.exit_code, 1);
-  EXPECT_NE(again.err.find("already exists"), std::string::npos) << again.err;
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.err.find("the folder exists; nothing was written"), std::string::npos) << again.err;
   EXPECT_EQ(RunSlowmark(exp + " --force", root_).exit_code, 0);
 }
 

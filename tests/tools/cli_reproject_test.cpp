@@ -40,9 +40,9 @@ TEST_F(CliReprojectTest, PinholeViewsPerYaw) {
 TEST_F(CliReprojectTest, ExistingOutputFailsWithOneLine) {
   fs::create_directories(root_ / "out");
   const auto r = RunSlowmark("-q reproject " + In() + Out(), root_);
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);
   ASSERT_EQ(r.ErrLines().size(), 1u) << r.err;
-  EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the folder exists; nothing was written (--force replaces it)"), std::string::npos) << r.err;
   const auto forced = RunSlowmark("-q reproject " + In() + Out() + " --force", root_);
   EXPECT_EQ(forced.exit_code, 0) << forced.err;
 }

@@ -30,11 +30,14 @@ inline std::filesystem::path SlowmarkBinary() {
   return std::filesystem::path(bin ? bin : "build/bin") / "slowmark";
 }
 
-// `args` is appended to the command line as is (quote paths with spaces yourself).
-inline CliResult RunSlowmark(const std::string& args, const std::filesystem::path& scratch) {
+// `args` is appended to the command line as is (quote paths with spaces yourself). With `cwd`,
+// the command runs there (relative paths in `args` are then inside it).
+inline CliResult RunSlowmark(const std::string& args, const std::filesystem::path& scratch,
+                             const std::filesystem::path& cwd = {}) {
   const std::filesystem::path out = scratch / "cli_stdout.txt", err = scratch / "cli_stderr.txt";
-  const std::string command = "'" + SlowmarkBinary().string() + "' " + args + " >'" +
-                              out.string() + "' 2>'" + err.string() + "'";
+  const std::string bin = std::filesystem::absolute(SlowmarkBinary()).string();
+  const std::string command = (cwd.empty() ? std::string() : "cd '" + cwd.string() + "' && ") + "'" + bin + "' " +
+                              args + " >'" + out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(command.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

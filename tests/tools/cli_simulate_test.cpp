@@ -46,9 +46,9 @@ TEST_F(CliSimulateTest, RefusesToOverwriteAndLeavesNothingBehind) {
   const auto out = root_ / "rec";
   std::filesystem::create_directories(out);
   const CliResult r = RunSlowmark(std::string(kSmall) + "--frames 2 -q --out '" + out.string() + "'", root_);
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);  // refused before anything runs (core/command_outputs.h)
   ASSERT_EQ(r.ErrLines().size(), 1u) << r.err;
-  EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the folder exists; nothing was written (--force replaces it)"), std::string::npos) << r.err;
   EXPECT_TRUE(std::filesystem::is_empty(out));
 }
 
