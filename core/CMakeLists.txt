@@ -7,6 +7,7 @@ slowmark_add_library(core
     error.cpp
     geometry.cpp
     image_crop.cpp
+    json_read.cpp
     lawn.cpp
     progress.cpp
     recording.cpp

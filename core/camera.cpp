@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/options.h"
 
 namespace slowmark {
@@ -183,8 +184,9 @@ double GetNumber(const nlohmann::json& j, const char* key, const std::string& fi
 }
 int GetSize(const nlohmann::json& j, const char* key, const std::string& file) {
   const double v = GetNumber(j, key, file);
-  if (!j[key].is_number_integer() || v < 1 || v > 100000)
-    ThrowAt(file, 0, std::string("camera.") + key, "must be an integer in 1..100000 pixels");
+  if (!j[key].is_number_integer() || v < 1 || v > kMaxImageSide)
+    ThrowAt(file, 0, std::string("camera.") + key,
+            "must be an integer in 1.." + std::to_string(kMaxImageSide) + " pixels");
   return int(v);
 }
 }  // namespace

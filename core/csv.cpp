@@ -1,17 +1,21 @@
 #include "core/csv.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <unordered_map>
 
 #include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace slowmark {
 
-std::vector<std::string> SplitCsvLine(const std::string& line) {
+std::vector<std::string> SplitCsvLine(const std::string& line) { return SplitCsvLine(line, nullptr); }
+
+std::vector<std::string> SplitCsvLine(const std::string& line, bool* unterminated_quote) {
   std::vector<std::string> fields;
   std::string cur;
   bool quoted = false;
@@ -38,11 +42,37 @@ std::vector<std::string> SplitCsvLine(const std::string& line) {
     }
   }
   fields.push_back(cur);
+  if (unterminated_quote) *unterminated_quote = quoted;
   return fields;
 }
 
 namespace {
 const std::string kUtf8Bom = "\xEF\xBB\xBF";
+
+// Whether s (after leading blanks) is a decimal number: [+-] digits [. digits] [e [+-] digits],
+// with at least one digit before the exponent. Hexadecimal (0x10), inf and nan spellings are not.
+bool IsDecimal(const std::string& s) {
+  size_t i = s.find_first_not_of(" \t");
+  if (i == std::string::npos) return false;
+  auto digits = [&](size_t& k) {
+    const size_t start = k;
+    while (k < s.size() && s[k] >= '0' && s[k] <= '9') ++k;
+    return k - start;
+  };
+  if (s[i] == '+' || s[i] == '-') ++i;
+  size_t mantissa = digits(i);
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    mantissa += digits(i);
+  }
+  if (mantissa == 0) return false;
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+    if (digits(i) == 0) return false;
+  }
+  return i == s.size();
+}
 }  // namespace
 
 void CsvReader::FailFieldCount(long line, size_t got) const {
@@ -66,13 +96,27 @@ CsvReader::CsvReader(const std::filesystem::path& file,
     ++number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    std::vector<std::string> fields = SplitCsvLine(line);
+    bool unterminated = false;
+    std::vector<std::string> fields = SplitCsvLine(line, &unterminated);
     if (header_.empty()) {
       if (number == 1 && fields[0].rfind(kUtf8Bom, 0) == 0) fields[0].erase(0, kUtf8Bom.size());
+      if (unterminated)
+        ThrowAt(path_, number, fields.back(), "unterminated quote in the header (a quoted field must end with \")");
       header_ = std::move(fields);
+      std::unordered_map<std::string, size_t> seen;
+      for (size_t i = 0; i < header_.size(); ++i) {
+        const auto [at, added] = seen.emplace(header_[i], i);
+        if (!added)
+          ThrowAt(path_, number, header_[i],
+                  "duplicate column name (columns " + std::to_string(at->second + 1) + " and " +
+                      std::to_string(i + 1) + "): column names must be unique");
+      }
       if (check_header) check_header(*this);
       continue;
     }
+    if (unterminated)  // before the field count: the open quote swallowed the commas after it
+      ThrowAt(path_, number, header_[std::min(fields.size(), header_.size()) - 1],
+              "unterminated quote (a quoted field must end with \"; fields hold no line breaks)");
     if (fields.size() != header_.size()) FailFieldCount(number, fields.size());
     rows_.push_back(std::move(fields));
     lines_.push_back(number);
@@ -110,12 +154,28 @@ double CsvReader::Number(size_t row, size_t col) const {
   // ERANGE also flags underflow (denormals, 1e-400 -> 0), which is a fine number.
   if (!std::isfinite(v) || (errno == ERANGE && std::abs(v) > 1))
     Fail(row, col, "not a finite number ('" + s + "')");
+  if (!IsDecimal(s))  // strtod also reads hexadecimal (0x10, 0x1p3)
+    Fail(row, col, "not a decimal number ('" + s + "'; numbers are written in decimal, e.g. 16 or 1.5e-3)");
   return v;
 }
 
 std::optional<double> CsvReader::OptionalNumber(size_t row, size_t col) const {
   if (rows_[row][col].empty()) return std::nullopt;
   return Number(row, col);
+}
+
+double CsvReader::NumberWithin(size_t row, size_t col, double max_abs, const std::string& unit) const {
+  const double v = Number(row, col);
+  if (std::abs(v) > max_abs)
+    Fail(row, col, "out of range ('" + rows_[row][col] + "'; |" + header_[col] + "| <= " + FormatNumber(max_abs) +
+                       (unit.empty() ? "" : " " + unit) + ", see docs/formats.md)");
+  return v;
+}
+
+std::optional<double> CsvReader::OptionalNumberWithin(size_t row, size_t col, double max_abs,
+                                                      const std::string& unit) const {
+  if (rows_[row][col].empty()) return std::nullopt;
+  return NumberWithin(row, col, max_abs, unit);
 }
 
 long CsvReader::Integer(size_t row, size_t col) const {

@@ -16,7 +16,8 @@ namespace slowmark {
 
 class CsvReader {
  public:
-  // Reads the whole file. Throws Error when it is missing, unreadable or has no header.
+  // Reads the whole file. Throws Error when it is missing, unreadable or has no header, when
+  // two header columns have the same name, or when a line ends inside a quoted field.
   // Blank lines and a UTF-8 byte-order mark are skipped. A row whose field count differs
   // from the header's throws, naming the first missing column
   // ("<file>:<line>: field 'yaw': missing field: expected 6 fields (as the header), got 5")
@@ -36,11 +37,17 @@ class CsvReader {
   size_t RequireColumn(const std::string& name) const;   // throws "<file>:1: field 'name': missing column"
 
   const std::string& Field(size_t row, size_t col) const { return rows_[row][col]; }
-  // Finite number; throws "<file>:<line>: field '<name>': not a number ('abc')" or "... NaN".
+  // Finite decimal number; throws "<file>:<line>: field '<name>': not a number ('abc')",
+  // "... NaN is not allowed", "... not a finite number ('inf')" or, for hexadecimal such as
+  // 0x10, "... not a decimal number". Callers check the field's documented range.
   double Number(size_t row, size_t col) const;
   // Empty field -> nullopt; otherwise as Number().
   std::optional<double> OptionalNumber(size_t row, size_t col) const;
   long Integer(size_t row, size_t col) const;  // decimal integer, else throws
+  // Number() within the field's documented range |value| <= max_abs; else throws
+  // "<file>:<line>: field '<name>': out of range ('1e308'; |<name>| <= 10000 <unit>)".
+  double NumberWithin(size_t row, size_t col, double max_abs, const std::string& unit) const;
+  std::optional<double> OptionalNumberWithin(size_t row, size_t col, double max_abs, const std::string& unit) const;
 
   [[noreturn]] void Fail(size_t row, size_t col, const std::string& message) const;
 
@@ -53,8 +60,11 @@ class CsvReader {
   std::vector<long> lines_;
 };
 
-// Splits one CSV line (no trailing newline) into fields, honouring double quotes.
+// Splits one CSV line (no trailing newline) into fields, honouring double quotes. With
+// unterminated_quote, sets it to whether the line ends inside a quoted field (CsvReader refuses
+// such a line: fields hold no line breaks).
 std::vector<std::string> SplitCsvLine(const std::string& line);
+std::vector<std::string> SplitCsvLine(const std::string& line, bool* unterminated_quote);
 
 // Builds CSV text: a header, then rows. Fields are quoted when needed.
 class CsvWriter {

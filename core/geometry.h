@@ -26,6 +26,28 @@ inline double WrapAngle(double a) {
   return a - kPi;
 }
 
+// Wraps x into [0, width) in one step (std::fmod), whatever its size; width > 0. A panorama's
+// columns repeat every `width` pixels. Non-finite x gives NaN (never a loop).
+inline double WrapX(double x, double width) {
+  x = std::fmod(x, width);
+  if (x < 0) x += width;
+  if (x >= width) x -= width;  // -1e-17 + width rounds to width
+  return x;
+}
+
+// The copy of x on the cylinder of circumference `width` that lies closest to `ref`:
+// x + k·width with x − ref in [−width/2, width/2] (one step, any k; width > 0). When x is
+// already within half a width of ref it is returned unchanged.
+inline double UnwrapNear(double x, double ref, double width) {
+  const double d = x - ref;
+  if (!(d > 0.5 * width || d < -0.5 * width)) return x;  // in range, or NaN
+  // Whole widths to remove, rounded so that a tie stays on the side it came from.
+  const double k = d > 0 ? std::ceil(d / width - 0.5) : std::floor(d / width + 0.5);
+  x -= k * width;
+  if (x - ref > 0.5 * width || x - ref < -0.5 * width) x = ref + std::remainder(x - ref, width);
+  return x;
+}
+
 // An axis-aligned image box: top-left (x, y) and size (w, h), pixels. On a panorama a box
 // that crosses the seam has x + w > image width.
 struct Box {

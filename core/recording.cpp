@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/options.h"
 #include "core/truth.h"
 
@@ -220,9 +221,12 @@ FramesLayout CheckFramesHeader(const CsvReader& csv) {
 }
 
 // Three optional numbers that are all empty or all set.
+// Positions within kMaxPositionM, headings within kMaxAngleRad (core/limits.h).
 std::optional<Pose2> OptionalPose(const CsvReader& csv, size_t row, const size_t cols[3]) {
   std::optional<double> v[3];
-  for (int c = 0; c < 3; ++c) v[c] = csv.OptionalNumber(row, cols[c]);
+  for (int c = 0; c < 3; ++c)
+    v[c] = c < 2 ? csv.OptionalNumberWithin(row, cols[c], kMaxPositionM, "m")
+                 : csv.OptionalNumberWithin(row, cols[c], kMaxAngleRad, "rad");
   const bool any = v[0] || v[1] || v[2];
   if (!any) return std::nullopt;
   for (int c = 0; c < 3; ++c)
@@ -237,7 +241,7 @@ FrameRecord ParseFrameRow(const CsvReader& csv, size_t row, const FramesLayout& 
   FrameRecord f;
   f.frame = csv.Integer(row, layout.pose[0]);
   if (f.frame < 0) csv.Fail(row, layout.pose[0], "must be >= 0");
-  f.t = csv.Number(row, layout.pose[1]);
+  f.t = csv.NumberWithin(row, layout.pose[1], kMaxTimeS, "s");
   f.image = csv.Field(row, layout.pose[2]);
   if (f.image.empty()) csv.Fail(row, layout.pose[2], "empty, expected an image path");
   const fs::path image(f.image);

@@ -5,6 +5,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace slowmark {
 namespace {
@@ -33,7 +34,8 @@ TruthRow ParseTruthRow(const CsvReader& csv, size_t row) {
   const long id = csv.Integer(row, 2);
   if (id < 0 || id > 1000000) csv.Fail(row, 2, "must be in 0..1000000");
   t.id = int(id);
-  t.box = {csv.Number(row, 3), csv.Number(row, 4), csv.Number(row, 5), csv.Number(row, 6)};
+  t.box = {csv.NumberWithin(row, 3, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 4, kMaxPixelCoordinate, "px"),
+           csv.NumberWithin(row, 5, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 6, kMaxPixelCoordinate, "px")};
   if (t.box.w < 0) csv.Fail(row, 5, "must be >= 0");
   if (t.box.h < 0) csv.Fail(row, 6, "must be >= 0");
   const long visible = csv.Integer(row, 7);

@@ -5,6 +5,7 @@ slowmark_add_test(slowmark_core_tests
     coverage_test.cpp
     csv_test.cpp
     geometry_test.cpp
+    json_read_test.cpp
     lawn_test.cpp
     progress_test.cpp
     recording_test.cpp

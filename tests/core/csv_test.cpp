@@ -63,6 +63,40 @@ TEST_F(CsvTest, ErrorsNameFileLineAndField) {
   EXPECT_EQ(*csv.OptionalNumber(4, 1), 1.5);
 }
 
+// Issue 24 §4: numbers are decimal, quotes are closed, column names are unique.
+TEST_F(CsvTest, OnlyDecimalNumbers) {
+  const CsvReader csv(Write("v\n0x10\n0x1p3\ninfinity\n-nan\n+1.5e3\n.5\n7.\n1e\n"));
+  ExpectError([&] { csv.Number(0, 0); }, "t.csv:2: field 'v': not a decimal number ('0x10'");
+  ExpectError([&] { csv.Number(1, 0); }, "t.csv:3: field 'v': not a decimal number");
+  ExpectError([&] { csv.Number(2, 0); }, "t.csv:4: field 'v': not a finite number");
+  ExpectError([&] { csv.Number(3, 0); }, "t.csv:5: field 'v': NaN");
+  EXPECT_EQ(csv.Number(4, 0), 1500);
+  EXPECT_EQ(csv.Number(5, 0), 0.5);
+  EXPECT_EQ(csv.Number(6, 0), 7);
+  ExpectError([&] { csv.Number(7, 0); }, "t.csv:9: field 'v': not a number");
+}
+
+TEST_F(CsvTest, NumberWithinItsRange) {
+  const CsvReader csv(Write("x\n1e308\n-10000\n"));
+  ExpectError([&] { csv.NumberWithin(0, 0, 1e4, "m"); }, "t.csv:2: field 'x': out of range ('1e308'; |x| <= 10000 m");
+  EXPECT_EQ(csv.NumberWithin(1, 0, 1e4, "m"), -10000);
+  EXPECT_FALSE(CsvReader(Write("x,y\n,1\n")).OptionalNumberWithin(0, 0, 1, "m").has_value());
+}
+
+TEST_F(CsvTest, UnterminatedQuoteIsRefused) {
+  ExpectError([&] { CsvReader(Write("name,zone\na,\"patio\n")); }, "t.csv:2: field 'zone': unterminated quote");
+  ExpectError([&] { CsvReader(Write("name,\"zone\na,b\n")); }, "t.csv:1: field 'zone': unterminated quote");
+  EXPECT_EQ(CsvReader(Write("name,zone\na,\"pa,tio\"\n")).Field(0, 1), "pa,tio");
+  bool open = false;
+  SplitCsvLine("a,\"b", &open);
+  EXPECT_TRUE(open);
+}
+
+TEST_F(CsvTest, DuplicateColumnNamesAreRefused) {
+  ExpectError([&] { CsvReader(Write("a,b,a\n1,2,3\n")); },
+              "t.csv:1: field 'a': duplicate column name (columns 1 and 3)");
+}
+
 TEST_F(CsvTest, TinyNumbersAreFine) {
   const CsvReader csv(Write("v\n1e-310\n"));
   EXPECT_GT(csv.Number(0, 0), 0);

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 namespace slowmark {
 namespace {
 
@@ -39,6 +42,31 @@ TEST(WrapAngle, IntoHalfOpenRange) {
   EXPECT_DOUBLE_EQ(WrapAngle(-kPi), kPi);
   EXPECT_NEAR(WrapAngle(3 * kPi + 0.5), -kPi + 0.5, 1e-12);
   EXPECT_NEAR(WrapAngle(-0.25), -0.25, 1e-15);
+}
+
+// Issue 24: wraps are one step (std::fmod / std::remainder), whatever the distance.
+TEST(WrapX, HugeValuesInOneStep) {
+  EXPECT_DOUBLE_EQ(WrapX(-1, 360), 359);
+  EXPECT_DOUBLE_EQ(WrapX(725, 360), 5);
+  const double w = WrapX(1e308, 1440);
+  EXPECT_GE(w, 0);
+  EXPECT_LT(w, 1440);
+  EXPECT_TRUE(std::isnan(WrapX(std::numeric_limits<double>::infinity(), 1440)));
+}
+
+TEST(UnwrapNear, ClosestCopyInOneStep) {
+  EXPECT_EQ(UnwrapNear(10, 5, 360), 10);           // already near: unchanged
+  EXPECT_DOUBLE_EQ(UnwrapNear(350, 5, 360), -10);  // across the seam
+  EXPECT_DOUBLE_EQ(UnwrapNear(5 + 3 * 360 + 1, 5, 360), 6);
+  EXPECT_DOUBLE_EQ(UnwrapNear(-7 * 360 + 2, 0, 360), 2);
+  EXPECT_DOUBLE_EQ(UnwrapNear(185, 5, 360), 185);   // a tie stays where it is (as the old loops)
+  EXPECT_DOUBLE_EQ(UnwrapNear(-175, 5, 360), -175);
+  EXPECT_DOUBLE_EQ(UnwrapNear(545, 5, 360), 185);   // 1.5 widths: down to the tie, not past it
+  for (double x : {1e308, -1e308, 1e20, -3.7e15}) {
+    const double u = UnwrapNear(x, 100, 1440);
+    EXPECT_LE(std::abs(u - 100), 720) << x;
+  }
+  EXPECT_TRUE(std::isnan(UnwrapNear(std::numeric_limits<double>::infinity(), 0, 360)));
 }
 
 TEST(CameraFromRobotForward, MapsAxes) {

@@ -211,6 +211,29 @@ TEST_F(RecordingTest, InfiniteValue) {
   ExpectFramesError(5, "odom_x", "not a finite number");
 }
 
+// Issue 24 §4: finite is not enough; positions, headings and times have documented ranges
+// (core/limits.h), and numbers are decimal.
+TEST_F(RecordingTest, PositionOutOfRange) {
+  ReplaceLine(Frames(), 3, "11,0.2,images/000011.png,1e308,1.75,0.1,1.51,1.76,0.11,patio");
+  ExpectFramesError(3, "x", "out of range ('1e308'; |x| <= 10000 m");
+  ReplaceLine(Frames(), 3, "11,0.2,images/000011.png,1.5,1.75,0.1,1.51,-10000.5,0.11,patio");
+  ExpectFramesError(3, "odom_y", "out of range");
+  ReplaceLine(Frames(), 3, "11,0.2,images/000011.png,1.5,1.75,2e6,1.51,1.76,0.11,patio");
+  ExpectFramesError(3, "yaw", "out of range");
+  ReplaceLine(Frames(), 3, "11,0.2,images/000011.png,-10000,10000,0.1,1.51,1.76,0.11,patio");
+  EXPECT_NO_THROW(ReadRecording(dir_));
+}
+
+TEST_F(RecordingTest, HexadecimalNumber) {
+  ReplaceLine(Frames(), 3, "11,0.2,images/000011.png,0x10,1.75,0.1,1.51,1.76,0.11,patio");
+  ExpectFramesError(3, "x", "not a decimal number ('0x10'");
+}
+
+TEST_F(RecordingTest, UnterminatedQuoteInZone) {
+  ReplaceLine(Frames(), 3, "11,0.2,images/000011.png,1.5,1.75,0.1,1.51,1.76,0.11,\"patio");
+  ExpectFramesError(3, "zone", "unterminated quote");
+}
+
 TEST_F(RecordingTest, PartialTruthTriplet) {
   ReplaceLine(Frames(), 4, "12,0.4,images/000012.png,2,,0.2,2.02,1.52,0.22,front lawn");
   ExpectFramesError(4, "y", "all empty or all set");
@@ -400,6 +423,11 @@ TEST_F(RecordingTest, TruthNegativeSize) {
   ReplaceLine(dir_ / "truth.csv", 4, "12,tag,3,60.00,2.00,-8.00,5.50,0");
   ExpectErrorAt([&] { ReadTruth(dir_ / "truth.csv"); }, (dir_ / "truth.csv").string(), 4, "w",
                 ">= 0");
+}
+
+TEST_F(RecordingTest, TruthBoxOutOfRange) {
+  ReplaceLine(dir_ / "truth.csv", 4, "12,tag,3,1e308,2.00,8.00,5.50,0");
+  ExpectErrorAt([&] { ReadRecording(dir_); }, (dir_ / "truth.csv").string(), 4, "x", "out of range ('1e308'");
 }
 
 TEST_F(RecordingTest, TruthVisibleNotBinary) {
