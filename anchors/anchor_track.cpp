@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "anchors/parallel_for.h"
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
@@ -96,11 +97,7 @@ std::vector<Box> RunTracker(const Recording& recording, size_t start, const Box&
 
 // Linear blend of two boxes, x taken on the cylinder for panoramas (weight wa on a).
 Box Blend(const Box& a, const Box& b, double wa, double panorama_width) {
-  double bx = b.x;
-  if (panorama_width > 0) {
-    while (bx - a.x > 0.5 * panorama_width) bx -= panorama_width;
-    while (bx - a.x < -0.5 * panorama_width) bx += panorama_width;
-  }
+  const double bx = panorama_width > 0 ? UnwrapNear(b.x, a.x, panorama_width) : b.x;
   Box out{wa * a.x + (1 - wa) * bx, wa * a.y + (1 - wa) * b.y, wa * a.w + (1 - wa) * b.w, wa * a.h + (1 - wa) * b.h};
   if (panorama_width > 0) out.x = WrapX(out.x, panorama_width);
   return out;
@@ -202,22 +199,17 @@ std::vector<Gap> FindGaps(const Recording& recording, const std::vector<AnchorRo
 
 }  // namespace
 
-double WrapX(double x, double width) {
-  x = std::fmod(x, width);
-  if (x < 0) x += width;
-  if (x >= width) x -= width;
-  return x;
-}
-
 void AnchorTrackOptions::Check() const {
   CheckOption(tracker == "csrt" || tracker == "kcf", "AnchorTrackOptions", "tracker", "must be csrt or kcf", tracker);
-  CheckOption(max_gap >= 1, "AnchorTrackOptions", "max_gap", "must be >= 1 frame", max_gap);
-  CheckOption(max_extension >= 0, "AnchorTrackOptions", "max_extension", "must be >= 0 frames", max_extension);
+  CheckOption(max_gap >= 1 && max_gap <= kMaxFrames, "AnchorTrackOptions", "max_gap",
+              "must be 1..1000000 frame", max_gap);
+  CheckOption(max_extension >= 0 && max_extension <= kMaxFrames, "AnchorTrackOptions", "max_extension",
+              "must be 0..1000000 frames", max_extension);
   CheckOption(min_end_iou > 0 && min_end_iou <= 1, "AnchorTrackOptions", "min_end_iou", "must be in (0, 1]",
               min_end_iou);
   CheckOption(max_area_change > 1, "AnchorTrackOptions", "max_area_change", "must be > 1", max_area_change);
   CheckOption(upsample >= 1 && upsample <= 4, "AnchorTrackOptions", "upsample", "must be 1..4", upsample);
-  CheckOption(threads >= 0, "AnchorTrackOptions", "threads", "must be >= 0", threads);
+  CheckOption(threads >= 0 && threads <= kMaxThreads, "AnchorTrackOptions", "threads", "must be 0..1024", threads);
 }
 
 std::vector<AnchorRow> DetectAnchors(const Recording& recording, const AnchorDetectorFactory& make_detector,

@@ -34,12 +34,12 @@ namespace slowmark {
 struct AnchorTrackOptions {
   bool track = true;              // fill detector gaps with the tracker
   std::string tracker = "csrt";   // csrt | kcf (OpenCV contrib trackers)
-  int max_gap = 25;               // frames: longest gap between two detections that is filled (verified)
-  int max_extension = 3;          // frames: unverified fill past a track's end or into a longer gap (0 = none)
+  int max_gap = 25;               // frames: longest gap between two detections that is filled (verified); max 1000000
+  int max_extension = 3;          // frames: unverified fill past a track's end or into a longer gap (0 = none); max 1000000
   double min_end_iou = 0.3;       // a fill must reach the closing detection with at least this IoU
   double max_area_change = 2.5;   // a fill stops when its box area changes by more than this factor
   int upsample = 2;               // the tracker sees frames scaled up by this factor (small tags)
-  int threads = 0;                // worker threads for detection and tracking (0 = all hardware threads)
+  int threads = 0;                // worker threads for detection and tracking (0 = all hardware threads); max 1024
   bool quiet = false;             // no progress bars
   void Check() const;
 };
@@ -67,7 +67,6 @@ std::vector<AnchorRow> FillAnchorGaps(const Recording& recording, const std::vec
 std::vector<AnchorRow> TrackAnchors(const Recording& recording, const AnchorDetectorFactory& make_detector,
                                     const AnchorTrackOptions& options, AnchorTrackReport* report = nullptr);
 
-// Wraps x into [0, width) (panoramas).
-double WrapX(double x, double width);
+// WrapX (x into [0, width) on a panorama) is in core/geometry.h.
 
 }  // namespace slowmark

@@ -7,6 +7,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace slowmark {
 namespace {
@@ -51,7 +52,8 @@ AnchorRow ParseAnchorRow(const CsvReader& csv, size_t row) {
   const long id = csv.Integer(row, 1);
   if (id < 0 || id > 1000000) csv.Fail(row, 1, "must be in 0..1000000");
   a.id = int(id);
-  a.box = {csv.Number(row, 2), csv.Number(row, 3), csv.Number(row, 4), csv.Number(row, 5)};
+  a.box = {csv.NumberWithin(row, 2, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 3, kMaxPixelCoordinate, "px"),
+             csv.NumberWithin(row, 4, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 5, kMaxPixelCoordinate, "px")};
   if (a.box.w <= 0) csv.Fail(row, 4, "must be > 0 px");
   if (a.box.h <= 0) csv.Fail(row, 5, "must be > 0 px");
   const std::string& source = csv.Field(row, 6);

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <opencv2/imgproc.hpp>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 
@@ -49,7 +50,7 @@ void AprilTagOptions::Check() const {
               "must be tag36h11, tag25h9, tag16h5 or tagStandard41h12", family);
   CheckOption(decimation >= 1.0, "AprilTagOptions", "decimation", "must be >= 1", decimation);
   CheckOption(blur >= 0.0, "AprilTagOptions", "blur", "must be >= 0 px", blur);
-  CheckOption(threads >= 1, "AprilTagOptions", "threads", "must be >= 1", threads);
+  CheckOption(threads >= 1 && threads <= kMaxThreads, "AprilTagOptions", "threads", "must be 1..1024", threads);
   CheckOption(max_hamming >= 0 && max_hamming <= 2, "AprilTagOptions", "max_hamming", "must be 0..2", max_hamming);
   CheckOption(upsample >= 1 && upsample <= 4, "AprilTagOptions", "upsample", "must be 1..4", upsample);
   CheckOption(seam_pad_fraction >= 0 && seam_pad_fraction <= 0.5, "AprilTagOptions", "seam_pad_fraction",

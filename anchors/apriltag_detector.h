@@ -25,7 +25,7 @@ struct AprilTagOptions {
   std::string family = "tag36h11";  // tag36h11 | tag25h9 | tag16h5 | tagStandard41h12
   double decimation = 1.0;          // quad_decimate: >1 is faster, misses small tags
   double blur = 0.0;                // quad_sigma, px (Gaussian blur before quad search)
-  int threads = 1;                  // libapriltag worker threads
+  int threads = 1;                  // libapriltag worker threads (max 1024)
   double min_decision_margin = 25;  // detections below this are dropped
   // Bit errors corrected when decoding (0..2). 2 is libapriltag's default; on tag36h11 (minimum
   // distance 11) it cannot confuse two tags. Measured before choosing it (2026-12, simulated

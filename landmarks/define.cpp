@@ -9,8 +9,10 @@
 #include <sstream>
 
 #include "anchors/parallel_for.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/image_crop.h"
+#include "core/limits.h"
 #include "core/options.h"
 #include "landmarks/landmark_check.h"
 #include "landmarks/landmark_region.h"
@@ -99,20 +101,31 @@ double MedianOf(std::vector<double> v) {
 
 void RandomRegionOptions::Check() const {
   CheckOption(count >= 1, "RandomRegionOptions", "count", "must be >= 1", count);
-  CheckOption(min_size > 0 && max_size >= min_size, "RandomRegionOptions", "max_size", "must be >= min_size > 0", max_size);
-  CheckOption(max_offset > 0, "RandomRegionOptions", "max_offset", "must be > 0", max_offset);
+  CheckOption(min_size > 0 && max_size >= min_size, "RandomRegionOptions", "max_size",
+              "must be >= min_size > 0", max_size);
+  CheckOption(count <= 10000, "RandomRegionOptions", "count", "must be <= 10000", count);
+  CheckOption(max_size <= kMaxAnchorUnits, "RandomRegionOptions", "max_size", "must be <= 1000 anchor-box units",
+              max_size);
+  CheckOption(max_offset > 0 && max_offset <= kMaxAnchorUnits, "RandomRegionOptions", "max_offset",
+              "must be in (0, 1000] anchor-box units", max_offset);
   CheckOption(min_in_image >= 0 && min_in_image <= 1, "RandomRegionOptions", "min_in_image", "must be in [0, 1]",
               min_in_image);
 }
 
 void AutoRegionOptions::Check() const {
   CheckOption(!candidate_sizes.empty(), "AutoRegionOptions", "candidate_sizes", "must not be empty", 0);
-  for (double s : candidate_sizes) CheckOption(s > 0, "AutoRegionOptions", "candidate_sizes", "must be > 0", s);
-  CheckOption(max_offset > 0, "AutoRegionOptions", "max_offset", "must be > 0", max_offset);
-  CheckOption(offset_step > 0, "AutoRegionOptions", "offset_step", "must be > 0", offset_step);
-  CheckOption(sample_frames >= 1, "AutoRegionOptions", "sample_frames", "must be >= 1", sample_frames);
+  for (double s : candidate_sizes)
+    CheckOption(s > 0 && s <= kMaxAnchorUnits, "AutoRegionOptions", "candidate_sizes",
+                "must be in (0, 1000] anchor-box units", s);
+  CheckOption(max_offset > 0 && max_offset <= kMaxAnchorUnits, "AutoRegionOptions", "max_offset",
+              "must be in (0, 1000] anchor-box units", max_offset);
+  CheckOption(offset_step > 0 && offset_step <= max_offset, "AutoRegionOptions", "offset_step",
+              "must be in (0, max_offset]", offset_step);
+  CheckOption(sample_frames >= 1 && sample_frames <= kMaxFrames, "AutoRegionOptions", "sample_frames",
+              "must be 1..1000000", sample_frames);
   CheckOption(min_contrast >= 0, "AutoRegionOptions", "min_contrast", "must be >= 0", min_contrast);
-  CheckOption(checked_candidates >= 1, "AutoRegionOptions", "checked_candidates", "must be >= 1", checked_candidates);
+  CheckOption(checked_candidates >= 1 && checked_candidates <= 10000, "AutoRegionOptions", "checked_candidates",
+              "must be 1..10000", checked_candidates);
   CheckOption(min_in_image >= 0 && min_in_image <= 1, "AutoRegionOptions", "min_in_image", "must be in [0, 1]",
               min_in_image);
   CheckOption(min_box_px >= 0, "AutoRegionOptions", "min_box_px", "must be >= 0", min_box_px);
@@ -155,8 +168,15 @@ std::vector<std::optional<TagWall>> DrawnWalls(const DefineContext& c, const std
 
 LandmarkSpec DefineFromBoxes(const DefineContext& c, const std::vector<DrawnBox>& drawn) {
   if (drawn.empty()) throw UsageError("--box: at least one box (with its --frame) is needed");
-  for (const DrawnBox& d : drawn)
-    if (d.box.w <= 0 || d.box.h <= 0) throw UsageError("--box: width and height must be > 0 px");
+  const double limit = kMaxImageWidths * c.recording->info.camera.width;  // px
+  for (const DrawnBox& d : drawn) {
+    const Box& b = d.box;
+    if (!(std::abs(b.x) <= limit && std::abs(b.y) <= limit && b.w <= limit && b.h <= limit))
+      throw UsageError("--box: " + FormatNumber(b.x) + "," + FormatNumber(b.y) + "," + FormatNumber(b.w) + "," +
+                       FormatNumber(b.h) + " is out of range: x, y, w and h must be finite and within " +
+                       FormatNumber(kMaxImageWidths) + " image widths (" + FormatNumber(limit) + " px)");
+    if (b.w <= 0 || b.h <= 0) throw UsageError("--box: width and height must be > 0 px");
+  }
   const std::vector<AnchorRow> rows = RowsOf(c);
   const std::vector<std::optional<TagWall>> walls = DrawnWalls(c, rows, drawn);
   std::vector<double> m[4];  // offset x, offset y, log width, log height of each box
@@ -193,7 +213,8 @@ LandmarkSpec DefineFromBoxes(const DefineContext& c, const std::vector<DrawnBox>
 
 LandmarkSpec DefineFromOffset(const DefineContext& c, const std::string& where, double size) {
   const std::vector<AnchorRow> rows = RowsOf(c);
-  if (!(size > 0)) throw UsageError("--size: must be > 0 anchor-box units");
+  if (!(size > 0 && size <= kMaxAnchorUnits))
+    throw UsageError("--size: must be in (0, " + FormatNumber(kMaxAnchorUnits) + "] anchor-box units");
   LandmarkSpec s;
   s.width = s.height = size;
   const double d = 0.5 + 0.5 * size;  // adjacent to the anchor's box
@@ -358,6 +379,7 @@ std::vector<LandmarkSpec> AppendSpecs(std::vector<LandmarkSpec> existing, std::v
   for (const LandmarkSpec& s : existing) ids.insert(s.id);
   int next = ids.empty() ? 0 : *ids.rbegin() + 1;
   for (LandmarkSpec& s : added) {
+    CheckSpecRange(s);
     if (s.id < 0) {
       s.id = next;
     } else if (ids.count(s.id)) {

@@ -36,8 +36,9 @@ void Label(cv::Mat& image, const std::string& text, cv::Point at, const cv::Scal
 }  // namespace
 
 void DetectionSheetOptions::Check() const {
-  CheckOption(frames >= 1, "DetectionSheetOptions", "frames", "must be >= 1", frames);
-  CheckOption(max_width >= 64, "DetectionSheetOptions", "max_width", "must be >= 64 px", max_width);
+  CheckOption(frames >= 1 && frames <= 1000, "DetectionSheetOptions", "frames", "must be 1..1000", frames);
+  CheckOption(max_width >= 64 && max_width <= 16384, "DetectionSheetOptions", "max_width",
+              "must be 64..16384 px", max_width);
 }
 
 cv::Mat DetectionSheet(const Recording& recording, const std::vector<DetectionRow>& detections,

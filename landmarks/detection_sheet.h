@@ -14,8 +14,8 @@
 namespace slowmark {
 
 struct DetectionSheetOptions {
-  int frames = 8;          // frames on the sheet, evenly spaced over the recording
-  int max_width = 1440;    // frames wider than this are scaled down, px
+  int frames = 8;          // frames on the sheet, evenly spaced over the recording (max 1000)
+  int max_width = 1440;    // frames wider than this are scaled down, px (max 16384)
   void Check() const;
 };
 

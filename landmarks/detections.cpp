@@ -6,6 +6,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/options.h"
 #include "core/progress.h"
 
@@ -28,7 +29,7 @@ void CheckHeader(const CsvReader& csv) {
 }  // namespace
 
 void DetectRecordingOptions::Check() const {
-  CheckOption(threads >= 0, "DetectRecordingOptions", "threads", "must be >= 0", threads);
+  CheckOption(threads >= 0 && threads <= kMaxThreads, "DetectRecordingOptions", "threads", "must be 0..1024", threads);
 }
 
 std::vector<DetectionRow> DetectRecording(const Recording& recording, const LandmarkDetector& detector,
@@ -79,7 +80,8 @@ std::vector<DetectionRow> ReadDetections(const std::filesystem::path& file) {
     const long id = csv.Integer(row, 1);
     if (id < 0 || id > 1000000) csv.Fail(row, 1, "must be in 0..1000000");
     d.landmark = int(id);
-    d.box = {csv.Number(row, 2), csv.Number(row, 3), csv.Number(row, 4), csv.Number(row, 5)};
+    d.box = {csv.NumberWithin(row, 2, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 3, kMaxPixelCoordinate, "px"),
+               csv.NumberWithin(row, 4, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 5, kMaxPixelCoordinate, "px")};
     if (d.box.w <= 0) csv.Fail(row, 4, "must be > 0 px");
     if (d.box.h <= 0) csv.Fail(row, 5, "must be > 0 px");
     d.score = csv.Number(row, 6);

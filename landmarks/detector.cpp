@@ -15,9 +15,11 @@
 #include <set>
 
 #include "anchors/parallel_for.h"
+#include "core/limits.h"
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/json_read.h"
 #include "core/options.h"
 #include "core/progress.h"
 #include "sfa/model_io.h"
@@ -29,12 +31,6 @@ namespace {
 
 constexpr const char* kFormat = "slowmark-landmark-detector";
 constexpr const char* kWeightsFile = "weights.bin";
-
-double Wrap(double x, double width) {
-  x = std::fmod(x, width);
-  if (x < 0) x += width;
-  return x >= width ? x - width : x;
-}
 
 // Colour per cell (ColourDims() channels after the 31 HOG ones): the mean colour of the cell's
 // pixels as chromaticity b = B / S, r = R / S (S = B + G + R + 3) and brightness S / 768.
@@ -270,7 +266,7 @@ std::pair<int, int> RowBand(const LandmarkModel& m, double scale, const Detector
 
 Box WindowBox(const LandmarkModel& m, const Level& level, int r, int c, double pano_width) {
   Box b{c * level.cell_x, level.y0 + r * level.cell_y, m.cells_w * level.cell_x, m.cells_h * level.cell_y};
-  if (pano_width > 0) b.x = Wrap(b.x, pano_width);
+  if (pano_width > 0) b.x = WrapX(b.x, pano_width);
   return b;
 }
 
@@ -392,7 +388,7 @@ Best BestWindow(const LandmarkModel& m, const Pyramid& p, const DetectorOptions&
 Box Scaled(const Box& b, double fw, double fh, double pano_width) {
   if (fw == 1 && fh == 1) return b;
   Box out{b.CenterX() - 0.5 * fw * b.w, b.CenterY() - 0.5 * fh * b.h, fw * b.w, fh * b.h};
-  if (pano_width > 0) out.x = Wrap(out.x, pano_width);
+  if (pano_width > 0) out.x = WrapX(out.x, pano_width);
   return out;
 }
 
@@ -561,7 +557,7 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
   const RefineScores& b = all[size_t(bi)];
   const Box box = o.refine_subcell ? SubcellBox(m, all, b, br, bc, scale_span, n, stretches) : b.WindowAt(m, br, bc);
   Box out{box.x + x0, box.y + y0, box.w, box.h};
-  if (wrap) out.x = Wrap(out.x, pano_width);
+  if (wrap) out.x = WrapX(out.x, pano_width);
   return out;
 }
 
@@ -569,12 +565,14 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
 
 void DetectorOptions::Check() const {
   CheckOption(cell >= 2 && cell <= 16, "DetectorOptions", "cell", "must be 2..16 px", cell);
-  CheckOption(template_cells >= 9, "DetectorOptions", "template_cells", "must be >= 9", template_cells);
+  CheckOption(template_cells >= 9 && template_cells <= 4096, "DetectorOptions", "template_cells",
+              "must be 9..4096", template_cells);
   CheckOption(max_template_cells >= template_cells, "DetectorOptions", "max_template_cells",
               "must be >= template_cells", max_template_cells);
   CheckOption(template_cell_px >= 1, "DetectorOptions", "template_cell_px", "must be >= 1 px", template_cell_px);
   CheckOption(min_template_side >= 2, "DetectorOptions", "min_template_side", "must be >= 2", min_template_side);
-  CheckOption(scale_step > 1.01 && scale_step <= 2, "DetectorOptions", "scale_step", "must be in (1.01, 2]", scale_step);
+  CheckOption(scale_step > 1.01 && scale_step <= 2, "DetectorOptions", "scale_step",
+              "must be in (1.01, 2]", scale_step);
   CheckOption(min_scale_factor > 0 && min_scale_factor <= 1, "DetectorOptions", "min_scale_factor", "must be in (0, 1]",
               min_scale_factor);
   CheckOption(max_scale_factor >= 1, "DetectorOptions", "max_scale_factor", "must be >= 1", max_scale_factor);
@@ -603,23 +601,30 @@ void DetectorOptions::Check() const {
   for (double f : far_validation_scales)
     CheckOption(f > 0.1 && f < 1, "DetectorOptions", "far_validation_scales", "must be in (0.1, 1)", f);
   CheckOption(refine_steps >= 0 && refine_steps <= 8, "DetectorOptions", "refine_steps", "must be 0..8", refine_steps);
-  CheckOption(calibration_frames >= 0, "DetectorOptions", "calibration_frames", "must be >= 0", calibration_frames);
-  CheckOption(max_positive_frames >= 5, "DetectorOptions", "max_positive_frames", "must be >= 5", max_positive_frames);
+  CheckOption(calibration_frames >= 0 && calibration_frames <= kMaxFrames, "DetectorOptions", "calibration_frames",
+              "must be 0..1000000", calibration_frames);
+  CheckOption(max_positive_frames >= 5 && max_positive_frames <= kMaxFrames, "DetectorOptions", "max_positive_frames",
+              "must be 5..1000000", max_positive_frames);
   CheckOption(occluded_positives >= 0 && occluded_positives <= 16, "DetectorOptions", "occluded_positives",
               "must be 0..16", occluded_positives);
-  CheckOption(random_negatives >= 1, "DetectorOptions", "random_negatives", "must be >= 1", random_negatives);
-  CheckOption(hard_rounds >= 0, "DetectorOptions", "hard_rounds", "must be >= 0", hard_rounds);
-  CheckOption(hard_per_frame >= 1, "DetectorOptions", "hard_per_frame", "must be >= 1", hard_per_frame);
-  CheckOption(mining_frames >= 1, "DetectorOptions", "mining_frames", "must be >= 1", mining_frames);
+  CheckOption(random_negatives >= 1 && random_negatives <= 10000, "DetectorOptions", "random_negatives",
+              "must be 1..10000", random_negatives);
+  CheckOption(hard_rounds >= 0 && hard_rounds <= 1000, "DetectorOptions", "hard_rounds",
+              "must be 0..1000", hard_rounds);
+  CheckOption(hard_per_frame >= 1 && hard_per_frame <= 10000, "DetectorOptions", "hard_per_frame",
+              "must be 1..10000", hard_per_frame);
+  CheckOption(mining_frames >= 1 && mining_frames <= kMaxFrames, "DetectorOptions", "mining_frames",
+              "must be 1..1000000", mining_frames);
   CheckOption(negative_iou > 0 && negative_iou < 0.5, "DetectorOptions", "negative_iou", "must be in (0, 0.5)",
               negative_iou);
-  CheckOption(validation_every >= 2, "DetectorOptions", "validation_every", "must be >= 2", validation_every);
+  CheckOption(validation_every >= 2 && validation_every <= kMaxFrames, "DetectorOptions", "validation_every",
+              "must be 2..1000000", validation_every);
   CheckOption(threshold_quantile > 0 && threshold_quantile <= 1, "DetectorOptions", "threshold_quantile",
               "must be in (0, 1]", threshold_quantile);
   CheckOption(prior_min_tolerance > 0, "DetectorOptions", "prior_min_tolerance", "must be > 0 px", prior_min_tolerance);
   CheckOption(prior_tolerance_fraction >= 0, "DetectorOptions", "prior_tolerance_fraction", "must be >= 0",
               prior_tolerance_fraction);
-  CheckOption(threads >= 0, "DetectorOptions", "threads", "must be >= 0", threads);
+  CheckOption(threads >= 0 && threads <= kMaxThreads, "DetectorOptions", "threads", "must be 0..1024", threads);
   svm.Check();
   anchor_boards.Check();
 }
@@ -715,7 +720,7 @@ template <typename T>
 T JsonGet(const nlohmann::json& j, const std::string& key, const std::string& where) {
   if (!j.is_object() || !j.contains(key)) throw Error(where + ": field '" + key + "': missing");
   try {
-    return j.at(key).get<T>();
+    return JsonGetExact<T>(j.at(key), where, 0, key);  // integers exactly (core/json_read.h)
   } catch (const nlohmann::json::exception&) {
     throw Error(where + ": field '" + key + "': wrong type (" + j.at(key).dump() + ")");
   }

@@ -86,7 +86,7 @@ inline constexpr int kDetectorFormatVersion = 3;
 
 struct DetectorOptions {
   int cell = 4;                       // HOG cell side, px
-  int template_cells = 30;            // least template area, cells (the aspect follows the median label)
+  int template_cells = 30;            // least template area, cells (the aspect follows the median label); max 4096
   int max_template_cells = 48;        // largest: a landmark's template has as many cells of template_cell_px as the
                                       // lower quartile of its training boxes covers, within [template_cells, this]
                                       // (= template_cells: every landmark has template_cells)
@@ -127,24 +127,24 @@ struct DetectorOptions {
   bool colour = true;                 // 3 colour channels per cell after the 31 HOG ones (mean chromaticity, brightness)
   double prior_min_tolerance = 6;     // px: least allowed deviation of a box centre from the prior row
   double prior_tolerance_fraction = 0.3;  // plus this × the box height
-  int max_positive_frames = 300;      // labelled frames used per landmark (evenly subsampled)
+  int max_positive_frames = 300;      // labelled frames used per landmark (evenly subsampled); max 1000000
   int occluded_positives = 2;         // per training frame of a landmark reaching below the camera's height:
                                       // copies with part of the label hidden (a band across it or its lower part)
                                       // behind a patch of the scene, each also at one far scale (0 before 2026-12-18)
-  int random_negatives = 8;           // random negatives per training frame
-  int hard_rounds = 4;                // hard negative mining rounds
-  int hard_per_frame = 6;             // hard negatives added per scanned frame and round
-  int mining_frames = 150;            // training frames scanned per round
+  int random_negatives = 8;           // random negatives per training frame (max 10000)
+  int hard_rounds = 4;                // hard negative mining rounds (max 1000)
+  int hard_per_frame = 6;             // hard negatives added per scanned frame and round (max 10000)
+  int mining_frames = 150;            // training frames scanned per round (max 1000000)
   double negative_iou = 0.3;          // windows below this IoU with the label are negatives
-  int validation_every = 5;           // every k-th labelled frame is held out for calibration
+  int validation_every = 5;           // every k-th labelled frame is held out for calibration (max 1000000)
   double threshold_quantile = 0.99;   // of the validation frames' best false-window score (0.97 finds more
                                       // views on the bench but localizes worse: docs/results/landmarks.md, session 11)
   int calibration_frames = 300;       // calibration set: the validation frames plus labelled frames not
-                                      // taken for training (evenly spread), up to this many in all
+                                      // taken for training (evenly spread), up to this many in all (max 1000000)
   AnchorBoardOptions anchor_boards;   // the anchors' boards hidden in the training frames (landmarks/anchor_boards.h)
   LinearSvmOptions svm;               // the SVM solver
   std::uint64_t random_seed = 1;      // negative sampling
-  int threads = 0;                    // worker threads (0 = all hardware threads)
+  int threads = 0;                    // worker threads (0 = all hardware threads); max 1024
   bool quiet = false;                 // no progress
   void Check() const;
 };

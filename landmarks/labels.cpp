@@ -8,6 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "landmarks/landmark_region.h"
 
 namespace slowmark {
@@ -102,7 +103,8 @@ std::vector<LabelRow> ReadLabels(const std::filesystem::path& file) {
     const long id = csv.Integer(row, 1);
     if (id < 0 || id > 1000000) csv.Fail(row, 1, "must be in 0..1000000");
     l.landmark = int(id);
-    l.box = {csv.Number(row, 2), csv.Number(row, 3), csv.Number(row, 4), csv.Number(row, 5)};
+    l.box = {csv.NumberWithin(row, 2, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 3, kMaxPixelCoordinate, "px"),
+               csv.NumberWithin(row, 4, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 5, kMaxPixelCoordinate, "px")};
     if (l.box.w <= 0) csv.Fail(row, 4, "must be > 0 px");
     if (l.box.h <= 0) csv.Fail(row, 5, "must be > 0 px");
     const std::string& source = csv.Field(row, 6);

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "anchors/parallel_for.h"
+#include "core/limits.h"
 #include "core/coverage.h"
 #include "core/lawn.h"
 #include "core/image_crop.h"
@@ -17,9 +18,11 @@
 namespace slowmark {
 
 void LandmarkCheckOptions::Check() const {
-  CheckOption(sample_frames >= 1, "LandmarkCheckOptions", "sample_frames", "must be >= 1", sample_frames);
+  CheckOption(sample_frames >= 1 && sample_frames <= kMaxFrames, "LandmarkCheckOptions", "sample_frames",
+              "must be 1..1000000", sample_frames);
   CheckOption(min_box_px >= 2, "LandmarkCheckOptions", "min_box_px", "must be >= 2 px", min_box_px);
-  CheckOption(parallax_gap >= 1, "LandmarkCheckOptions", "parallax_gap", "must be >= 1 frame", parallax_gap);
+  CheckOption(parallax_gap >= 1 && parallax_gap <= kMaxFrames, "LandmarkCheckOptions", "parallax_gap",
+              "must be 1..1000000 frame", parallax_gap);
   CheckOption(unusable_distinctiveness <= weak_distinctiveness, "LandmarkCheckOptions", "unusable_distinctiveness",
               "must be <= weak_distinctiveness", unusable_distinctiveness);
   CheckOption(unusable_in_image <= weak_in_image, "LandmarkCheckOptions", "unusable_in_image",
@@ -163,10 +166,12 @@ LandmarkCheck CheckLandmarkRegion(const Recording& rec, const std::vector<Anchor
 }
 
 void LabelCheckOptions::Check() const {
-  CheckOption(min_labels >= 1, "LabelCheckOptions", "min_labels", "must be >= 1", min_labels);
+  CheckOption(min_labels >= 1 && min_labels <= kMaxFrames, "LabelCheckOptions", "min_labels",
+              "must be 1..1000000", min_labels);
   CheckOption(min_area_share >= 0 && min_area_share <= 1, "LabelCheckOptions", "min_area_share", "must be in [0, 1]",
               min_area_share);
-  CheckOption(spread_samples >= 0, "LabelCheckOptions", "spread_samples", "must be >= 0", spread_samples);
+  CheckOption(spread_samples >= 0 && spread_samples <= kMaxFrames, "LabelCheckOptions", "spread_samples",
+              "must be 0..1000000", spread_samples);
 }
 
 nlohmann::json LabelCheck::ToJson() const {

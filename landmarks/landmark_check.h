@@ -35,10 +35,10 @@
 namespace slowmark {
 
 struct LandmarkCheckOptions {
-  int sample_frames = 12;            // frames scored (largest label boxes first, spread over the run)
+  int sample_frames = 12;            // frames scored (largest label boxes first, spread over the run); max 1000000
   double min_box_px = 12;            // sampled labels are at least this high, px
   double min_contrast = 8;           // grey levels: a flatter patch scores 0 (define.h)
-  int parallax_gap = 10;             // frames between the two views of a parallax pair
+  int parallax_gap = 10;             // frames between the two views of a parallax pair (max 1000000)
   double unusable_distinctiveness = 0.08;
   double weak_distinctiveness = 0.2;
   double unusable_in_image = 0.05;   // share of the anchor's frames
@@ -76,9 +76,9 @@ LandmarkCheck CheckLandmarkRegion(const Recording& recording, const std::vector<
 // view alike, as from one place; towards 1: views share little, as when labels drift off the
 // landmark). It is reported and stored, not judged: no threshold was tuned for it.
 struct LabelCheckOptions {
-  long min_labels = 100;
+  long min_labels = 100;  // max 1000000
   double min_area_share = 0.05;
-  int spread_samples = 60;       // labels decoded for the appearance spread; 0 = not measured
+  int spread_samples = 60;       // labels decoded for the appearance spread; 0 = not measured (max 1000000)
   void Check() const;
 };
 struct LabelCheck {

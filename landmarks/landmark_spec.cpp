@@ -5,19 +5,15 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
+#include "core/json_read.h"
+#include "core/limits.h"
 
 namespace slowmark {
 namespace {
 
 const std::set<std::string> kModes = {"box", "offset", "random", "auto"};
-
-double Wrap(double x, double width) {
-  x = std::fmod(x, width);
-  if (x < 0) x += width;
-  if (x >= width) x -= width;
-  return x;
-}
 
 // Byte spans of the objects at depth 2 of a JSON text (the landmark objects of the array).
 std::vector<std::pair<size_t, size_t>> ObjectSpans(const std::string& text) {
@@ -61,7 +57,7 @@ T Get(const nlohmann::json& object, const std::string& key, const std::string& f
   const std::string field = "landmarks[" + std::to_string(index) + "]." + key;
   if (!object.contains(key)) ThrowAt(file, FieldLine(text, index, key), field, "missing");
   try {
-    return object.at(key).get<T>();
+    return JsonGetExact<T>(object.at(key), file, FieldLine(text, index, key), field);
   } catch (const nlohmann::json::exception&) {
     ThrowAt(file, FieldLine(text, index, key), field, "wrong type (" + object.at(key).dump() + ")");
   }
@@ -73,6 +69,10 @@ std::pair<double, double> Pair(const nlohmann::json& object, const std::string& 
   if (v.size() != 2 || !std::isfinite(v[0]) || !std::isfinite(v[1]))
     ThrowAt(file, FieldLine(text, index, key), "landmarks[" + std::to_string(index) + "]." + key,
             "must be two finite numbers");
+  if (std::abs(v[0]) > kMaxAnchorUnits || std::abs(v[1]) > kMaxAnchorUnits)
+    ThrowAt(file, FieldLine(text, index, key), "landmarks[" + std::to_string(index) + "]." + key,
+            "out of range (each within +-" + FormatNumber(kMaxAnchorUnits) + " anchor-box units, got [" +
+                FormatNumber(v[0]) + ", " + FormatNumber(v[1]) + "])");
   return {v[0], v[1]};
 }
 
@@ -84,23 +84,31 @@ Box LandmarkBox(const LandmarkSpec& spec, const Box& anchor, double panorama_wid
   b.h = spec.height * anchor.h;
   b.x = anchor.CenterX() + spec.offset_x * anchor.w - 0.5 * b.w;
   b.y = anchor.CenterY() + spec.offset_y * anchor.h - 0.5 * b.h;
-  if (panorama_width > 0) b.x = Wrap(b.x, panorama_width);
+  if (panorama_width > 0) b.x = WrapX(b.x, panorama_width);
   return b;
 }
 
 LandmarkSpec SpecFromBoxes(const Box& anchor, const Box& landmark, double panorama_width) {
   SLOWMARK_CHECK(anchor.w > 0 && anchor.h > 0) << "empty anchor box";
-  double cx = landmark.CenterX();
-  if (panorama_width > 0) {
-    while (cx - anchor.CenterX() > 0.5 * panorama_width) cx -= panorama_width;
-    while (cx - anchor.CenterX() < -0.5 * panorama_width) cx += panorama_width;
-  }
+  const double cx =
+      panorama_width > 0 ? UnwrapNear(landmark.CenterX(), anchor.CenterX(), panorama_width) : landmark.CenterX();
   LandmarkSpec s;
   s.offset_x = (cx - anchor.CenterX()) / anchor.w;
   s.offset_y = (landmark.CenterY() - anchor.CenterY()) / anchor.h;
   s.width = landmark.w / anchor.w;
   s.height = landmark.h / anchor.h;
   return s;
+}
+
+void CheckSpecRange(const LandmarkSpec& s) {
+  const double m = kMaxAnchorUnits;
+  if (!(std::abs(s.offset_x) <= m && std::abs(s.offset_y) <= m && s.width > 0 && s.width <= m && s.height > 0 &&
+        s.height <= m))
+    throw UsageError("landmark" + (s.id >= 0 ? " " + std::to_string(s.id) : std::string()) + ": offset [" +
+                     FormatNumber(s.offset_x) + ", " + FormatNumber(s.offset_y) + "] and size [" +
+                     FormatNumber(s.width) + ", " + FormatNumber(s.height) +
+                     "] must lie within +-1000 anchor-box units (size > 0): the region is too far from or too "
+                     "large for its anchor");
 }
 
 bool BoxInImage(const Box& box, int width, int height, bool panorama) {
@@ -146,7 +154,7 @@ std::vector<LandmarkSpec> ReadLandmarks(const std::filesystem::path& path) {
   if (!j.is_object() || j.value("format", "") != "slowmark-landmarks")
     ThrowAt(file, 1, "format", "not a landmarks.json (expected \"format\": \"slowmark-landmarks\")");
   if (!j.contains("format_version") || !j["format_version"].is_number_integer() ||
-      j["format_version"].get<int>() != kLandmarksFormatVersion)
+      JsonInt(j, "format_version", 0, 1000000, file, 1) != kLandmarksFormatVersion)
     ThrowAt(file, 1, "format_version", "must be " + std::to_string(kLandmarksFormatVersion));
   if (!j.contains("landmarks") || !j["landmarks"].is_array()) ThrowAt(file, 1, "landmarks", "missing array");
   std::vector<LandmarkSpec> specs;

@@ -15,7 +15,9 @@
 //                   "mode": "box", "defined": {...how it was set...}}, ...]}
 //   optional "geometry": "box" (default) | "wall" (offset and size in tag sides on the tag's
 //   wall, landmarks/landmark_region.h);
-//   id unique (>= 0); anchor >= 0; size > 0; mode one of box | offset | random | auto;
+//   id unique, an integer in 0..2^31-1; anchor an integer >= 0 (integers are read exactly:
+//   0.5 or 2^32 are refused, never truncated); offset within +-1000 and size in (0, 1000]
+//   anchor-box units (core/limits.h kMaxAnchorUnits); mode one of box | offset | random | auto;
 //   "defined" is free form provenance (frame, drawn box, offset name, seed, auto score).
 #pragma once
 
@@ -50,6 +52,10 @@ Box LandmarkBox(const LandmarkSpec& spec, const Box& anchor_box, double panorama
 // The spec (offset and size) that turns anchor_box into landmark_box; on a panorama the
 // landmark box's x is taken on the cylinder closest to the anchor.
 LandmarkSpec SpecFromBoxes(const Box& anchor_box, const Box& landmark_box, double panorama_width);
+// Throws UsageError unless |offset| <= kMaxAnchorUnits and 0 < size <= kMaxAnchorUnits
+// (core/limits.h; the range ReadLandmarks accepts), so that no writer emits what the reader
+// refuses.
+void CheckSpecRange(const LandmarkSpec& spec);
 // Whether a box lies inside the image: vertically always; horizontally only when the image
 // is not a panorama (a panorama box may cross the seam).
 bool BoxInImage(const Box& box, int width, int height, bool panorama);

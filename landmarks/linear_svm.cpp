@@ -5,6 +5,7 @@
 #include <numeric>
 #include <random>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 
@@ -12,8 +13,10 @@ namespace slowmark {
 
 void LinearSvmOptions::Check() const {
   CheckOption(c > 0, "LinearSvmOptions", "c", "must be > 0", c);
-  CheckOption(positive_weight >= 0, "LinearSvmOptions", "positive_weight", "must be >= 0 (0 = balance)", positive_weight);
-  CheckOption(max_epochs >= 1, "LinearSvmOptions", "max_epochs", "must be >= 1", max_epochs);
+  CheckOption(positive_weight >= 0, "LinearSvmOptions", "positive_weight",
+              "must be >= 0 (0 = balance)", positive_weight);
+  CheckOption(max_epochs >= 1 && max_epochs <= kMaxIterations, "LinearSvmOptions", "max_epochs",
+              "must be 1..1000000", max_epochs);
   CheckOption(tolerance > 0, "LinearSvmOptions", "tolerance", "must be > 0", tolerance);
   CheckOption(bias_feature > 0, "LinearSvmOptions", "bias_feature", "must be > 0", bias_feature);
 }

@@ -18,7 +18,7 @@ namespace slowmark {
 struct LinearSvmOptions {
   double c = 0.05;               // C for negatives (weight per sample)
   double positive_weight = 0;    // C multiplier for positives (0 = balance: n_neg / n_pos)
-  int max_epochs = 60;           // passes over the data
+  int max_epochs = 60;           // passes over the data (max 1000000)
   double tolerance = 0.01;       // stop when the projected-gradient spread falls below this
   double bias_feature = 1.0;     // constant feature value that carries the bias
   std::uint64_t random_seed = 1; // order of the coordinate passes

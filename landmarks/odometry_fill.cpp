@@ -10,6 +10,7 @@
 #include <set>
 
 #include "anchors/parallel_for.h"
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/image_crop.h"
 #include "core/options.h"
@@ -362,9 +363,12 @@ class OdometryFiller {
 }  // namespace
 
 void OdometryFillOptions::Check() const {
-  CheckOption(max_frames >= 1, "OdometryFillOptions", "max_frames", "must be >= 1", max_frames);
-  CheckOption(cluster_gap >= 1, "OdometryFillOptions", "cluster_gap", "must be >= 1", cluster_gap);
-  CheckOption(min_cluster_labels >= 2, "OdometryFillOptions", "min_cluster_labels", "must be >= 2", min_cluster_labels);
+  CheckOption(max_frames >= 1 && max_frames <= kMaxFrames, "OdometryFillOptions", "max_frames",
+              "must be 1..1000000", max_frames);
+  CheckOption(cluster_gap >= 1 && cluster_gap <= kMaxFrames, "OdometryFillOptions", "cluster_gap",
+              "must be 1..1000000", cluster_gap);
+  CheckOption(min_cluster_labels >= 2 && min_cluster_labels <= kMaxFrames, "OdometryFillOptions", "min_cluster_labels",
+              "must be 2..1000000", min_cluster_labels);
   CheckOption(min_parallax > 0 && min_parallax < 1, "OdometryFillOptions", "min_parallax", "must be in (0, 1) rad",
               min_parallax);
   CheckOption(max_fit_error > 0, "OdometryFillOptions", "max_fit_error", "must be > 0", max_fit_error);
@@ -372,8 +376,9 @@ void OdometryFillOptions::Check() const {
   CheckOption(context >= 1 && context <= 3, "OdometryFillOptions", "context", "must be in [1, 3]", context);
   CheckOption(min_ncc > 0 && min_ncc < 1, "OdometryFillOptions", "min_ncc", "must be in (0, 1)", min_ncc);
   CheckOption(search > 0 && search <= 2, "OdometryFillOptions", "search", "must be in (0, 2]", search);
-  CheckOption(max_misses >= 1, "OdometryFillOptions", "max_misses", "must be >= 1", max_misses);
-  CheckOption(threads >= 0, "OdometryFillOptions", "threads", "must be >= 0", threads);
+  CheckOption(max_misses >= 1 && max_misses <= kMaxFrames, "OdometryFillOptions", "max_misses",
+              "must be 1..1000000", max_misses);
+  CheckOption(threads >= 0 && threads <= kMaxThreads, "OdometryFillOptions", "threads", "must be 0..1024", threads);
 }
 
 std::vector<LabelRow> FillLabelsByOdometry(const Recording& recording, const std::vector<LabelRow>& labels,

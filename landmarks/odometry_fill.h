@@ -42,9 +42,9 @@
 namespace slowmark {
 
 struct OdometryFillOptions {
-  int max_frames = 1200;        // frames a walk may go beyond its label (4 min at 5 fps; 300 before 2026-12-18)
-  int cluster_gap = 100;        // labelled frames closer than this share one rectangle fit
-  int min_cluster_labels = 5;   // clusters with fewer labels are not fitted
+  int max_frames = 1200;        // frames a walk may go beyond its label (4 min at 5 fps; 300 before 2026-12-18); max 1000000
+  int cluster_gap = 100;        // labelled frames closer than this share one rectangle fit (max 1000000)
+  int min_cluster_labels = 5;   // clusters with fewer labels are not fitted (max 1000000)
   double min_parallax = 0.05;   // rad: RMS spread of a cluster's viewing directions (triangulation)
   double max_fit_error = 0.15;  // RMS box-edge error of the fit, in median label heights
   double min_box_side = 6;      // px: no label narrower or lower (the detector's cells are 4 px)
@@ -52,8 +52,8 @@ struct OdometryFillOptions {
   double min_ncc = 0.75;        // normalised cross-correlation a match needs
   double search = 0.6;          // search ± this × the box size (+ 3 px) around the prediction
   int max_misses = 50;          // misses in a row that end a walk (10 s at 5 fps: occlusions, oblique passages;
-                                // 4 before 2026-12-18)
-  int threads = 0;              // worker threads (0 = all hardware threads)
+                                // 4 before 2026-12-18); max 1000000
+  int threads = 0;              // worker threads (0 = all hardware threads); max 1024
   bool quiet = false;           // no progress
   void Check() const;
 };

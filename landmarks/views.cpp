@@ -7,8 +7,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "anchors/parallel_for.h"
+#include "core/limits.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/json_read.h"
 #include "core/image_crop.h"
 #include "core/options.h"
 #include "core/progress.h"
@@ -24,8 +26,9 @@ std::string FileOf(int landmark) { return "landmark_" + std::to_string(landmark)
 
 void ViewOptions::Check() const {
   CheckOption(size >= 8 && size <= 1024, "ViewOptions", "size", "must be 8..1024 px", size);
-  CheckOption(max_sequence_gap >= 1, "ViewOptions", "max_sequence_gap", "must be >= 1 frame", max_sequence_gap);
-  CheckOption(threads >= 0, "ViewOptions", "threads", "must be >= 0", threads);
+  CheckOption(max_sequence_gap >= 1 && max_sequence_gap <= kMaxFrames, "ViewOptions", "max_sequence_gap",
+              "must be 1..1000000 frame", max_sequence_gap);
+  CheckOption(threads >= 0 && threads <= kMaxThreads, "ViewOptions", "threads", "must be 0..1024", threads);
 }
 
 Box ViewBox(const Box& box, double view_w, double view_h, double panorama_width) {
@@ -192,7 +195,8 @@ nlohmann::json ReadManifest(const std::filesystem::path& dir) {
 std::vector<int> ViewStreamLandmarks(const std::filesystem::path& dir) {
   std::vector<int> ids;
   const nlohmann::json manifest = ReadManifest(dir);
-  for (const auto& l : manifest["landmarks"]) ids.push_back(l.value("id", -1));
+  for (const auto& l : manifest["landmarks"])
+    ids.push_back(int(JsonInt(l, "id", 0, 1000000, (dir / "views.json").string(), 0, "landmarks[].id")));
   return ids;
 }
 
@@ -211,8 +215,8 @@ ViewStream ReadViewStream(const std::filesystem::path& dir, int landmark) {
     if (view_box.size() != 2) throw Error(manifest + ": field 'view_box': must be [w, h]");
     s.view_w = view_box[0];
     s.view_h = view_box[1];
-    s.size = j.at("size").get<int>();
-    s.channels = j.at("channels").get<int>();
+    s.size = int(JsonInt(j, "size", 8, 1024, manifest));
+    s.channels = int(JsonInt(j, "channels", 1, 3, manifest));
   } catch (const nlohmann::json::exception& e) {
     throw Error(manifest + ": landmark " + std::to_string(landmark) + ": " + e.what());
   }

@@ -1,6 +1,7 @@
 // Defining landmarks (all four modes) and generating, writing and exporting labels.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
@@ -143,6 +144,26 @@ TEST_F(DefineTest, LabelsCsvRoundTripAndErrors) {
   testing::WriteText(root_ / "absent.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,3,4,detector\n999,0,1,2,3,4,detector\n");
   const auto absent = ReadLabels(root_ / "absent.csv");
   EXPECT_NE(MessageOf([&] { CheckLabelFrames(absent, root_ / "absent.csv", rec_); }).find("absent.csv:3: field 'frame'"),
+            std::string::npos);
+}
+
+// Issue 24: a box far outside the image is refused before any wrap (it looped forever at 1e308),
+// and so are labels whose boxes no image can hold.
+TEST_F(DefineTest, BoxesOutsideTheirRangeAreRefused) {
+  for (const Box& b : {Box{1e308, 0, 10, 10}, Box{0, -1e9, 10, 10}, Box{0, 0, 1e308, 10}, Box{std::nan(""), 0, 10, 10}}) {
+    try {
+      DefineFromBox(Context(), 12, b);
+      ADD_FAILURE() << "accepted " << b.x << "," << b.y << "," << b.w;
+    } catch (const UsageError& e) {
+      EXPECT_NE(std::string(e.what()).find("--box: "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    }
+  }
+  testing::WriteText(root_ / "wide.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,1e308,4,detector\n");
+  EXPECT_NE(MessageOf([&] { ReadLabels(root_ / "wide.csv"); }).find("wide.csv:2: field 'w': out of range"),
+            std::string::npos);
+  testing::WriteText(root_ / "far.csv", "frame,landmark,x,y,w,h,source\n10,0,-2e6,2,3,4,detector\n");
+  EXPECT_NE(MessageOf([&] { ReadLabels(root_ / "far.csv"); }).find("far.csv:2: field 'x': out of range"),
             std::string::npos);
 }
 

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/error.h"
 #include "tests/core/test_dir.h"
 
@@ -83,6 +85,55 @@ TEST_F(LandmarkSpecTest, ErrorsNameFileLineAndField) {
             std::string::npos);
   EXPECT_NE(ErrorOf("{\"format\": \"other\"}").find("field 'format'"), std::string::npos);
   EXPECT_NE(ErrorOf("{\"format\": ").find("l.json:1"), std::string::npos);
+}
+
+// Issue 24: the seam wrap took one panorama width per step, so a box at x = 1e308 never
+// finished; it is one step now, whatever the distance.
+TEST(LandmarkBox, HugeCoordinatesWrapInOneStep) {
+  const Box anchor{100, 50, 20, 30};
+  const LandmarkSpec s = SpecFromBoxes(anchor, {1e308, 0, 10, 10}, 1440);  // returns (used to loop forever)
+  EXPECT_TRUE(std::isfinite(s.offset_x));
+  EXPECT_LE(std::abs(s.offset_x * anchor.w), 720 + 1e-6);
+  const LandmarkSpec far = SpecFromBoxes(anchor, {-1e300, 0, 10, 10}, 1440);
+  EXPECT_LE(std::abs(far.offset_x * anchor.w), 720 + 1e-6);
+  // Ordinary cases are unchanged: one width across the seam.
+  EXPECT_NEAR(SpecFromBoxes({1430, 100, 20, 30}, {5, 80, 30, 60}, 1440).offset_x, 1.0, 1e-12);
+}
+
+TEST_F(LandmarkSpecTest, OffsetsAndSizesOutsideTheirRangeAreRefused) {
+  const std::string head = R"({"format": "slowmark-landmarks", "format_version": 1, "landmarks": [
+  {"id": 0, "anchor": 0,
+   "offset": )";
+  const std::string e = ErrorOf(head + R"([1e308, 0], "size": [1, 1]}]})");
+  EXPECT_NE(e.find("l.json:3: field 'landmarks[0].offset': out of range"), std::string::npos) << e;
+  const std::string z = ErrorOf(head + R"([0, 0], "size": [1, 5000]}]})");
+  EXPECT_NE(z.find("field 'landmarks[0].size': out of range"), std::string::npos) << z;
+  EXPECT_EQ(ErrorOf(head + R"([-999, 999], "size": [1000, 0.001]}]})"), "no error");
+}
+
+TEST_F(LandmarkSpecTest, IntegersAreReadExactly) {
+  const auto with_id = [&](const std::string& id) {
+    return ErrorOf(R"({"format": "slowmark-landmarks", "format_version": 1, "landmarks": [
+  {"id": )" + id + R"(, "anchor": 0, "offset": [0, 0], "size": [1, 1]}]})");
+  };
+  for (const char* bad : {"4294967296", "9223372036854775808", "0.5", "1.0", "\"3\"", "true"}) {
+    const std::string e = with_id(bad);
+    EXPECT_NE(e.find("l.json:2: field 'landmarks[0].id'"), std::string::npos) << bad << ": " << e;
+  }
+  EXPECT_NE(with_id("4294967296").find("must be an integer in"), std::string::npos);
+  EXPECT_EQ(with_id("2147483647"), "no error");
+  const std::string v = ErrorOf(R"({"format": "slowmark-landmarks", "format_version": 4294967297, "landmarks": []})");
+  EXPECT_NE(v.find("format_version"), std::string::npos) << v;
+}
+
+TEST(LandmarkSpecRange, WritersCheckWhatTheReaderChecks) {
+  LandmarkSpec s;
+  EXPECT_NO_THROW(CheckSpecRange(s));
+  s.offset_x = 1e308;
+  EXPECT_THROW(CheckSpecRange(s), UsageError);
+  s.offset_x = 0;
+  s.width = std::nan("");
+  EXPECT_THROW(CheckSpecRange(s), UsageError);
 }
 
 }  // namespace

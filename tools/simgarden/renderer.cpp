@@ -349,11 +349,8 @@ bool ProjectBox(const CameraModel& camera, const CameraPose& pose, const std::ve
   const double width = camera.width;
   double min_u = 1e30, max_u = -1e30, min_v = 1e30, max_v = -1e30;
   for (auto& px : pts) {
-    double u = px.x();
-    if (pano) {  // unwrap around the first point so a seam-crossing polygon stays contiguous
-      while (u - pts[0].x() > 0.5 * width) u -= width;
-      while (u - pts[0].x() < -0.5 * width) u += width;
-    }
+    // unwrap around the first point so a seam-crossing polygon stays contiguous
+    const double u = pano ? UnwrapNear(px.x(), pts[0].x(), width) : px.x();
     min_u = std::min(min_u, u);
     max_u = std::max(max_u, u);
     min_v = std::min(min_v, px.y());
