@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "sfa/parallel.h"
@@ -9,9 +10,11 @@
 namespace slowmark::sfa {
 
 void FourierOptions::Check() const {
-  CheckOption(num_frequencies >= 1, "FourierOptions", "num_frequencies", "must be >= 1", num_frequencies);
-  CheckOption(first_frequency >= 0, "FourierOptions", "first_frequency", "must be >= 0", first_frequency);
-  CheckOption(rows >= 0, "FourierOptions", "rows", "must be >= 0 (0 = keep)", rows);
+  CheckOption(num_frequencies >= 1 && num_frequencies <= 100000, "FourierOptions", "num_frequencies",
+              "must be 1..100000", num_frequencies);
+  CheckOption(first_frequency >= 0 && first_frequency <= 100000, "FourierOptions", "first_frequency",
+              "must be 0..100000", first_frequency);
+  CheckOption(rows >= 0 && rows <= kMaxImageSide, "FourierOptions", "rows", "must be 0..100000 (0 = keep)", rows);
 }
 
 namespace {

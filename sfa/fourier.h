@@ -22,9 +22,9 @@
 namespace slowmark::sfa {
 
 struct FourierOptions {
-  int num_frequencies = 8;   // DFT bins kept per row (>= 1, <= width / 2 + 1 − first_frequency)
-  int first_frequency = 0;   // lowest bin kept (0 = the row mean, which is also yaw invariant)
-  int rows = 0;              // rows after vertical area resampling (0 = keep the image's rows)
+  int num_frequencies = 8;   // DFT bins kept per row (>= 1, <= width / 2 + 1 − first_frequency); max 100000
+  int first_frequency = 0;   // lowest bin kept (0 = the row mean, which is also yaw invariant); max 100000
+  int rows = 0;              // rows after vertical area resampling (0 = keep the image's rows); max 100000
   bool grey = true;          // convert colour panoramas to grey first (false: every channel)
   void Check() const;
 };

@@ -4,6 +4,7 @@
 #include <opencv2/core.hpp>
 #include <sstream>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
@@ -17,7 +18,7 @@ constexpr int kExecuteRows = 512;     // target rows per execution task
 }  // namespace
 
 void LayerOptions::Check() const {
-  CheckOption(field_size >= 1, "LayerOptions", "field_size", "must be >= 1", field_size);
+  CheckOption(field_size >= 1 && field_size <= 1024, "LayerOptions", "field_size", "must be 1..1024", field_size);
   CheckOption(stride >= 1 && stride <= field_size, "LayerOptions", "stride", "must be in [1, field_size]", stride);
   node.Check();
 }
@@ -38,13 +39,17 @@ std::vector<LayerOptions> DefaultLayers() {
 }
 
 void HierarchyOptions::Check() const {
-  CheckOption(input_width >= 1, "HierarchyOptions", "input_width", "must be >= 1", input_width);
-  CheckOption(input_height >= 1, "HierarchyOptions", "input_height", "must be >= 1", input_height);
+  CheckOption(input_width >= 1 && input_width <= 4096, "HierarchyOptions", "input_width",
+              "must be 1..4096", input_width);
+  CheckOption(input_height >= 1 && input_height <= 4096, "HierarchyOptions", "input_height",
+              "must be 1..4096", input_height);
   CheckOption(input_channels == 1 || input_channels == 3, "HierarchyOptions", "input_channels", "must be 1 or 3",
               input_channels);
   CheckOption(!layers.empty(), "HierarchyOptions", "layers", "must not be empty", layers.size());
-  CheckOption(batch_size >= 1, "HierarchyOptions", "batch_size", "must be >= 1", batch_size);
-  CheckOption(threads >= 0, "HierarchyOptions", "threads", "must be >= 0 (0 = all cores)", threads);
+  CheckOption(batch_size >= 1 && batch_size <= 100000, "HierarchyOptions", "batch_size",
+              "must be 1..100000", batch_size);
+  CheckOption(threads >= 0 && threads <= kMaxThreads, "HierarchyOptions", "threads",
+              "must be 0..1024 (0 = all cores)", threads);
   for (const auto& layer : layers) layer.Check();
   LayerShapes(*this);
 }

@@ -31,7 +31,7 @@
 namespace slowmark::sfa {
 
 struct LayerOptions {
-  int field_size = 10;   // receptive field side, in nodes of the grid below (pixels in layer 1)
+  int field_size = 10;   // receptive field side, in nodes of the grid below (pixels in layer 1); max 1024
   int stride = 5;        // distance between neighbouring fields, same unit (1..field_size)
   SfaNodeOptions node;   // the shared node of the layer
   void Check() const;
@@ -46,12 +46,12 @@ struct LayerOptions {
 std::vector<LayerOptions> DefaultLayers();
 
 struct HierarchyOptions {
-  int input_width = 120;    // view width, pixels
-  int input_height = 120;   // view height, pixels
+  int input_width = 120;    // view width, pixels (max 4096)
+  int input_height = 120;   // view height, pixels (max 4096)
   int input_channels = 1;   // 1 (grey) or 3 (colour, BGR)
   std::vector<LayerOptions> layers = DefaultLayers();  // bottom to top
-  int batch_size = 50;      // views per batch in training and execution (>= 1)
-  int threads = 0;          // worker threads (0 = all hardware threads)
+  int batch_size = 50;      // views per batch in training and execution (>= 1); max 100000
+  int threads = 0;          // worker threads (0 = all hardware threads); max 1024
   std::uint64_t random_seed = 1;  // seed of the training noise (combined with the layer index)
   bool quiet = false;       // print no progress
   void Check() const;       // also checks that every layer covers its grid exactly

@@ -11,8 +11,9 @@
 namespace slowmark::sfa {
 
 void KnnOptions::Check() const {
-  CheckOption(num_features >= 1, "KnnOptions", "num_features", "must be >= 1", num_features);
-  CheckOption(k >= 1, "KnnOptions", "k", "must be >= 1", k);
+  CheckOption(num_features >= 1 && num_features <= kMaxSfaDim, "KnnOptions", "num_features",
+              "must be 1..8192", num_features);
+  CheckOption(k >= 1 && k <= 100000, "KnnOptions", "k", "must be 1..100000", k);
 }
 
 KnnRegressor FitKnn(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,

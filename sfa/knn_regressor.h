@@ -20,8 +20,8 @@
 namespace slowmark::sfa {
 
 struct KnnOptions {
-  int num_features = 16;  // M: slowest features used (>= 1; <= the features' columns)
-  int k = 5;              // neighbours (>= 1)
+  int num_features = 16;  // M: slowest features used (>= 1; <= the features' columns); max 8192
+  int k = 5;              // neighbours (>= 1); max 100000
   void Check() const;
 };
 

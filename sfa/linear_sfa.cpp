@@ -11,10 +11,41 @@
 namespace slowmark::sfa {
 
 void LinearSfaOptions::Check() const {
-  CheckOption(output_dim >= 0, "LinearSfaOptions", "output_dim", "must be >= 0", output_dim);
+  CheckOption(output_dim >= 0 && output_dim <= kMaxSfaDim, "LinearSfaOptions", "output_dim", "must be 0..8192",
+              output_dim);
   CheckOption(rank_threshold >= 0 && rank_threshold < 1, "LinearSfaOptions", "rank_threshold",
               "must be in [0, 1)", rank_threshold);
 }
+
+void CheckSfaSize(long dim, long samples, const std::string& what, const std::string& advice) {
+  const auto gb = [](double bytes) {
+    std::ostringstream out;
+    out.precision(2);
+    out << bytes / 1e9 << " GB";
+    return out.str();
+  };
+  if (dim > kMaxSfaDim) {
+    std::ostringstream msg;
+    msg << what << ": " << dim << " input dimensions exceed the limit of " << kMaxSfaDim
+        << " for one SFA (its two covariances would take " << gb(2.0 * 8 * double(dim) * double(dim)) << ")";
+    if (samples > 0 && samples <= dim) msg << ", and " << samples << " samples determine at most " << samples - 1 << " directions";
+    msg << "; " << advice;
+    throw Error(msg.str());
+  }
+  if (samples > 0 && double(samples) * double(dim) > double(kMaxSfaValues)) {
+    std::ostringstream msg;
+    msg << what << ": " << samples << " samples x " << dim << " dimensions exceed the limit of " << kMaxSfaValues
+        << " values for training in memory (" << gb(8.0 * double(samples) * double(dim)) << "); " << advice;
+    throw Error(msg.str());
+  }
+}
+
+namespace {
+int CheckedDim(int dim) {
+  CheckSfaSize(dim, 0, "SFA input", "use fewer input dimensions or a hierarchy of small SFA nodes (sfa/hierarchy.h)");
+  return dim;
+}
+}  // namespace
 
 // ---------------------------------------------------------------------------------------------
 MomentAccumulator::MomentAccumulator(int dim, bool shift)
@@ -237,7 +268,7 @@ LinearSfa SolveSfa(const SfaMoments& moments, const LinearSfaOptions& options, c
 
 // ---------------------------------------------------------------------------------------------
 LinearSfaTrainer::LinearSfaTrainer(int input_dim, LinearSfaOptions options)
-    : options_(options), moments_(input_dim) {
+    : options_(options), moments_(CheckedDim(input_dim)) {
   options_.Check();
   SLOWMARK_CHECK(input_dim >= 1) << "input_dim " << input_dim;
 }
@@ -259,6 +290,10 @@ void LinearSfaTrainer::AddChunk(const Eigen::Ref<const RowMatrix>& chunk) {
 LinearSfa FitLinearSfa(const std::vector<RowMatrix>& sequences, const LinearSfaOptions& options) {
   options.Check();
   if (sequences.empty()) throw Error("SFA input: no sequences");
+  long samples = 0;
+  for (const auto& sequence : sequences) samples += long(sequence.rows());
+  CheckSfaSize(long(sequences.front().cols()), samples, "SFA input",
+               "use fewer input columns, more rows, or a hierarchy of small SFA nodes (sfa/hierarchy.h)");
   LinearSfaTrainer trainer(int(sequences.front().cols()), options);
   for (const auto& sequence : sequences) {
     trainer.AddChunk(sequence);

@@ -33,8 +33,21 @@ namespace slowmark::sfa {
 // Samples are rows (one row per time step); columns are input dimensions.
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
+// Size limits of one SFA problem (docs/sfa.md, "Limits"), checked before anything is allocated:
+//   - kMaxSfaDim: input dimensions of one linear SFA (after any expansion). Its two dim × dim
+//     covariances take 2 · 8 · dim² bytes (1 GiB at the limit) and the eigen-decompositions
+//     grow as dim³; larger problems are what hierarchical networks (sfa/hierarchy.h) are for.
+//   - kMaxSfaValues: samples × dimensions of the in-memory fits (FitLinearSfa, FitSfaNode),
+//     2 GiB of float64.
+inline constexpr int kMaxSfaDim = 8192;
+inline constexpr long kMaxSfaValues = 1L << 28;
+
+// Throws Error unless dim <= kMaxSfaDim and samples · dim <= kMaxSfaValues. The message names
+// `what`, the sizes and the memory they would take, then `advice` (what to do instead).
+void CheckSfaSize(long dim, long samples, const std::string& what, const std::string& advice);
+
 struct LinearSfaOptions {
-  int output_dim = 0;             // slow features kept (>= 0; 0 = all the rank allows)
+  int output_dim = 0;             // slow features kept (0..8192; 0 = all the rank allows)
   double rank_threshold = 1e-10;  // relative eigenvalue cut-off of the PCA reduction (0..1)
   void Check() const;
 };
@@ -127,6 +140,7 @@ LinearSfa SolveSfa(const SfaMoments& moments, const LinearSfaOptions& options,
 // Streaming trainer: feed each sequence as one or more chunks, in time order.
 class LinearSfaTrainer {
  public:
+  // Throws Error when input_dim > kMaxSfaDim (before allocating the moments).
   LinearSfaTrainer(int input_dim, LinearSfaOptions options = {});
   // Adds the next chunk of the current sequence; the derivative between the previous chunk's
   // last row and this chunk's first row is included.
@@ -143,7 +157,8 @@ class LinearSfaTrainer {
   bool has_previous_ = false;
 };
 
-// Convenience: trains on in-memory sequences (each a samples × dim matrix).
+// Convenience: trains on in-memory sequences (each a samples × dim matrix). Throws Error
+// (CheckSfaSize) above the size limits.
 LinearSfa FitLinearSfa(const std::vector<RowMatrix>& sequences, const LinearSfaOptions& options);
 
 }  // namespace slowmark::sfa

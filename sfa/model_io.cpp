@@ -1,5 +1,7 @@
 #include "sfa/model_io.h"
 
+#include <cmath>
+
 #include <algorithm>
 #include <cstring>
 #include <fstream>
@@ -93,6 +95,24 @@ std::size_t ScalarSize(const std::string& type) {
   return 0;
 }
 
+// Model values are finite: a NaN or an infinity in a matrix is damage (or an edit), never data.
+template <typename F>
+void CheckFiniteValues(const std::string& bytes, const std::string& where, const std::string& what) {
+  const std::size_t n = bytes.size() / sizeof(F);
+  for (std::size_t i = 0; i < n; ++i) {
+    F v;
+    std::memcpy(&v, bytes.data() + i * sizeof(F), sizeof(F));
+    if (!std::isfinite(v))
+      throw Error(where + ": " + what + ": value #" + std::to_string(i) + " is " + (std::isnan(v) ? "NaN" : "infinite") +
+                  " (model values must be finite: the file is damaged or was edited)");
+  }
+}
+
+void CheckFinite(const TypedArray& a, const std::string& where, const std::string& what) {
+  if (a.type == "f64") CheckFiniteValues<double>(a.bytes, where, what);
+  if (a.type == "f32") CheckFiniteValues<float>(a.bytes, where, what);
+}
+
 // One array entry of a version 1 (f64, rows, cols) or version 2 (typed, rank, dims) file.
 std::pair<std::string, TypedArray> ReadArray(ByteCursor& in, std::uint64_t index, std::uint32_t version) {
   const std::string label = "array #" + std::to_string(index);
@@ -125,6 +145,7 @@ std::pair<std::string, TypedArray> ReadArray(ByteCursor& in, std::uint64_t index
   const std::uint64_t bytes = count * size;
   in.Need(bytes, what + " values");  // checked before allocating
   a.bytes.assign(in.Take(bytes, what + " values"), bytes);
+  CheckFinite(a, in.where(), what);
   return {name, std::move(a)};
 }
 
@@ -151,7 +172,7 @@ T ManifestField(const nlohmann::json& manifest, const fs::path& file, const std:
   if (!manifest.is_object() || !manifest.contains(key))
     throw Error(file.string() + ": field '" + key + "': missing");
   try {
-    return manifest.at(key).get<T>();
+    return JsonGetExact<T>(manifest.at(key), file.string(), 0, key);
   } catch (const nlohmann::json::exception&) {
     throw Error(file.string() + ": field '" + key + "': wrong type");
   }

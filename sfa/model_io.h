@@ -11,7 +11,8 @@
 //   per array   : u32 name length (1..255), name bytes (UTF-8), char[4] scalar type "f64\0",
 //                 u64 rows, u64 cols, rows*cols IEEE-754 float64 values in row-major order
 // A reader checks every size against the bytes that remain in the file before allocating,
-// verifies the checksum and the format version, and names the file and array in every error.
+// verifies the checksum and the format version, refuses NaN and infinite f64 / f32 values, and
+// names the file and array in every error.
 // Saving is atomic (AtomicDirectory): an interrupted save never leaves a half-written model.
 // A round trip is bit-exact: values are stored as raw IEEE-754 bits.
 #pragma once
@@ -26,6 +27,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/json_read.h"
 
 namespace slowmark::sfa {
 
@@ -72,6 +74,7 @@ class ModelReader {
   // The named matrix; throws Error when it is missing or (if rows/cols >= 0) of another shape.
   const Eigen::MatrixXd& Get(const std::string& name, long rows = -1, long cols = -1) const;
   // A metadata field (throws Error naming model.json and the key when missing or mistyped).
+  // Integers are read exactly (core/json_read.h): 0.5, 2^32 for an int, -1 for a seed are refused.
   template <typename T>
   T Meta(const nlohmann::json& object, const std::string& key) const;
 
@@ -129,7 +132,7 @@ T ModelReader::Meta(const nlohmann::json& object, const std::string& key) const 
   const std::string where = (dir_ / "model.json").string() + ": field '" + key + "'";
   if (!object.is_object() || !object.contains(key)) throw Error(where + ": missing");
   try {
-    return object.at(key).get<T>();
+    return JsonGetExact<T>(object.at(key), (dir_ / "model.json").string(), 0, key);  // integers exactly
   } catch (const nlohmann::json::exception& e) {
     throw Error(where + ": wrong type (" + e.what() + ")");
   }

@@ -11,11 +11,12 @@
 namespace slowmark::sfa {
 
 void RegressionOptions::Check() const {
-  CheckOption(num_features >= 1, "RegressionOptions", "num_features", "must be >= 1", num_features);
+  CheckOption(num_features >= 1 && num_features <= kMaxSfaDim, "RegressionOptions", "num_features",
+              "must be 1..8192", num_features);
   CheckOption(degree >= 1 && degree <= 3, "RegressionOptions", "degree", "must be 1, 2 or 3", degree);
   CheckOption(!lambdas.empty(), "RegressionOptions", "lambdas", "must not be empty", lambdas.size());
   for (double l : lambdas) CheckOption(l > 0 && std::isfinite(l), "RegressionOptions", "lambdas", "must be > 0", l);
-  CheckOption(folds >= 2, "RegressionOptions", "folds", "must be >= 2", folds);
+  CheckOption(folds >= 2 && folds <= 1000, "RegressionOptions", "folds", "must be 2..1000", folds);
 }
 
 Eigen::VectorXd RowErrors(const Eigen::Ref<const RowMatrix>& predicted, const Eigen::Ref<const RowMatrix>& targets) {

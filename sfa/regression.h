@@ -19,10 +19,10 @@
 namespace slowmark::sfa {
 
 struct RegressionOptions {
-  int num_features = 8;  // M: slowest features used (>= 1; <= the features' columns)
+  int num_features = 8;  // M: slowest features used (>= 1; <= the features' columns); max 8192
   int degree = 2;        // expansion degree of the features (1..3)
   std::vector<double> lambdas = {1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0};  // ridge grid (> 0, dimensionless)
-  int folds = 5;         // cross-validation folds (>= 2), contiguous blocks
+  int folds = 5;         // cross-validation folds (>= 2), contiguous blocks (max 1000)
   void Check() const;
 };
 

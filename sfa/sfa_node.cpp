@@ -9,8 +9,10 @@
 namespace slowmark::sfa {
 
 void SfaNodeOptions::Check() const {
-  CheckOption(reduce_dim >= 0, "SfaNodeOptions", "reduce_dim", "must be >= 0", reduce_dim);
-  CheckOption(output_dim >= 1, "SfaNodeOptions", "output_dim", "must be >= 1", output_dim);
+  CheckOption(reduce_dim >= 0 && reduce_dim <= kMaxSfaDim, "SfaNodeOptions", "reduce_dim", "must be 0..8192",
+              reduce_dim);
+  CheckOption(output_dim >= 1 && output_dim <= kMaxSfaDim, "SfaNodeOptions", "output_dim", "must be 1..8192",
+              output_dim);
   CheckOption(degree >= 1 && degree <= 3, "SfaNodeOptions", "degree", "must be 1, 2 or 3", degree);
   CheckOption(noise_std >= 0 && std::isfinite(noise_std), "SfaNodeOptions", "noise_std",
               "must be finite and >= 0", noise_std);
@@ -18,9 +20,12 @@ void SfaNodeOptions::Check() const {
               clip);
   CheckOption(rank_threshold >= 0 && rank_threshold < 1, "SfaNodeOptions", "rank_threshold",
               "must be in [0, 1)", rank_threshold);
-  if (reduce_dim > 0)
-    CheckOption(output_dim <= ExpandedDim(reduce_dim, degree), "SfaNodeOptions", "output_dim",
+  if (reduce_dim > 0) {
+    const double n = reduce_dim;  // ExpandedDim in double: no int overflow for large reduce_dim
+    const double expanded = n + (degree >= 2 ? n * (n + 1) / 2 : 0) + (degree >= 3 ? n * (n + 1) * (n + 2) / 6 : 0);
+    CheckOption(output_dim <= expanded, "SfaNodeOptions", "output_dim",
                 "must not exceed the expanded dimension of reduce_dim", output_dim);
+  }
 }
 
 namespace {
@@ -150,9 +155,39 @@ void InMemorySequences::ForEachChunk(const std::function<void(const RowMatrix&, 
 }
 
 // ---------------------------------------------------------------------------------------------
+namespace {
+// ExpandedDim without overflow (n up to 2^31, degree 1..3).
+long ExpandedDimLong(long n, int degree) {
+  double d = double(n);
+  if (degree >= 2) d += double(n) * double(n + 1) / 2;
+  if (degree >= 3) d += double(n) * double(n + 1) * double(n + 2) / 6;
+  return d > double(kMaxSfaValues) ? kMaxSfaValues + 1 : long(d);
+}
+
+// Refuses a node whose stages exceed the SFA size limits, before anything is allocated.
+void CheckNodeSize(long dim, long samples, const SfaNodeOptions& options) {
+  const std::string what = "SFA node";
+  if (options.reduce_dim > 0)
+    CheckSfaSize(dim, samples, what + " (reduction stage)",
+                 "use fewer input columns, more rows, or a hierarchy of small SFA nodes (sfa/hierarchy.h)");
+  const long n = options.reduce_dim > 0 ? options.reduce_dim : dim;
+  const long expanded = ExpandedDimLong(n, options.degree);
+  if (expanded <= kMaxSfaDim && (samples <= 0 || double(samples) * double(expanded) <= double(kMaxSfaValues)))
+    return;
+  long max_n = 1;
+  while (ExpandedDimLong(max_n + 1, options.degree) <= kMaxSfaDim) ++max_n;
+  CheckSfaSize(expanded, samples,
+               what + " (degree-" + std::to_string(options.degree) + " expansion of " + std::to_string(n) + " inputs)",
+               "use fewer input columns (at most " + std::to_string(max_n) + " for degree " +
+                   std::to_string(options.degree) + "), degree 1 (linear SFA), a reduction stage (reduce_dim), more " +
+                   "rows, or a hierarchy of small SFA nodes (sfa/hierarchy.h)");
+}
+}  // namespace
+
 SfaNode TrainSfaNode(const ChunkSource& source, const SfaNodeOptions& options) {
   options.Check();
   const int dim = source.dim();
+  CheckNodeSize(dim, 0, options);
   LinearSfaOptions stage;
   stage.rank_threshold = options.rank_threshold;
   std::optional<LinearSfa> reduce;
@@ -188,6 +223,10 @@ SfaNode TrainSfaNode(const ChunkSource& source, const SfaNodeOptions& options) {
 }
 
 SfaNode FitSfaNode(const std::vector<RowMatrix>& sequences, const SfaNodeOptions& options) {
+  options.Check();
+  long samples = 0;
+  for (const auto& sequence : sequences) samples += long(sequence.rows());
+  if (!sequences.empty()) CheckNodeSize(long(sequences.front().cols()), samples, options);
   return TrainSfaNode(InMemorySequences(sequences), options);
 }
 

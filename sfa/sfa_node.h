@@ -24,8 +24,8 @@
 namespace slowmark::sfa {
 
 struct SfaNodeOptions {
-  int reduce_dim = 32;            // outputs of the first, linear SFA (0 = no reduction stage)
-  int output_dim = 32;            // slow features out (>= 1)
+  int reduce_dim = 32;            // outputs of the first, linear SFA (0 = no reduction stage; <= 8192)
+  int output_dim = 32;            // slow features out (1..8192; each SFA's input <= kMaxSfaDim)
   int degree = 2;                 // degree of the polynomial expansion (1..3)
   double noise_std = 0.0;         // std. dev. of training noise on the expanded signal (>= 0)
   double clip = 0.0;              // outputs clipped to [-clip, clip], in output std. devs. (0 = off)
@@ -100,7 +100,10 @@ class InMemorySequences : public ChunkSource {
   long chunk_rows_;
 };
 
-// Trains a node from a stream (one pass per SFA stage). Throws Error on bad or constant data.
+// Trains a node from a stream (one pass per SFA stage). Throws Error on bad or constant data,
+// and before allocating when a stage exceeds the size limits (kMaxSfaDim after the expansion:
+// e.g. degree 2 of more than 126 inputs without a reduction stage; FitSfaNode also checks
+// samples × dimensions against kMaxSfaValues); the message says what to do instead.
 SfaNode TrainSfaNode(const ChunkSource& source, const SfaNodeOptions& options);
 SfaNode FitSfaNode(const std::vector<RowMatrix>& sequences, const SfaNodeOptions& options);
 

@@ -169,6 +169,26 @@ TEST(LinearSfa, TooFewSamplesThrows) {
   EXPECT_THROW(FitLinearSfa({RowMatrix::Random(1, 3), RowMatrix::Random(1, 3)}, {}), Error);
 }
 
+// Issue 24 §3: 3 samples x 10^4 columns grew to 2.4 GB and hung; the size is refused before
+// anything is allocated, with what to do instead.
+TEST(LinearSfa, TooManyDimensionsAreRefusedBeforeAllocating) {
+  try {
+    FitLinearSfa({RowMatrix::Random(3, 10000)}, {});
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("10000 input dimensions exceed the limit of 8192"), std::string::npos) << m;
+    EXPECT_NE(m.find("3 samples determine at most 2 directions"), std::string::npos) << m;
+    EXPECT_NE(m.find("fewer input columns"), std::string::npos) << m;
+  }
+  EXPECT_THROW(LinearSfaTrainer(kMaxSfaDim + 1), Error);
+  EXPECT_THROW(CheckSfaSize(100, kMaxSfaValues / 100 + 1, "x", "y"), Error);
+  EXPECT_NO_THROW(CheckSfaSize(kMaxSfaDim, kMaxSfaValues / kMaxSfaDim, "x", "y"));
+  LinearSfaOptions options;
+  options.output_dim = kMaxSfaDim + 1;
+  EXPECT_THROW(options.Check(), UsageError);
+}
+
 TEST(MomentAccumulator, MergeEqualsSinglePass) {
   const RowMatrix x = MixedSines(1, 300, 4, 8)[0].array() + 50.0;
   MomentAccumulator all(4), first(4), second(4);

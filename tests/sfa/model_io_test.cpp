@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <functional>
+#include <limits>
 #include <fstream>
 
 #include "core/atomic_file.h"
@@ -153,6 +156,50 @@ TEST(ModelIo, HugeShapeIsRejectedBeforeAllocating) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
   }
+}
+
+// Issue 24 §4: model values are finite; NaN or inf in a matrix is refused at load.
+TEST(ModelIo, NonFiniteValuesAreRejected) {
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    ModelWriter writer("x");
+    Eigen::MatrixXd m = Eigen::MatrixXd::Ones(2, 2);
+    m(1, 0) = bad;
+    writer.Put("w", m);
+    try {
+      ModelReader::ParseArrays(writer.SerializeArrays(), "test.bin");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("test.bin: array 'w': value #2 is "), std::string::npos) << e.what();
+    }
+  }
+  TypedArrayWriter typed;
+  typed.PutF32("f", {1.0f, std::numeric_limits<float>::quiet_NaN()}, {2});
+  EXPECT_THROW(ParseTypedArrays(typed.Serialize(), "typed.bin"), Error);
+}
+
+TEST_F(CorruptModel, IntegersAreReadExactly) {
+  ModelWriter writer("x");
+  writer.meta()["n"] = 0.5;
+  writer.meta()["big"] = 4294967296LL;
+  writer.meta()["seed"] = -1;
+  writer.Put("a", Eigen::MatrixXd::Ones(1, 1));
+  writer.Save(dir_.path() / "ints");
+  const ModelReader reader = ModelReader::Load(dir_.path() / "ints");
+  const auto error_of = [&](const std::function<void()>& f) -> std::string {
+    try {
+      f();
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(error_of([&] { reader.Meta<int>(reader.meta(), "n"); }).find("field 'n': must be an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { reader.Meta<int>(reader.meta(), "big"); }).find("field 'big': must be an integer"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { reader.Meta<std::uint64_t>(reader.meta(), "seed"); }).find("field 'seed'"),
+            std::string::npos);
+  EXPECT_EQ(reader.Meta<long>(reader.meta(), "big"), 4294967296L);
 }
 
 TEST(ModelIo, WrongEndiannessIsRejected) {

@@ -39,6 +39,29 @@ TEST(SfaNodeOptions, RejectsBadValues) {
   EXPECT_THROW(options.Check(), UsageError);
 }
 
+// Issue 24 §3: a degree-2 node on 300 inputs (45450 expanded dimensions) died with a bare
+// std::bad_alloc; it is refused before allocating, naming the largest input that fits.
+TEST(SfaNode, TooLargeExpansionIsRefusedBeforeAllocating) {
+  SfaNodeOptions options;
+  options.reduce_dim = 0;
+  options.output_dim = 2;
+  try {
+    FitSfaNode({RowMatrix::Random(3, 300)}, options);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("SFA node (degree-2 expansion of 300 inputs): 45450 input dimensions exceed the limit of 8192"),
+              std::string::npos)
+        << m;
+    EXPECT_NE(m.find("at most 126 for degree 2"), std::string::npos) << m;
+    EXPECT_NE(m.find("degree 1"), std::string::npos) << m;
+  }
+  options.degree = 3;
+  EXPECT_THROW(FitSfaNode({RowMatrix::Random(3, 100000)}, options), Error);  // no overflow either
+  options.reduce_dim = 1000000;
+  EXPECT_THROW(options.Check(), UsageError);
+}
+
 TEST(SfaNode, WiskottExampleRecoversSinT) {
   Eigen::VectorXd slow;
   const RowMatrix x = WiskottInput(1000, &slow);
