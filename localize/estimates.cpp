@@ -1,17 +1,34 @@
 #include "localize/estimates.h"
 
+#include <map>
+
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace slowmark {
 namespace {
 bool KnownEstimator(const std::string& name) {
   if (name == "fused" || name == "fourier-sfa" || name == "prior") return true;
-  if (name.rfind("landmark/", 0) != 0 || name.size() == 9) return false;
-  return name.find_first_not_of("0123456789", 9) == std::string::npos;
+  if (name.rfind("landmark/", 0) != 0 || name.size() == 9 || name.size() > 9 + 7) return false;
+  return name.find_first_not_of("0123456789", 9) == std::string::npos && std::stol(name.substr(9)) <= 1000000;
 }
+
+std::string RowKey(const Estimate& e) { return std::to_string(e.frame) + " " + e.estimator; }
 }  // namespace
+
+void CheckUniqueEstimates(const std::vector<Estimate>& rows, const std::string& file) {
+  std::map<std::string, size_t> first;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto [it, added] = first.emplace(RowKey(rows[i]), i);
+    if (!added)
+      throw Error(file + ": duplicate estimate: frame " + std::to_string(rows[i].frame) + " has two '" +
+                  rows[i].estimator + "' rows (rows " + std::to_string(it->second + 1) + " and " +
+                  std::to_string(i + 1) + " of the estimates read): the same estimates file given twice, or two " +
+                  "runs of the same estimator? Give each run once");
+  }
+}
 
 std::string LandmarkEstimatorName(int landmark_id) { return "landmark/" + std::to_string(landmark_id); }
 
@@ -37,16 +54,24 @@ std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
   const size_t f = csv.RequireColumn("frame"), e = csv.RequireColumn("estimator"), x = csv.RequireColumn("x"),
                y = csv.RequireColumn("y"), w = csv.RequireColumn("weight");
   std::vector<Estimate> rows;
+  std::map<std::string, size_t> seen;  // (frame, estimator) -> row
   for (size_t r = 0; r < csv.rows(); ++r) {
     Estimate est;
     est.frame = csv.Integer(r, f);
+    if (est.frame < 0) csv.Fail(r, f, "must be >= 0");
     est.estimator = csv.Field(r, e);
     if (!KnownEstimator(est.estimator))
-      csv.Fail(r, e, "unknown estimator '" + est.estimator + "' (fused, landmark/<id>, fourier-sfa or prior)");
-    est.x = csv.Number(r, x);
-    est.y = csv.Number(r, y);
+      csv.Fail(r, e, "unknown estimator '" + est.estimator +
+                         "' (fused, landmark/<id> with id 0..1000000, fourier-sfa or prior)");
+    const auto [it, added] = seen.emplace(RowKey(est), r);
+    if (!added)
+      csv.Fail(r, e, "duplicate estimate: frame " + std::to_string(est.frame) + " already has a '" + est.estimator +
+                         "' row on line " + std::to_string(csv.line(it->second)));
+    est.x = csv.NumberWithin(r, x, kMaxPositionM, "m");
+    est.y = csv.NumberWithin(r, y, kMaxPositionM, "m");
     est.weight = csv.Number(r, w);
     if (est.weight < 0) csv.Fail(r, w, "must be >= 0");
+    if (est.weight > 1e9) csv.Fail(r, w, "out of range (must be <= 1e9 1/m)");
     if (has_support) {
       est.support = csv.OptionalNumber(r, 5);
       if (est.support && *est.support < 0) csv.Fail(r, 5, "must be >= 0");

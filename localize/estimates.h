@@ -40,8 +40,14 @@ struct Estimate {
 
 std::string EstimatesCsv(const std::vector<Estimate>& rows);
 void WriteEstimates(const std::filesystem::path& file, const std::vector<Estimate>& rows);  // atomic
-// Throws Error naming file, line and field on bad input (unknown estimator names included).
+// Throws Error naming file, line and field on bad input: unknown estimator names, a negative
+// frame, x or y beyond +-1e4 m (core/limits.h), a weight outside 0..1e9, and a second row of
+// the same (frame, estimator).
 std::vector<Estimate> ReadEstimates(const std::filesystem::path& file);
+// Throws Error (naming `file`) when two rows have the same frame and estimator: the check for
+// estimates merged from several files (the same file given twice would count every frame
+// twice: a coverage of 200 %). Evaluate and ComputeScaling call it first.
+void CheckUniqueEstimates(const std::vector<Estimate>& rows, const std::string& file);
 
 std::string LandmarkEstimatorName(int landmark_id);  // "landmark/<id>"
 

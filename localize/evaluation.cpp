@@ -43,6 +43,7 @@ const EstimatorMetrics* Metrics::Find(const std::string& estimator) const {
 }
 
 Metrics Evaluate(const Recording& recording, const std::vector<Estimate>& estimates, const std::string& file) {
+  CheckUniqueEstimates(estimates, file);
   std::map<long, Pose2> truth;
   for (const FrameRecord& f : recording.frames) {
     if (!f.truth) throw Error((recording.dir / "frames.csv").string() + ": frame " + std::to_string(f.frame) +

@@ -41,8 +41,9 @@ struct Metrics {
   const EstimatorMetrics* Find(const std::string& estimator) const;
 };
 
-// Throws Error when the recording has frames without truth, or an estimate names a frame the
-// recording does not have (the message names estimates_file and the row's line).
+// Throws Error when the recording has frames without truth, an estimate names a frame the
+// recording does not have (the message names estimates_file and the row's line), or two rows
+// have the same frame and estimator (CheckUniqueEstimates).
 Metrics Evaluate(const Recording& recording, const std::vector<Estimate>& estimates,
                  const std::string& estimates_file = "estimates.csv");
 

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "sfa/model_io.h"
@@ -50,7 +51,8 @@ void LandmarkSfaOptions::Check() const {
   for (const auto& r : regression) r.Check();
   for (const auto& k : knn) k.Check();
   support.Check();
-  CheckOption(min_views >= 10, "LandmarkSfaOptions", "min_views", "must be >= 10", min_views);
+  CheckOption(min_views >= 10 && min_views <= kMaxFrames, "LandmarkSfaOptions", "min_views",
+              "must be 10..1000000", min_views);
   if (view_normalizations.empty()) throw UsageError("LandmarkSfaOptions.view_normalizations: needs at least one entry");
   for (int d : top_degrees) CheckOption(d >= 1 && d <= 3, "LandmarkSfaOptions", "top_degrees", "must be 1..3", d);
 }

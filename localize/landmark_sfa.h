@@ -50,7 +50,7 @@ struct LandmarkSfaOptions {
   // person or a moved chair in front of the landmark is not a change of place either.
   bool occluder_jitter = false;
   std::uint64_t light_jitter_seed = 1;
-  long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped
+  long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped (max 1000000)
   SupportOptions support;              // is a test view like the mapping views (localize/support.h)
   void Check() const;
   // The 4 layers of sfa/hierarchy.h on 120 x 120 grey views, with training noise 0.01 (not

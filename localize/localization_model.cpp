@@ -1,9 +1,12 @@
 #include "localize/localization_model.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
+#include "core/json_read.h"
 #include "sfa/model_io.h"
 
 namespace fs = std::filesystem;
@@ -31,7 +34,7 @@ template <typename T>
 T Field(const nlohmann::json& j, const char* key, const std::string& file) {
   if (!j.is_object() || !j.contains(key)) ThrowAt(file, 0, key, "missing");
   try {
-    return j.at(key).get<T>();
+    return JsonGetExact<T>(j.at(key), file, 0, key);
   } catch (const nlohmann::json::exception& e) {
     ThrowAt(file, 0, key, std::string("wrong type: ") + e.what());
   }
@@ -98,6 +101,10 @@ ModelManifest ReadManifest(const fs::path& dir) {
     x.folder = Field<std::string>(e, "folder", file);
     x.landmark_id = Field<int>(e, "landmark_id", file);
     x.weight = Field<double>(e, "weight", file);
+    // A fusion weight (1 / validation error, 1/m): <= 0 would cancel or flip every fused row.
+    if (!(std::isfinite(x.weight) && x.weight > 0))
+      ThrowAt(file, 0, "estimators[" + std::to_string(m.estimators.size()) + "].weight",
+              "must be finite and > 0 (1/m), got " + FormatNumber(x.weight));
     x.report.validation_median = Field<double>(e, "validation_median_m", file);
     x.report.validation_mean = Field<double>(e, "validation_mean_m", file);
     x.report.train_median = Field<double>(e, "train_median_m", file);

@@ -19,7 +19,7 @@
 namespace slowmark {
 
 void LocalizeOptions::Check() const {
-  CheckOption(batch >= 1, "LocalizeOptions", "batch", "must be >= 1", batch);
+  CheckOption(batch >= 1 && batch <= 100000, "LocalizeOptions", "batch", "must be 1..100000", batch);
   CheckOption(gate_radius > 0, "LocalizeOptions", "gate_radius", "must be > 0 m", gate_radius);
   support.Check();
   fusion.Check();

@@ -16,7 +16,7 @@
 namespace slowmark {
 
 struct LocalizeOptions {
-  int batch = 64;  // frames per batch
+  int batch = 64;  // frames per batch (max 100000)
   // Use the model's binary-code prior (ICRA 2010): it writes "prior" rows, gates landmark
   // estimates farther than gate_radius from it, and fills frames where no landmark is seen.
   // With prior_votes it also joins the fused average, weight 1 / its spread (m, at least 0.1).

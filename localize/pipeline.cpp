@@ -24,7 +24,7 @@ void MapOptions::Check() const {
   split.Check();
   fourier.Check();
   landmark.Check();
-  CheckOption(batch >= 1, "MapOptions", "batch", "must be >= 1", batch);
+  CheckOption(batch >= 1 && batch <= 100000, "MapOptions", "batch", "must be 1..100000", batch);
   CheckOption(max_weak_ratio > 0, "MapOptions", "max_weak_ratio", "must be > 0", max_weak_ratio);
   coverage.Check();
 }

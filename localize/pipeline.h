@@ -25,7 +25,7 @@ struct MapOptions {
   SplitOptions split;                   // held-out blocks for the validation errors
   FourierSfaOptions fourier;
   LandmarkSfaOptions landmark;
-  int batch = 128;                      // frames per batch while extracting features
+  int batch = 128;                      // frames per batch while extracting features (max 100000)
   bool binary_prior = false;            // also build the binary-code prior (issue 6, ICRA 2010)
   bool overwrite = false;               // replace an existing model folder
   // Skip (with a warning, listed in model.json options.dropped_landmarks) a landmark detected in

@@ -8,6 +8,7 @@
 
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/options.h"
 #include "localize/evaluation.h"
 #include "localize/fusion.h"
@@ -73,12 +74,14 @@ std::pair<double, double> FusedWith(const std::vector<FrameRows>& frames, const 
 }  // namespace
 
 void ScalingOptions::Check() const {
-  CheckOption(permutations >= 1, "ScalingOptions", "permutations", "must be >= 1", permutations);
+  CheckOption(permutations >= 1 && permutations <= kMaxPermutations, "ScalingOptions", "permutations",
+              "must be 1..100000", permutations);
 }
 
 ScalingCurve ComputeScaling(const Recording& recording, const std::vector<Estimate>& estimates,
                             const ScalingOptions& options, const std::string& file) {
   options.Check();
+  CheckUniqueEstimates(estimates, file);
   ScalingCurve curve;
   const std::vector<FrameRows> frames = GroupLandmarkRows(recording, estimates, file, &curve.landmark_ids);
   const size_t n = curve.landmark_ids.size();

@@ -25,7 +25,7 @@
 namespace slowmark {
 
 struct ScalingOptions {
-  int permutations = 50;  // random landmark orders
+  int permutations = 50;  // random landmark orders, 1..100000 (kMaxPermutations)
   uint64_t seed = 1;      // of the permutations
   void Check() const;
 };

@@ -5,7 +5,7 @@
 namespace slowmark {
 
 void SplitOptions::Check() const {
-  CheckOption(blocks >= 2, "SplitOptions", "blocks", "must be >= 2", blocks);
+  CheckOption(blocks >= 2 && blocks <= 100000, "SplitOptions", "blocks", "must be 2..100000", blocks);
   CheckOption(validation_every >= 2 && validation_every <= blocks, "SplitOptions", "validation_every",
               "must be in 2..blocks", validation_every);
 }

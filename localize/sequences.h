@@ -16,7 +16,7 @@
 namespace slowmark {
 
 struct SplitOptions {
-  int blocks = 10;           // contiguous blocks of the mapping recording
+  int blocks = 10;           // contiguous blocks of the mapping recording (max 100000)
   int validation_every = 5;  // hold out blocks k with k % validation_every == validation_every / 2
   void Check() const;
 };

@@ -39,7 +39,7 @@ namespace slowmark {
 
 // How the support model is fitted (`slowmark map`).
 struct SupportOptions {
-  int num_features = 16;            // slowest features compared (<= the network's outputs)
+  int num_features = 16;            // slowest features compared (<= the network's outputs); max 8192
   int k = 5;                        // neighbours
   double reference_quantile = 0.9;  // of the held-out views' distance, in (0, 1]
   void Check() const;

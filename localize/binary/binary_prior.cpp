@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "localize/binary/bit_selection.h"
@@ -52,7 +53,7 @@ void BinaryPriorOptions::Check() const {
   CheckOption(max_spread > 0, "BinaryPriorOptions", "max_spread", "must be > 0", max_spread);
   CheckOption(min_mass >= 0 && min_mass <= 1, "BinaryPriorOptions", "min_mass",
               "must be in [0, 1]", min_mass);
-  CheckOption(warmup_frames >= 0, "BinaryPriorOptions", "warmup_frames", "must be >= 0",
+  CheckOption(warmup_frames >= 0 && warmup_frames <= kMaxFrames, "BinaryPriorOptions", "warmup_frames", "must be 0..1000000",
               warmup_frames);
 }
 

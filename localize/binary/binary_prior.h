@@ -42,7 +42,7 @@ struct BinaryPriorOptions {
   OpticalFlowMotionOptions motion;    // motion bits when there is no odometry
   double max_spread = 1.5;            // m, larger spreads give no estimate
   double min_mass = 0.3;              // share of the particle weight in the mode, 0..1
-  int warmup_frames = 10;             // frames before the first estimate
+  int warmup_frames = 10;             // frames before the first estimate (max 1000000)
   void Check() const;
 };
 

@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 #include <random>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 #include "core/progress.h"
@@ -15,11 +16,12 @@ namespace slowmark::binary {
 
 void LocalizationTaskOptions::Check() const {
   const char* o = "LocalizationTaskOptions";
-  CheckOption(tasks >= 1, o, "tasks", "must be >= 1", tasks);
-  CheckOption(viewpoints >= 1, o, "viewpoints", "must be >= 1", viewpoints);
-  CheckOption(viewpoint_stride >= 1, o, "viewpoint_stride", "must be >= 1", viewpoint_stride);
+  CheckOption(tasks >= 1 && tasks <= 1000000, o, "tasks", "must be 1..1000000", tasks);
+  CheckOption(viewpoints >= 1 && viewpoints <= kMaxFrames, o, "viewpoints", "must be 1..1000000", viewpoints);
+  CheckOption(viewpoint_stride >= 1 && viewpoint_stride <= kMaxFrames, o, "viewpoint_stride",
+              "must be 1..1000000", viewpoint_stride);
   CheckOption(success_radius > 0, o, "success_radius", "must be > 0", success_radius);
-  CheckOption(threads >= 0, o, "threads", "must be >= 0", threads);
+  CheckOption(threads >= 0 && threads <= kMaxThreads, o, "threads", "must be 0..1024", threads);
   filter.Check();
 }
 

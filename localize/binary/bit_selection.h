@@ -32,12 +32,12 @@ struct RunSequence {
 };
 
 struct LocalizationTaskOptions {
-  int tasks = 100;               // number of tasks
-  int viewpoints = 100;          // viewpoints per task
-  int viewpoint_stride = 1;      // frames between consecutive viewpoints
+  int tasks = 100;               // number of tasks (max 1000000)
+  int viewpoints = 100;          // viewpoints per task (max 1000000)
+  int viewpoint_stride = 1;      // frames between consecutive viewpoints (max 1000000)
   double success_radius = 1.0;   // m, final error below which a task succeeds
   bool use_odometry = true;      // false: motion bits (RunSequence::moving) drive the motion update
-  int threads = 0;               // tasks run in parallel on this many threads (0 = OpenCV default)
+  int threads = 0;               // tasks run in parallel on this many threads (0 = OpenCV default); max 1024
   uint64_t random_seed = 7;      // task starts; task t's filter gets filter.random_seed + t
   ParticleFilterOptions filter;
   void Check() const;

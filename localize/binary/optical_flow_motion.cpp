@@ -53,7 +53,7 @@ void OpticalFlowMotionOptions::Check() const {
   CheckOption(height >= 8, o, "height", "must be >= 8", height);
   CheckOption(threshold >= 0, o, "threshold", "must be >= 0", threshold);
   CheckOption(levels >= 1 && levels <= 6, o, "levels", "must be in 1..6", levels);
-  CheckOption(window >= 3, o, "window", "must be >= 3", window);
+  CheckOption(window >= 3 && window <= 255, o, "window", "must be 3..255", window);
 }
 
 double MedianFlowLength(const cv::Mat& previous, const cv::Mat& current,

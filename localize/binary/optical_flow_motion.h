@@ -18,7 +18,7 @@ struct OpticalFlowMotionOptions {
   double threshold = 0.25;      // px at `width`, median flow length above which "moving"
   bool remove_rotation = true;  // subtract the median horizontal flow (yaw on a panorama)
   int levels = 3;               // Farnebäck pyramid levels
-  int window = 9;               // px, Farnebäck averaging window
+  int window = 9;               // px, Farnebäck averaging window (max 255)
   void Check() const;
 };
 

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <random>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 
@@ -70,22 +71,23 @@ struct Adam {
 
 void RbmOptions::Check() const {
   const char* o = "RbmOptions";
-  CheckOption(epochs >= 0, o, "epochs", "must be >= 0", epochs);
-  CheckOption(batch_size >= 1, o, "batch_size", "must be >= 1", batch_size);
-  CheckOption(cd_k >= 1, o, "cd_k", "must be >= 1", cd_k);
+  CheckOption(epochs >= 0 && epochs <= kMaxIterations, o, "epochs", "must be 0..1000000", epochs);
+  CheckOption(batch_size >= 1 && batch_size <= 1000000, o, "batch_size", "must be 1..1000000", batch_size);
+  CheckOption(cd_k >= 1 && cd_k <= 1000, o, "cd_k", "must be 1..1000", cd_k);
   CheckOption(learning_rate > 0, o, "learning_rate", "must be > 0", learning_rate);
   CheckOption(initial_momentum >= 0 && initial_momentum < 1, o, "initial_momentum",
               "must be in [0, 1)", initial_momentum);
   CheckOption(final_momentum >= 0 && final_momentum < 1, o, "final_momentum",
               "must be in [0, 1)", final_momentum);
-  CheckOption(momentum_epochs >= 0, o, "momentum_epochs", "must be >= 0", momentum_epochs);
+  CheckOption(momentum_epochs >= 0 && momentum_epochs <= kMaxIterations, o, "momentum_epochs",
+              "must be 0..1000000", momentum_epochs);
   CheckOption(weight_decay >= 0, o, "weight_decay", "must be >= 0", weight_decay);
 }
 
 void FineTuneOptions::Check() const {
   const char* o = "FineTuneOptions";
-  CheckOption(epochs >= 0, o, "epochs", "must be >= 0", epochs);
-  CheckOption(batch_size >= 1, o, "batch_size", "must be >= 1", batch_size);
+  CheckOption(epochs >= 0 && epochs <= kMaxIterations, o, "epochs", "must be 0..1000000", epochs);
+  CheckOption(batch_size >= 1 && batch_size <= 1000000, o, "batch_size", "must be 1..1000000", batch_size);
   CheckOption(learning_rate > 0, o, "learning_rate", "must be > 0", learning_rate);
   CheckOption(code_noise >= 0, o, "code_noise", "must be >= 0", code_noise);
   CheckOption(weight_decay >= 0, o, "weight_decay", "must be >= 0", weight_decay);

@@ -28,13 +28,13 @@
 namespace slowmark::binary {
 
 struct RbmOptions {
-  int epochs = 30;                 // passes over the data
-  int batch_size = 100;            // samples per mini-batch
-  int cd_k = 1;                    // Gibbs steps of contrastive divergence
+  int epochs = 30;                 // passes over the data (max 1000000)
+  int batch_size = 100;            // samples per mini-batch (max 1000000)
+  int cd_k = 1;                    // Gibbs steps of contrastive divergence (max 1000)
   double learning_rate = 0.05;     // per mini-batch, on the mean gradient
   double initial_momentum = 0.5;   // momentum for the first momentum_epochs epochs
   double final_momentum = 0.9;     // momentum afterwards
-  int momentum_epochs = 5;         // epochs at initial_momentum
+  int momentum_epochs = 5;         // epochs at initial_momentum (max 1000000)
   double weight_decay = 2e-4;      // L2 coefficient on the weights
   uint64_t random_seed = 1;        // initialization, batch order, Gibbs sampling
   void Check() const;

@@ -10,6 +10,7 @@ slowmark_add_test(slowmark_localize_tests
     fourier_pipeline_test.cpp
     landmark_pipeline_test.cpp
     landmark_sfa_test.cpp
+    localization_model_test.cpp
   DEPS
     slowmark::localize
     slowmark::simgarden

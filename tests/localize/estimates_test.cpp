@@ -40,5 +40,29 @@ TEST_F(EstimatesTest, BadInputNamesFileLineAndField) {
   EXPECT_THROW(ReadEstimates(root_ / "g.csv"), Error);
 }
 
+// Issue 24 §4: duplicate rows, out-of-range positions and ids the scaling experiment could not
+// parse are refused with file, line and field.
+TEST_F(EstimatesTest, DuplicatesAndRangesAreRefused) {
+  const auto error_of = [&](const std::string& rows) -> std::string {
+    testing::WriteText(root_ / "e.csv", "frame,estimator,x,y,weight\n" + rows);
+    try {
+      ReadEstimates(root_ / "e.csv");
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  EXPECT_NE(error_of("0,fused,1,2,1\n0,landmark/1,1,2,1\n0,fused,1,2,1\n")
+                .find("e.csv:4: field 'estimator': duplicate estimate: frame 0 already has a 'fused' row on line 2"),
+            std::string::npos);
+  EXPECT_NE(error_of("0,fused,1e308,2,1\n").find("e.csv:2: field 'x': out of range"), std::string::npos);
+  EXPECT_NE(error_of("0,landmark/99999999999,1,2,1\n").find("e.csv:2: field 'estimator': unknown estimator"),
+            std::string::npos);
+  EXPECT_NE(error_of("-1,fused,1,2,1\n").find("e.csv:2: field 'frame'"), std::string::npos);
+  EXPECT_NE(error_of("0,fused,1,2,0x10\n").find("e.csv:2: field 'weight': not a decimal number"), std::string::npos);
+  EXPECT_EQ(error_of("0,fused,1,2,1\n0,landmark/1,1,2,1\n1,fused,1,2,1\n"), "no error");
+  EXPECT_THROW(CheckUniqueEstimates({{0, "fused", 0, 0, 1}, {0, "fused", 1, 1, 1}}, "x"), Error);
+}
+
 }  // namespace
 }  // namespace slowmark

@@ -54,5 +54,22 @@ TEST(Evaluation, Percentile) {
   EXPECT_DOUBLE_EQ(Percentile({0, 10}, 0.9), 9);
 }
 
+// Issue 24 §4: the same estimates file given twice made the coverage read 200 %.
+TEST(Evaluation, DuplicateEstimatesAreRefused) {
+  const std::vector<Estimate> once = {{0, "fused", 0, 0, 1}, {1, "fused", 1, 0, 1}, {1, "landmark/0", 1, 0, 1}};
+  std::vector<Estimate> twice = once;
+  twice.insert(twice.end(), once.begin(), once.end());
+  try {
+    Evaluate(FourFrames(), twice, "est.csv");
+    FAIL() << "accepted duplicate rows";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("est.csv: duplicate estimate: frame 0 has two 'fused' rows (rows 1 and 4"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("the same estimates file given twice"), std::string::npos) << m;
+  }
+  EXPECT_DOUBLE_EQ(Evaluate(FourFrames(), once).coverage, 0.5);
+}
+
 }  // namespace
 }  // namespace slowmark

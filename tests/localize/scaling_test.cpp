@@ -91,5 +91,21 @@ TEST(Scaling, BadInputNamesTheFile) {
   EXPECT_THROW(o.Check(), UsageError);
 }
 
+// Issue 24 §3: --permutations 1000000000 hung; the count has a documented maximum.
+TEST(Scaling, PermutationsHaveAMaximum) {
+  ScalingOptions o;
+  o.permutations = 1000000000;
+  EXPECT_THROW(o.Check(), UsageError);
+  EXPECT_THROW(ComputeScaling(Corridor(3), {{0, "landmark/0", 0, 0, 1}}, o, "est.csv"), UsageError);
+  o.permutations = 100000;
+  EXPECT_NO_THROW(o.Check());
+  EXPECT_NO_THROW(ScalingOptions().Check());
+}
+
+TEST(Scaling, DuplicateRowsAreRefused) {
+  EXPECT_THROW(ComputeScaling(Corridor(3), {{0, "landmark/0", 0, 0, 1}, {0, "landmark/0", 0, 0, 1}}, {}, "est.csv"),
+               Error);
+}
+
 }  // namespace
 }  // namespace slowmark
