@@ -18,10 +18,11 @@ void Text(cv::Mat& img, const std::string& s, cv::Point at, double scale, const 
 
 void CoverageOptions::Check() const {
   CheckOption(radius_m > 0 && radius_m <= 100, "CoverageOptions", "radius_m", "must be in (0, 100] m", radius_m);
-  CheckOption(cell_m >= 0.01 && cell_m <= radius_m, "CoverageOptions", "cell_m", "must be in [0.01 m, radius_m]", cell_m);
+  CheckOption(cell_m >= 0.01 && cell_m <= radius_m, "CoverageOptions", "cell_m",
+              "must be in [0.01 m, radius_m]", cell_m);
   CheckOption(min_share >= 0 && min_share <= 1, "CoverageOptions", "min_share", "must be in [0, 1]", min_share);
   CheckOption(min_area_m2 >= 0, "CoverageOptions", "min_area_m2", "must be >= 0 m^2", min_area_m2);
-  CheckOption(max_areas >= 0, "CoverageOptions", "max_areas", "must be >= 0", max_areas);
+  CheckOption(max_areas >= 0 && max_areas <= 1000, "CoverageOptions", "max_areas", "must be 0..1000", max_areas);
 }
 
 CoverageGrid RasterizeCoverage(const Lawn& lawn, const std::vector<Eigen::Vector2d>& positions,

@@ -28,7 +28,7 @@ struct CoverageOptions {
   double cell_m = 0.1;        // m: raster cell side
   double min_share = 0.6;     // below this share of the lawn covered, the report warns
   double min_area_m2 = 0.5;   // m^2: smaller areas left out are not listed
-  int max_areas = 5;          // areas listed, largest first
+  int max_areas = 5;          // areas listed, largest first (max 1000)
   void Check() const;
 };
 

@@ -14,6 +14,7 @@
 #include <opencv2/videoio.hpp>
 #include <sstream>
 
+#include "core/limits.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/options.h"
@@ -605,10 +606,11 @@ void ImportOptions::Check() const {
   CheckOption(images_dir.empty() != video_file.empty(), kOwner, "images_dir/video_file",
               "give exactly one input: --images DIR or --video FILE",
               images_dir.empty() ? "neither" : "both");
-  CheckOption(every >= 1, kOwner, "every", "must be >= 1", every);
+  CheckOption(every >= 1 && every <= kMaxFrames, kOwner, "every", "must be 1..1000000", every);
   CheckOption(start >= 0, kOwner, "start", "must be >= 0", start);
   CheckOption(end == -1 || end > start, kOwner, "end", "must be > start (or -1: to the end)", end);
-  CheckOption(max_frames >= 0, kOwner, "max_frames", "must be >= 0 (0: no limit)", max_frames);
+  CheckOption(max_frames >= 0 && max_frames <= kMaxFrames, kOwner, "max_frames",
+              "must be 0..1000000 (0: no limit)", max_frames);
   CheckOption(std::isfinite(fps) && fps >= 0, kOwner, "fps", "must be > 0 Hz (or 0: not given)",
               fps);
   CheckOption(!(fps > 0 && !timestamps_file.empty()), kOwner, "fps",

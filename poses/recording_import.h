@@ -40,10 +40,10 @@ struct ImportOptions {
   std::filesystem::path images_dir;  // folder of photos, imported in name order
   std::filesystem::path video_file;  // a video OpenCV's videoio can read
   // Selection, in input frame indices (0-based).
-  long every = 1;       // keep every N-th input frame (>= 1)
+  long every = 1;       // keep every N-th input frame (>= 1); max 1000000
   long start = 0;       // first input frame considered (>= 0)
   long end = -1;        // one past the last input frame considered; -1: to the end
-  long max_frames = 0;  // stop after this many imported frames; 0: no limit
+  long max_frames = 0;  // stop after this many imported frames; 0: no limit (max 1000000)
   // Times: a timestamps file, or fps, or (videos only) neither: the video's own time stamps.
   std::filesystem::path timestamps_file;  // one time (s) per input frame; or a CSV with a 't' column
   double fps = 0;                         // Hz; t = index / fps; 0: not given

@@ -7,6 +7,7 @@
 #include "anchors/anchor_track.h"
 #include "anchors/anchors_csv.h"
 #include "anchors/apriltag_detector.h"
+#include "core/limits.h"
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
@@ -98,8 +99,10 @@ std::vector<LandmarkSpec> DefineLandmarks(const Recording& rec, const std::vecto
 }  // namespace
 
 void DemoOptions::Check() const {
-  CheckOption(mapping_frames >= 200, "DemoOptions", "mapping_frames", "must be >= 200", mapping_frames);
-  CheckOption(test_frames >= 0, "DemoOptions", "test_frames", "must be >= 0", test_frames);
+  CheckOption(mapping_frames >= 200 && mapping_frames <= kMaxFrames, "DemoOptions", "mapping_frames",
+              "must be 200..1000000", mapping_frames);
+  CheckOption(test_frames >= 0 && test_frames <= kMaxFrames, "DemoOptions", "test_frames",
+              "must be 0..1000000", test_frames);
   CheckOption(samples >= 1 && samples <= 4, "DemoOptions", "samples", "must be 1..4", samples);
   CheckOption(width >= 360 && width % 6 == 0, "DemoOptions", "width", "must be >= 360 and a multiple of 6", width);
 }

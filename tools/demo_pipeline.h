@@ -18,9 +18,9 @@ namespace slowmark {
 
 struct DemoOptions {
   std::string scene = "small";
-  int mapping_frames = 1500;           // random traversal with anchors
+  int mapping_frames = 1500;           // random traversal with anchors (max 1000000)
   std::string test_trajectory = "grid";
-  int test_frames = 0;                 // 0 = every grid position
+  int test_frames = 0;                 // 0 = every grid position (max 1000000)
   std::string condition = "sunny";
   uint64_t random_seed = 1;
   int samples = 1;                     // simulator supersampling (1 = fast)

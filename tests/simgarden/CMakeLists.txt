@@ -2,6 +2,7 @@ slowmark_add_test(slowmark_simgarden_tests
   SOURCES
     renderer_test.cpp
     scene_test.cpp
+    simulate_options_test.cpp
     tag_fidelity_test.cpp
     trajectory_test.cpp
   DEPS

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+
+#include "core/error.h"
 
 namespace slowmark::sim {
 namespace {
@@ -95,6 +98,18 @@ TEST(Odometry, DriftsRealisticallyFromTheTruth) {
   // Wheel odometry on grass: clearly off after 100 m, but not wildly (0.5 % .. 25 % of the path).
   EXPECT_GT(end_error, 0.005 * path);
   EXPECT_LT(end_error, 0.25 * path);
+}
+
+// Issue 24 §3: --frames 2147483647 allocated every pose before the first frame (5.6 GB); the
+// count has a documented maximum, and rates are finite.
+TEST(Trajectory, CountsAndRatesHaveDocumentedRanges) {
+  TrajectoryOptions o;
+  o.frames = 2147483647;
+  EXPECT_THROW(o.Check(), UsageError);
+  o.frames = 1000000;
+  EXPECT_NO_THROW(o.Check());
+  o.frame_rate = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(o.Check(), UsageError);
 }
 
 }  // namespace

@@ -38,8 +38,10 @@ std::vector<cv::Point> PolygonPixels(const nlohmann::json& poly, const MapGeomet
 }  // namespace
 
 void PreviewOptions::Check() const {
-  CheckOption(sheet_frames >= 1, "PreviewOptions", "sheet_frames", "must be >= 1", sheet_frames);
-  CheckOption(sheet_width >= 64, "PreviewOptions", "sheet_width", "must be >= 64 px", sheet_width);
+  CheckOption(sheet_frames >= 1 && sheet_frames <= 1000, "PreviewOptions", "sheet_frames",
+              "must be 1..1000", sheet_frames);
+  CheckOption(sheet_width >= 64 && sheet_width <= 16384, "PreviewOptions", "sheet_width",
+              "must be 64..16384 px", sheet_width);
 }
 
 cv::Mat ContactSheet(const Recording& rec, const PreviewOptions& o) {

@@ -14,8 +14,8 @@
 namespace slowmark::sim {
 
 struct PreviewOptions {
-  int sheet_frames = 8;       // panoramas on the contact sheet
-  int sheet_width = 1440;     // px, each panorama is scaled to this width
+  int sheet_frames = 8;       // panoramas on the contact sheet (max 1000)
+  int sheet_width = 1440;     // px, each panorama is scaled to this width (max 16384)
   void Check() const;
 };
 

@@ -6,6 +6,7 @@
 #include <opencv2/core/utility.hpp>
 #include <random>
 
+#include "core/limits.h"
 #include "core/options.h"
 #include "core/progress.h"
 #include "core/recording.h"
@@ -133,9 +134,18 @@ void SimulateOptions::Check() const {
   CheckOption(std::abs(center_elevation_deg) + 180.0 * height / width <= 90.0, "SimulateOptions",
               "center_elevation_deg", "must keep the view within +-90 deg", center_elevation_deg);
   CheckOption(samples >= 1 && samples <= 4, "SimulateOptions", "samples", "must be 1..4", samples);
-  CheckOption(frame_rate > 0, "SimulateOptions", "frame_rate", "must be > 0 Hz", frame_rate);
-  CheckOption(camera_height > 0.05, "SimulateOptions", "camera_height", "must be > 0.05 m", camera_height);
-  CheckOption(vibration_deg >= 0, "SimulateOptions", "vibration_deg", "must be >= 0", vibration_deg);
+  CheckOption(frames >= 0 && frames <= kMaxFrames, "SimulateOptions", "frames", "must be 0..1000000 (0 = default)",
+              frames);
+  CheckOption(frame_rate > 0 && frame_rate <= 1000, "SimulateOptions", "frame_rate", "must be finite, in (0, 1000] Hz",
+              frame_rate);
+  CheckOption(camera_height > 0.05 && camera_height <= 100, "SimulateOptions", "camera_height",
+              "must be in (0.05, 100] m", camera_height);
+  CheckOption(vibration_deg >= 0 && vibration_deg <= 45, "SimulateOptions", "vibration_deg", "must be 0..45 deg",
+              vibration_deg);
+  CheckOption(pinhole_width >= 16 && pinhole_width <= 16384, "SimulateOptions", "pinhole_width",
+              "must be in 16..16384 px", pinhole_width);
+  CheckOption(pinhole_height >= 16 && pinhole_height <= 16384, "SimulateOptions", "pinhole_height",
+              "must be in 16..16384 px", pinhole_height);
   CheckOption(image_extension == ".jpg" || image_extension == ".png", "SimulateOptions", "image_extension",
               "must be .jpg or .png", image_extension);
   CheckOption(pinhole_fov_deg > 10 && pinhole_fov_deg < 170, "SimulateOptions", "pinhole_fov_deg",

@@ -21,7 +21,7 @@ namespace slowmark::sim {
 struct SimulateOptions {
   std::string scene = "sim18";          // small | sim18 | big
   std::string trajectory = "random";    // random | border | infield | grid | stripes
-  int frames = 0;                        // 0 = the trajectory's default
+  int frames = 0;                        // 0 = the trajectory's default; at most 1000000 (kMaxFrames)
   bool anchors = true;                   // AprilTag boards present
   std::string condition = "sunny";      // sunny | overcast | evening | dusk
   bool dynamic = false;                  // people walking, furniture moved
@@ -31,13 +31,13 @@ struct SimulateOptions {
   // Latitude of the panorama's middle row: the camera looks 10 deg up, so rows span -20..+40
   // deg and boards 0.5-1.5 m up stay in view from 1.5 m away (a mower sees little below).
   double center_elevation_deg = 10;
-  int samples = 2;                       // supersampling per pixel side (1 = fastest)
+  int samples = 2;                       // supersampling per pixel side, 1..4 (1 = fastest)
   bool pinhole = false;                  // also render forward pinhole views (photogrammetry)
-  int pinhole_width = 640, pinhole_height = 480;
+  int pinhole_width = 640, pinhole_height = 480;  // px, 16..16384
   double pinhole_fov_deg = 90;          // horizontal
-  double frame_rate = 5.0;               // Hz
-  double camera_height = 0.30;           // m
-  double vibration_deg = 0.8;            // pitch/roll standard deviation, degrees
+  double frame_rate = 5.0;               // Hz, finite, in (0, 1000]
+  double camera_height = 0.30;           // m, in (0.05, 100]
+  double vibration_deg = 0.8;            // pitch/roll standard deviation, degrees (0..45)
   std::string image_extension = ".jpg";  // .jpg or .png
   bool overwrite = false;
   void Check() const;

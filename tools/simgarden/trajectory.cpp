@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
 
@@ -273,12 +274,18 @@ void TrajectoryOptions::Check() const {
   const auto& names = TrajectoryNames();
   CheckOption(std::find(names.begin(), names.end(), kind) != names.end(), "TrajectoryOptions", "kind",
               "must be random, border, infield, grid or stripes", kind);
-  CheckOption(frames >= 0, "TrajectoryOptions", "frames", "must be >= 0", frames);
-  CheckOption(frame_rate > 0, "TrajectoryOptions", "frame_rate", "must be > 0 Hz", frame_rate);
-  CheckOption(speed > 0, "TrajectoryOptions", "speed", "must be > 0 m/s", speed);
-  CheckOption(turn_rate > 0, "TrajectoryOptions", "turn_rate", "must be > 0 rad/s", turn_rate);
-  CheckOption(grid_spacing > 0, "TrajectoryOptions", "grid_spacing", "must be > 0 m", grid_spacing);
-  CheckOption(robot_radius >= 0, "TrajectoryOptions", "robot_radius", "must be >= 0 m", robot_radius);
+  // The poses are made up front (24 bytes each): the frame cap bounds that memory.
+  CheckOption(frames >= 0 && frames <= kMaxFrames, "TrajectoryOptions", "frames", "must be 0..1000000 (0 = default)",
+              frames);
+  CheckOption(frame_rate > 0 && frame_rate <= 1000, "TrajectoryOptions", "frame_rate",
+              "must be finite, in (0, 1000] Hz", frame_rate);
+  CheckOption(speed > 0 && speed <= 100, "TrajectoryOptions", "speed", "must be in (0, 100] m/s", speed);
+  CheckOption(turn_rate > 0 && turn_rate <= 100, "TrajectoryOptions", "turn_rate", "must be in (0, 100] rad/s",
+              turn_rate);
+  CheckOption(grid_spacing >= 0.01 && grid_spacing <= 100, "TrajectoryOptions", "grid_spacing",
+              "must be in [0.01, 100] m", grid_spacing);
+  CheckOption(robot_radius >= 0 && robot_radius <= 10, "TrajectoryOptions", "robot_radius", "must be 0..10 m",
+              robot_radius);
 }
 
 std::vector<Pose2> MakeTrajectory(const Scene& scene, const TrajectoryOptions& o) {

@@ -20,12 +20,12 @@ namespace slowmark::sim {
 
 struct TrajectoryOptions {
   std::string kind = "random";  // random | border | infield | grid | stripes
-  int frames = 0;               // 0 = the kind's default (grid: all positions; others: 1500)
-  double frame_rate = 5.0;      // Hz
-  double speed = 0.35;          // m/s
-  double turn_rate = 1.05;      // rad/s when turning in place
-  double grid_spacing = 0.5;    // m
-  double robot_radius = 0.3;    // m, clearance from obstacles and the boundary
+  int frames = 0;               // 0 = the kind's default (grid: all positions; others: 1500); <= 1000000
+  double frame_rate = 5.0;      // Hz, finite, in (0, 1000]
+  double speed = 0.35;          // m/s, in (0, 100]
+  double turn_rate = 1.05;      // rad/s when turning in place, in (0, 100]
+  double grid_spacing = 0.5;    // m, in [0.01, 100]
+  double robot_radius = 0.3;    // m, clearance from obstacles and the boundary, 0..10
   uint64_t random_seed = 1;
   void Check() const;
 };
