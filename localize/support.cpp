@@ -12,7 +12,7 @@
 namespace slowmark {
 
 void SupportOptions::Check() const {
-  CheckOption(num_features >= 1 && num_features <= kMaxSfaDim, "SupportOptions", "num_features",
+  CheckOption(num_features >= 1 && num_features <= sfa::kMaxSfaDim, "SupportOptions", "num_features",
               "must be 1..8192", num_features);
   CheckOption(k >= 1 && k <= 1000, "SupportOptions", "k", "must be 1..1000", k);
   CheckOption(reference_quantile > 0 && reference_quantile <= 1, "SupportOptions", "reference_quantile",
