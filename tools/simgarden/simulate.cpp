@@ -120,6 +120,9 @@ std::string ImageName(long frame, const std::string& ext) {
 }  // namespace
 
 void SimulateOptions::Check() const {
+  // Own counts and rates first, so that the message names the option the user set.
+  CheckOption(frames >= 0 && frames <= kMaxFrames, "SimulateOptions", "frames", "must be 0..1000000 (0 = default)",
+              frames);
   SceneOptions so;
   so.name = scene;
   so.Check();
@@ -134,8 +137,6 @@ void SimulateOptions::Check() const {
   CheckOption(std::abs(center_elevation_deg) + 180.0 * height / width <= 90.0, "SimulateOptions",
               "center_elevation_deg", "must keep the view within +-90 deg", center_elevation_deg);
   CheckOption(samples >= 1 && samples <= 4, "SimulateOptions", "samples", "must be 1..4", samples);
-  CheckOption(frames >= 0 && frames <= kMaxFrames, "SimulateOptions", "frames", "must be 0..1000000 (0 = default)",
-              frames);
   CheckOption(frame_rate > 0 && frame_rate <= 1000, "SimulateOptions", "frame_rate", "must be finite, in (0, 1000] Hz",
               frame_rate);
   CheckOption(camera_height > 0.05 && camera_height <= 100, "SimulateOptions", "camera_height",
