@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "core/atomic_file.h"
@@ -61,6 +62,13 @@ T Get(const nlohmann::json& object, const std::string& key, const std::string& f
   } catch (const nlohmann::json::exception&) {
     ThrowAt(file, FieldLine(text, index, key), field, "wrong type (" + object.at(key).dump() + ")");
   }
+}
+
+// An integer field in [min, max], read exactly (0.5 or 2^32 are refused, never truncated).
+int Int(const nlohmann::json& object, const std::string& key, const std::string& file, const std::string& text,
+        size_t index, int min, int max) {
+  return int(JsonInt(object, key, min, max, file, FieldLine(text, index, key),
+                     "landmarks[" + std::to_string(index) + "]." + key));
 }
 
 std::pair<double, double> Pair(const nlohmann::json& object, const std::string& key, const std::string& file,
@@ -164,13 +172,11 @@ std::vector<LandmarkSpec> ReadLandmarks(const std::filesystem::path& path) {
     if (!o.is_object()) ThrowAt(file, 1, "landmarks[" + std::to_string(i) + "]", "must be an object");
     LandmarkSpec s;
     const std::string prefix = "landmarks[" + std::to_string(i) + "].";
-    s.id = Get<int>(o, "id", file, text, i);
-    if (s.id < 0) ThrowAt(file, FieldLine(text, i, "id"), prefix + "id", "must be >= 0");
+    s.id = Int(o, "id", file, text, i, 0, std::numeric_limits<int>::max());
     if (!ids.insert(s.id).second)
       ThrowAt(file, FieldLine(text, i, "id"), prefix + "id", "duplicate landmark id " + std::to_string(s.id));
     s.name = o.contains("name") ? Get<std::string>(o, "name", file, text, i) : "";
-    s.anchor = Get<int>(o, "anchor", file, text, i);
-    if (s.anchor < 0) ThrowAt(file, FieldLine(text, i, "anchor"), prefix + "anchor", "must be >= 0");
+    s.anchor = Int(o, "anchor", file, text, i, 0, std::numeric_limits<int>::max());
     std::tie(s.offset_x, s.offset_y) = Pair(o, "offset", file, text, i);
     std::tie(s.width, s.height) = Pair(o, "size", file, text, i);
     if (s.width <= 0 || s.height <= 0)
