@@ -48,12 +48,14 @@ TEST_F(LocalizationModelTest, RoundTrip) {
 
 // A weight of -1 made every fused row vanish; weights are validated at load.
 TEST_F(LocalizationModelTest, WeightsMustBePositiveAndFinite) {
-  for (double bad : {-1.0, 0.0, std::numeric_limits<double>::infinity()}) {
+  for (double bad : {-1.0, 0.0, -1e-9}) {
     WriteManifest(root_, Manifest(bad));
     const std::string e = ErrorOf();
     EXPECT_NE(e.find("model.json: field 'estimators[0].weight': must be finite and > 0"), std::string::npos)
         << bad << ": " << e;
   }
+  WriteManifest(root_, Manifest(std::numeric_limits<double>::infinity()));  // JSON writes it as null
+  EXPECT_NE(ErrorOf().find("field 'weight'"), std::string::npos) << ErrorOf();
 }
 
 TEST_F(LocalizationModelTest, IntegersAreReadExactly) {
