@@ -5,9 +5,44 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <new>
+#include <opencv2/core.hpp>
+#include <string>
 
 #include "core/error.h"
 #include "tools/cli_common.h"
+
+namespace {
+
+// The verb that ran: "slowmark sfa fit" (the parsed subcommand chain), or "slowmark".
+std::string Verb(const CLI::App& app) {
+  std::string verb = "slowmark";
+  const CLI::App* at = &app;
+  while (at) {
+    const auto chosen = at->get_subcommands();
+    at = chosen.empty() ? nullptr : chosen.front();
+    if (at) verb += " " + at->get_name();
+  }
+  return verb;
+}
+
+// What to try when a verb runs out of memory.
+std::string MemoryAdvice(const std::string& verb) {
+  if (verb.rfind("slowmark sfa", 0) == 0)
+    return "use fewer input columns, --degree 1, more rows in fewer columns, or a hierarchy (docs/sfa.md)";
+  if (verb.rfind("slowmark simulate", 0) == 0) return "use fewer --frames or a smaller --width";
+  return "use fewer or smaller inputs (fewer frames, columns or landmarks), or a machine with more memory";
+}
+
+// The first line of an exception's text, without OpenCV's or the library's decoration.
+std::string FirstLine(const std::string& text) {
+  const size_t end = text.find('\n');
+  std::string line = text.substr(0, end);
+  while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) line.pop_back();
+  return line.empty() ? "no details" : line;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -50,11 +85,26 @@ int main(int argc, char** argv) {
   } catch (const slowmark::Error& e) {
     std::cerr << "slowmark: error: " << e.what() << std::endl;
     return 1;
+  } catch (const slowmark::InternalError& e) {
+    std::cerr << "slowmark: error: " << Verb(app) << ": internal error (a bug in slowmark, please report it): "
+              << FirstLine(e.what()) << std::endl;
+    return 1;
+  } catch (const std::bad_alloc&) {
+    const std::string verb = Verb(app);
+    std::cerr << "slowmark: error: " << verb << ": out of memory: the input is too large for this machine; "
+              << MemoryAdvice(verb) << std::endl;
+    return 1;
+  } catch (const cv::Exception& e) {
+    std::cerr << "slowmark: error: " << Verb(app) << ": image processing failed (OpenCV: "
+              << FirstLine(e.err.empty() ? e.what() : e.err) << "); check the input images and options" << std::endl;
+    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "slowmark: error: " << e.what() << std::endl;
+    std::cerr << "slowmark: error: " << Verb(app) << ": unexpected failure (" << FirstLine(e.what())
+              << "); check the inputs, and report it if they are valid" << std::endl;
     return 1;
   } catch (...) {
-    std::cerr << "slowmark: error: unknown failure" << std::endl;
+    std::cerr << "slowmark: error: " << Verb(app) << ": unknown failure; check the inputs, and report it if they "
+              << "are valid" << std::endl;
     return 1;
   }
   return 0;
