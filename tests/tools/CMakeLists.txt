@@ -20,3 +20,13 @@ slowmark_add_test(slowmark_demo_tests
   DEPS
     slowmark_demo
 )
+
+# The bad-input matrix of issue 24: every hostile input as a row (command, exit code, message,
+# no output written), through the built binary.
+slowmark_add_test(slowmark_bad_input_tests
+  SOURCES
+    bad_input_test.cpp
+  DEPS
+    slowmark::sfa
+)
+add_dependencies(slowmark_bad_input_tests slowmark)
