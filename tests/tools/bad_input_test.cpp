@@ -136,6 +136,17 @@ std::vector<Case> Cases() {
                 },
                 1, fragment, {"labels.csv"}};
   };
+  // `inspect` on the sample recording with line `line` of `file` replaced by `text`.
+  const auto inspect_case = [rec](const std::string& name, const std::string& file, int line,
+                                  const std::string& text, const std::string& fragment) {
+    return Case{name,
+                [rec, file, line, text](const fs::path& d) {
+                  const fs::path r = rec(d);
+                  ReplaceLine(r / file, line, text);
+                  return "inspect --recording " + Q(r);
+                },
+                1, fragment, {}};
+  };
   const std::string kSim = "simulate --scene small --samples 1 --width 144 --height 24 -q ";
   return {
       // §3: no input hangs the tool or eats memory.
@@ -179,20 +190,12 @@ std::vector<Case> Cases() {
       {"--frame-rate inf is refused before rendering",
        [kSim](const fs::path& d) { return kSim + "--frames 3 --frame-rate inf --out " + Q(d / "sim"); }, 2,
        "SimulateOptions.frame_rate: must be finite", {"sim"}},
-      {"frames.csv x = 1e308 (inspect said valid: yes)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         ReplaceLine(r / "frames.csv", 3, "11,0.2,images/000011.png,1e308,1.75,0.1,1.51,1.76,0.11,front lawn");
-         return "inspect --recording " + Q(r);
-       },
-       1, "frames.csv:3: field 'x': out of range ('1e308'; |x| <= 10000 m", {}},
-      {"truth.csv x = 1e308",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         ReplaceLine(r / "truth.csv", 2, "10,tag,3,1e308,2.00,8.00,5.50,1");
-         return "inspect --recording " + Q(r);
-       },
-       1, "truth.csv:2: field 'x': out of range", {}},
+      inspect_case("frames.csv x = 1e308 (inspect said valid: yes)", "frames.csv", 3,
+                   "11,0.2,images/000011.png,1e308,1.75,0.1,1.51,1.76,0.11,front lawn",
+                   "frames.csv:3: field 'x': out of range ('1e308'; |x| <= 10000 m"),
+      inspect_case("truth.csv x = 1e308", "truth.csv", 2,
+                   "10,tag,3,1e308,2.00,8.00,5.50,1",
+                   "truth.csv:2: field 'x': out of range"),
       label_case("landmarks.json offset 1e308 (label wrote -nan)", "0", "[1e308, 0]",
                  "landmarks.json:2: field 'landmarks[0].offset': out of range"),
       {"labels.csv w = 1e308 (trained a 1e308 view box)",
@@ -203,20 +206,12 @@ std::vector<Case> Cases() {
                 Q(d / "detector");
        },
        1, "labels.csv:2: field 'w': out of range", {"detector"}},
-      {"frames.csv x = 0x10 (hexadecimal was accepted)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         ReplaceLine(r / "frames.csv", 2, "10,0,images/000010.png,0x10,2,0,1,2,0,front lawn");
-         return "inspect --recording " + Q(r);
-       },
-       1, "frames.csv:2: field 'x': not a decimal number ('0x10'", {}},
-      {"unterminated quote in a zone name",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         ReplaceLine(r / "frames.csv", 2, "10,0,images/000010.png,1,2,0,1,2,0,\"front lawn");
-         return "inspect --recording " + Q(r);
-       },
-       1, "frames.csv:2: field 'zone': unterminated quote", {}},
+      inspect_case("frames.csv x = 0x10 (hexadecimal was accepted)", "frames.csv", 2,
+                   "10,0,images/000010.png,0x10,2,0,1,2,0,front lawn",
+                   "frames.csv:2: field 'x': not a decimal number ('0x10'"),
+      inspect_case("unterminated quote in a zone name", "frames.csv", 2,
+                   "10,0,images/000010.png,1,2,0,1,2,0,\"front lawn",
+                   "frames.csv:2: field 'zone': unterminated quote"),
       label_case("landmarks.json id 2^32 (became 0)", "4294967296", "[0, 0]",
                  "field 'landmarks[0].id': must be an integer in 0..2147483647 (got 4294967296)"),
       label_case("landmarks.json id 2^63 (became 0)", "9223372036854775808", "[0, 0]",
