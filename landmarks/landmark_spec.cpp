@@ -2,22 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
+#include "core/json_read.h"
+#include "core/limits.h"
 
 namespace slowmark {
 namespace {
 
 const std::set<std::string> kModes = {"box", "offset", "random", "auto"};
-
-double Wrap(double x, double width) {
-  x = std::fmod(x, width);
-  if (x < 0) x += width;
-  if (x >= width) x -= width;
-  return x;
-}
 
 // Byte spans of the objects at depth 2 of a JSON text (the landmark objects of the array).
 std::vector<std::pair<size_t, size_t>> ObjectSpans(const std::string& text) {
@@ -61,10 +58,17 @@ T Get(const nlohmann::json& object, const std::string& key, const std::string& f
   const std::string field = "landmarks[" + std::to_string(index) + "]." + key;
   if (!object.contains(key)) ThrowAt(file, FieldLine(text, index, key), field, "missing");
   try {
-    return object.at(key).get<T>();
+    return JsonGetExact<T>(object.at(key), file, FieldLine(text, index, key), field);
   } catch (const nlohmann::json::exception&) {
     ThrowAt(file, FieldLine(text, index, key), field, "wrong type (" + object.at(key).dump() + ")");
   }
+}
+
+// An integer field in [min, max], read exactly (0.5 or 2^32 are refused, never truncated).
+int Int(const nlohmann::json& object, const std::string& key, const std::string& file, const std::string& text,
+        size_t index, int min, int max) {
+  return int(JsonInt(object, key, min, max, file, FieldLine(text, index, key),
+                     "landmarks[" + std::to_string(index) + "]." + key));
 }
 
 std::pair<double, double> Pair(const nlohmann::json& object, const std::string& key, const std::string& file,
@@ -73,6 +77,10 @@ std::pair<double, double> Pair(const nlohmann::json& object, const std::string& 
   if (v.size() != 2 || !std::isfinite(v[0]) || !std::isfinite(v[1]))
     ThrowAt(file, FieldLine(text, index, key), "landmarks[" + std::to_string(index) + "]." + key,
             "must be two finite numbers");
+  if (std::abs(v[0]) > kMaxAnchorUnits || std::abs(v[1]) > kMaxAnchorUnits)
+    ThrowAt(file, FieldLine(text, index, key), "landmarks[" + std::to_string(index) + "]." + key,
+            "out of range (each within +-" + FormatNumber(kMaxAnchorUnits) + " anchor-box units, got [" +
+                FormatNumber(v[0]) + ", " + FormatNumber(v[1]) + "])");
   return {v[0], v[1]};
 }
 
@@ -84,23 +92,31 @@ Box LandmarkBox(const LandmarkSpec& spec, const Box& anchor, double panorama_wid
   b.h = spec.height * anchor.h;
   b.x = anchor.CenterX() + spec.offset_x * anchor.w - 0.5 * b.w;
   b.y = anchor.CenterY() + spec.offset_y * anchor.h - 0.5 * b.h;
-  if (panorama_width > 0) b.x = Wrap(b.x, panorama_width);
+  if (panorama_width > 0) b.x = WrapX(b.x, panorama_width);
   return b;
 }
 
 LandmarkSpec SpecFromBoxes(const Box& anchor, const Box& landmark, double panorama_width) {
   SLOWMARK_CHECK(anchor.w > 0 && anchor.h > 0) << "empty anchor box";
-  double cx = landmark.CenterX();
-  if (panorama_width > 0) {
-    while (cx - anchor.CenterX() > 0.5 * panorama_width) cx -= panorama_width;
-    while (cx - anchor.CenterX() < -0.5 * panorama_width) cx += panorama_width;
-  }
+  const double cx =
+      panorama_width > 0 ? UnwrapNear(landmark.CenterX(), anchor.CenterX(), panorama_width) : landmark.CenterX();
   LandmarkSpec s;
   s.offset_x = (cx - anchor.CenterX()) / anchor.w;
   s.offset_y = (landmark.CenterY() - anchor.CenterY()) / anchor.h;
   s.width = landmark.w / anchor.w;
   s.height = landmark.h / anchor.h;
   return s;
+}
+
+void CheckSpecRange(const LandmarkSpec& s) {
+  const double m = kMaxAnchorUnits;
+  if (!(std::abs(s.offset_x) <= m && std::abs(s.offset_y) <= m && s.width > 0 && s.width <= m && s.height > 0 &&
+        s.height <= m))
+    throw UsageError("landmark" + (s.id >= 0 ? " " + std::to_string(s.id) : std::string()) + ": offset [" +
+                     FormatNumber(s.offset_x) + ", " + FormatNumber(s.offset_y) + "] and size [" +
+                     FormatNumber(s.width) + ", " + FormatNumber(s.height) +
+                     "] must lie within +-1000 anchor-box units (size > 0): the region is too far from or too "
+                     "large for its anchor");
 }
 
 bool BoxInImage(const Box& box, int width, int height, bool panorama) {
@@ -146,7 +162,7 @@ std::vector<LandmarkSpec> ReadLandmarks(const std::filesystem::path& path) {
   if (!j.is_object() || j.value("format", "") != "slowmark-landmarks")
     ThrowAt(file, 1, "format", "not a landmarks.json (expected \"format\": \"slowmark-landmarks\")");
   if (!j.contains("format_version") || !j["format_version"].is_number_integer() ||
-      j["format_version"].get<int>() != kLandmarksFormatVersion)
+      JsonInt(j, "format_version", 0, 1000000, file, 1) != kLandmarksFormatVersion)
     ThrowAt(file, 1, "format_version", "must be " + std::to_string(kLandmarksFormatVersion));
   if (!j.contains("landmarks") || !j["landmarks"].is_array()) ThrowAt(file, 1, "landmarks", "missing array");
   std::vector<LandmarkSpec> specs;
@@ -156,13 +172,11 @@ std::vector<LandmarkSpec> ReadLandmarks(const std::filesystem::path& path) {
     if (!o.is_object()) ThrowAt(file, 1, "landmarks[" + std::to_string(i) + "]", "must be an object");
     LandmarkSpec s;
     const std::string prefix = "landmarks[" + std::to_string(i) + "].";
-    s.id = Get<int>(o, "id", file, text, i);
-    if (s.id < 0) ThrowAt(file, FieldLine(text, i, "id"), prefix + "id", "must be >= 0");
+    s.id = Int(o, "id", file, text, i, 0, std::numeric_limits<int>::max());
     if (!ids.insert(s.id).second)
       ThrowAt(file, FieldLine(text, i, "id"), prefix + "id", "duplicate landmark id " + std::to_string(s.id));
     s.name = o.contains("name") ? Get<std::string>(o, "name", file, text, i) : "";
-    s.anchor = Get<int>(o, "anchor", file, text, i);
-    if (s.anchor < 0) ThrowAt(file, FieldLine(text, i, "anchor"), prefix + "anchor", "must be >= 0");
+    s.anchor = Int(o, "anchor", file, text, i, 0, std::numeric_limits<int>::max());
     std::tie(s.offset_x, s.offset_y) = Pair(o, "offset", file, text, i);
     std::tie(s.width, s.height) = Pair(o, "size", file, text, i);
     if (s.width <= 0 || s.height <= 0)
