@@ -869,7 +869,7 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
   if (JsonGet<std::uint64_t>(entry, "bytes", manifest) != bytes.size())
     throw Error(weights_file + ": size " + std::to_string(bytes.size()) + " bytes differs from model.json's " +
                 entry["bytes"].dump() + " (truncated or replaced?)");
-  if (JsonGet<std::string>(entry, "fnv1a64", manifest) != sfa::Fnv1a64Hex(bytes))
+  if (!sfa::ChecksumMatches(bytes, JsonGet<std::string>(entry, "fnv1a64", manifest)))
     throw Error(weights_file + ": checksum mismatch (corrupted or edited)");
   const auto arrays = sfa::ParseTypedArrays(bytes, weights_file);
   std::vector<LandmarkModel> models;

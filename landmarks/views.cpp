@@ -227,7 +227,7 @@ ViewStream ReadViewStream(const std::filesystem::path& dir, int landmark) {
   const std::string bytes = ReadFile(path);
   if (entry->value("bytes", std::uint64_t(0)) != bytes.size())
     throw Error(file + ": size " + std::to_string(bytes.size()) + " bytes differs from views.json (truncated?)");
-  if (entry->value("fnv1a64", std::string()) != sfa::Fnv1a64Hex(bytes)) throw Error(file + ": checksum mismatch");
+  if (!sfa::ChecksumMatches(bytes, entry->value("fnv1a64", std::string()))) throw Error(file + ": checksum mismatch");
   const auto arrays = sfa::ParseTypedArrays(bytes, file);
   const long n = long(sfa::RequireArray(arrays, "frames", "i64", {-1}, file).shape[0]);
   const auto frames = sfa::RequireArray(arrays, "frames", "i64", {n}, file).I64();

@@ -13,11 +13,6 @@ namespace fs = std::filesystem;
 
 namespace slowmark {
 namespace {
-std::string Hex(std::uint64_t v) {
-  char buf[20];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 nlohmann::json Checksums(const fs::path& dir) {
   nlohmann::json files = nlohmann::json::object();
@@ -25,7 +20,7 @@ nlohmann::json Checksums(const fs::path& dir) {
     if (!e.is_regular_file()) continue;
     const std::string rel = fs::relative(e.path(), dir).generic_string();
     if (rel == "model.json") continue;
-    files[rel] = Hex(sfa::Fnv1a64(ReadFile(e.path())));
+    files[rel] = sfa::Fnv1a64Hex(ReadFile(e.path()));
   }
   return files;
 }
@@ -133,7 +128,7 @@ ModelManifest ReadManifest(const fs::path& dir) {
   for (auto it = files.begin(); it != files.end(); ++it) {
     const fs::path p = dir / it.key();
     if (!fs::exists(p)) ThrowAt(file, 0, "files", "'" + it.key() + "' is missing from the model folder");
-    if (Hex(sfa::Fnv1a64(ReadFile(p))) != it.value().get<std::string>())
+    if (!it.value().is_string() || !sfa::ChecksumMatches(ReadFile(p), it.value().get<std::string>()))
       ThrowAt(file, 0, "files", "'" + it.key() + "' fails its checksum (the model folder was modified or is damaged)");
   }
   return m;

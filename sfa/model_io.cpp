@@ -192,12 +192,23 @@ void CheckFormat(const nlohmann::json& manifest, const fs::path& file) {
 
 }  // namespace
 
-std::uint64_t Fnv1a64(const std::string& bytes) {
-  std::uint64_t hash = 1469598103934665603ull;
+namespace {
+std::uint64_t Fnv1a64From(std::uint64_t basis, const std::string& bytes) {
+  std::uint64_t hash = basis;
   for (unsigned char c : bytes) {
     hash ^= c;
     hash *= 1099511628211ull;
   }
+  return hash;
+}
+}  // namespace
+
+bool ChecksumMatches(const std::string& bytes, const std::string& hex) {
+  return hex == HexChecksum(Fnv1a64(bytes)) || hex == HexChecksum(Fnv1a64From(1469598103934665603ull, bytes));
+}
+
+std::uint64_t Fnv1a64(const std::string& bytes) {
+  std::uint64_t hash = Fnv1a64From(14695981039346656037ull, bytes);
   return hash;
 }
 
@@ -380,7 +391,7 @@ ModelReader ModelReader::Load(const fs::path& dir) {
                 " bytes differs from the manifest's " + std::to_string(expected_bytes) +
                 " (truncated or replaced file)");
   const auto checksum = ManifestField<std::string>(entry, manifest_file, "fnv1a64");
-  if (checksum != HexChecksum(Fnv1a64(bytes)))
+  if (!ChecksumMatches(bytes, checksum))
     throw Error(arrays_file.string() + ": checksum mismatch (corrupted file)");
   reader.arrays_ = ParseArrays(bytes, arrays_file.string());
   return reader;

@@ -34,8 +34,13 @@ namespace slowmark::sfa {
 inline constexpr int kModelFormatVersion = 1;
 inline constexpr const char* kModelFormatName = "slowmark-sfa-model";
 
-// FNV-1a 64-bit hash of a byte string (the checksum stored in model.json).
+// FNV-1a 64-bit hash of a byte string (the checksum stored in model.json), with the standard
+// offset basis 14695981039346656037.
 std::uint64_t Fnv1a64(const std::string& bytes);
+// Does `hex` (16 hex digits, as the manifests store it) match `bytes`? Models written before
+// 2026-12-21 used an offset basis missing its last digit (1469598103934665603); their checksums
+// are accepted too, so old models load without retraining (docs/formats.md).
+bool ChecksumMatches(const std::string& bytes, const std::string& hex);
 
 // Collects an object's metadata and matrices, then writes the model folder.
 class ModelWriter {
