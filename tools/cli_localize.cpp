@@ -80,6 +80,9 @@ void AddLocalizeCommand(CLI::App& app) {
       return;
     }
     if (map->options.method == "fourier-sfa") {
+      if (map->options.binary_prior)
+        throw UsageError("map: --prior binary is built beside the landmarks' estimators: use it with --method "
+                         "landmark-sfa (a fourier-sfa model has no prior)");
       PrintManifest(MapFourierSfa(rec, map->options, map->out), map->out);
       return;
     }

@@ -6,6 +6,7 @@ slowmark_add_test(slowmark_cli_tests
     cli_outputs_test.cpp
     cli_import_test.cpp
     cli_inspect_test.cpp
+    cli_kill_test.cpp
     cli_poses_test.cpp
     cli_reproject_test.cpp
     cli_simulate_test.cpp

@@ -251,6 +251,48 @@ std::vector<Case> Cases() {
                 Q(d / "est.csv") + " --out " + Q(d / "metrics.json");
        },
        1, "the same estimates file given twice", {"metrics.json", "metrics.md"}},
+      {"landmarks views --out equal to --recording (deleted the recording)",
+       [rec](const fs::path& d) {
+         const fs::path r = rec(d);
+         return "landmarks views --recording " + Q(r) + " --detector " + Q(d / "det") + " --out " + Q(r);
+       },
+       2, "landmarks views: --out", {}},
+      {"label --coco F --out F (overwrote each other)",
+       [with_anchors](const fs::path& d) {
+         const fs::path r = with_anchors(d);
+         WriteText(d / "landmarks.json", LandmarksJson("0", "[0, -2]"));
+         return "landmarks label --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") + " --landmarks " +
+                Q(d / "landmarks.json") + " --coco " + Q(d / "F") + " --out " + Q(d / "F");
+       },
+       2, "are the same path", {"F"}},
+      {"evaluate --scaling F --out F (overwrote each other)",
+       [rec](const fs::path& d) {
+         const fs::path r = rec(d);
+         WriteText(d / "e.csv", "frame,estimator,x,y\n");
+         return "evaluate --recording " + Q(r) + " --estimates " + Q(d / "e.csv") + " --scaling " + Q(d / "F") +
+                " --out " + Q(d / "F");
+       },
+       2, "are the same path", {"F"}},
+      {"an existing output file without --force (was silently overwritten)",
+       [rec](const fs::path& d) {
+         const fs::path r = rec(d);
+         WriteText(d / "anchors.csv", "precious");
+         return "anchors --recording " + Q(r) + " --out " + Q(d / "anchors.csv");
+       },
+       2, "the file exists; nothing was written (--force replaces it)", {}},
+      {"define without --append on an existing landmarks.json",
+       [with_anchors](const fs::path& d) {
+         const fs::path r = with_anchors(d);
+         WriteText(d / "landmarks.json", "precious");
+         return "landmarks define --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") +
+                " --anchor 3 --offset above --out " + Q(d / "landmarks.json");
+       },
+       2, "--append adds to it", {}},
+      {"map --method fourier-sfa --prior binary (the prior was ignored)",
+       [rec](const fs::path& d) {
+         return "map --method fourier-sfa --prior binary --recording " + Q(rec(d)) + " --out " + Q(d / "model");
+       },
+       2, "--prior binary is built beside the landmarks' estimators", {"model"}},
       {"sfa fit: duplicate column names (the second 'a' aliased the first)",
        [](const fs::path& d) {
          WriteText(d / "x.csv", "a,b,a\n1,2,3\n2,3,1\n3,1,2\n4,2,1\n");
