@@ -18,8 +18,8 @@ using testing::ReadText;
 using testing::RunSlowmark;
 using testing::WriteText;
 
-// verb -> output flag -> the command line, with {OUT} where the output goes. The inputs are
-// placeholders: the outputs are checked before any input is read.
+// verb -> output flag -> the command line, with {OUT} where the output goes. The input paths
+// need not hold valid files: the outputs are checked before any input is read.
 const std::map<std::string, std::map<std::string, std::string>>& Table() {
   static const std::map<std::string, std::map<std::string, std::string>> table = {
       {"simulate", {{"--out", "simulate --out {OUT}"}}},
