@@ -1,6 +1,7 @@
 slowmark_add_library(core
   SOURCES
     atomic_file.cpp
+    checksum.cpp
     command_outputs.cpp
     camera.cpp
     coverage.cpp
@@ -8,8 +9,10 @@ slowmark_add_library(core
     error.cpp
     geometry.cpp
     image_crop.cpp
+    image_file.cpp
     json_read.cpp
     lawn.cpp
+    memory_budget.cpp
     progress.cpp
     recording.cpp
     reproject.cpp

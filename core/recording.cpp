@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/image_file.h"
 #include "core/limits.h"
 #include "core/options.h"
 #include "core/truth.h"
@@ -129,55 +130,6 @@ std::string KeyBefore(const std::string& text, size_t byte) {
 // ---------------------------------------------------------------------------------------
 // images
 
-// Size from a PNG or JPEG header without decoding; nullopt when the bytes are neither.
-// Throws nothing; a malformed header of a known type gives Size(0, 0).
-std::optional<cv::Size> HeaderImageSize(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char b[24] = {};
-  if (!in.read(reinterpret_cast<char*>(b), 24)) return cv::Size(0, 0);
-  const auto be16 = [](const unsigned char* p) { return int(p[0]) << 8 | int(p[1]); };
-  const auto be32 = [](const unsigned char* p) {
-    return int(uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | p[3]);
-  };
-  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (std::equal(kPng, kPng + 8, b)) {
-    if (std::string(reinterpret_cast<char*>(b + 12), 4) != "IHDR") return cv::Size(0, 0);
-    return cv::Size(be32(b + 16), be32(b + 20));
-  }
-  if (b[0] == 'B' && b[1] == 'M') {  // BMP: BITMAPINFOHEADER width, height (may be negative)
-    const auto le32 = [](const unsigned char* p) {
-      return int32_t(uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 |
-                     uint32_t(p[3]) << 24);
-    };
-    unsigned char d[8];
-    in.clear();
-    in.seekg(18);
-    if (!in.read(reinterpret_cast<char*>(d), 8)) return cv::Size(0, 0);
-    const int32_t w = le32(d), h = le32(d + 4);
-    if (w <= 0 || h == 0 || h == INT32_MIN) return cv::Size(0, 0);
-    return cv::Size(w, h < 0 ? -h : h);
-  }
-  if (b[0] != 0xFF || b[1] != 0xD8) return std::nullopt;
-  // JPEG: walk the marker segments up to a start-of-frame marker.
-  in.clear();
-  in.seekg(2);
-  unsigned char m[9];
-  while (in.read(reinterpret_cast<char*>(m), 4)) {
-    if (m[0] != 0xFF) return cv::Size(0, 0);
-    const int marker = m[1];
-    const int length = be16(m + 2);
-    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 &&
-                     marker != 0xCC;
-    if (sof) {
-      if (!in.read(reinterpret_cast<char*>(m), 5)) return cv::Size(0, 0);
-      return cv::Size(be16(m + 3), be16(m + 1));
-    }
-    if (length < 2) return cv::Size(0, 0);
-    in.seekg(length - 2, std::ios::cur);
-  }
-  return cv::Size(0, 0);
-}
-
 std::string SizeText(const cv::Size& s) {
   return std::to_string(s.width) + "x" + std::to_string(s.height);
 }
@@ -287,20 +239,15 @@ void CheckImage(const Recording& rec, const CsvReader& csv, size_t row, size_t c
                  SizeText(expected) + ": " + path.string());
 }
 
-// Decodes every image in parallel; reports the first failing row.
+// Decodes every image in parallel (ImageFileProblem); reports the first failing row.
 void DecodeImages(const Recording& rec, const CsvReader& csv, size_t col) {
-  std::vector<char> bad(rec.frames.size(), 0);
+  std::vector<std::string> problems(rec.frames.size());
+  const cv::Size expected(rec.info.camera.width, rec.info.camera.height);
   cv::parallel_for_(cv::Range(0, int(rec.frames.size())), [&](const cv::Range& range) {
-    for (int i = range.start; i < range.end; ++i) {
-      const cv::Mat image = cv::imread(rec.ImagePath(size_t(i)).string(), cv::IMREAD_COLOR);
-      bad[size_t(i)] = image.empty() || image.cols != rec.info.camera.width ||
-                       image.rows != rec.info.camera.height;
-    }
+    for (int i = range.start; i < range.end; ++i) problems[size_t(i)] = ImageFileProblem(rec.ImagePath(size_t(i)), expected);
   });
-  for (size_t i = 0; i < bad.size(); ++i)
-    if (bad[i])
-      csv.Fail(i, col, "image cannot be decoded (corrupt or truncated): " +
-                           rec.ImagePath(i).string());
+  for (size_t i = 0; i < problems.size(); ++i)
+    if (!problems[i].empty()) csv.Fail(i, col, problems[i] + ": " + rec.ImagePath(i).string());
 }
 
 // Fills rec->frames, has_odometry and has_zones; rec->info must be read already.
@@ -494,14 +441,6 @@ cv::Mat Recording::LoadImage(size_t index) const {
             "image is " + SizeText(image.size()) + " but recording.json's camera is " +
                 SizeText(expected));
   return image;
-}
-
-cv::Size ImageFileSize(const fs::path& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) return cv::Size(0, 0);
-  if (const std::optional<cv::Size> size = HeaderImageSize(path)) return *size;
-  const cv::Mat image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-  return image.empty() ? cv::Size(0, 0) : image.size();
 }
 
 Recording ReadRecording(const fs::path& dir, const ReadRecordingOptions& options) {

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/image_file.h"
 #include "core/geometry.h"
 
 namespace slowmark {
@@ -85,10 +86,6 @@ struct ReadRecordingOptions {
 };
 
 Recording ReadRecording(const std::filesystem::path& dir, const ReadRecordingOptions& options = {});
-
-// Size of an encoded image file, read from its PNG, JPEG or BMP header without decoding
-// (other formats are decoded). Size(0, 0) when the file is missing, unreadable or not an image.
-cv::Size ImageFileSize(const std::filesystem::path& path);
 
 struct RecordingWriterOptions {
   bool overwrite = false;              // replace an existing folder at Commit()

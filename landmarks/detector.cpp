@@ -17,6 +17,7 @@
 #include "anchors/parallel_for.h"
 #include "core/limits.h"
 #include "core/atomic_file.h"
+#include "core/checksum.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/json_read.h"
@@ -839,7 +840,8 @@ void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) co
                       {"camera", camera_.ToJson()},
                       {"options", OptionsJson(options_)},
                       {"landmarks", landmarks},
-                      {"files", {{kWeightsFile, {{"bytes", bytes.size()}, {"fnv1a64", sfa::Fnv1a64Hex(bytes)}}}}}};
+                      {"files", {{kWeightsFile, {{"bytes", bytes.size()}, {"fnv1a64", Fnv1a64Hex(bytes)}}}}}};
+  SealManifest(&j);
   AtomicDirectory folder(dir, overwrite);
   WriteFileAtomic(folder.path() / kWeightsFile, bytes);
   WriteFileAtomic(folder.path() / "model.json", j.dump(2) + "\n");
@@ -860,6 +862,7 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
   if (JsonGet<int>(j, "format_version", manifest) != kDetectorFormatVersion)
     throw Error(manifest + ": field 'format_version': must be " + std::to_string(kDetectorFormatVersion) + ", found " +
                 j.at("format_version").dump() + " (a model from another slowmark version: train it again)");
+  CheckManifestSeal(j, manifest);
   const DetectorOptions options = OptionsFromJson(JsonGet<nlohmann::json>(j, "options", manifest), manifest + " options");
   const CameraModel camera = CameraModel::FromJson(JsonGet<nlohmann::json>(j, "camera", manifest), manifest);
   const std::string weights_file = (dir / kWeightsFile).string();
@@ -869,7 +872,7 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
   if (JsonGet<std::uint64_t>(entry, "bytes", manifest) != bytes.size())
     throw Error(weights_file + ": size " + std::to_string(bytes.size()) + " bytes differs from model.json's " +
                 entry["bytes"].dump() + " (truncated or replaced?)");
-  if (!sfa::ChecksumMatches(bytes, JsonGet<std::string>(entry, "fnv1a64", manifest)))
+  if (!ChecksumMatches(bytes, JsonGet<std::string>(entry, "fnv1a64", manifest)))
     throw Error(weights_file + ": checksum mismatch (corrupted or edited)");
   const auto arrays = sfa::ParseTypedArrays(bytes, weights_file);
   std::vector<LandmarkModel> models;

@@ -82,7 +82,8 @@
 
 namespace slowmark {
 
-inline constexpr int kDetectorFormatVersion = 3;
+// 4 (2026-12-21): model.json is sealed with its own checksum (core/checksum.h).
+inline constexpr int kDetectorFormatVersion = 4;
 
 struct DetectorOptions {
   int cell = 4;                       // HOG cell side, px

@@ -9,7 +9,9 @@
 #include "anchors/parallel_for.h"
 #include "core/limits.h"
 #include "core/atomic_file.h"
+#include "core/checksum.h"
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "core/json_read.h"
 #include "core/image_crop.h"
 #include "core/options.h"
@@ -81,6 +83,11 @@ std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std
     detector.model(d.landmark);  // throws for a landmark the detector does not know
     by_frame[it->second].push_back(&d);
   }
+  // The views stay in memory until written (and once more as the serialized arrays).
+  const double view_bytes = double(options.size) * options.size * (options.colour ? 3 : 1);
+  CheckMemory(2.0 * view_bytes * double(detections.size()),
+              "views: " + std::to_string(detections.size()) + " views of " + std::to_string(options.size) + " px",
+              "use fewer frames or detections, grey views (no --colour), or raise --max-memory");
   std::vector<size_t> frames;
   for (const auto& f : by_frame) frames.push_back(f.first);
   // Per frame, the views of its detections.
@@ -164,11 +171,12 @@ void WriteViewStreams(const std::filesystem::path& dir, const Recording& recordi
                          {"views", n},
                          {"sequences", s.sequences.empty() ? 0 : s.sequences.back() + 1},
                          {"bytes", bytes.size()},
-                         {"fnv1a64", sfa::Fnv1a64Hex(bytes)}});
+                         {"fnv1a64", Fnv1a64Hex(bytes)}});
   }
-  const nlohmann::json j = {{"format", kFormat},          {"format_version", kViewsFormatVersion},
-                            {"recording", recording.dir.string()}, {"size", size},
-                            {"channels", channels},       {"landmarks", landmarks}};
+  nlohmann::json j = {{"format", kFormat},          {"format_version", kViewsFormatVersion},
+                      {"recording", recording.dir.string()}, {"size", size},
+                      {"channels", channels},       {"landmarks", landmarks}};
+  SealManifest(&j);
   WriteFileAtomic(folder.path() / "views.json", j.dump(2) + "\n");
   folder.Commit();
 }
@@ -187,6 +195,7 @@ nlohmann::json ReadManifest(const std::filesystem::path& dir) {
   if (!j.contains("format_version") || !j["format_version"].is_number_integer() || j["format_version"] != kViewsFormatVersion)
     throw Error(file + ": field 'format_version': must be " + std::to_string(kViewsFormatVersion) +
                 " (views from another slowmark version: run slowmark landmarks views again)");
+  CheckManifestSeal(j, file);
   if (!j.contains("landmarks") || !j["landmarks"].is_array()) throw Error(file + ": field 'landmarks': missing array");
   return j;
 }
@@ -227,7 +236,7 @@ ViewStream ReadViewStream(const std::filesystem::path& dir, int landmark) {
   const std::string bytes = ReadFile(path);
   if (entry->value("bytes", std::uint64_t(0)) != bytes.size())
     throw Error(file + ": size " + std::to_string(bytes.size()) + " bytes differs from views.json (truncated?)");
-  if (!sfa::ChecksumMatches(bytes, entry->value("fnv1a64", std::string()))) throw Error(file + ": checksum mismatch");
+  if (!ChecksumMatches(bytes, entry->value("fnv1a64", std::string()))) throw Error(file + ": checksum mismatch");
   const auto arrays = sfa::ParseTypedArrays(bytes, file);
   const long n = long(sfa::RequireArray(arrays, "frames", "i64", {-1}, file).shape[0]);
   const auto frames = sfa::RequireArray(arrays, "frames", "i64", {n}, file).I64();

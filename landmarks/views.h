@@ -35,7 +35,9 @@
 
 namespace slowmark {
 
-inline constexpr int kViewsFormatVersion = 2;  // 1: arrays in the retired landmarks array format
+// 1: arrays in the retired landmarks array format; 3 (2026-12-21): views.json is sealed with its
+// own checksum (core/checksum.h).
+inline constexpr int kViewsFormatVersion = 3;
 
 struct ViewOptions {
   int size = 120;              // view side, px

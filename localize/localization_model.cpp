@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "core/atomic_file.h"
+#include "core/checksum.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/json_read.h"
@@ -20,7 +21,7 @@ nlohmann::json Checksums(const fs::path& dir) {
     if (!e.is_regular_file()) continue;
     const std::string rel = fs::relative(e.path(), dir).generic_string();
     if (rel == "model.json") continue;
-    files[rel] = sfa::Fnv1a64Hex(ReadFile(e.path()));
+    files[rel] = Fnv1a64Hex(ReadFile(e.path()));
   }
   return files;
 }
@@ -66,6 +67,7 @@ void WriteManifest(const fs::path& dir, const ModelManifest& m) {
     j["estimators"].push_back(x);
   }
   j["files"] = Checksums(dir);
+  SealManifest(&j);
   WriteFileAtomic(dir / "model.json", j.dump(2) + "\n");
 }
 
@@ -82,7 +84,8 @@ ModelManifest ReadManifest(const fs::path& dir) {
   const int version = Field<int>(j, "version", file);
   if (version != kLocalizationModelVersion)
     ThrowAt(file, 0, "version", "unknown model version " + std::to_string(version) + " (this slowmark reads " +
-                                    std::to_string(kLocalizationModelVersion) + ")");
+                                    std::to_string(kLocalizationModelVersion) + "; run `slowmark map` again)");
+  CheckManifestSeal(j, file);
   ModelManifest m;
   m.method = Field<std::string>(j, "method", file);
   m.camera = CameraModel::FromJson(Field<nlohmann::json>(j, "camera", file), file);
@@ -128,7 +131,7 @@ ModelManifest ReadManifest(const fs::path& dir) {
   for (auto it = files.begin(); it != files.end(); ++it) {
     const fs::path p = dir / it.key();
     if (!fs::exists(p)) ThrowAt(file, 0, "files", "'" + it.key() + "' is missing from the model folder");
-    if (!it.value().is_string() || !sfa::ChecksumMatches(ReadFile(p), it.value().get<std::string>()))
+    if (!it.value().is_string() || !ChecksumMatches(ReadFile(p), it.value().get<std::string>()))
       ThrowAt(file, 0, "files", "'" + it.key() + "' fails its checksum (the model folder was modified or is damaged)");
   }
   return m;

@@ -20,7 +20,8 @@
 namespace slowmark {
 
 inline constexpr const char* kLocalizationModelFormat = "slowmark-localization-model";
-inline constexpr int kLocalizationModelVersion = 1;
+// 2 (2026-12-21): model.json is sealed with its own checksum (core/checksum.h).
+inline constexpr int kLocalizationModelVersion = 2;
 
 struct EstimatorEntry {
   std::string name;       // estimates.csv estimator: "landmark/<id>" or "fourier-sfa"

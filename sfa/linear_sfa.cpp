@@ -1,10 +1,12 @@
 #include "sfa/linear_sfa.h"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "core/options.h"
 #include "sfa/simd_kernels.h"
 
@@ -38,6 +40,11 @@ void CheckSfaSize(long dim, long samples, const std::string& what, const std::st
         << " values for training in memory (" << gb(8.0 * double(samples) * double(dim)) << "); " << advice;
     throw Error(msg.str());
   }
+  // Two dim x dim covariances, the eigen-decompositions' workspace (about two more) and the
+  // samples when they are held in memory.
+  const double bytes = 8.0 * (4.0 * double(dim) * double(dim) + double(std::max(samples, 0L)) * double(dim));
+  CheckMemory(bytes, what + " (" + std::to_string(samples) + " samples x " + std::to_string(dim) + " dimensions)",
+              advice);
 }
 
 namespace {

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/checksum.h"
 
 namespace fs = std::filesystem;
 
@@ -149,15 +150,6 @@ std::pair<std::string, TypedArray> ReadArray(ByteCursor& in, std::uint64_t index
   return {name, std::move(a)};
 }
 
-std::string HexChecksum(std::uint64_t value) {
-  std::ostringstream out;
-  out << std::hex;
-  out.width(16);
-  out.fill('0');
-  out << value;
-  return out.str();
-}
-
 nlohmann::json ParseManifest(const fs::path& file) {
   const std::string text = ReadFile(file);
   try {
@@ -187,30 +179,14 @@ void CheckFormat(const nlohmann::json& manifest, const fs::path& file) {
   if (version != kModelFormatVersion)
     throw Error(file.string() + ": field 'format_version': version " + std::to_string(version) +
                 " is not supported (this build reads version " +
-                std::to_string(kModelFormatVersion) + ")");
+                std::to_string(kModelFormatVersion) + "; fit or train the model again)");
+  CheckManifestSeal(manifest, file.string());
 }
 
 }  // namespace
 
 namespace {
-std::uint64_t Fnv1a64From(std::uint64_t basis, const std::string& bytes) {
-  std::uint64_t hash = basis;
-  for (unsigned char c : bytes) {
-    hash ^= c;
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
 }  // namespace
-
-bool ChecksumMatches(const std::string& bytes, const std::string& hex) {
-  return hex == HexChecksum(Fnv1a64(bytes)) || hex == HexChecksum(Fnv1a64From(1469598103934665603ull, bytes));
-}
-
-std::uint64_t Fnv1a64(const std::string& bytes) {
-  std::uint64_t hash = Fnv1a64From(14695981039346656037ull, bytes);
-  return hash;
-}
 
 ModelWriter::ModelWriter(std::string type) : type_(std::move(type)) {}
 
@@ -248,8 +224,9 @@ void ModelWriter::Save(const fs::path& dir, bool overwrite) const {
   nlohmann::json shapes = nlohmann::json::object();
   for (const auto& [name, matrix] : arrays_) shapes[name] = {matrix.rows(), matrix.cols()};
   manifest["files"]["arrays.bin"] = {{"bytes", arrays.size()},
-                                     {"fnv1a64", HexChecksum(Fnv1a64(arrays))},
+                                     {"fnv1a64", Fnv1a64Hex(arrays)},
                                      {"arrays", shapes}};
+  SealManifest(&manifest);
   AtomicDirectory folder(dir, overwrite);
   WriteFileAtomic(folder.path() / "arrays.bin", arrays);
   WriteFileAtomic(folder.path() / "model.json", manifest.dump(2) + "\n");
@@ -365,8 +342,6 @@ const TypedArray& RequireArray(const std::map<std::string, TypedArray>& arrays, 
   }
   return a;
 }
-
-std::string Fnv1a64Hex(const std::string& bytes) { return HexChecksum(Fnv1a64(bytes)); }
 
 ModelReader ModelReader::Load(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw Error(dir.string() + ": not a model folder (missing or not a directory)");

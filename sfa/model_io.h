@@ -26,21 +26,16 @@
 #include <utility>
 #include <vector>
 
+#include "core/checksum.h"
 #include "core/error.h"
 #include "core/json_read.h"
 
 namespace slowmark::sfa {
 
-inline constexpr int kModelFormatVersion = 1;
+// Version 2 (2026-12-21): the manifest is sealed with its own checksum (core/checksum.h) and
+// the checksums use the standard FNV-1a offset basis. Version 1 models are refused: fit again.
+inline constexpr int kModelFormatVersion = 2;
 inline constexpr const char* kModelFormatName = "slowmark-sfa-model";
-
-// FNV-1a 64-bit hash of a byte string (the checksum stored in model.json), with the standard
-// offset basis 14695981039346656037.
-std::uint64_t Fnv1a64(const std::string& bytes);
-// Does `hex` (16 hex digits, as the manifests store it) match `bytes`? Models written before
-// 2026-12-21 used an offset basis missing its last digit (1469598103934665603); their checksums
-// are accepted too, so old models load without retraining (docs/formats.md).
-bool ChecksumMatches(const std::string& bytes, const std::string& hex);
 
 // Collects an object's metadata and matrices, then writes the model folder.
 class ModelWriter {
@@ -129,8 +124,6 @@ std::map<std::string, TypedArray> ParseTypedArrays(const std::string& bytes, con
 // The named array of the expected type and shape (a dim < 0 matches any size); throws Error.
 const TypedArray& RequireArray(const std::map<std::string, TypedArray>& arrays, const std::string& name,
                                const std::string& type, const std::vector<long>& shape, const std::string& where);
-// Fnv1a64 as 16 lowercase hex digits (the manifests' checksum).
-std::string Fnv1a64Hex(const std::string& bytes);
 
 template <typename T>
 T ModelReader::Meta(const nlohmann::json& object, const std::string& key) const {

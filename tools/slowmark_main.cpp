@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/memory_budget.h"
 #include "tools/cli_common.h"
 
 namespace {
@@ -54,7 +55,15 @@ int main(int argc, char** argv) {
   app.fallthrough();  // global flags (--quiet) may also follow the verb
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "Print no progress")->configurable(false);
-  app.parse_complete_callback([&quiet]() { slowmark::cli::SetQuiet(quiet); });
+  double max_memory_gb = slowmark::DefaultMemoryBudget() / 1e9;
+  app.add_option("--max-memory", max_memory_gb,
+                 "Refuse work whose predictable memory (SFA covariances and samples, view stacks) exceeds this, GB")
+      ->default_str(slowmark::FormatGigabytes(slowmark::DefaultMemoryBudget()) + ": 80 % of this machine's memory")
+      ->configurable(false);
+  app.parse_complete_callback([&quiet, &max_memory_gb]() {
+    slowmark::cli::SetQuiet(quiet);
+    slowmark::SetMemoryBudget(max_memory_gb * 1e9);
+  });
 
   slowmark::cli::AddSimulateCommand(app);
   slowmark::cli::AddDemoCommand(app);

@@ -1,13 +1,16 @@
 slowmark_add_test(slowmark_core_tests
   SOURCES
     atomic_file_test.cpp
+    checksum_test.cpp
     command_outputs_test.cpp
     camera_test.cpp
     coverage_test.cpp
     csv_test.cpp
     geometry_test.cpp
+    image_file_test.cpp
     json_read_test.cpp
     lawn_test.cpp
+    memory_budget_test.cpp
     progress_test.cpp
     recording_test.cpp
     reproject_test.cpp

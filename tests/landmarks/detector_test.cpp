@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/atomic_file.h"
+#include "core/checksum.h"
 #include "core/error.h"
 #include "landmarks/hog.h"
 #include "landmarks/linear_svm.h"
@@ -545,6 +546,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   j["options"].erase("refine_subcell");
   j["options"].erase("context_above_camera");
   for (auto& l : j["landmarks"]) l.erase("context"), l.erase("context_width");
+  SealManifest(&j);
   WriteFileAtomic(root_ / "det" / "model.json", j.dump());
   const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
   EXPECT_EQ(old.options().max_search_stretch, 8.0);

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/atomic_file.h"
+#include "core/checksum.h"
 #include "core/error.h"
 #include "tests/core/test_dir.h"
 
@@ -62,9 +63,11 @@ TEST_F(LocalizationModelTest, IntegersAreReadExactly) {
   WriteManifest(root_, Manifest(1));
   auto j = nlohmann::json::parse(ReadFile(root_ / "model.json"));
   j["estimators"][0]["landmark_id"] = 4294967296LL;
+  SealManifest(&j);  // as a faulty writer would have: sealed, with a bad value
   WriteFileAtomic(root_ / "model.json", j.dump());
   EXPECT_NE(ErrorOf().find("field 'landmark_id': must be an integer"), std::string::npos) << ErrorOf();
   j["estimators"][0]["landmark_id"] = 0.5;
+  SealManifest(&j);
   WriteFileAtomic(root_ / "model.json", j.dump());
   EXPECT_NE(ErrorOf().find("field 'landmark_id': must be an integer"), std::string::npos) << ErrorOf();
 }

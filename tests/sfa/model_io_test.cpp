@@ -34,23 +34,6 @@ RowMatrix Signals(int n, int dim, unsigned seed) {
   return x;
 }
 
-TEST(ModelIo, ChecksumIsStandardFnv1a64AndTheLegacyOneIsStillAccepted) {
-  EXPECT_EQ(Fnv1a64(""), 0xcbf29ce484222325ull);  // the offset basis 14695981039346656037
-  EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cull);
-  EXPECT_EQ(Fnv1a64("foobar"), 0x85944171f73967e8ull);
-  EXPECT_EQ(Fnv1a64Hex("a"), "af63dc4c8601ec8c");
-  EXPECT_TRUE(ChecksumMatches("a", "af63dc4c8601ec8c"));
-  // The basis written before the fix, 1469598103934665603, still verifies old models.
-  std::uint64_t legacy = 1469598103934665603ull;
-  legacy ^= 'a';
-  legacy *= 1099511628211ull;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(legacy));
-  EXPECT_TRUE(ChecksumMatches("a", hex));
-  EXPECT_FALSE(ChecksumMatches("b", hex));
-  EXPECT_FALSE(ChecksumMatches("a", "af63dc4c8601ec8d"));
-}
-
 TEST(ModelIo, LinearSfaRoundTripIsBitExact) {
   TempFolder dir("linear");
   const RowMatrix x = Signals(300, 4, 1);
@@ -152,6 +135,13 @@ TEST_F(CorruptModel, OtherVersionIsRejected) {
   manifest["format_version"] = 99;
   WriteFileAtomic(model_ / "model.json", manifest.dump());
   EXPECT_NE(ErrorOf().find("version 99"), std::string::npos) << ErrorOf();
+}
+
+TEST_F(CorruptModel, EditedManifestIsRejected) {
+  auto manifest = nlohmann::json::parse(ReadFile(model_ / "model.json"));
+  manifest["meta"]["edited"] = true;
+  WriteFileAtomic(model_ / "model.json", manifest.dump(2));
+  EXPECT_NE(ErrorOf().find("manifest_fnv1a64"), std::string::npos) << ErrorOf();
 }
 
 TEST_F(CorruptModel, WrongTypeIsRejected) {

@@ -11,11 +11,14 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "core/camera.h"
+#include "core/checksum.h"
+#include "localize/localization_model.h"
 #include "sfa/linear_sfa.h"
 #include "tests/core/sample_recording.h"
 #include "tests/core/test_dir.h"
@@ -69,13 +72,14 @@ std::string LocalizationModelJson(double weight) {
                       {"train_median_m", 0.3},      {"train_samples", 100},   {"validation_samples", 20},
                       {"lambda", 0.01}};
   nlohmann::json j = {{"format", "slowmark-localization-model"},
-                      {"version", 1},
+                      {"version", kLocalizationModelVersion},
                       {"method", "landmark-sfa"},
                       {"camera", CameraModel::Panorama(64, 16, 1.0).ToJson()},
                       {"options", nlohmann::json::object()},
                       {"detector", "detector"},
                       {"estimators", {e}},
                       {"files", nlohmann::json::object()}};
+  SealManifest(&j);  // sealed, as a faulty writer would have
   return j.dump(2) + "\n";
 }
 
@@ -293,6 +297,46 @@ std::vector<Case> Cases() {
          return "map --method fourier-sfa --prior binary --recording " + Q(rec(d)) + " --out " + Q(d / "model");
        },
        2, "--prior binary is built beside the landmarks' estimators", {"model"}},
+      {"inspect --decode: a truncated JPEG (libjpeg warned; said valid: yes)",
+       [](const fs::path& d) {
+         SampleRecordingOptions o;
+         o.extension = ".jpg";
+         WriteSampleRecording(d / "rec", o);
+         const std::string jpeg = ReadText(d / "rec" / "images" / "000012.jpg");
+         WriteText(d / "rec" / "images" / "000012.jpg", jpeg.substr(0, jpeg.size() / 2));
+         return "inspect --decode --recording " + Q(d / "rec");
+       },
+       1, "frames.csv:4: field 'image': truncated JPEG", {}},
+      {"inspect --decode: a 16-bit PNG (reduced to 8 bits without a word)",
+       [rec](const fs::path& d) {
+         const fs::path r = rec(d);
+         cv::Mat deep;
+         SampleImage(2, 64, 16).convertTo(deep, CV_16UC3, 256.0);
+         cv::imwrite((r / "images" / "000012.png").string(), deep);
+         return "inspect --decode --recording " + Q(r);
+       },
+       1, "frames.csv:4: field 'image': image has 16-bit channels", {}},
+      {"report --scaling bad.json (left 3 PNGs and no report.md)",
+       [rec](const fs::path& d) {
+         const fs::path r = rec(d);
+         WriteText(d / "est.csv", EstimatesCsv());
+         WriteText(d / "bad.json", "{\"not\": \"a scaling file\"");
+         return "report --recording " + Q(r) + " --estimates " + Q(d / "est.csv") + " --scaling " + Q(d / "bad.json") +
+                " --out " + Q(d / "report");
+       },
+       1, "bad.json", {"report"}},
+      {"--max-memory: a predictable peak above the budget is refused before allocating",
+       [](const fs::path& d) {
+         WriteText(d / "x.csv", WideCsv(2000, 3));  // two 2000 x 2000 covariances and their workspace: 0.13 GB
+         return "--max-memory 0.05 sfa fit --input " + Q(d / "x.csv") + " --output-dim 1 --out " + Q(d / "model");
+       },
+       1, "needs about 0.13 GB, above the memory budget of 0.05 GB (--max-memory)", {"model"}},
+      {"--max-memory -1",
+       [](const fs::path& d) {
+         WriteText(d / "x.csv", WideCsv(3, 3));
+         return "--max-memory -1 sfa fit --input " + Q(d / "x.csv") + " --output-dim 1 --out " + Q(d / "model");
+       },
+       2, "--max-memory: must be a finite number of GB > 0", {"model"}},
       {"sfa fit: duplicate column names (the second 'a' aliased the first)",
        [](const fs::path& d) {
          WriteText(d / "x.csv", "a,b,a\n1,2,3\n2,3,1\n3,1,2\n4,2,1\n");
@@ -309,6 +353,10 @@ TEST_F(BadInputTest, EveryCaseFailsClearlyAndWritesNothing) {
   for (size_t i = 0; i < cases.size(); ++i) {
     const Case& c = cases[i];
     SCOPED_TRACE(c.name);
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer reserves terabytes of shadow address space: a `ulimit -v` run cannot start.
+    if (c.memory_limit_kb > 0) continue;
+#endif
     const fs::path dir = root_ / ("case" + std::to_string(i));
     fs::create_directories(dir);
     const std::string args = c.setup(dir);
