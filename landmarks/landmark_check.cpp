@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 
 #include "anchors/parallel_for.h"
@@ -57,6 +58,14 @@ cv::Mat Grey(const Recording& rec, size_t index) {
 // channels (lightness with min_contrast, the two chroma channels with half of it). A green
 // letter box on a beige brick wall has the wall's texture in grey, and stands out in chroma.
 double ColourDistinctiveness(const cv::Mat& bgr, const Box& box, bool panorama, double min_contrast) {
+  // OpenCV 4.6 builds its CIELab tables on the first conversion without a lock: workers that
+  // start at once each build them, and all copies but one leak (LeakSanitizer reports them).
+  // The first conversion runs once, alone; the others wait for it.
+  static std::once_flag lab_tables;
+  std::call_once(lab_tables, [] {
+    cv::Mat lab;
+    cv::cvtColor(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(0)), lab, cv::COLOR_BGR2Lab);
+  });
   cv::Mat lab;
   cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
   std::vector<cv::Mat> channels;

@@ -7,11 +7,20 @@ slowmark_add_test(slowmark_localize_tests
     sequences_test.cpp
     support_test.cpp
     evaluation_test.cpp
-    fourier_pipeline_test.cpp
     landmark_pipeline_test.cpp
     landmark_sfa_test.cpp
     localization_model_test.cpp
   DEPS
     slowmark::localize
     slowmark::simgarden
+)
+
+# The Fourier-SFA method trained and run end to end on a simulated garden: a pipeline test.
+slowmark_add_test(slowmark_localize_pipeline_tests
+  SOURCES
+    fourier_pipeline_test.cpp
+  DEPS
+    slowmark::localize
+    slowmark::simgarden
+  LABELS pipeline
 )

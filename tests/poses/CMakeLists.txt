@@ -1,7 +1,6 @@
 # Tests of the poses layer: similarity alignment, COLMAP model readers, TUM, import.
 slowmark_add_test(slowmark_poses_tests
   SOURCES
-    colmap_chain_test.cpp
     colmap_model_test.cpp
     colmap_poses_test.cpp
     ground_plane_test.cpp
@@ -14,3 +13,13 @@ slowmark_add_test(slowmark_poses_tests
     slowmark::poses
 )
 add_dependencies(slowmark_poses_tests slowmark)
+
+# simulate -> COLMAP -> poses colmap, end to end (about a minute): a pipeline test.
+slowmark_add_test(slowmark_poses_pipeline_tests
+  SOURCES
+    colmap_chain_test.cpp
+  DEPS
+    slowmark::poses
+  LABELS pipeline
+)
+add_dependencies(slowmark_poses_pipeline_tests slowmark)

@@ -21,6 +21,7 @@ slowmark_add_test(slowmark_demo_tests
     demo_pipeline_test.cpp
   DEPS
     slowmark_demo
+  LABELS pipeline
 )
 
 # The bad-input matrix of issue 24: every hostile input as a row (command, exit code, message,
@@ -32,3 +33,13 @@ slowmark_add_test(slowmark_bad_input_tests
     slowmark::sfa
 )
 add_dependencies(slowmark_bad_input_tests slowmark)
+
+# Every verb's outputs read back by the library's readers (issue 24 §4), through the built binary.
+slowmark_add_test(slowmark_roundtrip_tests
+  SOURCES
+    cli_roundtrip_test.cpp
+  DEPS
+    slowmark::localize
+    slowmark::poses
+)
+add_dependencies(slowmark_roundtrip_tests slowmark)

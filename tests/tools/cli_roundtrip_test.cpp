@@ -1,0 +1,196 @@
+// Every verb's outputs read back by their own readers (issue 24 §4): a writer must never emit
+// what its reader rejects. One chain of verbs on a tiny simulated garden, as a user runs them;
+// each output is then read with the library's reader for its format, and the table of readers
+// below must name every output flag that `slowmark --list-outputs` reports.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+#include <sstream>
+
+#include "anchors/anchors_csv.h"
+#include "core/csv.h"
+#include "core/recording.h"
+#include "landmarks/detections.h"
+#include "landmarks/detector.h"
+#include "landmarks/labels.h"
+#include "landmarks/landmark_spec.h"
+#include "landmarks/views.h"
+#include "localize/estimates.h"
+#include "localize/localization_model.h"
+#include "poses/tum.h"
+#include "sfa/linear_sfa.h"
+#include "tests/core/test_dir.h"
+#include "tests/tools/cli_run.h"
+
+namespace slowmark {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::ReadText;
+using testing::RunSlowmark;
+using testing::WriteText;
+
+// Every PNG under `path` (a file or a folder) decodes; returns how many there are.
+int DecodablePngs(const fs::path& path) {
+  std::vector<fs::path> files;
+  if (fs::is_directory(path)) {
+    for (const auto& e : fs::recursive_directory_iterator(path))
+      if (e.path().extension() == ".png") files.push_back(e.path());
+  } else {
+    files.push_back(path);
+  }
+  for (const fs::path& f : files) EXPECT_FALSE(cv::imread(f.string(), cv::IMREAD_UNCHANGED).empty()) << f;
+  return int(files.size());
+}
+
+nlohmann::json ParseJson(const fs::path& file) {
+  nlohmann::json j;
+  EXPECT_NO_THROW(j = nlohmann::json::parse(ReadText(file))) << file;
+  return j;
+}
+
+class CliRoundTripTest : public testing::TempDirTest {
+ protected:
+  // Runs one verb (relative paths in root_); the test stops at the first failure.
+  void Run(const std::string& args) {
+    const testing::CliResult r = RunSlowmark("-q " + args, root_, root_);
+    ASSERT_EQ(r.exit_code, 0) << "slowmark " << args << "\n" << r.err;
+  }
+  // ASSERT_NO_FATAL_FAILURE(Run(...)), shortened.
+#define RUN(args) ASSERT_NO_FATAL_FAILURE(Run(args))
+  fs::path P(const std::string& name) const { return root_ / name; }
+};
+
+TEST_F(CliRoundTripTest, EveryVerbsOutputsReadBackWithTheirReaders) {
+  // verb -> output flag -> its reader. Each reader throws (slowmark::Error) or fails an
+  // expectation when the file is not what the format promises.
+  std::map<std::string, std::map<std::string, std::function<void()>>> readers;
+  const auto reader = [&](const std::string& verb, const std::string& flag, std::function<void()> read) {
+    readers[verb][flag] = std::move(read);
+  };
+
+  RUN("simulate --scene small --samples 1 --width 720 --height 120 --seed 11 --frames 60 --out rec");
+  reader("simulate", "--out", [&] {
+    ReadRecordingOptions o;
+    o.decode_images = true;
+    EXPECT_EQ(ReadRecording(P("rec"), o).frames.size(), 60u);
+  });
+  RUN("preview --recording rec --out preview");
+  reader("preview", "--out", [&] { EXPECT_GE(DecodablePngs(P("preview")), 1); });
+  RUN("anchors --recording rec --out anchors.csv");
+  reader("anchors", "--out", [&] { EXPECT_FALSE(ReadAnchors(P("anchors.csv")).empty()); });
+  RUN("landmarks define --recording rec --anchors anchors.csv --anchor 1 --offset above --out landmarks.json");
+  reader("landmarks define", "--out", [&] { EXPECT_EQ(ReadLandmarks(P("landmarks.json")).size(), 1u); });
+  RUN("landmarks label --recording rec --anchors anchors.csv --landmarks landmarks.json --out labels.csv "
+      "--yolo yolo --coco coco.json");
+  reader("landmarks label", "--out", [&] { EXPECT_FALSE(ReadLabels(P("labels.csv")).empty()); });
+  reader("landmarks label", "--yolo", [&] {
+    int labels = 0;
+    for (const auto& e : fs::directory_iterator(P("yolo") / "labels"))
+      if (e.path().extension() == ".txt") {
+        std::istringstream in(ReadText(e.path()));
+        for (int id; in >> id;) {
+          double v[4];
+          for (double& x : v) ASSERT_TRUE(in >> x) << e.path();
+          for (double x : v) EXPECT_TRUE(x >= 0 && x <= 1) << e.path() << ": normalized " << x;
+          ++labels;
+        }
+      }
+    EXPECT_EQ(size_t(labels), ReadLabels(P("labels.csv")).size());
+  });
+  reader("landmarks label", "--coco", [&] {
+    const nlohmann::json coco = ParseJson(P("coco.json"));
+    EXPECT_EQ(coco.at("annotations").size(), ReadLabels(P("labels.csv")).size());
+  });
+  RUN("landmarks check --recording rec --anchors anchors.csv --landmarks landmarks.json --out check");
+  reader("landmarks check", "--out", [&] {
+    for (const auto& e : fs::directory_iterator(P("check")))
+      if (e.path().extension() == ".json") ParseJson(e.path());
+    DecodablePngs(P("check"));
+  });
+  RUN("landmarks train --recording rec --labels labels.csv --anchors anchors.csv --landmarks landmarks.json --out detector");
+  reader("landmarks train", "--out", [&] { EXPECT_NO_THROW(LandmarkDetector::Load(P("detector"))); });
+  RUN("landmarks detect --recording rec --detector detector --out detections.csv --sheet sheet.png");
+  reader("landmarks detect", "--out", [&] { ReadDetections(P("detections.csv")); });
+  reader("landmarks detect", "--sheet", [&] { EXPECT_EQ(DecodablePngs(P("sheet.png")), 1); });
+  // A failure after the first output was written leaves none of them (issue 24 §2): the sheet
+  // cannot be encoded as .txt, and coco.json's folder is a file.
+  for (const std::string& late : {std::string("landmarks detect --recording rec --detector detector --out d2.csv "
+                                              "--sheet sheet.txt"),
+                                  std::string("landmarks label --recording rec --anchors anchors.csv --landmarks "
+                                              "landmarks.json --out l2.csv --yolo y2 --coco anchors.csv/coco.json")}) {
+    const testing::CliResult r = RunSlowmark("-q " + late, root_, root_);
+    EXPECT_EQ(r.exit_code, 1) << late << "\n" << r.err;
+    for (const char* f : {"d2.csv", "sheet.txt", "l2.csv", "l2.check.json", "y2"})
+      EXPECT_FALSE(fs::exists(P(f))) << late << ": " << f << " was written";
+  }
+  RUN("landmarks views --recording rec --detector detector --out views");
+  reader("landmarks views", "--out", [&] {
+    for (int id : ViewStreamLandmarks(P("views"))) ReadViewStream(P("views"), id);
+  });
+  RUN("map --recording rec --landmarks landmarks.json --detector detector --keep-weak --out model");
+  reader("map", "--out", [&] { EXPECT_FALSE(ReadManifest(P("model")).estimators.empty()); });
+  RUN("localize --recording rec --model model --out estimates.csv");
+  reader("localize", "--out", [&] { EXPECT_FALSE(ReadEstimates(P("estimates.csv")).empty()); });
+  RUN("evaluate --recording rec --estimates estimates.csv --out metrics.json --scaling scaling.json --permutations 3");
+  reader("evaluate", "--out", [&] {
+    ParseJson(P("metrics.json"));
+    EXPECT_FALSE(ReadText(P("metrics.md")).empty());
+  });
+  // scaling.json's reader is `report --scaling`.
+  RUN("report --recording rec --estimates estimates.csv --scaling scaling.json --out report");
+  reader("evaluate", "--scaling", [&] { EXPECT_TRUE(fs::exists(P("report") / "report.md")); });
+  reader("report", "--out", [&] { EXPECT_GE(DecodablePngs(P("report")), 1); });
+  RUN("reproject --recording rec --to pinhole --width 160 --height 120 --out pinhole");
+  reader("reproject", "--out", [&] {
+    ReadRecordingOptions o;
+    o.decode_images = true;
+    EXPECT_EQ(ReadRecording(P("pinhole"), o).frames.size(), 60u);
+  });
+  RUN("export --tum --recording rec --estimates estimates.csv --out tum");
+  reader("export", "--out", [&] {
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(P("tum"))) files += !ReadTum(e.path()).empty();
+    EXPECT_GE(files, 2);
+  });
+  RUN("import --images rec/images --fps 5 --camera panorama:60 --out imported");
+  reader("import", "--out", [&] { EXPECT_EQ(ReadRecording(P("imported")).frames.size(), 60u); });
+  std::string csv = "a,b\n";
+  for (int t = 0; t < 50; ++t) csv += std::to_string(std::sin(0.1 * t)) + "," + std::to_string(std::cos(0.37 * t)) + "\n";
+  WriteText(P("x.csv"), csv);
+  RUN("sfa fit --input x.csv --output-dim 1 --out sfa_model");
+  reader("sfa fit", "--out", [&] { EXPECT_NO_THROW(sfa::LinearSfa::Load(P("sfa_model"))); });
+  RUN("sfa apply --model sfa_model --input x.csv --out y.csv");
+  reader("sfa apply", "--out", [&] { EXPECT_EQ(CsvReader(P("y.csv")).rows(), 50u); });
+  // Covered elsewhere, because they take minutes: `demo` (DemoPipelineTest reads its recordings,
+  // estimates and report back) and `poses colmap` (ColmapChain reads the recording it writes).
+  reader("demo", "--out", [] {});
+  reader("poses colmap", "--out", [] {});
+
+  for (auto& [verb, flags] : readers)
+    for (auto& [flag, read] : flags) {
+      SCOPED_TRACE(verb + " " + flag);
+      try {
+        read();
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "its reader refused it: " << e.what();
+      }
+    }
+
+  // The table names every output flag of every verb.
+  const testing::CliResult list = RunSlowmark("--list-outputs", root_, root_);
+  ASSERT_EQ(list.exit_code, 0) << list.err;
+  std::istringstream in(list.out);
+  for (std::string line; std::getline(in, line);) {
+    const std::string verb = line.substr(0, line.find(':'));
+    std::istringstream flags(line.substr(line.find(':') + 1));
+    for (std::string flag; flags >> flag;)
+      EXPECT_TRUE(readers.count(verb) && readers[verb].count(flag)) << verb << " " << flag << " is never read back";
+  }
+}
+
+}  // namespace
+}  // namespace slowmark
