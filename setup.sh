@@ -5,6 +5,8 @@
 #
 #   ./setup.sh                  # packages + build
 #   SLOWMARK_BUILD_BENCH=ON ./setup.sh   # also build the benchmarks in bench/
+#   SLOWMARK_BUILD_FUZZ=ON ./setup.sh    # also clang-14 + libFuzzer, and the fuzz targets in
+#                                        # build-fuzz/ (bench/fuzz.sh runs them)
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -19,6 +21,10 @@ packages=(
   xvfb xauth xdotool                    # the test of `landmarks define --pick` drags a box in a window
   colmap                                # `slowmark poses colmap`: ground truth for real recordings
 )
+
+if [ "${SLOWMARK_BUILD_FUZZ:-OFF}" = ON ]; then
+  packages+=(clang-14 libclang-rt-14-dev)       # libFuzzer and the sanitizer runtimes
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -41,3 +47,11 @@ cmake --build build -j"$(nproc)" -- --no-print-directory | grep -v -E '^\[ *[0-9
 status=${PIPESTATUS[0]}
 set -e -o pipefail
 if [ "$status" -ne 0 ]; then echo "setup: build failed" >&2; exit "$status"; fi
+
+if [ "${SLOWMARK_BUILD_FUZZ:-OFF}" = ON ]; then
+  CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DSLOWMARK_FUZZ=ON -DSLOWMARK_BUILD_TESTS=OFF >/dev/null
+  cmake --build build-fuzz -j"$(nproc)" --target fuzz_all -- --no-print-directory \
+    | grep -v -E '^\[ *[0-9]+%\] Built target' || true
+  [ -x build-fuzz/bin/fuzz_recording ] || { echo "setup: fuzz build failed" >&2; exit 1; }
+fi
