@@ -468,6 +468,19 @@ RecordingInfo ReadRecordingInfo(const fs::path& dir) {
     const size_t bracket = what.find("] ");
     if (bracket != std::string::npos) what = what.substr(bracket + 2);
     ThrowAt(file, line, KeyBefore(text, byte), "malformed JSON: " + what);
+  } catch (const nlohmann::json::exception& e) {
+    // A number beyond double's range (out_of_range 406, "number overflow parsing '1e999'"): the
+    // exception has no position; the number's text locates it.
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    const size_t quote = what.find('\'');
+    const std::string number =
+        quote == std::string::npos ? "" : what.substr(quote + 1, what.rfind('\'') - quote - 1);
+    const size_t at = number.empty() ? std::string::npos : text.find(number);
+    if (at == std::string::npos) ThrowAt(file, 0, "(document)", "malformed JSON: " + what);
+    ThrowAt(file, 1 + long(std::count(text.begin(), text.begin() + long(at), '\n')), KeyBefore(text, at),
+            "malformed JSON: " + what);
   }
   try {
     return RecordingInfo::FromJson(j, file);

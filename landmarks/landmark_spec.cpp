@@ -158,6 +158,8 @@ std::vector<LandmarkSpec> ReadLandmarks(const std::filesystem::path& path) {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     ThrowAt(file, LineAt(text, e.byte > 0 ? e.byte - 1 : 0), "(document)", "malformed JSON");
+  } catch (const nlohmann::json::exception& e) {  // a number beyond double's range (out_of_range 406)
+    ThrowAt(file, 0, "(document)", std::string("malformed JSON: ") + e.what());
   }
   if (!j.is_object() || j.value("format", "") != "slowmark-landmarks")
     ThrowAt(file, 1, "format", "not a landmarks.json (expected \"format\": \"slowmark-landmarks\")");

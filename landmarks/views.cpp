@@ -179,7 +179,7 @@ nlohmann::json ReadManifest(const std::filesystem::path& dir) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(ReadFile(dir / "views.json"));
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range 406 for a number beyond double's range
     throw Error(file + ": malformed JSON (" + std::string(e.what()) + ")");
   }
   if (!j.is_object() || j.value("format", "") != kFormat)

@@ -345,6 +345,14 @@ TEST_F(RecordingTest, MalformedJson) {
   ExpectJsonError(6, "height", "malformed JSON");
 }
 
+// Found by fuzzing (tests/fuzz/crashes/recording): a number beyond double's range makes
+// nlohmann throw out_of_range, not parse_error; it escaped ReadRecordingInfo.
+TEST_F(RecordingTest, NumberBeyondDoubleRange) {
+  WriteText(Json(), kJson);
+  ReplaceLine(Json(), 6, "    \"height\": 1e999,");
+  ExpectJsonError(6, "height", "number overflow");
+}
+
 TEST_F(RecordingTest, TruncatedJson) {
   WriteText(Json(), std::string(kJson).substr(0, 60));
   try {

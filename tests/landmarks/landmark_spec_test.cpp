@@ -100,6 +100,15 @@ TEST(LandmarkBox, HugeCoordinatesWrapInOneStep) {
   EXPECT_NEAR(SpecFromBoxes({1430, 100, 20, 30}, {5, 80, 30, 60}, 1440).offset_x, 1.0, 1e-12);
 }
 
+// The class fuzzing found in recording.json (tests/fuzz/crashes/): nlohmann throws out_of_range,
+// not parse_error, for a number beyond double's range; it escaped the reader.
+TEST_F(LandmarkSpecTest, NumberBeyondDoubleRangeIsAnError) {
+  const std::string e = ErrorOf("{\"format\": \"slowmark-landmarks\", \"format_version\": 1, \"landmarks\": [\n"
+                                "{\"id\": 0, \"anchor\": 0, \"offset\": [1e999, 0], \"size\": [1, 1]}]}");
+  EXPECT_NE(e.find("l.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("malformed JSON"), std::string::npos) << e;
+}
+
 TEST_F(LandmarkSpecTest, OffsetsAndSizesOutsideTheirRangeAreRefused) {
   const std::string head = R"({"format": "slowmark-landmarks", "format_version": 1, "landmarks": [
   {"id": 0, "anchor": 0,
