@@ -204,11 +204,13 @@ ViewStream ReadViewStream(const std::filesystem::path& dir, int landmark) {
   const nlohmann::json j = ReadManifest(dir);
   const std::string manifest = (dir / "views.json").string();
   const nlohmann::json* entry = nullptr;
-  for (const auto& l : j["landmarks"])
-    if (l.value("id", -1) == landmark) entry = &l;
-  if (!entry) throw Error(manifest + ": no view stream for landmark " + std::to_string(landmark));
   ViewStream s;
-  try {
+  std::string name, checksum;
+  std::uint64_t stated_bytes = 0;
+  try {  // value() and get() throw nlohmann::json::exception on a wrong type
+    for (const auto& l : j["landmarks"])
+      if (l.is_object() && l.value("id", -1) == landmark) entry = &l;
+    if (!entry) throw Error(manifest + ": no view stream for landmark " + std::to_string(landmark));
     s.landmark = landmark;
     s.name = entry->value("name", "");
     const auto view_box = entry->at("view_box").get<std::vector<double>>();
@@ -217,17 +219,23 @@ ViewStream ReadViewStream(const std::filesystem::path& dir, int landmark) {
     s.view_h = view_box[1];
     s.size = int(JsonInt(j, "size", 8, 1024, manifest));
     s.channels = int(JsonInt(j, "channels", 1, 3, manifest));
+    name = entry->value("file", FileOf(landmark));
+    stated_bytes = entry->value("bytes", std::uint64_t(0));
+    checksum = entry->value("fnv1a64", std::string());
   } catch (const nlohmann::json::exception& e) {
     throw Error(manifest + ": landmark " + std::to_string(landmark) + ": " + e.what());
   }
   if (s.size < 8 || s.size > 1024 || (s.channels != 1 && s.channels != 3))
     throw Error(manifest + ": field 'size' / 'channels': size must be 8..1024 and channels 1 or 3");
-  const std::filesystem::path path = dir / entry->value("file", FileOf(landmark));
+  // A file of the folder itself: never a path elsewhere (/dev/zero would never end).
+  if (name.empty() || name == "." || name == ".." || std::filesystem::path(name).filename() != name)
+    throw Error(manifest + ": field 'file': '" + name + "' is not a file name in the folder");
+  const std::filesystem::path path = dir / name;
   const std::string file = path.string();
   const std::string bytes = ReadFile(path);
-  if (entry->value("bytes", std::uint64_t(0)) != bytes.size())
+  if (stated_bytes != bytes.size())
     throw Error(file + ": size " + std::to_string(bytes.size()) + " bytes differs from views.json (truncated?)");
-  if (!sfa::ChecksumMatches(bytes, entry->value("fnv1a64", std::string()))) throw Error(file + ": checksum mismatch");
+  if (!sfa::ChecksumMatches(bytes, checksum)) throw Error(file + ": checksum mismatch");
   const auto arrays = sfa::ParseTypedArrays(bytes, file);
   const long n = long(sfa::RequireArray(arrays, "frames", "i64", {-1}, file).shape[0]);
   const auto frames = sfa::RequireArray(arrays, "frames", "i64", {n}, file).I64();

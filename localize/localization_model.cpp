@@ -1,5 +1,6 @@
 #include "localize/localization_model.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -126,8 +127,14 @@ ModelManifest ReadManifest(const fs::path& dir) {
   }
   const nlohmann::json files = Field<nlohmann::json>(j, "files", file);
   for (auto it = files.begin(); it != files.end(); ++it) {
-    const fs::path p = dir / it.key();
-    if (!fs::exists(p)) ThrowAt(file, 0, "files", "'" + it.key() + "' is missing from the model folder");
+    // A file inside the folder: never an absolute path or one through '..' (/dev/zero would
+    // never end).
+    const fs::path relative(it.key());
+    if (relative.empty() || relative.is_absolute() ||
+        std::any_of(relative.begin(), relative.end(), [](const fs::path& part) { return part == ".."; }))
+      ThrowAt(file, 0, "files", "'" + it.key() + "' is not a path inside the model folder");
+    const fs::path p = dir / relative;
+    if (!fs::is_regular_file(p)) ThrowAt(file, 0, "files", "'" + it.key() + "' is missing from the model folder");
     if (!it.value().is_string() || !sfa::ChecksumMatches(ReadFile(p), it.value().get<std::string>()))
       ThrowAt(file, 0, "files", "'" + it.key() + "' fails its checksum (the model folder was modified or is damaged)");
   }

@@ -86,6 +86,30 @@ TEST_F(ViewsTest, StreamsRoundTripWithSequences) {
   EXPECT_THROW(ExtractViewStreams(rec, detections, det, o), Error);
 }
 
+// Found while writing the fuzz target (tests/fuzz/crashes/model): fields of the wrong type escaped as
+// nlohmann::json::type_error, and a "file" naming another path (/dev/zero) was read.
+TEST_F(ViewsTest, ManifestEntriesOfTheWrongTypeOrPlaceAreErrors) {
+  const std::string head =
+      R"({"format": "slowmark-landmark-views", "format_version": 2, "size": 8, "channels": 1, "landmarks": )";
+  const auto error_of = [&](const std::string& landmarks) {
+    WriteFileAtomic(root_ / "views" / "views.json", head + landmarks + "}");
+    try {
+      ReadViewStream(root_ / "views", 0);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::filesystem::create_directories(root_ / "views");
+  EXPECT_NE(error_of("[5]").find("no view stream for landmark 0"), std::string::npos) << error_of("[5]");
+  EXPECT_NE(error_of(R"([{"id": "0"}])").find("views.json: landmark 0"), std::string::npos);
+  EXPECT_NE(error_of(R"([{"id": 0, "view_box": [1, 1], "file": 3}])").find("views.json: landmark 0"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"([{"id": 0, "view_box": [1, 1], "file": "/dev/zero"}])")
+                .find("field 'file': '/dev/zero' is not a file name in the folder"),
+            std::string::npos);
+}
+
 // With the anchor boards given, a mapping run's views lose the tag beside the landmark and come
 // closer to those of the same scene without anchors (landmarks/anchor_boards.h).
 TEST_F(ViewsTest, BoardsHiddenInViews) {

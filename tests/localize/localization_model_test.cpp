@@ -69,5 +69,18 @@ TEST_F(LocalizationModelTest, IntegersAreReadExactly) {
   EXPECT_NE(ErrorOf().find("field 'landmark_id': must be an integer"), std::string::npos) << ErrorOf();
 }
 
+// Found while writing the fuzz target: a "files" key is joined to the folder, so an absolute
+// path or one through '..' read any file (/dev/zero: forever). Keys must stay in the folder.
+TEST_F(LocalizationModelTest, ChecksummedFilesStayInsideTheFolder) {
+  for (const std::string key : {"/dev/zero", "../model.json", "landmark_0/../../x"}) {
+    WriteManifest(root_, Manifest(1));
+    auto j = nlohmann::json::parse(ReadFile(root_ / "model.json"));
+    j["files"][key] = "0000000000000000";
+    WriteFileAtomic(root_ / "model.json", j.dump());
+    EXPECT_NE(ErrorOf().find("'" + key + "' is not a path inside the model folder"), std::string::npos)
+        << key << ": " << ErrorOf();
+  }
+}
+
 }  // namespace
 }  // namespace slowmark
