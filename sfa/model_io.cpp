@@ -265,9 +265,13 @@ std::map<std::string, Eigen::MatrixXd> ModelReader::ParseArrays(const std::strin
                   " is not a float64 matrix");
     const auto rows = static_cast<Eigen::Index>(a.shape[0]);
     const auto cols = static_cast<Eigen::Index>(a.shape.size() == 2 ? a.shape[1] : 1);
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> row_major(rows, cols);
-    if (!a.bytes.empty()) std::memcpy(row_major.data(), a.bytes.data(), a.bytes.size());
-    arrays.emplace(name, Eigen::MatrixXd(row_major));
+    Eigen::MatrixXd matrix(rows, cols);
+    if (rows > 0 && cols > 0) {  // an empty array needs no copy (0 x 2^60 would loop 2^60 times)
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> row_major(rows, cols);
+      std::memcpy(row_major.data(), a.bytes.data(), a.bytes.size());
+      matrix = row_major;
+    }
+    arrays.emplace(name, std::move(matrix));
   }
   return arrays;
 }

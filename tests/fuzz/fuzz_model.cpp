@@ -9,7 +9,7 @@
 //                     4: sfa::RidgeRegressor::Load
 //                     5: LandmarkSfaEstimator::Load    (localize/landmark_sfa.h)
 //                     6: FourierSfaEstimator::Load     (localize/fourier_sfa.h)
-//                     7: BinaryPrior::Load             (localize/binary/binary_prior.h)
+//                     7: binary::BinaryPrior::Load     (localize/binary/binary_prior.h)
 //                     8: LandmarkDetector::Load (landmarks/detector.h); model.json %% weights.bin
 //                     9: ReadManifest (localize/localization_model.h), the map's model folder;
 //                        model.json %% landmark_0/arrays.bin %% landmark_0/model.json
@@ -70,7 +70,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       case 4: (void)sfa::RidgeRegressor::Load(Folder(parts, sfa_names)); break;
       case 5: (void)LandmarkSfaEstimator::Load(Folder(parts, sfa_names)); break;
       case 6: (void)FourierSfaEstimator::Load(Folder(parts, sfa_names)); break;
-      case 7: (void)BinaryPrior::Load(Folder(parts, sfa_names)); break;
+      case 7: (void)binary::BinaryPrior::Load(Folder(parts, sfa_names)); break;
       case 8: (void)LandmarkDetector::Load(Folder(parts, {"model.json", "weights.bin"})); break;
       case 9:
         (void)ReadManifest(Folder(parts, {"model.json", "landmark_0/arrays.bin", "landmark_0/model.json"}));

@@ -175,6 +175,21 @@ TEST(ModelIo, HugeShapeIsRejectedBeforeAllocating) {
   }
 }
 
+// Found by fuzzing (tests/fuzz/crashes/typed_arrays): an empty array may have a huge other
+// dimension (0 x 2^60 holds no bytes); converting it looped over that dimension for hours.
+TEST(ModelIo, EmptyArrayWithAHugeDimensionLoadsAtOnce) {
+  ModelWriter writer("x");
+  writer.Put("a", Eigen::MatrixXd(0, 2));
+  std::string bytes = writer.SerializeArrays();
+  const size_t cols_at = 24 + 4 + 1 + 4 + 8;  // as above, then rows (0), then cols
+  const std::uint64_t huge = 1ull << 60;
+  std::memcpy(&bytes[cols_at], &huge, 8);
+  const auto arrays = ModelReader::ParseArrays(bytes, "test.bin");
+  ASSERT_EQ(arrays.count("a"), 1u);
+  EXPECT_EQ(arrays.at("a").rows(), 0);
+  EXPECT_EQ(std::uint64_t(arrays.at("a").cols()), huge);
+}
+
 // Issue 24 §4: model values are finite; NaN or inf in a matrix is refused at load.
 TEST(ModelIo, NonFiniteValuesAreRejected) {
   for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
