@@ -242,6 +242,8 @@ CameraModel ReadOpenCvCalibration(const fs::path& path, int width, int height) {
     fs.open(file, cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     ThrowAt(file, 0, "", "not an OpenCV calibration file (YAML/XML): " + std::string(e.err));
+  } catch (const std::exception& e) {  // OpenCV's parser lets std::length_error out on some malformed text
+    ThrowAt(file, 0, "", "not an OpenCV calibration file (YAML/XML): " + std::string(e.what()));
   }
   if (!fs.isOpened()) ThrowAt(file, 0, "", "cannot be opened as an OpenCV FileStorage file");
   CheckStatedSize(fs, "image_width", width, file);

@@ -366,6 +366,23 @@ TEST_F(ImportTest, ColmapCamerasTxt) {
   EXPECT_EQ(ReadCalibrationFile(file, 64, 48).type, CameraModelType::kFisheye);
 }
 
+// Found by fuzzing (tests/fuzz/crashes/import): OpenCV's YAML parser let a std::length_error out
+// of FileStorage::open for this text; it escaped ReadCalibrationFile.
+TEST_F(ImportTest, MalformedOpenCvCalibrationIsAnError) {
+  const std::string text(
+      "%YAML:1.0\n---\nimage_width\x00\x00\x01$0\nimage_height: 480\nfisheXe_model:"
+      " 1\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   : 1"
+      "\n   cols: 4\n   dt: d\n   data: [ 0.01, 0.001, 0.! 0. ]\n",
+      188);
+  WriteText(root_ / "bad.yaml", text);
+  try {
+    ReadCalibrationFile(root_ / "bad.yaml", 640, 480);
+    ADD_FAILURE() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(ImportTest, OpenCvCalibrationFile) {
   const fs::path file = root_ / "camera.yml";
   {
