@@ -440,8 +440,8 @@ RecordingInfo RecordingInfo::FromJson(const nlohmann::json& j, const std::string
 
   const nlohmann::json& units = Member(j, "units", "units", file);
   if (!units.is_object()) ThrowAt(file, 0, "units", "must be an object");
-  if (units.value("length", "") != "m") ThrowAt(file, 0, "units.length", "must be \"m\"");
-  if (units.value("angle", "") != "rad") ThrowAt(file, 0, "units.angle", "must be \"rad\"");
+  if (!units.contains("length") || units.at("length") != "m") ThrowAt(file, 0, "units.length", "must be \"m\"");
+  if (!units.contains("angle") || units.at("angle") != "rad") ThrowAt(file, 0, "units.angle", "must be \"rad\"");
 
   if (j.contains("source")) {
     if (!j["source"].is_object()) ThrowAt(file, 0, "source", "must be an object");

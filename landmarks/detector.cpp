@@ -855,7 +855,7 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
   } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range 406 for a number beyond double's range
     throw Error(manifest + ": malformed JSON (" + std::string(e.what()) + ")");
   }
-  if (!j.is_object() || j.value("format", "") != kFormat)
+  if (!j.is_object() || !j.contains("format") || j.at("format") != kFormat)
     throw Error(manifest + ": field 'format': not a landmark detector (expected \"" + std::string(kFormat) + "\")");
   if (JsonGet<int>(j, "format_version", manifest) != kDetectorFormatVersion)
     throw Error(manifest + ": field 'format_version': must be " + std::to_string(kDetectorFormatVersion) + ", found " +

@@ -161,7 +161,7 @@ std::vector<LandmarkSpec> ReadLandmarks(const std::filesystem::path& path) {
   } catch (const nlohmann::json::exception& e) {  // a number beyond double's range (out_of_range 406)
     ThrowAt(file, 0, "(document)", std::string("malformed JSON: ") + e.what());
   }
-  if (!j.is_object() || j.value("format", "") != "slowmark-landmarks")
+  if (!j.is_object() || !j.contains("format") || j.at("format") != "slowmark-landmarks")
     ThrowAt(file, 1, "format", "not a landmarks.json (expected \"format\": \"slowmark-landmarks\")");
   if (!j.contains("format_version") || !j["format_version"].is_number_integer() ||
       JsonInt(j, "format_version", 0, 1000000, file, 1) != kLandmarksFormatVersion)

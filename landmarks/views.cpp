@@ -182,7 +182,7 @@ nlohmann::json ReadManifest(const std::filesystem::path& dir) {
   } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range 406 for a number beyond double's range
     throw Error(file + ": malformed JSON (" + std::string(e.what()) + ")");
   }
-  if (!j.is_object() || j.value("format", "") != kFormat)
+  if (!j.is_object() || !j.contains("format") || j.at("format") != kFormat)
     throw Error(file + ": field 'format': not a view stream folder (expected \"" + std::string(kFormat) + "\")");
   if (!j.contains("format_version") || !j["format_version"].is_number_integer() || j["format_version"] != kViewsFormatVersion)
     throw Error(file + ": field 'format_version': must be " + std::to_string(kViewsFormatVersion) +

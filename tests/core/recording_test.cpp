@@ -353,6 +353,22 @@ TEST_F(RecordingTest, NumberBeyondDoubleRange) {
   ExpectJsonError(6, "height", "number overflow");
 }
 
+// Found with the fuzz target's regression inputs (tests/fuzz/crashes/recording): value() threw
+// nlohmann::json::type_error for a unit that is not a string.
+TEST_F(RecordingTest, UnitThatIsNotAString) {
+  WriteText(Json(), kJson);
+  std::string text = ReadText(Json());
+  const size_t at = text.find("\"m\"");
+  ASSERT_NE(at, std::string::npos);
+  WriteText(Json(), text.replace(at, 3, "5"));
+  try {
+    ReadRecording(dir_);
+    ADD_FAILURE() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("units.length"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(RecordingTest, TruncatedJson) {
   WriteText(Json(), std::string(kJson).substr(0, 60));
   try {

@@ -109,6 +109,13 @@ TEST_F(LandmarkSpecTest, NumberBeyondDoubleRangeIsAnError) {
   EXPECT_NE(e.find("malformed JSON"), std::string::npos) << e;
 }
 
+// Found by fuzzing (tests/fuzz/crashes/): value("format", "") threw nlohmann::json::type_error
+// for a format that is not a string.
+TEST_F(LandmarkSpecTest, FormatThatIsNotAStringIsAnError) {
+  EXPECT_NE(ErrorOf("{\"format\": 5, \"format_version\": 1, \"landmarks\": []}").find("l.json"),
+            std::string::npos);
+}
+
 TEST_F(LandmarkSpecTest, OffsetsAndSizesOutsideTheirRangeAreRefused) {
   const std::string head = R"({"format": "slowmark-landmarks", "format_version": 1, "landmarks": [
   {"id": 0, "anchor": 0,

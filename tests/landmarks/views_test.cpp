@@ -102,6 +102,9 @@ TEST_F(ViewsTest, ManifestEntriesOfTheWrongTypeOrPlaceAreErrors) {
   };
   std::filesystem::create_directories(root_ / "views");
   EXPECT_NE(error_of("[5]").find("no view stream for landmark 0"), std::string::npos) << error_of("[5]");
+  // A format that is not a string (found by fuzz_model).
+  WriteFileAtomic(root_ / "views" / "views.json", R"({"format": 5, "format_version": 2, "landmarks": []})");
+  EXPECT_THROW(ViewStreamLandmarks(root_ / "views"), Error);
   EXPECT_NE(error_of(R"([{"id": "0"}])").find("views.json: landmark 0"), std::string::npos);
   EXPECT_NE(error_of(R"([{"id": 0, "view_box": [1, 1], "file": 3}])").find("views.json: landmark 0"),
             std::string::npos);
