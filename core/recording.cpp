@@ -387,8 +387,8 @@ RecordingInfo RecordingInfo::FromJson(const nlohmann::json& j, const std::string
 
   const nlohmann::json& units = Member(j, "units", "units", file);
   if (!units.is_object()) ThrowAt(file, 0, "units", "must be an object");
-  if (units.value("length", "") != "m") ThrowAt(file, 0, "units.length", "must be \"m\"");
-  if (units.value("angle", "") != "rad") ThrowAt(file, 0, "units.angle", "must be \"rad\"");
+  if (!units.contains("length") || units.at("length") != "m") ThrowAt(file, 0, "units.length", "must be \"m\"");
+  if (!units.contains("angle") || units.at("angle") != "rad") ThrowAt(file, 0, "units.angle", "must be \"rad\"");
 
   if (j.contains("source")) {
     if (!j["source"].is_object()) ThrowAt(file, 0, "source", "must be an object");
@@ -415,6 +415,19 @@ RecordingInfo ReadRecordingInfo(const fs::path& dir) {
     const size_t bracket = what.find("] ");
     if (bracket != std::string::npos) what = what.substr(bracket + 2);
     ThrowAt(file, line, KeyBefore(text, byte), "malformed JSON: " + what);
+  } catch (const nlohmann::json::exception& e) {
+    // A number beyond double's range (out_of_range 406, "number overflow parsing '1e999'"): the
+    // exception has no position; the number's text locates it.
+    std::string what = e.what();
+    const size_t bracket = what.find("] ");
+    if (bracket != std::string::npos) what = what.substr(bracket + 2);
+    const size_t quote = what.find('\'');
+    const std::string number =
+        quote == std::string::npos ? "" : what.substr(quote + 1, what.rfind('\'') - quote - 1);
+    const size_t at = number.empty() ? std::string::npos : text.find(number);
+    if (at == std::string::npos) ThrowAt(file, 0, "(document)", "malformed JSON: " + what);
+    ThrowAt(file, 1 + long(std::count(text.begin(), text.begin() + long(at), '\n')), KeyBefore(text, at),
+            "malformed JSON: " + what);
   }
   try {
     return RecordingInfo::FromJson(j, file);
