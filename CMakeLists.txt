@@ -40,7 +40,7 @@ find_package(Threads REQUIRED)
 
 include(cmake/slowmark_helpers.cmake)
 
-# Layers, in dependency order (DESIGN.md §3): core <- anchors <- landmarks; core <- sfa;
+# Layers, in dependency order (docs/design.md §3): core <- anchors <- landmarks; core <- sfa;
 # landmarks, sfa <- localize; anchors <- poses; everything <- tools.
 add_subdirectory(core)
 add_subdirectory(sfa)

@@ -1,4 +1,4 @@
-# The anchors layer (DESIGN.md §5): the AnchorDetector interface, the AprilTag detector,
+# The anchors layer (docs/design.md §5): the AnchorDetector interface, the AprilTag detector,
 # tracks over a recording with tracker gap filling, anchors.csv. Depends on core.
 slowmark_add_library(anchors
   SOURCES

@@ -1,5 +1,5 @@
 // Anchors: objects a pre-trained detector finds reliably, used to bootstrap landmark labels
-// (ICIAP 2022 §3.1; DESIGN.md §5). slowmark's anchors are AprilTag boards; other detectors
+// (ICIAP 2022 §3.1; docs/design.md §5). slowmark's anchors are AprilTag boards; other detectors
 // (e.g. a CNN for bicycles, as in the paper) plug into the same interface.
 #pragma once
 

@@ -1,6 +1,6 @@
 // Anchor tracks over a recording (ICIAP 2022 §3.1: "If YOLOv3 fails to recognize the anchors
 // in some images, we run an object tracker to obtain the bounding boxes of anchors in the
-// missing frames"; DESIGN.md §5 anchors).
+// missing frames"; docs/design.md §5 anchors).
 //
 // Stages:
 //   1. DetectAnchors: the anchor detector on every frame (in parallel, one detector per

@@ -1,4 +1,4 @@
-// anchors.csv: the anchors of a recording, one row per (frame, anchor id) (DESIGN.md §4).
+// anchors.csv: the anchors of a recording, one row per (frame, anchor id) (docs/design.md §4).
 //
 // Header: frame,id,x,y,w,h,source,score
 //   frame    a frame id of the recording's frames.csv
@@ -10,7 +10,7 @@
 //   score    detector rows: the detector's confidence (AprilTag decision margin);
 //            tracker rows: the IoU in [0, 1] between the fill's last tracked box and the
 //            detection that closes the gap (0 for a fill past the last detection)
-//   corners  (optional column, written by slowmark since session 5) detector rows: the tag's four
+//   corners  (optional column, written by slowmark since 2026-12-15) detector rows: the tag's four
 //            outer corners in pixels, "x0 y0 x1 y1 x2 y2 x3 y3" (the detector's order; x unwrapped
 //            like the box's, so a seam-crossing tag may have x >= width); empty for tracker
 //            rows. Labels use them to place a landmark on the tag's wall (landmarks/wall_model.h).

@@ -172,7 +172,7 @@ def read_detections(text, where):
         if r.get("source", "detector") != "detector":
             continue
         if not r.get("corners"):
-            fail("%s:%d: no corners column (an anchors.csv older than session 5?)" % (where, n))
+            fail("%s:%d: no corners column (an anchors.csv older than 2026-12-15?)" % (where, n))
         out.setdefault(int(r["frame"]), []).append(
             (int(r["id"]), parse_corners(r["corners"], "%s:%d" % (where, n))))
     return out

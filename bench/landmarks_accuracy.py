@@ -252,7 +252,7 @@ def main():
              "off", "--frames", str(a.timing_frames), "--seed", "12", "--out", tdir], log)
     # Pinned to one core: with --threads 1 OpenCV's own parallel loops (inside resize and the
     # like) still use a second core, so unpinned wall time on 2 cores undercounts one core's
-    # time (session 15: 35 against 43 ms per frame).
+    # time (2026-12-18: 35 against 43 ms per frame).
     pin = ["taskset", "-c", str(os.cpu_count() - 1)] if shutil.which("taskset") else []
     secs = run(pin + [sm, "-q", "landmarks", "detect", "--recording", tdir, "--detector", det, "--out",
                       os.path.join(w, "timing.csv"), "--threads", "1"], log)

@@ -1,4 +1,4 @@
-// Atomic writes (DESIGN.md §4): write a temporary sibling, then rename over the target, so
+// Atomic writes (docs/design.md §4): write a temporary sibling, then rename over the target, so
 // readers never see a half-written file and an interrupted run leaves the old file intact.
 //
 // Durability: a committed file is fsync()ed before its rename, a committed folder's file system

@@ -1,5 +1,5 @@
 // Where a map holds, and where labels came from (issue 22, "the map covers little of the garden, and nothing says so";
-// DESIGN.md §5 localize): the share of the lawn within `radius_m` of the positions the mapping
+// docs/design.md §5 localize): the share of the lawn within `radius_m` of the positions the mapping
 // views came from, the largest areas left out, and a top-down picture of both.
 //
 // The lawn (core/lawn.h) is rasterized in square cells of `cell_m`; a cell counts when its

@@ -1,4 +1,4 @@
-// The Options/Check() pattern (DESIGN.md §6).
+// The Options/Check() pattern (docs/design.md §6).
 //
 // Every Options struct has defaults in the struct, a one-line doc with units per field,
 // and a `void Check() const` that the consumer calls first. Check() throws UsageError

@@ -1,4 +1,4 @@
-// Progress reporting for long work (DESIGN.md §1: every long step shows progress).
+// Progress reporting for long work (docs/design.md §1: every long step shows progress).
 //
 // On a terminal (stderr is a tty) it draws a one-line bar with rate and ETA; otherwise
 // it prints a plain line at most every `plain_interval_s` seconds (for CI logs);

@@ -1,4 +1,4 @@
-// A recording: the folder every slowmark stage reads (DESIGN.md §4, docs/formats.md).
+// A recording: the folder every slowmark stage reads (docs/design.md §4, docs/formats.md).
 //
 //   recording.json  format_version, camera model + intrinsics, camera_in_robot mounting,
 //                   frame rate, units, how it was made ("source")

@@ -1,4 +1,4 @@
-# The landmarks layer (DESIGN.md §5): landmark specs (landmarks.json) and the ways to define
+# The landmarks layer (docs/design.md §5): landmark specs (landmarks.json) and the ways to define
 # them, labels from anchors (labels.csv, YOLO / COCO export), the HOG + linear SVM landmark
 # detector with hard negative mining, and 120x120 landmark views. Depends on anchors, core, sfa (model_io: the binary array files).
 slowmark_add_library(landmarks

@@ -1,13 +1,13 @@
 // Anchor boards hidden in the training frames (ICIAP 2022 §3.1: the detector is trained on the
 // recording with the anchors and must find the landmarks "after the anchors are removed";
-// DESIGN.md §5 landmarks).
+// docs/design.md §5 landmarks).
 //
 // Why: a landmark is defined next to its anchor, so the tag's white board stands beside it in
 // every labelled frame. On sim18 each board is 0.3-0.4 tag sides from its landmark, inside or
 // at the edge of the template's context (1.25 × the box), and a detector trained on those
 // frames learns a white board that the test runs, made without anchors, never show. Hiding the
 // boards in the training frames raised the gate's recall on the bench from 86.3 to 91.0 %
-// (overcast 74.4 to 84.1 %; docs/results/landmarks.md, session 12).
+// (overcast 74.4 to 84.1 %; docs/results/HISTORY.md, 2026-12-18).
 //
 // Where the boards are, per training frame:
 //   - from anchors.csv where given: the tag's four corners (detector rows) or its box;

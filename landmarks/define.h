@@ -1,4 +1,4 @@
-// Setting a landmark spec once (ICIAP 2022 §3.1, the ways a) to c); DESIGN.md §5):
+// Setting a landmark spec once (ICIAP 2022 §3.1, the ways a) to c); docs/design.md §5):
 //   (a) DefineFromBox     a box drawn in one frame, relative to the anchor's box in that frame
 //       DefineFromBoxes   boxes drawn in a few frames: the medians of their offsets and sizes
 //   (c) DefineFromOffset  a named fixed offset: the region adjacent to the anchor above,
@@ -53,7 +53,7 @@ LandmarkSpec DefineFromBox(const DefineContext& context, long frame, const Box& 
 // anchor's box in its frame, and the spec takes their medians (sizes: the median of the log
 // ratios). Why: one frame's box carries that view's landmark-to-anchor ratio, which varies with
 // the viewpoint by 10-20 % (perspective on an oblique wall); a close view, where a user would
-// naturally draw, is the most extreme one (docs/results/landmarks.md, session 5). With one box
+// naturally draw, is the most extreme one (docs/results/HISTORY.md, 2026-12-15). With one box
 // this is DefineFromBox. With context.wall_geometry and the tag's corners in every drawn frame
 // the offsets and sizes are measured on the tag's wall (tag sides, spec.geometry = "wall"),
 // else in anchor-box units. Errors as DefineFromBox, for each box. The provenance ("defined")

@@ -1,5 +1,5 @@
 // The landmark detector (ICIAP 2022 §3.1: "The final step uses the generated labeled data and
-// trains a detector to recognize new landmarks"; DESIGN.md §5): one linear SVM per landmark
+// trains a detector to recognize new landmarks"; docs/design.md §5): one linear SVM per landmark
 // on HOG windows (landmarks/hog.h), trained from labels.csv with hard negative mining.
 //
 // Detection: an image pyramid (step scale_step) covers every landmark's box sizes from
@@ -22,7 +22,7 @@
 // only: a label that narrow gets its positive at that stretch (or none where the level would
 // be too fine) instead of a window mostly of background at 3.2, the frame compressed by it
 // gives extra positives, and mining scans those levels too. Searching them costs ~25 % more
-// time for ~1 point of recall on edge-on doors (docs/results/landmarks.md, session 8).
+// time for ~1 point of recall on edge-on doors (docs/results/HISTORY.md, 2026-12-17).
 //
 // Box refinement (refine_steps): the best window is searched again on a crop around it at
 // scales and stretches between the pyramid's levels; its box moves, its score does not. With
@@ -58,7 +58,7 @@
 // (1 − quantile) of such frames give a false detection. Validation recall and precision at that
 // threshold go in the model.
 //
-// Model folder (DESIGN.md §4): model.json (format "slowmark-landmark-detector", version 3,
+// Model folder (docs/design.md §4): model.json (format "slowmark-landmark-detector", version 3,
 // the options, per landmark its template, threshold, box sizes, row prior, validation figures, and the
 // byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (sfa/model_io.h typed arrays:
 // per landmark "w<id>" f32 cells_h × cells_w × dims and "b<id>" f32 1; dims = 31 HOG + 3 colour
@@ -116,7 +116,7 @@ struct DetectorOptions {
   double context_above_camera = 0;        // > 0: the context (height and width) of a landmark wholly above the
                                           // camera's height (a window, seen against its wall), instead of
                                           // `contexts` (0: `contexts` for all; 1.5 helps sim18's window, not the
-                                          // demo garden's: docs/results/landmarks.md, session 15)
+                                          // demo garden's: docs/results/HISTORY.md, 2026-12-18)
   std::vector<double> far_validation_scales = {0.3, 0.45};  // held-out frames also scaled by these (far views)
   int refine_steps = 2;               // box refinement around the best window: fractional scale and stretch steps
                                       // each side (0 = the pyramid level's box as found)
@@ -139,7 +139,7 @@ struct DetectorOptions {
   double negative_iou = 0.3;          // windows below this IoU with the label are negatives
   int validation_every = 5;           // every k-th labelled frame is held out for calibration (max 1000000)
   double threshold_quantile = 0.99;   // of the validation frames' best false-window score (0.97 finds more
-                                      // views on the bench but localizes worse: docs/results/landmarks.md, session 11)
+                                      // views on the bench but localizes worse: docs/results/HISTORY.md, 2026-12-18)
   int calibration_frames = 300;       // calibration set: the validation frames plus labelled frames not
                                       // taken for training (evenly spread), up to this many in all (max 1000000)
   AnchorBoardOptions anchor_boards;   // the anchors' boards hidden in the training frames (landmarks/anchor_boards.h)
@@ -226,7 +226,7 @@ struct TrainReport {
 // A landmark's template area, cells: as many cells of template_cell_px px as the lower quartile
 // of its training boxes (px², with context) covers, within [template_cells, max_template_cells].
 // A small landmark keeps a coarse template, which still fits its far views; a large one gets a
-// finer, more telling template (docs/results/landmarks.md, session 13: on sim18 the gate's
+// finer, more telling template (docs/results/HISTORY.md, 2026-12-18: on sim18 the gate's
 // recall rose from 91.0 to 94.5 % at 48 cells instead of 30, the demo garden's door's from 93.9
 // to 96.7 % at 44; at 4-px cells the demo garden's window got 42 cells and lost 13 points).
 // Public for tests.

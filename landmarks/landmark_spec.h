@@ -1,4 +1,4 @@
-// Landmark specs and landmarks.json (ICIAP 2022 §3.1; DESIGN.md §5 landmarks).
+// Landmark specs and landmarks.json (ICIAP 2022 §3.1; docs/design.md §5 landmarks).
 //
 // A landmark is a region at a fixed 2D offset from an anchor, set once: its box in a frame is
 // the anchor's box in that frame moved and scaled in anchor-box units,

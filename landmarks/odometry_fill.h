@@ -1,13 +1,13 @@
 // Labels carried through odometry into the frames where the anchor is too small to detect
 // (ICIAP 2022 §3.1: the anchors' labels annotate "the rest of the recorded images"; this
-// extends them to the far views around each labelled stretch; DESIGN.md §5).
+// extends them to the far views around each labelled stretch; docs/design.md §5).
 //
 // Why: a tag is detected only from a few metres, so a landmark's labels are its near views.
 // On sim18 the shed window is visible in 928 frames of the bench's mapping run but labelled in
 // 82; its tag is under 7 px high in 80 % of the frames where it is visible. A detector trained
 // with the window's far views as well (the simulator's truth, as a ceiling) found it in 80.3 %
 // of the test frames at 96.2 % precision, against 72.5 % at 81.8 % from the near labels alone
-// (docs/results/landmarks.md, session 10).
+// (docs/results/HISTORY.md, 2026-12-18).
 //
 // Model: the landmark is a vertical rectangle in the odometry frame (centre x, y; direction
 // theta along it; width; bottom and top heights, m), fitted by Gauss-Newton so that its

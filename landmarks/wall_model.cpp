@@ -81,7 +81,7 @@ std::optional<Eigen::Vector4d> BoxResidual(const CameraModel& camera, const TagW
 // bulges outwards at its middle. On a panorama a horizontal edge above the horizon is highest
 // at its middle, so a region wholly above the camera (a window) has its box's bottom at the
 // bottom corners, below the bottom edge's midpoint: the start is then too tall (on sim18 the
-// shed window's labels were 12 % taller than the truth, docs/results/landmarks.md, session 9).
+// shed window's labels were 12 % taller than the truth, docs/results/HISTORY.md, 2026-12-17).
 std::optional<std::array<double, 4>> MatchBox(const CameraModel& camera, const TagWall& wall, const Box& box,
                                               std::array<double, 4> region) {
   std::optional<Eigen::Vector4d> r = BoxResidual(camera, wall, box, region);

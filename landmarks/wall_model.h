@@ -6,7 +6,7 @@
 // holds for views at a distance but not for close oblique ones: on sim18 a 24 x 44 px tag beside
 // the garden gate, seen along the fence, has the gate 124 px wide where box units put 62 px, and
 // the labels of that run's gate agreed with the truth in 60 % of its frames
-// (docs/results/localize_table1.md, session 5). Here the landmark is a rectangle on the tag's
+// (docs/results/HISTORY.md, 2026-12-15). Here the landmark is a rectangle on the tag's
 // plane, in units of the tag's side, and is projected through the camera model.
 //
 // Model: the tag is a square on a vertical plane, upright (its top edge level). In the camera

@@ -36,7 +36,7 @@ struct FusionOptions {
   double min_agreement = 0.6;      // share of the supported weight that must agree, else low-confidence
   // m: the fused row is low-confidence when 1 / (the agreeing supported landmarks' summed
   // weight), the error their validation errors let one expect, exceeds this. A landmark with a
-  // validation median of 2 m never decides alone (DESIGN.md §5); two agreeing ones of 1 m do.
+  // validation median of 2 m never decides alone (docs/design.md §5); two agreeing ones of 1 m do.
   double max_expected_error_m = 1.0;
   void Check() const;
 };

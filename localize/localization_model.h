@@ -1,4 +1,4 @@
-// The model folder written by `slowmark map` and read by `slowmark localize` (DESIGN.md §4).
+// The model folder written by `slowmark map` and read by `slowmark localize` (docs/design.md §4).
 //
 //   model.json          manifest: format name + version, the method, the camera the model was
 //                       trained for, the options, each estimator's folder, validation error

@@ -1,4 +1,4 @@
-// The mapping and localization stages (ICIAP §3.3 and §4; DESIGN.md §2):
+// The mapping and localization stages (ICIAP §3.3 and §4; docs/design.md §2):
 //   Map       mapping recording (+ landmark detector + views) -> model folder
 //   Localize  test recording + model folder -> estimates (per estimator and fused)
 // Methods: "landmark-sfa" (one hierarchical SFA network per landmark on its 120x120 views,

@@ -1,4 +1,4 @@
-// Support of an estimate (issue 22; DESIGN.md §5 localize: "every estimate carries a support
+// Support of an estimate (issue 22; docs/design.md §5 localize: "every estimate carries a support
 // figure"): is this view like what the map was trained on?
 //
 // A landmark's regressor answers for any view, and far from the mapping path it answers near

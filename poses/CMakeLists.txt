@@ -1,4 +1,4 @@
-# The poses layer (DESIGN.md §5): ground truth for real recordings. COLMAP runner and model
+# The poses layer (docs/design.md §5): ground truth for real recordings. COLMAP runner and model
 # readers, similarity alignment (Umeyama + RANSAC), ground-plane fit, TUM trajectories,
 # import of a real camera's frames. Depends on core and anchors.
 slowmark_add_library(poses

@@ -1,5 +1,5 @@
 // COLMAP sparse models (cameras, images, points3D) in COLMAP's text and binary forms
-// (DESIGN.md §5, poses: ground truth for real recordings).
+// (docs/design.md §5, poses: ground truth for real recordings).
 //
 // Why: COLMAP reconstructs the camera poses of a real recording; slowmark reads its model,
 // aligns it to odometry (poses/similarity.h) and keeps a per-frame quality figure.

@@ -1,5 +1,5 @@
 // `slowmark poses colmap`: ground truth for a real recording from COLMAP (issue 23 §2;
-// DESIGN.md §5 poses; the ICIAP paper took its positions from photogrammetry).
+// docs/design.md §5 poses; the ICIAP paper took its positions from photogrammetry).
 //
 // Pipeline, one named stage each:
 //   1. input      the recording's images for COLMAP (poses/colmap_input.h: pinhole as is,

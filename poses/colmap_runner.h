@@ -1,4 +1,4 @@
-// Runs the `colmap` command as a child process (DESIGN.md §5, poses; issue 23 §2).
+// Runs the `colmap` command as a child process (docs/design.md §5, poses; issue 23 §2).
 //
 // Contract:
 //   * COLMAP is started with posix_spawnp and an argument vector, never through a shell, so no

@@ -1,4 +1,4 @@
-// Similarity alignment of two point sets: dst ≈ s R src + t (DESIGN.md §5, poses).
+// Similarity alignment of two point sets: dst ≈ s R src + t (docs/design.md §5, poses).
 //
 // Used to bring a COLMAP model (arbitrary frame and scale) onto odometry, tags or truth.
 //   * Umeyama (1991), "Least-squares estimation of transformation parameters between two

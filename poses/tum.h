@@ -1,4 +1,4 @@
-// TUM trajectories in and out (DESIGN.md §4, §5 poses; issue 23 §3), so that evo and other
+// TUM trajectories in and out (docs/design.md §4, §5 poses; issue 23 §3), so that evo and other
 // trajectory tools read slowmark's truth, odometry and estimates, and so that RTK GPS,
 // motion capture or KITTI poses come in.
 //

@@ -1,4 +1,4 @@
-# The sfa layer (DESIGN.md §5): linear SFA, expansions, SFA nodes, hierarchical networks,
+# The sfa layer (docs/design.md §5): linear SFA, expansions, SFA nodes, hierarchical networks,
 # regression to (x, y), Fourier features, model files. Depends on core only.
 slowmark_add_library(sfa
   SOURCES

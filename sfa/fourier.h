@@ -1,6 +1,6 @@
 // Fourier features of panoramas, the input of the whole-image Fourier-SFA baseline
 // (ICIAP §4: "we extract Fourier features to obtain the localization results for SFA
-// localization on complete images, as in [9]"; DESIGN.md §5).
+// localization on complete images, as in [9]"; docs/design.md §5).
 //
 // A panorama's columns span 360° of azimuth, so a change of yaw circularly shifts every row.
 // The magnitude of a row's discrete Fourier transform along the azimuth is invariant to such

@@ -1,4 +1,4 @@
-// Model files of the sfa layer (DESIGN.md §4): a model folder holding
+// Model files of the sfa layer (docs/design.md §4): a model folder holding
 //   model.json  — the manifest: format name and version, the object type, the object's
 //                 metadata (options, shapes, Δ-values, errors), and the byte size and FNV-1a-64
 //                 checksum of arrays.bin;

@@ -1,4 +1,4 @@
-// slowmark: the command-line interface. One verb per pipeline stage (DESIGN.md §2).
+// slowmark: the command-line interface. One verb per pipeline stage (docs/design.md §2).
 //
 // Exit codes: 0 success, 1 failure (bad input, I/O), 2 usage error. Every error is one line
 // on stderr; no exception escapes main.

@@ -1,4 +1,4 @@
-# Binary-code retrieval as a coarse prior (issue 6; ICRA 2010; DESIGN.md §5 localize):
+# Binary-code retrieval as a coarse prior (issue 6; ICRA 2010; docs/design.md §5 localize):
 # GIST, semantic hashing (DBN of RBMs), LSH, the code index, binary maps, the particle filter,
 # optical-flow motion bits, bit selection and the BinaryPrior facade used by the fusion.
 # A library of its own (slowmark::binary) inside the localize layer; depends on core and sfa

@@ -3,7 +3,7 @@
 //
 // CodeEncoder is what turns a descriptor (GIST) into a code: semantic hashing (rbm.h) and LSH
 // (lsh.h) implement it. Encoders save into a model folder through sfa/model_io.h
-// (DESIGN.md §4): matrices under "<prefix>.<name>", metadata under meta()[prefix].
+// (docs/design.md §4): matrices under "<prefix>.<name>", metadata under meta()[prefix].
 #pragma once
 
 #include <Eigen/Core>

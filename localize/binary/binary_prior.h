@@ -1,5 +1,5 @@
 // BinaryPrior: binary-code retrieval + particle filter as the coarse position prior of the
-// fusion (issue 6 §6, DESIGN.md §5 localize; ICRA 2010).
+// fusion (issue 6 §6, docs/design.md §5 localize; ICRA 2010).
 //
 // Training (`slowmark map`): GIST of every panorama of a mapping recording (the yaw-invariant
 // sector variant by default, since a mower meets each place at every heading), an encoder
