@@ -246,6 +246,8 @@ CameraModel ReadOpenCvCalibration(const fs::path& path, int width, int height) {
     ThrowAt(file, 0, "", "not an OpenCV calibration file (YAML/XML): " + std::string(e.what()));
   }
   if (!fs.isOpened()) ThrowAt(file, 0, "", "cannot be opened as an OpenCV FileStorage file");
+  // fs[key] asserts (cv::Exception) unless the top level is a map.
+  if (!fs.root().isMap()) ThrowAt(file, 0, "", "not an OpenCV calibration file: the top level is not a map of keys");
   CheckStatedSize(fs, "image_width", width, file);
   CheckStatedSize(fs, "image_height", height, file);
   const cv::Mat k = ReadMatrix(fs, "camera_matrix", file);

@@ -381,6 +381,9 @@ TEST_F(ImportTest, MalformedOpenCvCalibrationIsAnError) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
   }
+  // A top level that is not a map: cv::FileStorage::operator[] asserted (found by fuzz_import).
+  WriteText(root_ / "list.yaml", "%YAML:1.0\n---\n- 1\n- 2\n");
+  EXPECT_THROW(ReadCalibrationFile(root_ / "list.yaml", 640, 480), Error);
 }
 
 TEST_F(ImportTest, OpenCvCalibrationFile) {
