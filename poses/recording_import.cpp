@@ -210,6 +210,11 @@ CameraModel ReadColmapCalibration(const fs::path& path, int width, int height) {
 cv::Mat ReadMatrix(const cv::FileStorage& fs, const char* key, const std::string& file) {
   const cv::FileNode node = fs[key];
   if (node.empty()) ThrowAt(file, 0, key, "missing (an OpenCV calibration file has it)");
+  // OpenCV allocates the stated rows x cols before reading the data (cols: 2^31 asked 17 GB):
+  // bound them first. A camera matrix has 9 values, distortion coefficients at most 14.
+  const bool sized = node.isMap() && node["rows"].isInt() && node["cols"].isInt() && int(node["rows"]) >= 1 &&
+                     int(node["cols"]) >= 1 && int(node["rows"]) <= 16 && int(node["cols"]) <= 16;
+  if (!sized) ThrowAt(file, 0, key, "must be an OpenCV matrix (!!opencv-matrix) of at most 16 x 16 values");
   cv::Mat m;
   try {
     node >> m;

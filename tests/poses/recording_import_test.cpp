@@ -384,6 +384,15 @@ TEST_F(ImportTest, MalformedOpenCvCalibrationIsAnError) {
   // A top level that is not a map: cv::FileStorage::operator[] asserted (found by fuzz_import).
   WriteText(root_ / "list.yaml", "%YAML:1.0\n---\n- 1\n- 2\n");
   EXPECT_THROW(ReadCalibrationFile(root_ / "list.yaml", 640, 480), Error);
+  // A matrix stating 2^31 columns: OpenCV allocated them (17 GB) before reading (fuzz_import).
+  WriteText(root_ / "huge.yaml", "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 1\n   cols: 2147483647\n"
+                                 "   dt: d\n   data: [ 1. ]\n");
+  try {
+    ReadCalibrationFile(root_ / "huge.yaml", 640, 480);
+    ADD_FAILURE() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'camera_matrix'"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(ImportTest, OpenCvCalibrationFile) {
