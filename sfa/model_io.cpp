@@ -266,7 +266,7 @@ std::map<std::string, Eigen::MatrixXd> ModelReader::ParseArrays(const std::strin
     const auto rows = static_cast<Eigen::Index>(a.shape[0]);
     const auto cols = static_cast<Eigen::Index>(a.shape.size() == 2 ? a.shape[1] : 1);
     Eigen::MatrixXd matrix(rows, cols);
-    if (rows > 0 && cols > 0) {  // an empty array needs no copy (0 x 2^60 would loop 2^60 times)
+    if (rows > 0 && cols > 0) {  // an empty array needs no copy (0 x 2^59 would loop 2^59 times)
       Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> row_major(rows, cols);
       std::memcpy(row_major.data(), a.bytes.data(), a.bytes.size());
       matrix = row_major;

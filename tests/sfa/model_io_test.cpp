@@ -176,13 +176,13 @@ TEST(ModelIo, HugeShapeIsRejectedBeforeAllocating) {
 }
 
 // Found by fuzzing (tests/fuzz/crashes/typed_arrays): an empty array may have a huge other
-// dimension (0 x 2^60 holds no bytes); converting it looped over that dimension for hours.
+// dimension (0 x 2^59 holds no bytes); converting it looped over that dimension for hours.
 TEST(ModelIo, EmptyArrayWithAHugeDimensionLoadsAtOnce) {
   ModelWriter writer("x");
   writer.Put("a", Eigen::MatrixXd(0, 2));
   std::string bytes = writer.SerializeArrays();
   const size_t cols_at = 24 + 4 + 1 + 4 + 8;  // as above, then rows (0), then cols
-  const std::uint64_t huge = 1ull << 60;
+  const std::uint64_t huge = 1ull << 59;  // within the reader's bound (2^63 - 1) / 8
   std::memcpy(&bytes[cols_at], &huge, 8);
   const auto arrays = ModelReader::ParseArrays(bytes, "test.bin");
   ASSERT_EQ(arrays.count("a"), 1u);
