@@ -233,10 +233,10 @@ void CheckStatedSize(const cv::FileStorage& fs, const char* key, int actual,
   const cv::FileNode node = fs[key];
   if (node.empty()) return;
   if (!node.isInt() && !node.isReal()) ThrowAt(file, 0, key, "must be a number of pixels");
-  const int stated = int(double(node));
-  if (stated != actual)
+  const double stated = double(node);  // compared as a double: int(4.7e38) is undefined
+  if (stated != double(actual))
     ThrowAt(file, 0, key,
-            std::to_string(stated) + " px, but the images are " + std::to_string(actual) +
+            FormatNumber(stated) + " px, but the images are " + std::to_string(actual) +
                 " px (calibrated at another resolution?)");
 }
 

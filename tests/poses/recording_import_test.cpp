@@ -384,6 +384,14 @@ TEST_F(ImportTest, MalformedOpenCvCalibrationIsAnError) {
   // A top level that is not a map: cv::FileStorage::operator[] asserted (found by fuzz_import).
   WriteText(root_ / "list.yaml", "%YAML:1.0\n---\n- 1\n- 2\n");
   EXPECT_THROW(ReadCalibrationFile(root_ / "list.yaml", 640, 480), Error);
+  // A stated size beyond int's range: int(4.7e38) was undefined behaviour (fuzz_import, UBSan).
+  WriteText(root_ / "wide.yaml", "%YAML:1.0\n---\nimage_width: 4.7e38\n");
+  try {
+    ReadCalibrationFile(root_ / "wide.yaml", 640, 480);
+    ADD_FAILURE() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'image_width'"), std::string::npos) << e.what();
+  }
   // A matrix stating 2^31 columns: OpenCV allocated them (17 GB) before reading (fuzz_import).
   WriteText(root_ / "huge.yaml", "%YAML:1.0\n---\ncamera_matrix: !!opencv-matrix\n   rows: 1\n   cols: 2147483647\n"
                                  "   dt: d\n   data: [ 1. ]\n");
