@@ -210,6 +210,11 @@ CameraModel ReadColmapCalibration(const fs::path& path, int width, int height) {
 cv::Mat ReadMatrix(const cv::FileStorage& fs, const char* key, const std::string& file) {
   const cv::FileNode node = fs[key];
   if (node.empty()) ThrowAt(file, 0, key, "missing (an OpenCV calibration file has it)");
+  // OpenCV allocates the stated rows x cols before reading the data (cols: 2^31 asked 17 GB):
+  // bound them first. A camera matrix has 9 values, distortion coefficients at most 14.
+  const bool sized = node.isMap() && node["rows"].isInt() && node["cols"].isInt() && int(node["rows"]) >= 1 &&
+                     int(node["cols"]) >= 1 && int(node["rows"]) <= 16 && int(node["cols"]) <= 16;
+  if (!sized) ThrowAt(file, 0, key, "must be an OpenCV matrix (!!opencv-matrix) of at most 16 x 16 values");
   cv::Mat m;
   try {
     node >> m;
@@ -228,10 +233,10 @@ void CheckStatedSize(const cv::FileStorage& fs, const char* key, int actual,
   const cv::FileNode node = fs[key];
   if (node.empty()) return;
   if (!node.isInt() && !node.isReal()) ThrowAt(file, 0, key, "must be a number of pixels");
-  const int stated = int(double(node));
-  if (stated != actual)
+  const double stated = double(node);  // compared as a double: int(4.7e38) is undefined
+  if (stated != double(actual))
     ThrowAt(file, 0, key,
-            std::to_string(stated) + " px, but the images are " + std::to_string(actual) +
+            FormatNumber(stated) + " px, but the images are " + std::to_string(actual) +
                 " px (calibrated at another resolution?)");
 }
 
@@ -246,6 +251,8 @@ CameraModel ReadOpenCvCalibration(const fs::path& path, int width, int height) {
     ThrowAt(file, 0, "", "not an OpenCV calibration file (YAML/XML): " + std::string(e.what()));
   }
   if (!fs.isOpened()) ThrowAt(file, 0, "", "cannot be opened as an OpenCV FileStorage file");
+  // fs[key] asserts (cv::Exception) unless the top level is a map.
+  if (!fs.root().isMap()) ThrowAt(file, 0, "", "not an OpenCV calibration file: the top level is not a map of keys");
   CheckStatedSize(fs, "image_width", width, file);
   CheckStatedSize(fs, "image_height", height, file);
   const cv::Mat k = ReadMatrix(fs, "camera_matrix", file);
