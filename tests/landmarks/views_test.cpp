@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "core/atomic_file.h"
+#include "core/checksum.h"
 #include "core/error.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
@@ -90,9 +91,11 @@ TEST_F(ViewsTest, StreamsRoundTripWithSequences) {
 // nlohmann::json::type_error, and a "file" naming another path (/dev/zero) was read.
 TEST_F(ViewsTest, ManifestEntriesOfTheWrongTypeOrPlaceAreErrors) {
   const std::string head =
-      R"({"format": "slowmark-landmark-views", "format_version": 2, "size": 8, "channels": 1, "landmarks": )";
+      R"({"format": "slowmark-landmark-views", "format_version": 3, "size": 8, "channels": 1, "landmarks": )";
   const auto error_of = [&](const std::string& landmarks) {
-    WriteFileAtomic(root_ / "views" / "views.json", head + landmarks + "}");
+    nlohmann::json j = nlohmann::json::parse(head + landmarks + "}");
+    SealManifest(&j);  // sealed, as a faulty writer would have: the entries are what is tested
+    WriteFileAtomic(root_ / "views" / "views.json", j.dump());
     try {
       ReadViewStream(root_ / "views", 0);
     } catch (const Error& e) {
@@ -103,7 +106,7 @@ TEST_F(ViewsTest, ManifestEntriesOfTheWrongTypeOrPlaceAreErrors) {
   std::filesystem::create_directories(root_ / "views");
   EXPECT_NE(error_of("[5]").find("no view stream for landmark 0"), std::string::npos) << error_of("[5]");
   // A format that is not a string (found by fuzz_model).
-  WriteFileAtomic(root_ / "views" / "views.json", R"({"format": 5, "format_version": 2, "landmarks": []})");
+  WriteFileAtomic(root_ / "views" / "views.json", R"({"format": 5, "format_version": 3, "landmarks": []})");
   EXPECT_THROW(ViewStreamLandmarks(root_ / "views"), Error);
   EXPECT_NE(error_of(R"([{"id": "0"}])").find("views.json: landmark 0"), std::string::npos);
   EXPECT_NE(error_of(R"([{"id": 0, "view_box": [1, 1], "file": 3}])").find("views.json: landmark 0"),

@@ -79,6 +79,7 @@ TEST_F(LocalizationModelTest, ChecksummedFilesStayInsideTheFolder) {
     WriteManifest(root_, Manifest(1));
     auto j = nlohmann::json::parse(ReadFile(root_ / "model.json"));
     j["files"][key] = "0000000000000000";
+    SealManifest(&j);
     WriteFileAtomic(root_ / "model.json", j.dump());
     EXPECT_NE(ErrorOf().find("'" + key + "' is not a path inside the model folder"), std::string::npos)
         << key << ": " << ErrorOf();
