@@ -10,7 +10,8 @@
 # (default build-fuzz/; `SLOWMARK_BUILD_FUZZ=ON ./setup.sh` installs clang and builds it).
 # The corpus grows in a scratch folder outside the repository ($TMPDIR); the committed seeds in
 # tests/fuzz/corpus/<target>/ are read, never written. Findings are saved in the scratch
-# folder's artifacts/; copy one to tests/fuzz/crashes/<target>/ once it is fixed.
+# folder's artifacts/; copy one to tests/fuzz/crashes/<target>/ once it is fixed. The folder is
+# kept when something was found and removed after a clean run, unless FUZZ_KEEP=1.
 # FUZZ_TARGETS="recording tables" limits the run to those targets.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -67,4 +68,9 @@ for t in $targets; do
   fi
   printf '%-15s %10s %8s %8s %8s %9s  %s\n' "$t" "${eps:-?}" "${cov:-?}" "${ft:-?}" "${corp:-?}" "$elapsed" "$result"
 done
+if [ "$failed" -eq 0 ] && [ "${FUZZ_KEEP:-0}" != 1 ]; then
+  rm -rf "$scratch"  # nothing found: the grown corpus is not kept (FUZZ_KEEP=1 keeps it)
+else
+  echo "fuzz: kept $scratch (logs, corpus and any crash inputs)"
+fi
 exit "$failed"

@@ -81,7 +81,9 @@ TEST_F(CliKillTest, SimulateLabelAndMapLeaveAllOrNothing) {
   for (double f : {0.15, 0.5, 0.85}) {
     SCOPED_TRACE("simulate killed at " + std::to_string(f));
     KillAfter(Start(Plus(Simulate(P("sim")), "--force")), f * simulate_s);
-    if (fs::exists(root_ / "sim")) EXPECT_EQ(ReadRecording(root_ / "sim").frames.size(), size_t(kFrames));
+    if (fs::exists(root_ / "sim")) {
+      EXPECT_EQ(ReadRecording(root_ / "sim").frames.size(), size_t(kFrames));
+    }
   }
   EXPECT_EQ(Wait(Start(Plus(Simulate(P("sim")), "--force"))), 0);
   EXPECT_EQ(ReadRecording(root_ / "sim").frames.size(), size_t(kFrames));
