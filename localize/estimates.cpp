@@ -44,6 +44,15 @@ void WriteEstimates(const std::filesystem::path& file, const std::vector<Estimat
   WriteFileAtomic(file, EstimatesCsv(rows));
 }
 
+std::vector<Estimate> ReadEstimateFiles(const std::vector<std::string>& files) {
+  std::vector<Estimate> all;
+  for (const std::string& f : files) {
+    const std::vector<Estimate> rows = ReadEstimates(f);
+    all.insert(all.end(), rows.begin(), rows.end());
+  }
+  return all;
+}
+
 std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
   const CsvReader csv(file);
   const std::vector<std::string> old_header = {"frame", "estimator", "x", "y", "weight"};

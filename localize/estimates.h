@@ -44,6 +44,8 @@ void WriteEstimates(const std::filesystem::path& file, const std::vector<Estimat
 // frame, x or y beyond +-1e4 m (core/limits.h), a weight outside 0..1e9, and a second row of
 // the same (frame, estimator).
 std::vector<Estimate> ReadEstimates(const std::filesystem::path& file);
+// The rows of several estimates.csv files, in order (e.g. a landmark-sfa and a fourier-sfa run).
+std::vector<Estimate> ReadEstimateFiles(const std::vector<std::string>& files);
 // Throws Error (naming `file`) when two rows have the same frame and estimator: the check for
 // estimates merged from several files (the same file given twice would count every frame
 // twice: a coverage of 200 %). Evaluate and ComputeScaling call it first.

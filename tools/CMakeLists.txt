@@ -18,6 +18,9 @@ add_executable(slowmark
   cli_landmarks_check.cpp
   cli_poses.cpp
   cli_localize.cpp
+  cli_map.cpp
+  cli_evaluate.cpp
+  cli_report.cpp
   cli_reproject.cpp
   cli_sfa.cpp
   cli_simulate.cpp

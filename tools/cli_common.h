@@ -1,7 +1,9 @@
 // Shared pieces of the slowmark CLI: verb registration and small argument helpers.
 //
-// Each verb group lives in its own tools/cli_<group>.cpp and exposes one Add<Group>Command()
-// that attaches a CLI11 subcommand whose callback does the work. Callbacks throw
+// Each verb (or a close pair, or a group such as `landmarks`) lives in its own
+// tools/cli_<verb>.cpp, in one shape: a <Verb>Args struct that the options fill, a
+// Run<Verb>(args) that does the work, and one Add<Verb>Command() that attaches the CLI11
+// subcommand, declares its options and sets Run<Verb> as its callback. Callbacks throw
 // slowmark::Error (exit 1) or slowmark::UsageError (exit 2); slowmark_main.cpp turns them
 // into one line on stderr.
 #pragma once
@@ -16,7 +18,10 @@ namespace slowmark::cli {
 void AddSimulateCommand(CLI::App& app);
 void AddDemoCommand(CLI::App& app);
 void AddInspectCommand(CLI::App& app);
-void AddLocalizeCommand(CLI::App& app);
+void AddMapCommand(CLI::App& app);       // tools/cli_map.cpp
+void AddLocalizeCommand(CLI::App& app);  // tools/cli_localize.cpp
+void AddEvaluateCommand(CLI::App& app);  // tools/cli_evaluate.cpp
+void AddReportCommand(CLI::App& app);    // tools/cli_report.cpp
 void AddReprojectCommand(CLI::App& app);
 void AddSfaCommand(CLI::App& app);
 void AddAnchorsCommand(CLI::App& app);

@@ -68,7 +68,10 @@ int main(int argc, char** argv) {
   slowmark::cli::AddSimulateCommand(app);
   slowmark::cli::AddDemoCommand(app);
   slowmark::cli::AddInspectCommand(app);
+  slowmark::cli::AddMapCommand(app);
   slowmark::cli::AddLocalizeCommand(app);
+  slowmark::cli::AddEvaluateCommand(app);
+  slowmark::cli::AddReportCommand(app);
   slowmark::cli::AddReprojectCommand(app);
   slowmark::cli::AddSfaCommand(app);
   slowmark::cli::AddAnchorsCommand(app);
