@@ -7,8 +7,10 @@ slowmark_add_test(slowmark_landmarks_tests
     define_labels_test.cpp
     detection_sheet_test.cpp
     detector_test.cpp
+    hog_test.cpp
     landmark_check_test.cpp
     landmark_spec_test.cpp
+    linear_svm_test.cpp
     odometry_fill_test.cpp
     views_test.cpp
     wall_model_test.cpp

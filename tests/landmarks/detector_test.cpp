@@ -1,4 +1,4 @@
-// HOG maps, the linear SVM, the binary arrays (sfa/model_io.h typed arrays), and the landmark detector trained on a synthetic
+// The binary arrays (sfa/model_io.h typed arrays), and the landmark detector trained on a synthetic
 // recording (also across the seam), with its model files.
 #include "landmarks/detector.h"
 
@@ -22,78 +22,6 @@ namespace slowmark {
 namespace {
 
 using testing::SyntheticScene;
-
-TEST(Hog, PanoramaMapRollsWithTheImage) {
-  cv::Mat image(48, 96, CV_8UC3);
-  cv::randu(image, 0, 255);
-  cv::GaussianBlur(image, image, cv::Size(5, 5), 1.5);
-  cv::Mat rolled;
-  cv::hconcat(image.colRange(88, 96), image.colRange(0, 88), rolled);  // by 8 px = 2 cells
-  const HogMap a = ComputeHog(image, 4, true), b = ComputeHog(rolled, 4, true);
-  ASSERT_EQ(a.cols, 24);
-  double max_diff = 0;
-  for (int r = 0; r < a.rows; ++r)
-    for (int c = 0; c < a.cols; ++c)
-      for (int d = 0; d < kHogDims; ++d) max_diff = std::max(max_diff, double(std::abs(a.At(r, c)[d] - b.At(r, (c + 2) % 24)[d])));
-  EXPECT_LT(max_diff, 1e-5);
-  // A flat image has no gradient energy.
-  const HogMap flat = ComputeHog(cv::Mat(16, 16, CV_8UC1, cv::Scalar(90)), 4, false);
-  for (float v : flat.data) EXPECT_EQ(v, 0.f);
-}
-
-TEST(Hog, CellFeatureKernelsAgreeBitForBit) {
-  // Histograms with zeros, small and large values and norms that do and do not truncate at 0.2.
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<float> u(0, 40);
-  std::uniform_real_distribution<float> norm(0.001f, 0.2f);
-  for (int k = 0; k < 500; ++k) {
-    float hist[18], n[4];
-    for (float& h : hist) h = (rng() % 4 == 0) ? 0.f : u(rng);
-    for (float& v : n) v = norm(rng);
-    // The output is followed by a guard: the kernels write exactly 31 floats.
-    float fast[32], portable[32];
-    fast[31] = portable[31] = -7.f;
-    HogCellFeatures(hist, n, fast);
-    HogCellFeaturesPortable(hist, n, portable);
-    for (int d = 0; d < kHogDims; ++d) ASSERT_EQ(fast[d], portable[d]) << "case " << k << " feature " << d;
-    EXPECT_EQ(fast[31], -7.f);
-    // Features 0..26 are means of 4 values truncated at 0.2.
-    for (int d = 0; d < 27; ++d) EXPECT_LE(fast[d], 0.2f * 2 + 1e-6f);
-  }
-}
-
-TEST(LinearSvm, SeparatesSeparableData) {
-  std::mt19937 rng(1);
-  std::normal_distribution<float> n(0, 1);
-  std::vector<float> x;
-  std::vector<int> y;
-  for (int i = 0; i < 400; ++i) {
-    const int label = i % 4 == 0 ? 1 : -1;
-    x.push_back(n(rng) + 3 * label);
-    x.push_back(n(rng));
-    y.push_back(label);
-  }
-  LinearSvmOptions o;
-  o.c = 1;
-  const LinearSvm svm = TrainLinearSvm(x, 2, y, o);
-  int errors = 0;
-  for (int i = 0; i < 400; ++i) errors += (svm.Score(&x[size_t(2 * i)]) > 0) != (y[size_t(i)] > 0);
-  EXPECT_LT(errors, 8);
-  EXPECT_GT(svm.w[0], std::abs(svm.w[1]));
-  // The primal objective is (nearly) optimal: ten times more passes do not improve it by 1 %.
-  auto primal = [&](const LinearSvm& s) {
-    const double pos_c = o.c * 300.0 / 100.0;  // balanced: n_neg / n_pos
-    double loss = 0;
-    for (int i = 0; i < 400; ++i)
-      loss += (y[size_t(i)] > 0 ? pos_c : o.c) * std::max(0.0, 1 - y[size_t(i)] * s.Score(&x[size_t(2 * i)]));
-    return 0.5 * (s.w[0] * s.w[0] + s.w[1] * s.w[1] + s.b * s.b) + loss;
-  };
-  LinearSvmOptions longer = o;
-  longer.max_epochs = 600;
-  longer.tolerance = 1e-4;
-  EXPECT_LT(primal(svm), 1.01 * primal(TrainLinearSvm(x, 2, y, longer)));
-  EXPECT_NO_THROW(LinearSvmOptions().Check());
-}
 
 // The landmarks layer's binary arrays are sfa/model_io.h typed arrays (version 2).
 TEST(TypedArrays, RoundTripAndTruncation) {
