@@ -61,9 +61,10 @@ inline cv::Mat AnchorPattern() {
   return p;
 }
 
-// Writes the recording (PNG) with or without the anchor.
+// Writes the recording (PNG) with or without the anchor; with `truth`, frame k's truth pose is
+// (0.05 k, 1, 0) m, which the target's place in the image follows.
 inline Recording MakeSyntheticRecording(const std::filesystem::path& dir, const SyntheticScene& s, bool anchor,
-                                        unsigned seed = 5) {
+                                        unsigned seed = 5, bool truth = false) {
   RecordingInfo info;
   info.camera = CameraModel::Panorama(s.width, s.height, 0.5);
   RecordingWriterOptions wo;
@@ -83,6 +84,7 @@ inline Recording MakeSyntheticRecording(const std::filesystem::path& dir, const 
     f.frame = 10 + k;
     f.t = 0.2 * k;
     f.image = writer.WriteImage(f.frame, image);
+    if (truth) f.truth = Pose2{0.05 * k, 1.0, 0.0};
     records.push_back(f);
   }
   writer.Commit(records, false, false);

@@ -1,5 +1,5 @@
-// Landmark-SFA mapping errors that must leave no model folder behind (issue 5, "Tests"): a
-// landmark whose detector never fires in the mapping recording.
+// Landmark-SFA mapping on synthetic recordings: errors that must leave no model folder behind
+// (a landmark whose detector never fires in the mapping recording), and map's weak verdicts.
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
@@ -9,6 +9,7 @@
 #include "core/progress.h"
 #include "landmarks/detector.h"
 #include "landmarks/landmark_spec.h"
+#include "localize/localization_model.h"
 #include "localize/pipeline.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
@@ -79,6 +80,78 @@ TEST_F(LandmarkPipelineTest, LandmarkNeverDetectedFailsAndLeavesNoModel) {
     EXPECT_NE(std::string(e.what()).find("nothing to map"), std::string::npos) << e.what();
   }
   for (const auto& name : Entries()) EXPECT_EQ(name.find("model"), std::string::npos) << name;
+}
+
+// map's verdict per landmark (issue 22 §2): a landmark whose validation median is above
+// max_weak_ratio of the constant guess's is `weak` and dropped; map fails only when nothing is
+// left, and --keep-weak keeps it, marked weak in model.json.
+TEST_F(LandmarkPipelineTest, AWeakLandmarkIsDroppedUnlessKeepWeak) {
+  DefaultProgressOptions().quiet = true;
+  testing::SyntheticScene scene;
+  scene.frames = 60;
+  const Recording mapping = testing::MakeSyntheticRecording(root_ / "mapping", scene, true, 1, /*truth=*/true);
+  DetectorOptions d;
+  d.quiet = true;
+  d.threads = 2;
+  d.mining_frames = 20;
+  d.anchor_boards.hide = false;
+  TrainDetector(mapping, testing::SyntheticLabels(scene), {}, d).Save(root_ / "detector");
+  LandmarkSpec spec;
+  spec.id = 0;
+  spec.name = "target";
+  spec.anchor = 4;
+  WriteLandmarks(root_ / "landmarks.json", {spec});
+
+  // A small network on 40 x 40 views, one top layer and no normalization: one network to train.
+  MapOptions mo;
+  sfa::LayerOptions l1, l2;
+  l1.field_size = 8;
+  l1.stride = 4;
+  l1.node.reduce_dim = l1.node.output_dim = 6;
+  l2.field_size = 3;
+  l2.stride = 1;
+  l2.node.reduce_dim = 8;
+  l2.node.output_dim = 6;
+  mo.landmark.network.input_width = mo.landmark.network.input_height = 40;
+  mo.landmark.network.layers = {l1, l2};
+  mo.landmark.network.quiet = true;
+  mo.landmark.regression.resize(1);
+  mo.landmark.regression[0].num_features = 6;
+  mo.landmark.regression[0].degree = 2;
+  mo.landmark.knn.clear();
+  mo.landmark.top_degrees = {1};
+  mo.landmark.view_normalizations = {false};
+  mo.landmark.min_views = 20;
+
+  // No estimate can be within a millionth of the constant guess's error: weak.
+  mo.max_weak_ratio = 1e-6;
+  try {
+    MapLandmarkSfa(mapping, root_ / "landmarks.json", root_ / "detector", mo, root_ / "model");
+    FAIL() << "mapping with its one landmark weak must fail";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("nothing to map"), std::string::npos) << m;
+    EXPECT_NE(m.find("--keep-weak"), std::string::npos) << m;
+  }
+  EXPECT_FALSE(std::filesystem::exists(root_ / "model"));
+
+  mo.keep_weak = true;
+  const MapReport kept = MapLandmarkSfa(mapping, root_ / "landmarks.json", root_ / "detector", mo, root_ / "model");
+  ASSERT_EQ(kept.manifest.estimators.size(), 1u);
+  const ModelManifest read = ReadManifest(root_ / "model");
+  ASSERT_EQ(read.estimators.size(), 1u);
+  EXPECT_EQ(read.estimators[0].verdict.level, Verdict::Level::kWeak);
+  EXPECT_NE(read.estimators[0].verdict.reason.find("cannot help the fusion"), std::string::npos);
+  ASSERT_EQ(kept.verdicts.size(), 1u);
+  EXPECT_EQ(kept.verdicts[0].find("(dropped)"), std::string::npos) << kept.verdicts[0];
+
+  // Below the ratio the same landmark is ok.
+  mo.keep_weak = false;
+  mo.overwrite = true;
+  mo.max_weak_ratio = 1e6;
+  const MapReport ok = MapLandmarkSfa(mapping, root_ / "landmarks.json", root_ / "detector", mo, root_ / "model");
+  ASSERT_EQ(ok.manifest.estimators.size(), 1u);
+  EXPECT_EQ(ReadManifest(root_ / "model").estimators[0].verdict.level, Verdict::Level::kOk);
 }
 
 }  // namespace
