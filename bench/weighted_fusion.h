@@ -1,13 +1,13 @@
 // Bench helpers shared by the landmark-SFA ablations (landmark_sfa_tuning, regressor_variants):
-// truth positions of frames, and the pipeline's fusion (weights 1 / validation median) of
-// per-landmark predictions over a test recording.
+// truth positions of frames, and the fusion of per-landmark predictions over a test recording
+// through localize/fusion.h (weights 1 / validation median).
 #pragma once
 
-#include <algorithm>
 #include <map>
 #include <vector>
 
 #include "core/recording.h"
+#include "localize/fusion.h"
 #include "sfa/regression.h"
 
 namespace slowmark::bench {
@@ -21,33 +21,33 @@ inline sfa::RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& f
   return t;
 }
 
-// Weighted average per frame of the predictions added, as `slowmark localize` fuses.
+// The predictions added, fused per frame by localize/fusion.h's FuseWeighted (ICIAP §3.3's
+// weighted average with weights 1 / validation median, as the scaling experiment re-fuses).
 class WeightedFusion {
  public:
   // One landmark's predictions (rows of (x, y)) for `frames`, weighted 1 / validation_median.
   void Add(const std::vector<long>& frames, const sfa::RowMatrix& xy, double validation_median) {
-    const double w = 1.0 / std::max(validation_median, 1e-3);
-    for (size_t i = 0; i < frames.size(); ++i) {
-      auto& f = fused_.try_emplace(frames[i], Eigen::Vector2d::Zero(), 0.0).first->second;
-      f.first += w * Eigen::Vector2d(xy(long(i), 0), xy(long(i), 1));
-      f.second += w;
-    }
+    const double w = WeightFromValidationError(validation_median);
+    const int landmark = landmarks_++;
+    for (size_t i = 0; i < frames.size(); ++i)
+      by_frame_[frames[i]].emplace_back(landmark, Eigen::Vector2d(xy(long(i), 0), xy(long(i), 1)), w);
   }
   // The fused estimate's Euclidean error against the truth of `test`, one per fused frame.
   Eigen::VectorXd Errors(const Recording& test) const {
     std::vector<long> frames;
-    for (const auto& kv : fused_) frames.push_back(kv.first);
+    for (const auto& kv : by_frame_) frames.push_back(kv.first);
     const sfa::RowMatrix truth = TargetsOf(test, frames);
     Eigen::VectorXd err(long(frames.size()));
     for (size_t i = 0; i < frames.size(); ++i) {
-      const auto& f = fused_.at(frames[i]);
-      err(long(i)) = (f.first / f.second - Eigen::Vector2d(truth(long(i), 0), truth(long(i), 1))).norm();
+      const Eigen::Vector2d fused = *FuseWeighted(by_frame_.at(frames[i]));
+      err(long(i)) = (fused - Eigen::Vector2d(truth(long(i), 0), truth(long(i), 1))).norm();
     }
     return err;
   }
 
  private:
-  std::map<long, std::pair<Eigen::Vector2d, double>> fused_;  // frame -> (weighted sum, weight sum)
+  int landmarks_ = 0;
+  std::map<long, std::vector<LandmarkEstimate>> by_frame_;  // frame -> the landmarks' estimates
 };
 
 }  // namespace slowmark::bench
