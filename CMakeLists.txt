@@ -19,11 +19,13 @@ set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 
 add_compile_options(-Wall -Wextra)
 if(SLOWMARK_SANITIZE)
-  # ASan + UBSan for CI's sanitizer job (.ci/run). -O1 -g1 comes after the build type's flags
-  # and wins: it compiles faster than -O3 and keeps line numbers in the reports. Any UBSan
-  # finding aborts, so that a test fails instead of printing a warning nobody reads.
+  # ASan + UBSan for CI's sanitizer job (.ci/run). -O2 -g1 comes after the build type's flags
+  # and wins: it compiles faster than -O3 and keeps line numbers in the reports. Not -O1: at -O1
+  # the HOG, SVM and Eigen loops are neither inlined nor vectorized and the detector's tests ran
+  # 12-15 times slower than in Release. Any UBSan finding aborts, so that a test fails instead
+  # of printing a warning nobody reads.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -O1 -g1)
+                      -fno-omit-frame-pointer -O2 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(SLOWMARK_FUZZ)
