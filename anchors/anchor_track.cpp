@@ -8,7 +8,7 @@
 #include <opencv2/tracking.hpp>
 #include <optional>
 
-#include "anchors/parallel_for.h"
+#include "core/parallel_for.h"
 #include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
@@ -24,7 +24,7 @@ bool IsPanorama(const Recording& recording) {
 // Rolls a panorama by `shift` columns: out[c] = in[(c - shift) mod width].
 cv::Mat Roll(const cv::Mat& image, int shift) {
   const int width = image.cols;
-  const int s = ((shift % width) + width) % width;
+  const int s = WrapIndex(shift, width);
   if (s == 0) return image;
   cv::Mat out;
   cv::hconcat(image.colRange(width - s, width), image.colRange(0, width - s), out);
@@ -216,7 +216,7 @@ std::vector<AnchorRow> DetectAnchors(const Recording& recording, const AnchorDet
                                      const AnchorTrackOptions& options) {
   options.Check();
   const int n = int(recording.frames.size());
-  int threads = options.threads > 0 ? options.threads : AnchorsHardwareThreads();
+  int threads = options.threads > 0 ? options.threads : HardwareThreads();
   threads = std::max(1, std::min(threads, n));
   std::vector<std::unique_ptr<AnchorDetector>> detectors;
   for (int t = 0; t < threads; ++t) detectors.push_back(make_detector());
@@ -228,7 +228,7 @@ std::vector<AnchorRow> DetectAnchors(const Recording& recording, const AnchorDet
   // One worker per detector: each claims frames from a shared counter.
   std::atomic<int> next_detector{0};
   std::atomic<int> next_frame{0};
-  ParallelTasks(threads, threads, [&](int) {
+  ParallelFor(threads, threads, [&](int) {
     AnchorDetector& detector = *detectors[size_t(next_detector++)];
     for (int i = next_frame++; i < n; i = next_frame++) {
       const cv::Mat image = recording.LoadImage(size_t(i));
@@ -259,7 +259,7 @@ std::vector<AnchorRow> FillAnchorGaps(const Recording& recording, const std::vec
   ProgressOptions progress_options = DefaultProgressOptions();
   if (options.quiet) progress_options.quiet = true;
   Progress progress("track anchor gaps", long(gaps.size()), progress_options);
-  ParallelTasks(int(gaps.size()), options.threads, [&](int g) {
+  ParallelFor(int(gaps.size()), options.threads, [&](int g) {
     results[size_t(g)] = FillGap(recording, gaps[size_t(g)], options);
     progress.Advance();
   });

@@ -21,7 +21,7 @@
 #include "bench/sfa_bench_views.h"
 #include "core/atomic_file.h"
 #include "sfa/hierarchy.h"
-#include "sfa/parallel.h"
+#include "core/parallel_for.h"
 #include "sfa/regression.h"
 
 namespace slowmark::sfa::bench {

@@ -13,6 +13,7 @@ slowmark_add_library(core
     json_read.cpp
     lawn.cpp
     memory_budget.cpp
+    parallel_for.cpp
     progress.cpp
     recording.cpp
     reproject.cpp

@@ -4,12 +4,12 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/geometry.h"
 #include "core/limits.h"
 #include "core/options.h"
 
 namespace slowmark {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 double DistortTheta(const std::array<double, 4>& k, double theta) {
   const double t2 = theta * theta;
@@ -295,10 +295,7 @@ bool CameraModel::HasDistortion() const {
 double CameraModel::PixelsPerRadian() const { return width / (2 * kPi); }
 
 double CameraModel::WrapU(double u) const {
-  double w = std::fmod(u + 0.5, double(width));
-  if (w < 0) w += width;
-  if (w >= width) w -= width;  // -1e-17 + width rounds to width
-  return w - 0.5;
+  return WrapX(u + 0.5, double(width)) - 0.5;
 }
 
 bool CameraModel::Project(const Eigen::Vector3d& ray, Eigen::Vector2d* pixel) const {

@@ -35,6 +35,9 @@ inline double WrapX(double x, double width) {
   return x;
 }
 
+// Wraps an integer index (a panorama column) into [0, n); n > 0. The integer twin of WrapX.
+inline int WrapIndex(int i, int n) { return ((i % n) + n) % n; }
+
 // The copy of x on the cylinder of circumference `width` that lies closest to `ref`:
 // x + k·width with x − ref in [−width/2, width/2] (one step, any k; width > 0). When x is
 // already within half a width of ref it is returned unchanged.

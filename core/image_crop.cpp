@@ -1,6 +1,9 @@
 #include "core/image_crop.h"
 
 #include <algorithm>
+#include <cstring>
+
+#include "core/geometry.h"
 
 namespace slowmark {
 
@@ -10,10 +13,19 @@ cv::Mat CropWrapped(const cv::Mat& image, int x0, int y0, int w, int h, bool pan
   for (int dy = 0; dy < h; ++dy) {
     const uchar* src = image.ptr<uchar>(std::clamp(y0 + dy, 0, image.rows - 1));
     uchar* dst = out.ptr<uchar>(dy);
-    for (int dx = 0; dx < w; ++dx) {
-      int sx = x0 + dx;
-      sx = panorama ? ((sx % image.cols) + image.cols) % image.cols : std::clamp(sx, 0, image.cols - 1);
-      std::copy(src + size_t(sx) * pixel, src + size_t(sx + 1) * pixel, dst + size_t(dx) * pixel);
+    for (int dx = 0; dx < w;) {  // contiguous runs of source columns
+      const int at = x0 + dx;
+      int from = at, run = 1;
+      if (panorama) {
+        from = WrapIndex(at, image.cols);
+        run = std::min(w - dx, image.cols - from);
+      } else if (at < 0 || at >= image.cols) {  // outside: the border column repeated
+        from = std::clamp(at, 0, image.cols - 1);
+      } else {
+        run = std::min(w - dx, image.cols - at);
+      }
+      std::memcpy(dst + size_t(dx) * pixel, src + size_t(from) * pixel, size_t(run) * pixel);
+      dx += run;
     }
   }
   return out;

@@ -54,7 +54,7 @@ AnchorBoard BoardOf(const TagFrame& t, int fill_from, const AnchorBoardOptions& 
 
 // Column x of a `width`-wide image: wrapped on a panorama, clamped otherwise.
 int Column(int x, int width, bool wrap) {
-  if (wrap) return ((x % width) + width) % width;
+  if (wrap) return WrapIndex(x, width);
   return std::clamp(x, 0, width - 1);
 }
 

@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "anchors/parallel_for.h"
+#include "core/parallel_for.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/image_crop.h"
@@ -330,7 +330,7 @@ AutoChoice DefineAuto(const DefineContext& c, const AutoRegionOptions& options) 
   for (size_t k = 0; k < samples.size(); ++k) cv::cvtColor(rec.LoadImage(index_of.at(samples[k].frame)), greys[k], cv::COLOR_BGR2GRAY);
   std::vector<double> scores(candidates.size(), 0);
   const CameraModel& cam = rec.info.camera;
-  ParallelTasks(int(candidates.size()), 0, [&](int i) {
+  ParallelFor(int(candidates.size()), 0, [&](int i) {
     std::vector<double> per_frame;
     for (size_t k = 0; k < samples.size(); ++k) {
       const Box box = LandmarkBox(candidates[size_t(i)], samples[k].box, PanoramaWidth(rec));

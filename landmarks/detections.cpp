@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "anchors/parallel_for.h"
+#include "core/parallel_for.h"
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/error.h"
@@ -45,7 +45,7 @@ std::vector<DetectionRow> DetectRecording(const Recording& recording, const Land
   ProgressOptions p = DefaultProgressOptions();
   if (options.quiet) p.quiet = true;
   Progress progress("detect landmarks", long(recording.frames.size()), p);
-  ParallelTasks(int(recording.frames.size()), options.threads, [&](int i) {
+  ParallelFor(int(recording.frames.size()), options.threads, [&](int i) {
     for (const LandmarkDetection& d : detector.DetectBest(recording.LoadImage(size_t(i))))
       if (d.accepted || options.all)
         per_frame[size_t(i)].push_back({recording.frames[size_t(i)].frame, d.landmark, d.box, d.score});

@@ -14,12 +14,13 @@
 #include <random>
 #include <set>
 
-#include "anchors/parallel_for.h"
+#include "core/parallel_for.h"
 #include "core/limits.h"
 #include "core/atomic_file.h"
 #include "core/checksum.h"
 #include "core/csv.h"
 #include "core/error.h"
+#include "core/image_crop.h"
 #include "core/json_read.h"
 #include "core/options.h"
 #include "core/progress.h"
@@ -401,29 +402,6 @@ Box WithoutContext(const LandmarkModel& m, const Box& b, double pano_width) {
   return Scaled(b, 1 / m.context_width, 1 / m.context, pano_width);
 }
 
-// The rows [y0, y1) and columns [x0, x0 + w) of the image (columns modulo the width on a
-// panorama, clamped otherwise) as one contiguous image.
-cv::Mat CropWrapped(const cv::Mat& image, int x0, int w, int y0, int y1, bool wrap) {
-  cv::Mat out(y1 - y0, w, image.type());
-  const cv::Mat band = image.rowRange(y0, y1);
-  for (int x = 0; x < w;) {  // contiguous runs of source columns
-    const int at = x0 + x;
-    if (wrap) {
-      const int src = ((at % image.cols) + image.cols) % image.cols, run = std::min(w - x, image.cols - src);
-      band.colRange(src, src + run).copyTo(out.colRange(x, x + run));
-      x += run;
-    } else if (at < 0 || at >= image.cols) {  // outside: the border column repeated
-      band.col(std::clamp(at, 0, image.cols - 1)).copyTo(out.col(x));
-      ++x;
-    } else {
-      const int run = std::min(w - x, image.cols - at);
-      band.colRange(at, at + run).copyTo(out.colRange(x, x + run));
-      x += run;
-    }
-  }
-  return out;
-}
-
 // Box refinement (refine_steps > 0): the pyramid's levels are a grid (scale steps of
 // scale_step, stretches of `stretch`, stretched levels at every stretch_scale_every-th scale),
 // and a box between two levels is found at the nearer one, up to ~20 % off in height and ~35 %
@@ -524,7 +502,7 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
   const int y0 = std::max(0, int(std::floor(best.box.y - 0.5 * best.box.h - 2 * big_cell)));
   const int y1 = std::min(image.rows, int(std::ceil(best.box.y + 1.5 * best.box.h + 2 * big_cell)));
   if (y1 - y0 < 2 * o.cell || w < 2 * o.cell) return best.box;
-  const cv::Mat crop = CropWrapped(image, x0, std::min(w, wrap ? image.cols : w), y0, y1, wrap);
+  const cv::Mat crop = CropWrapped(image, x0, y0, std::min(w, wrap ? image.cols : w), y1 - y0, wrap);
   const Box local{best.box.x - x0, best.box.y - y0, best.box.w, best.box.h};
   thread_local std::vector<RefineScores> all;
   thread_local std::vector<Level> levels;
@@ -1076,7 +1054,7 @@ class ModelTrainer {
     int c = int(std::lround(cx)), r = int(std::lround(cy));
     if (r < 0 || r + m_.cells_h > level.rows()) return std::nullopt;
     if (wrap_) {
-      c = ((c % level.cols()) + level.cols()) % level.cols();
+      c = WrapIndex(c, level.cols());
     } else if (c < 0 || c + m_.cells_w > level.cols()) {
       return std::nullopt;
     }
@@ -1109,9 +1087,9 @@ class ModelTrainer {
     const int shift = int(std::lround((u(rng) < 0.5 ? -1 : 1) * (1.5 + 2.5 * u(rng)) * box.w));
     cv::Mat out = image.clone();
     if (r1 <= r0) return out;
-    const cv::Mat patch = CropWrapped(image, c0 + shift, c1 - c0, r0, r1, wrap_);
+    const cv::Mat patch = CropWrapped(image, c0 + shift, r0, c1 - c0, r1 - r0, wrap_);
     for (int c = c0; c < c1; ++c) {
-      const int at = wrap_ ? ((c % image.cols) + image.cols) % image.cols : c;
+      const int at = wrap_ ? WrapIndex(c, image.cols) : c;
       if (at >= 0 && at < image.cols) patch.col(c - c0).copyTo(out(cv::Range(r0, r1), cv::Range(at, at + 1)));
     }
     return out;
@@ -1172,7 +1150,7 @@ class ModelTrainer {
   void CollectInitial() {
     std::vector<TrainSet> per_frame(train_.size());
     Progress progress(Name() + ": positives", long(train_.size()), ProgressFor());
-    ParallelTasks(int(train_.size()), o_.threads, [&](int k) {
+    ParallelFor(int(train_.size()), o_.threads, [&](int k) {
       const auto& [index, box] = train_[size_t(k)];
       const cv::Mat image = Load(index);
       const Pyramid p = PyramidOf(image);
@@ -1220,7 +1198,7 @@ class ModelTrainer {
     std::vector<TrainSet> per_frame(order.size());
     Progress progress(Name() + ": hard negatives " + std::to_string(round + 1),
                       long(order.size()), ProgressFor());
-    ParallelTasks(int(order.size()), o_.threads, [&](int k) {
+    ParallelFor(int(order.size()), o_.threads, [&](int k) {
       const auto& [index, box] = train_[order[size_t(k)]];
       // Odd rounds with the boards shown (options.anchor_boards.mine_shown): the board itself is
       // a negative, for `slowmark map`, which searches the mapping run as recorded.
@@ -1268,7 +1246,7 @@ class ModelTrainer {
     std::vector<double> best_score(frames.size()), false_score(frames.size());
     std::vector<char> correct(frames.size());
     Progress progress(Name() + ": calibration", long(frames.size()), ProgressFor());
-    ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
+    ParallelFor(int(frames.size()), o_.threads, [&](int k) {
       const auto& [index, box] = frames[size_t(k)];
       const cv::Mat image = Load(index);
       const Pyramid p = PyramidOf(image, LevelSet::kSearch);
@@ -1336,7 +1314,7 @@ class ModelTrainer {
     const size_t n = o_.far_validation_scales.size();
     std::vector<double> far(frames.size() * n, -1.0);
     Progress progress(Name() + ": far validation", long(frames.size()), ProgressFor());
-    ParallelTasks(int(frames.size()), o_.threads, [&](int k) {
+    ParallelFor(int(frames.size()), o_.threads, [&](int k) {
       const auto& [index, box] = frames[size_t(k)];
       const cv::Mat image = Load(index);
       for (size_t i = 0; i < n; ++i) {

@@ -7,7 +7,7 @@
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 
-#include "anchors/parallel_for.h"
+#include "core/parallel_for.h"
 #include "core/limits.h"
 #include "core/coverage.h"
 #include "core/lawn.h"
@@ -147,7 +147,7 @@ LandmarkCheck CheckLandmarkRegion(const Recording& rec, const std::vector<Anchor
     for (const LabelRow& l : labels) usable.push_back(&l);
   const int n = std::min<int>(o.sample_frames, int(usable.size()));
   std::vector<double> distinct(size_t(n), -1), shift(size_t(n), -1);
-  ParallelTasks(n, 0, [&](int k) {
+  ParallelFor(n, 0, [&](int k) {
     const LabelRow& l = *usable[size_t((long(k) * long(usable.size())) / n)];
     const cv::Mat image = rec.LoadImage(index_of.at(l.frame));
     cv::Mat grey;
@@ -221,7 +221,7 @@ void MeasureAppearanceSpread(const Recording& rec, const std::vector<const Label
   const bool panorama = rec.info.camera.type == CameraModelType::kPanorama;
   const size_t n = std::min<size_t>(size_t(samples), rows.size());
   std::vector<cv::Mat> patches(n);
-  ParallelTasks(int(n), 0, [&](int k) {
+  ParallelFor(int(n), 0, [&](int k) {
     const LabelRow& row = *rows[size_t(k) * rows.size() / n];
     const auto it = index_of.find(row.frame);
     if (it != index_of.end()) patches[size_t(k)] = NormalizedPatch(rec.LoadImage(it->second), row.box, panorama);

@@ -9,7 +9,7 @@
 #include <optional>
 #include <set>
 
-#include "anchors/parallel_for.h"
+#include "core/parallel_for.h"
 #include "core/limits.h"
 #include "core/error.h"
 #include "core/image_crop.h"
@@ -389,7 +389,7 @@ std::vector<LabelRow> FillLabelsByOdometry(const Recording& recording, const std
   const OdometryFiller filler(recording, labels, options);
   const std::vector<Cluster> found = filler.MakeClusters();
   std::vector<std::vector<Cluster>> pieces(found.size());
-  ParallelTasks(int(found.size()), options.threads,
+  ParallelFor(int(found.size()), options.threads,
                 [&](int k) { pieces[size_t(k)] = filler.FitOrSplit(found[size_t(k)]); });
   std::vector<Cluster> clusters;
   for (std::vector<Cluster>& p : pieces) clusters.insert(clusters.end(), p.begin(), p.end());
@@ -404,7 +404,7 @@ std::vector<LabelRow> FillLabelsByOdometry(const Recording& recording, const std
   ProgressOptions po = DefaultProgressOptions();
   if (options.quiet) po.quiet = true;
   Progress progress("odometry fill", long(walks.size()), po);
-  ParallelTasks(int(walks.size()), options.threads, [&](int k) {
+  ParallelFor(int(walks.size()), options.threads, [&](int k) {
     const std::vector<Fill> fills = filler.RunWalk(walks[size_t(k)]);
     std::lock_guard<std::mutex> lock(mutex);
     for (const Fill& f : fills) {

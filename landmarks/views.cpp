@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "anchors/parallel_for.h"
+#include "core/parallel_for.h"
 #include "core/limits.h"
 #include "core/atomic_file.h"
 #include "core/checksum.h"
@@ -35,10 +35,7 @@ void ViewOptions::Check() const {
 
 Box ViewBox(const Box& box, double view_w, double view_h, double panorama_width) {
   Box b{box.CenterX() - 0.5 * view_w, box.CenterY() - 0.5 * view_h, view_w, view_h};
-  if (panorama_width > 0) {
-    b.x = std::fmod(b.x, panorama_width);
-    if (b.x < 0) b.x += panorama_width;
-  }
+  if (panorama_width > 0) b.x = WrapX(b.x, panorama_width);
   return b;
 }
 
@@ -95,7 +92,7 @@ std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std
   ProgressOptions p = DefaultProgressOptions();
   if (options.quiet) p.quiet = true;
   Progress progress("extract views", long(frames.size()), p);
-  ParallelTasks(int(frames.size()), options.threads, [&](int k) {
+  ParallelFor(int(frames.size()), options.threads, [&](int k) {
     cv::Mat image = recording.LoadImage(frames[size_t(k)]);
     if (boards) boards->Hide(frames[size_t(k)], &image);
     for (const DetectionRow* d : by_frame[frames[size_t(k)]]) {

@@ -8,7 +8,6 @@ slowmark_add_library(sfa
     knn_regressor.cpp
     linear_sfa.cpp
     model_io.cpp
-    parallel.cpp
     regression.cpp
     sfa_node.cpp
     simd_kernels.cpp

@@ -5,7 +5,7 @@
 #include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
-#include "sfa/parallel.h"
+#include "core/parallel_for.h"
 
 namespace slowmark::sfa {
 

@@ -9,7 +9,7 @@
 #include "core/options.h"
 #include "core/progress.h"
 #include "sfa/expansion.h"
-#include "sfa/parallel.h"
+#include "core/parallel_for.h"
 
 namespace slowmark::sfa {
 namespace {

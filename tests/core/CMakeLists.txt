@@ -7,10 +7,12 @@ slowmark_add_test(slowmark_core_tests
     coverage_test.cpp
     csv_test.cpp
     geometry_test.cpp
+    image_crop_test.cpp
     image_file_test.cpp
     json_read_test.cpp
     lawn_test.cpp
     memory_budget_test.cpp
+    parallel_for_test.cpp
     progress_test.cpp
     recording_test.cpp
     reproject_test.cpp

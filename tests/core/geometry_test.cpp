@@ -45,6 +45,15 @@ TEST(WrapAngle, IntoHalfOpenRange) {
 }
 
 // Issue 24: wraps are one step (std::fmod / std::remainder), whatever the distance.
+TEST(WrapIndex, IntoZeroToN) {
+  EXPECT_EQ(WrapIndex(0, 360), 0);
+  EXPECT_EQ(WrapIndex(359, 360), 359);
+  EXPECT_EQ(WrapIndex(360, 360), 0);
+  EXPECT_EQ(WrapIndex(-1, 360), 359);
+  EXPECT_EQ(WrapIndex(-721, 360), 359);
+  EXPECT_EQ(WrapIndex(725, 360), 5);
+}
+
 TEST(WrapX, HugeValuesInOneStep) {
   EXPECT_DOUBLE_EQ(WrapX(-1, 360), 359);
   EXPECT_DOUBLE_EQ(WrapX(725, 360), 5);

@@ -1,4 +1,4 @@
-#include "sfa/parallel.h"
+#include "core/parallel_for.h"
 
 #include <algorithm>
 #include <atomic>
@@ -7,7 +7,7 @@
 #include <thread>
 #include <vector>
 
-namespace slowmark::sfa {
+namespace slowmark {
 
 int HardwareThreads() { return std::max(1u, std::thread::hardware_concurrency()); }
 
@@ -41,4 +41,4 @@ void ParallelFor(int count, int threads, const std::function<void(int)>& task) {
   if (failure) std::rethrow_exception(failure);
 }
 
-}  // namespace slowmark::sfa
+}  // namespace slowmark
