@@ -49,18 +49,15 @@ fs::path WithoutTrailingSeparator(const fs::path& path) {
 
 fs::path AbsoluteNormal(const fs::path& p) { return fs::absolute(WithoutTrailingSeparator(p)).lexically_normal(); }
 
-bool IsWithin(const fs::path& path, const fs::path& folder) {
-  const fs::path p = AbsoluteNormal(path), f = AbsoluteNormal(folder);
-  auto pi = p.begin(), fi = f.begin();
-  for (; fi != f.end(); ++fi, ++pi)
-    if (pi == p.end() || *pi != *fi) return false;
-  return pi != p.end();
+// Strictly inside `folder`, not the folder itself.
+bool Inside(const fs::path& path, const fs::path& folder) {
+  return PathWithin(path, folder) && AbsoluteNormal(path) != AbsoluteNormal(folder);
 }
 
 bool InsideBuildingFolder(const fs::path& path) {
   std::lock_guard<std::mutex> lock(g_building_mutex);
   for (const fs::path& b : g_building)
-    if (IsWithin(path, b)) return true;
+    if (Inside(path, b)) return true;
   return false;
 }
 
@@ -206,6 +203,14 @@ long TemporaryPid(const std::string& entry, const std::string& name) {
 
 }  // namespace
 
+bool PathWithin(const fs::path& path, const fs::path& folder) {
+  const fs::path p = AbsoluteNormal(path), f = AbsoluteNormal(folder);
+  auto pi = p.begin();
+  for (auto fi = f.begin(); fi != f.end(); ++fi, ++pi)
+    if (pi == p.end() || *pi != *fi) return false;
+  return true;
+}
+
 void WriteFileAtomic(const fs::path& given, const std::string& content) {
   fs::path path = WithoutTrailingSeparator(given);
   bool inside = InsideBuildingFolder(path);
@@ -327,7 +332,7 @@ WriteTransaction* WriteTransaction::Current() { return g_current.load(); }
 fs::path WriteTransaction::Redirect(const fs::path& path) const {
   std::lock_guard<std::mutex> lock(mutex_);
   for (const Staged& s : staged_)
-    if (IsWithin(path, s.target)) return s.temp / AbsoluteNormal(path).lexically_relative(AbsoluteNormal(s.target));
+    if (Inside(path, s.target)) return s.temp / AbsoluteNormal(path).lexically_relative(AbsoluteNormal(s.target));
   return path;
 }
 
@@ -380,7 +385,7 @@ void WriteTransaction::Commit(const std::vector<fs::path>& must_not_exist) {
   FolderLocks locks(parents);
   const auto made_here = [this](const fs::path& p) {  // a folder made for this run's own outputs
     for (const fs::path& c : created_)
-      if (AbsoluteNormal(p) == AbsoluteNormal(c) || IsWithin(p, c)) return true;
+      if (PathWithin(p, c)) return true;
     return false;
   };
   for (const fs::path& p : must_not_exist)

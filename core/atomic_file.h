@@ -27,6 +27,9 @@ void WriteFileAtomic(const std::filesystem::path& path, const std::string& conte
 void WriteImageAtomic(const std::filesystem::path& path, const cv::Mat& image, int jpeg_quality = 95);
 // Reads a whole file; throws Error naming it when missing or unreadable.
 std::string ReadFile(const std::filesystem::path& path);
+// Is `path` `folder` itself or inside it? Lexical, after making both absolute and normal (a
+// trailing separator or "." names the folder itself); links are not resolved.
+bool PathWithin(const std::filesystem::path& path, const std::filesystem::path& folder);
 
 // A folder built under a temporary sibling name and renamed into place by Commit().
 class AtomicDirectory {

@@ -7,15 +7,6 @@ namespace fs = std::filesystem;
 
 namespace slowmark {
 
-bool PathWithin(const fs::path& path, const fs::path& folder) {
-  auto pi = path.begin();
-  for (auto fi = folder.begin(); fi != folder.end(); ++fi, ++pi) {
-    if (fi->empty()) continue;  // a trailing separator
-    if (pi == path.end() || *pi != *fi) return false;
-  }
-  return true;
-}
-
 CommandOutputs::CommandOutputs(std::string verb, bool force) : verb_(std::move(verb)), force_(force) {}
 
 CommandOutputs::Entry CommandOutputs::MakeEntry(const std::string& flag, const fs::path& path, bool updated) {

@@ -47,7 +47,6 @@ class CommandOutputs {
   std::vector<Entry> inputs_, outputs_;
 };
 
-// Is `path` `folder` or inside it? Both absolute and normal.
-bool PathWithin(const std::filesystem::path& path, const std::filesystem::path& folder);
+// PathWithin (is `path` `folder` or inside it?) is core/atomic_file.h's.
 
 }  // namespace slowmark

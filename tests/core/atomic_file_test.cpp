@@ -14,6 +14,16 @@ namespace {
 namespace fs = std::filesystem;
 class AtomicFileTest : public testing::TempDirTest {};
 
+TEST(PathWithin, FolderItselfOrInside) {
+  EXPECT_TRUE(PathWithin("/a/b", "/a/b"));
+  EXPECT_TRUE(PathWithin("/a/b/", "/a/b"));
+  EXPECT_TRUE(PathWithin("/a/b/c", "/a/b/"));
+  EXPECT_TRUE(PathWithin("/a/b/./c/../d", "/a/b/."));
+  EXPECT_FALSE(PathWithin("/a/bc", "/a/b"));
+  EXPECT_FALSE(PathWithin("/a", "/a/b"));
+  EXPECT_TRUE(PathWithin("/x", "/"));
+}
+
 TEST_F(AtomicFileTest, WritesCreatesParentsAndReplaces) {
   const fs::path file = root_ / "a" / "b" / "c.txt";
   WriteFileAtomic(file, "first");
