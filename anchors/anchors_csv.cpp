@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/atomic_file.h"
+#include "core/box_rows.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/limits.h"
@@ -13,18 +14,8 @@ namespace slowmark {
 namespace {
 const std::vector<std::string> kAnchorColumns = {"frame", "id", "x", "y", "w", "h", "source", "score", "corners"};
 constexpr size_t kRequiredColumns = 8;  // corners is optional
-constexpr const char* kHeaderText = "frame,id,x,y,w,h,source,score[,corners]";
 
-void CheckAnchorHeader(const CsvReader& csv) {
-  const auto& header = csv.header();
-  for (size_t i = 0; i < kRequiredColumns; ++i)
-    if (i >= header.size() || header[i] != kAnchorColumns[i])
-      ThrowAt(csv.path(), 1, kAnchorColumns[i], std::string("missing column (the header is ") + kHeaderText + ")");
-  if (header.size() > kRequiredColumns && header[kRequiredColumns] != kAnchorColumns[kRequiredColumns])
-    ThrowAt(csv.path(), 1, header[kRequiredColumns], std::string("unknown column (the header is ") + kHeaderText + ")");
-  if (header.size() > kAnchorColumns.size())
-    ThrowAt(csv.path(), 1, header[kAnchorColumns.size()], std::string("extra column (the header is ") + kHeaderText + ")");
-}
+void CheckAnchorHeader(const CsvReader& csv) { CheckBoxRowHeader(csv, kAnchorColumns, kRequiredColumns); }
 
 std::optional<std::array<Eigen::Vector2d, 4>> ParseCorners(const CsvReader& csv, size_t row) {
   if (csv.header().size() <= kRequiredColumns || csv.Field(row, kRequiredColumns).empty()) return std::nullopt;
@@ -47,15 +38,10 @@ std::string FormatCorners(const std::optional<std::array<Eigen::Vector2d, 4>>& c
 
 AnchorRow ParseAnchorRow(const CsvReader& csv, size_t row) {
   AnchorRow a;
-  a.frame = csv.Integer(row, 0);
-  if (a.frame < 0) csv.Fail(row, 0, "must be >= 0");
-  const long id = csv.Integer(row, 1);
-  if (id < 0 || id > 1000000) csv.Fail(row, 1, "must be in 0..1000000");
-  a.id = int(id);
-  a.box = {csv.NumberWithin(row, 2, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 3, kMaxPixelCoordinate, "px"),
-             csv.NumberWithin(row, 4, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 5, kMaxPixelCoordinate, "px")};
-  if (a.box.w <= 0) csv.Fail(row, 4, "must be > 0 px");
-  if (a.box.h <= 0) csv.Fail(row, 5, "must be > 0 px");
+  const BoxRow b = ParseBoxRow(csv, row);
+  a.frame = b.frame;
+  a.id = b.id;
+  a.box = b.box;
   const std::string& source = csv.Field(row, 6);
   if (source == "detector") {
     a.source = AnchorSource::kDetector;
@@ -69,9 +55,7 @@ AnchorRow ParseAnchorRow(const CsvReader& csv, size_t row) {
   return a;
 }
 
-bool Before(const AnchorRow& a, const AnchorRow& b) {
-  return a.frame != b.frame ? a.frame < b.frame : a.id < b.id;
-}
+bool Before(const AnchorRow& a, const AnchorRow& b) { return BoxRowBefore(a.frame, a.id, b.frame, b.id); }
 }  // namespace
 
 std::string ToString(AnchorSource source) {
@@ -86,10 +70,11 @@ std::string ToString(AnchorSource source) {
 std::string AnchorsCsv(std::vector<AnchorRow> rows) {
   std::stable_sort(rows.begin(), rows.end(), Before);
   CsvWriter csv(kAnchorColumns);
-  for (const AnchorRow& r : rows)
-    csv.AddRow({std::to_string(r.frame), std::to_string(r.id), FormatFixed(r.box.x, 2),
-                FormatFixed(r.box.y, 2), FormatFixed(r.box.w, 2), FormatFixed(r.box.h, 2),
-                ToString(r.source), FormatFixed(r.score, 3), FormatCorners(r.corners)});
+  for (const AnchorRow& r : rows) {
+    std::vector<std::string> fields = BoxRowFields(r.frame, r.id, r.box);
+    fields.insert(fields.end(), {ToString(r.source), FormatFixed(r.score, 3), FormatCorners(r.corners)});
+    csv.AddRow(fields);
+  }
   return csv.str();
 }
 
@@ -103,13 +88,8 @@ std::vector<AnchorRow> ReadAnchors(const std::filesystem::path& file) {
   rows.reserve(csv.rows());
   for (size_t row = 0; row < csv.rows(); ++row) {
     rows.push_back(ParseAnchorRow(csv, row));
-    if (row > 0 && !Before(rows[row - 1], rows[row])) {
-      const AnchorRow& p = rows[row - 1];
-      const bool duplicate = p.frame == rows[row].frame && p.id == rows[row].id;
-      csv.Fail(row, duplicate ? 1 : 0,
-               duplicate ? "duplicate anchor " + std::to_string(p.id) + " in frame " + std::to_string(p.frame)
-                         : "rows must be in increasing (frame, id) order");
-    }
+    if (row > 0)
+      CheckBoxRowOrder(csv, row, {rows[row - 1].frame, rows[row - 1].id, {}}, {rows[row].frame, rows[row].id, {}}, "anchor");
   }
   return rows;
 }

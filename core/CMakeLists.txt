@@ -1,6 +1,7 @@
 slowmark_add_library(core
   SOURCES
     atomic_file.cpp
+    box_rows.cpp
     checksum.cpp
     command_outputs.cpp
     camera.cpp

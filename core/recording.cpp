@@ -442,6 +442,21 @@ fs::path Recording::ImagePath(size_t index) const {
   return dir / frames[index].image;
 }
 
+bool Recording::HasFrame(long frame) const {
+  return std::any_of(frames.begin(), frames.end(), [frame](const FrameRecord& f) { return f.frame == frame; });
+}
+
+std::string FrameNotInRecording(long frame, const Recording& recording) {
+  return "frame " + std::to_string(frame) + " is not in the recording " + recording.dir.string();
+}
+
+void CheckFramesInRecording(const std::vector<long>& frames, const std::string& file, const Recording& recording) {
+  std::set<long> known;
+  for (const FrameRecord& f : recording.frames) known.insert(f.frame);
+  for (size_t i = 0; i < frames.size(); ++i)
+    if (!known.count(frames[i])) ThrowAt(file, long(i) + 2, "frame", FrameNotInRecording(frames[i], recording));
+}
+
 cv::Mat Recording::LoadImage(size_t index) const {
   const fs::path path = ImagePath(index);
   cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);

@@ -75,7 +75,16 @@ struct Recording {
   // Loads frame `index` as 8-bit BGR; throws Error (file named) when unreadable or of the
   // wrong size.
   cv::Mat LoadImage(size_t index) const;
+  // Is `frame` a frame id of this recording?
+  bool HasFrame(long frame) const;
 };
+
+// The message of a frame id the recording lacks: "frame <id> is not in the recording <dir>".
+std::string FrameNotInRecording(long frame, const Recording& recording);
+// Checks that every frame id of a table read from `file` (row i on line i + 2, after the
+// header) is a frame of the recording; throws Error naming the file, the line and field
+// 'frame' with FrameNotInRecording's message for the first that is not.
+void CheckFramesInRecording(const std::vector<long>& frames, const std::string& file, const Recording& recording);
 
 struct ReadRecordingOptions {
   bool check_images = true;    // open every image header and check its size (slower)

@@ -78,9 +78,7 @@ LandmarkSpec Named(LandmarkSpec s, const DefineContext& c, const std::string& mo
 // The anchor's box in frame `frame` (a frame id); Error when the recording lacks the frame
 // or the anchor is not known there.
 const AnchorRow& AnchorRowIn(const DefineContext& c, const std::vector<AnchorRow>& rows, long frame) {
-  const bool in_recording = std::any_of(c.recording->frames.begin(), c.recording->frames.end(),
-                                        [frame](const FrameRecord& f) { return f.frame == frame; });
-  if (!in_recording) throw Error("frame " + std::to_string(frame) + " is not in the recording " + c.recording->dir.string());
+  if (!c.recording->HasFrame(frame)) throw Error(FrameNotInRecording(frame, *c.recording));
   const auto row = std::find_if(rows.begin(), rows.end(), [frame](const AnchorRow& a) { return a.frame == frame; });
   if (row == rows.end())
     throw Error("anchor " + std::to_string(c.anchor) + " is not known in frame " + std::to_string(frame) +

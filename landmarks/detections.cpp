@@ -4,6 +4,7 @@
 
 #include "core/parallel_for.h"
 #include "core/atomic_file.h"
+#include "core/box_rows.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/limits.h"
@@ -14,18 +15,9 @@ namespace slowmark {
 namespace {
 const std::vector<std::string> kColumns = {"frame", "landmark", "x", "y", "w", "h", "score"};
 
-bool Before(const DetectionRow& a, const DetectionRow& b) {
-  return a.frame != b.frame ? a.frame < b.frame : a.landmark < b.landmark;
-}
+bool Before(const DetectionRow& a, const DetectionRow& b) { return BoxRowBefore(a.frame, a.landmark, b.frame, b.landmark); }
 
-void CheckHeader(const CsvReader& csv) {
-  const auto& header = csv.header();
-  for (size_t i = 0; i < kColumns.size(); ++i)
-    if (i >= header.size() || header[i] != kColumns[i])
-      ThrowAt(csv.path(), 1, kColumns[i], "missing column (the header is frame,landmark,x,y,w,h,score)");
-  if (header.size() > kColumns.size())
-    ThrowAt(csv.path(), 1, header[kColumns.size()], "unknown or extra column (the header is frame,landmark,x,y,w,h,score)");
-}
+void CheckHeader(const CsvReader& csv) { CheckBoxRowHeader(csv, kColumns, kColumns.size()); }
 }  // namespace
 
 void DetectRecordingOptions::Check() const {
@@ -60,9 +52,11 @@ std::vector<DetectionRow> DetectRecording(const Recording& recording, const Land
 std::string DetectionsCsv(std::vector<DetectionRow> rows) {
   std::stable_sort(rows.begin(), rows.end(), Before);
   CsvWriter csv(kColumns);
-  for (const DetectionRow& r : rows)
-    csv.AddRow({std::to_string(r.frame), std::to_string(r.landmark), FormatFixed(r.box.x, 2), FormatFixed(r.box.y, 2),
-                FormatFixed(r.box.w, 2), FormatFixed(r.box.h, 2), FormatFixed(r.score, 4)});
+  for (const DetectionRow& r : rows) {
+    std::vector<std::string> fields = BoxRowFields(r.frame, r.landmark, r.box);
+    fields.push_back(FormatFixed(r.score, 4));
+    csv.AddRow(fields);
+  }
   return csv.str();
 }
 
@@ -74,19 +68,9 @@ std::vector<DetectionRow> ReadDetections(const std::filesystem::path& file) {
   const CsvReader csv(file, CheckHeader);
   std::vector<DetectionRow> rows;
   for (size_t row = 0; row < csv.rows(); ++row) {
-    DetectionRow d;
-    d.frame = csv.Integer(row, 0);
-    if (d.frame < 0) csv.Fail(row, 0, "must be >= 0");
-    const long id = csv.Integer(row, 1);
-    if (id < 0 || id > 1000000) csv.Fail(row, 1, "must be in 0..1000000");
-    d.landmark = int(id);
-    d.box = {csv.NumberWithin(row, 2, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 3, kMaxPixelCoordinate, "px"),
-               csv.NumberWithin(row, 4, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 5, kMaxPixelCoordinate, "px")};
-    if (d.box.w <= 0) csv.Fail(row, 4, "must be > 0 px");
-    if (d.box.h <= 0) csv.Fail(row, 5, "must be > 0 px");
-    d.score = csv.Number(row, 6);
-    if (!rows.empty() && !Before(rows.back(), d))
-      csv.Fail(row, 1, "rows must be in increasing (frame, landmark) order without duplicates");
+    const BoxRow b = ParseBoxRow(csv, row);
+    DetectionRow d{b.frame, b.id, b.box, csv.Number(row, 6)};
+    if (!rows.empty()) CheckBoxRowOrder(csv, row, {rows.back().frame, rows.back().landmark, {}}, b, "landmark");
     rows.push_back(d);
   }
   return rows;

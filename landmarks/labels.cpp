@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/atomic_file.h"
+#include "core/box_rows.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/limits.h"
@@ -15,18 +16,9 @@ namespace slowmark {
 namespace {
 const std::vector<std::string> kLabelColumns = {"frame", "landmark", "x", "y", "w", "h", "source"};
 
-void CheckLabelHeader(const CsvReader& csv) {
-  const auto& header = csv.header();
-  for (size_t i = 0; i < kLabelColumns.size(); ++i)
-    if (i >= header.size() || header[i] != kLabelColumns[i])
-      ThrowAt(csv.path(), 1, kLabelColumns[i], "missing column (the header is frame,landmark,x,y,w,h,source)");
-  if (header.size() > kLabelColumns.size())
-    ThrowAt(csv.path(), 1, header[kLabelColumns.size()], "unknown or extra column (the header is frame,landmark,x,y,w,h,source)");
-}
+void CheckLabelHeader(const CsvReader& csv) { CheckBoxRowHeader(csv, kLabelColumns, kLabelColumns.size()); }
 
-bool Before(const LabelRow& a, const LabelRow& b) {
-  return a.frame != b.frame ? a.frame < b.frame : a.landmark < b.landmark;
-}
+bool Before(const LabelRow& a, const LabelRow& b) { return BoxRowBefore(a.frame, a.landmark, b.frame, b.landmark); }
 
 // The parts of a box inside [0, width): one box, or two when it crosses the seam.
 std::vector<Box> SplitAtSeam(const Box& b, double width) {
@@ -83,9 +75,11 @@ std::vector<LabelRow> GenerateLabels(const Recording& recording, const std::vect
 std::string LabelsCsv(std::vector<LabelRow> rows) {
   std::stable_sort(rows.begin(), rows.end(), Before);
   CsvWriter csv(kLabelColumns);
-  for (const LabelRow& r : rows)
-    csv.AddRow({std::to_string(r.frame), std::to_string(r.landmark), FormatFixed(r.box.x, 2), FormatFixed(r.box.y, 2),
-                FormatFixed(r.box.w, 2), FormatFixed(r.box.h, 2), ToString(r.source)});
+  for (const LabelRow& r : rows) {
+    std::vector<std::string> fields = BoxRowFields(r.frame, r.landmark, r.box);
+    fields.push_back(ToString(r.source));
+    csv.AddRow(fields);
+  }
   return csv.str();
 }
 
@@ -97,27 +91,14 @@ std::vector<LabelRow> ReadLabels(const std::filesystem::path& file) {
   const CsvReader csv(file, CheckLabelHeader);
   std::vector<LabelRow> rows;
   for (size_t row = 0; row < csv.rows(); ++row) {
-    LabelRow l;
-    l.frame = csv.Integer(row, 0);
-    if (l.frame < 0) csv.Fail(row, 0, "must be >= 0");
-    const long id = csv.Integer(row, 1);
-    if (id < 0 || id > 1000000) csv.Fail(row, 1, "must be in 0..1000000");
-    l.landmark = int(id);
-    l.box = {csv.NumberWithin(row, 2, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 3, kMaxPixelCoordinate, "px"),
-               csv.NumberWithin(row, 4, kMaxPixelCoordinate, "px"), csv.NumberWithin(row, 5, kMaxPixelCoordinate, "px")};
-    if (l.box.w <= 0) csv.Fail(row, 4, "must be > 0 px");
-    if (l.box.h <= 0) csv.Fail(row, 5, "must be > 0 px");
+    const BoxRow b = ParseBoxRow(csv, row);
+    LabelRow l{b.frame, b.id, b.box};
     const std::string& source = csv.Field(row, 6);
     if (source == "detector") l.source = AnchorSource::kDetector;
     else if (source == "tracker") l.source = AnchorSource::kTracker;
     else if (source == "odometry") l.source = AnchorSource::kOdometry;
     else csv.Fail(row, 6, "must be 'detector', 'tracker' or 'odometry' (got '" + source + "')");
-    if (!rows.empty() && !Before(rows.back(), l)) {
-      const bool duplicate = rows.back().frame == l.frame && rows.back().landmark == l.landmark;
-      csv.Fail(row, duplicate ? 1 : 0,
-               duplicate ? "duplicate landmark " + std::to_string(l.landmark) + " in frame " + std::to_string(l.frame)
-                         : "rows must be in increasing (frame, landmark) order");
-    }
+    if (!rows.empty()) CheckBoxRowOrder(csv, row, {rows.back().frame, rows.back().landmark, {}}, b, "landmark");
     rows.push_back(l);
   }
   return rows;
@@ -125,12 +106,9 @@ std::vector<LabelRow> ReadLabels(const std::filesystem::path& file) {
 
 void CheckLabelFrames(const std::vector<LabelRow>& labels, const std::filesystem::path& labels_file,
                       const Recording& recording) {
-  std::set<long> frames;
-  for (const FrameRecord& f : recording.frames) frames.insert(f.frame);
-  for (size_t i = 0; i < labels.size(); ++i)
-    if (!frames.count(labels[i].frame))
-      ThrowAt(labels_file.string(), long(i) + 2, "frame",
-              "frame " + std::to_string(labels[i].frame) + " is not in the recording " + recording.dir.string());
+  std::vector<long> frames;
+  for (const LabelRow& l : labels) frames.push_back(l.frame);
+  CheckFramesInRecording(frames, labels_file.string(), recording);
 }
 
 void ExportYolo(const Recording& recording, const std::vector<LabelRow>& labels,

@@ -57,8 +57,7 @@ std::map<std::string, std::vector<TumPose>> EstimateTracks(const Recording& rec,
     const auto t = time_of.find(e.frame);
     if (t == time_of.end())
       ThrowAt(file, 0, "frame",
-              "frame " + std::to_string(e.frame) + " is not in the recording " +
-                  rec.dir.string() + " (estimates of another recording?)");
+              FrameNotInRecording(e.frame, rec) + " (estimates of another recording?)");
     TumPose p;
     p.t = t->second;
     p.position = Eigen::Vector3d(e.x, e.y, 0);

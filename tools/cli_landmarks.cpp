@@ -219,12 +219,9 @@ std::string ContextsTried(const TrainReport& report, int landmark) {
 // anchors.csv rows (in file order, from line 2) must name frames of the recording: a file of
 // another run would hide boards in the wrong places.
 void CheckAnchorFrames(const std::vector<AnchorRow>& rows, const std::string& file, const Recording& recording) {
-  std::set<long> frames;
-  for (const FrameRecord& f : recording.frames) frames.insert(f.frame);
-  for (size_t i = 0; i < rows.size(); ++i)
-    if (!frames.count(rows[i].frame))
-      ThrowAt(file, long(i) + 2, "frame",
-              "frame " + std::to_string(rows[i].frame) + " is not in the recording " + recording.dir.string());
+  std::vector<long> frames;
+  for (const AnchorRow& r : rows) frames.push_back(r.frame);
+  CheckFramesInRecording(frames, file, recording);
 }
 
 void RunTrain(const TrainArgs& a) {

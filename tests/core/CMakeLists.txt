@@ -1,6 +1,7 @@
 slowmark_add_test(slowmark_core_tests
   SOURCES
     atomic_file_test.cpp
+    box_rows_test.cpp
     checksum_test.cpp
     command_outputs_test.cpp
     camera_test.cpp

@@ -584,5 +584,26 @@ TEST_F(RecordingTest, ParallelWritesAllLand) {
   EXPECT_TRUE(fs::exists(out / "pinhole" / "39.png"));
 }
 
+// The one check of tables whose rows name frames (labels.csv, anchors.csv, define's frame).
+TEST(RecordingFrames, FramesNotInTheRecordingAreNamed) {
+  Recording r;
+  r.dir = "rec";
+  for (long f : {3, 5, 9}) {
+    FrameRecord record;
+    record.frame = f;
+    r.frames.push_back(record);
+  }
+  EXPECT_TRUE(r.HasFrame(5));
+  EXPECT_FALSE(r.HasFrame(4));
+  EXPECT_EQ(FrameNotInRecording(4, r), "frame 4 is not in the recording rec");
+  EXPECT_NO_THROW(CheckFramesInRecording({9, 3, 3}, "t.csv", r));
+  try {
+    CheckFramesInRecording({3, 5, 77}, "t.csv", r);
+    FAIL() << "frame 77 accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "t.csv:4: field 'frame': frame 77 is not in the recording rec");
+  }
+}
+
 }  // namespace
 }  // namespace slowmark
