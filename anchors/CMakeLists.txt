@@ -7,7 +7,6 @@ slowmark_add_library(anchors
     apriltag_detector.cpp
   DEPS
     slowmark::core
-    apriltag::apriltag
-    ${OpenCV_LIBS}
-    Threads::Threads
 )
+# libapriltag and OpenCV's tracking modules are used only inside the .cpp files.
+target_link_libraries(slowmark_anchors PRIVATE apriltag::apriltag ${OpenCV_LIBS})

@@ -21,7 +21,7 @@
 #include "core/recording.h"
 #include "localize/binary/binary_prior.h"
 #include "localize/binary/bit_selection.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 
 namespace fs = std::filesystem;
 using namespace slowmark;
@@ -50,7 +50,7 @@ Run LoadRun(const fs::path& data, const std::string& name, const GistOptions& gi
   run.recording = ReadRecording(data / name);
   const fs::path cache = data / (name + ".gist" + (gist.sectors ? "_sectors" : "_plain"));
   if (fs::exists(cache / "model.json")) {
-    const sfa::ModelReader r = sfa::ModelReader::Load(cache);
+    const ModelReader r = ModelReader::Load(cache);
     if (r.Meta<std::string>(r.meta(), "key") == GistKey(gist)) {
       run.gist = r.Get("gist");
       run.moving.resize(size_t(run.gist.rows()));
@@ -72,7 +72,7 @@ Run LoadRun(const fs::path& data, const std::string& name, const GistOptions& gi
     progress.Advance();
   }
   progress.Finish();
-  sfa::ModelWriter w("gist-cache");
+  ModelWriter w("gist-cache");
   w.meta()["key"] = GistKey(gist);
   w.Put("gist", run.gist);
   w.Put("moving", m);

@@ -14,15 +14,18 @@ slowmark_add_library(core
     json_read.cpp
     lawn.cpp
     memory_budget.cpp
+    model_folder.cpp
     parallel_for.cpp
     progress.cpp
     recording.cpp
     reproject.cpp
     truth.cpp
+    typed_arrays.cpp
     verdict.cpp
   DEPS
     Eigen3::Eigen
     ${OpenCV_LIBS}
     nlohmann_json::nlohmann_json
-    Threads::Threads
 )
+# The thread pool's threads (core/parallel_for.cpp) are not part of any core header.
+target_link_libraries(slowmark_core PRIVATE Threads::Threads)

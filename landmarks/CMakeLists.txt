@@ -1,6 +1,6 @@
 # The landmarks layer (docs/design.md §5): landmark specs (landmarks.json) and the ways to define
 # them, labels from anchors (labels.csv, YOLO / COCO export), the HOG + linear SVM landmark
-# detector with hard negative mining, and 120x120 landmark views. Depends on anchors, core, sfa (model_io: the binary array files).
+# detector with hard negative mining, and 120x120 landmark views. Depends on anchors and core.
 slowmark_add_library(landmarks
   SOURCES
     anchor_boards.cpp
@@ -21,9 +21,7 @@ slowmark_add_library(landmarks
   DEPS
     slowmark::anchors
     slowmark::core
-    slowmark::sfa
-    Eigen3::Eigen
-    ${OpenCV_LIBS}
-    nlohmann_json::nlohmann_json
-    Threads::Threads
 )
+# OpenCV's image processing modules are used only inside the .cpp files (cv::Mat, Eigen and
+# nlohmann-json in the headers come with slowmark::core).
+target_link_libraries(slowmark_landmarks PRIVATE ${OpenCV_LIBS})

@@ -17,14 +17,14 @@
 #include "core/parallel_for.h"
 #include "core/limits.h"
 #include "core/atomic_file.h"
-#include "core/checksum.h"
+#include "core/model_folder.h"
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/image_crop.h"
 #include "core/json_read.h"
 #include "core/options.h"
 #include "core/progress.h"
-#include "sfa/model_io.h"
+#include "core/typed_arrays.h"
 #include "landmarks/hog.h"
 #include "landmarks/window_scores.h"
 
@@ -785,7 +785,7 @@ DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& wher
 }  // namespace
 
 void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) const {
-  sfa::TypedArrayWriter arrays;
+  TypedArrayWriter arrays;
   nlohmann::json landmarks = nlohmann::json::array();
   for (const LandmarkModel& m : models_) {
     arrays.PutF32("w" + std::to_string(m.id), m.weights,
@@ -818,41 +818,25 @@ void LandmarkDetector::Save(const std::filesystem::path& dir, bool overwrite) co
                       {"camera", camera_.ToJson()},
                       {"options", OptionsJson(options_)},
                       {"landmarks", landmarks},
-                      {"files", {{kWeightsFile, {{"bytes", bytes.size()}, {"fnv1a64", Fnv1a64Hex(bytes)}}}}}};
-  SealManifest(&j);
+                      {"files", {{kWeightsFile, FileEntry(bytes)}}}};
   AtomicDirectory folder(dir, overwrite);
   WriteFileAtomic(folder.path() / kWeightsFile, bytes);
-  WriteFileAtomic(folder.path() / "model.json", j.dump(2) + "\n");
+  WriteSealedManifest(folder, "model.json", j);
   folder.Commit();
 }
 
 LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
   const std::string manifest = (dir / "model.json").string();
-  if (!std::filesystem::is_directory(dir)) throw Error(dir.string() + ": not a detector folder");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFile(dir / "model.json"));
-  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range 406 for a number beyond double's range
-    throw Error(manifest + ": malformed JSON (" + std::string(e.what()) + ")");
-  }
-  if (!j.is_object() || !j.contains("format") || j.at("format") != kFormat)
-    throw Error(manifest + ": field 'format': not a landmark detector (expected \"" + std::string(kFormat) + "\")");
-  if (JsonGet<int>(j, "format_version", manifest) != kDetectorFormatVersion)
-    throw Error(manifest + ": field 'format_version': must be " + std::to_string(kDetectorFormatVersion) + ", found " +
-                j.at("format_version").dump() + " (a model from another slowmark version: train it again)");
-  CheckManifestSeal(j, manifest);
+  const nlohmann::json j = ReadModelManifest(
+      dir, {"model.json", kFormat, kDetectorFormatVersion, "a landmark detector",
+            "a model from another slowmark version: train it again"});
   const DetectorOptions options = OptionsFromJson(JsonGet<nlohmann::json>(j, "options", manifest), manifest + " options");
   const CameraModel camera = CameraModel::FromJson(JsonGet<nlohmann::json>(j, "camera", manifest), manifest);
   const std::string weights_file = (dir / kWeightsFile).string();
-  const std::string bytes = ReadFile(dir / kWeightsFile);
   const nlohmann::json files = JsonGet<nlohmann::json>(j, "files", manifest);
   const nlohmann::json entry = JsonGet<nlohmann::json>(files, kWeightsFile, manifest + " files");
-  if (JsonGet<std::uint64_t>(entry, "bytes", manifest) != bytes.size())
-    throw Error(weights_file + ": size " + std::to_string(bytes.size()) + " bytes differs from model.json's " +
-                entry["bytes"].dump() + " (truncated or replaced?)");
-  if (!ChecksumMatches(bytes, JsonGet<std::string>(entry, "fnv1a64", manifest)))
-    throw Error(weights_file + ": checksum mismatch (corrupted or edited)");
-  const auto arrays = sfa::ParseTypedArrays(bytes, weights_file);
+  const std::string bytes = ReadListedFile(dir, kWeightsFile, entry, manifest);
+  const auto arrays = ParseTypedArrays(bytes, weights_file);
   std::vector<LandmarkModel> models;
   std::set<int> ids;
   for (const nlohmann::json& l : JsonGet<nlohmann::json>(j, "landmarks", manifest)) {
@@ -896,8 +880,8 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
     m.validation_precision = JsonGet<double>(v, "precision", where);
     m.far_recall = v.contains("far_recall") ? JsonGet<double>(v, "far_recall", where) : 0.0;
     m.far_score = v.contains("far_score") ? JsonGet<double>(v, "far_score", where) : 0.0;
-    m.weights = sfa::RequireArray(arrays, "w" + std::to_string(m.id), "f32", {m.cells_h, m.cells_w, CellDims(options)}, weights_file).F32();
-    m.bias = sfa::RequireArray(arrays, "b" + std::to_string(m.id), "f32", {1}, weights_file).F32()[0];
+    m.weights = RequireArray(arrays, "w" + std::to_string(m.id), "f32", {m.cells_h, m.cells_w, CellDims(options)}, weights_file).F32();
+    m.bias = RequireArray(arrays, "b" + std::to_string(m.id), "f32", {1}, weights_file).F32()[0];
     models.push_back(std::move(m));
   }
   if (models.empty()) throw Error(manifest + ": field 'landmarks': no landmark models");

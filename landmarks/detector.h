@@ -60,7 +60,7 @@
 //
 // Model folder (docs/design.md §4): model.json (format "slowmark-landmark-detector", version 3,
 // the options, per landmark its template, threshold, box sizes, row prior, validation figures, and the
-// byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (sfa/model_io.h typed arrays:
+// byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (core/typed_arrays.h typed arrays:
 // per landmark "w<id>" f32 cells_h × cells_w × dims and "b<id>" f32 1; dims = 31 HOG + 3 colour
 // when options.colour). Saved atomically. Version 3 (colour, half cells below scale 1, typed
 // arrays); older models are refused with a message to train again.

@@ -9,14 +9,14 @@
 #include "core/parallel_for.h"
 #include "core/limits.h"
 #include "core/atomic_file.h"
-#include "core/checksum.h"
 #include "core/error.h"
 #include "core/memory_budget.h"
 #include "core/json_read.h"
 #include "core/image_crop.h"
 #include "core/options.h"
 #include "core/progress.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
+#include "core/typed_arrays.h"
 
 namespace slowmark {
 namespace {
@@ -143,7 +143,7 @@ void WriteViewStreams(const std::filesystem::path& dir, const Recording& recordi
   int channels = streams.empty() ? 1 : streams.front().channels;
   for (const ViewStream& s : streams) {
     const size_t n = s.views.size();
-    sfa::TypedArrayWriter arrays;
+    TypedArrayWriter arrays;
     std::vector<std::int64_t> frames(s.frames.begin(), s.frames.end()), sequences(s.sequences.begin(), s.sequences.end());
     std::vector<float> boxes;
     for (const Box& b : s.boxes) boxes.insert(boxes.end(), {float(b.x), float(b.y), float(b.w), float(b.h)});
@@ -166,33 +166,22 @@ void WriteViewStreams(const std::filesystem::path& dir, const Recording& recordi
                          {"file", FileOf(s.landmark)},
                          {"view_box", {s.view_w, s.view_h}},
                          {"views", n},
-                         {"sequences", s.sequences.empty() ? 0 : s.sequences.back() + 1},
-                         {"bytes", bytes.size()},
-                         {"fnv1a64", Fnv1a64Hex(bytes)}});
+                         {"sequences", s.sequences.empty() ? 0 : s.sequences.back() + 1}});
+    landmarks.back().update(FileEntry(bytes));
   }
   nlohmann::json j = {{"format", kFormat},          {"format_version", kViewsFormatVersion},
                       {"recording", recording.dir.string()}, {"size", size},
                       {"channels", channels},       {"landmarks", landmarks}};
-  SealManifest(&j);
-  WriteFileAtomic(folder.path() / "views.json", j.dump(2) + "\n");
+  WriteSealedManifest(folder, "views.json", j);
   folder.Commit();
 }
 
 namespace {
 nlohmann::json ReadManifest(const std::filesystem::path& dir) {
   const std::string file = (dir / "views.json").string();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFile(dir / "views.json"));
-  } catch (const nlohmann::json::exception& e) {  // parse_error, or out_of_range 406 for a number beyond double's range
-    throw Error(file + ": malformed JSON (" + std::string(e.what()) + ")");
-  }
-  if (!j.is_object() || !j.contains("format") || j.at("format") != kFormat)
-    throw Error(file + ": field 'format': not a view stream folder (expected \"" + std::string(kFormat) + "\")");
-  if (!j.contains("format_version") || !j["format_version"].is_number_integer() || j["format_version"] != kViewsFormatVersion)
-    throw Error(file + ": field 'format_version': must be " + std::to_string(kViewsFormatVersion) +
-                " (views from another slowmark version: run slowmark landmarks views again)");
-  CheckManifestSeal(j, file);
+  const nlohmann::json j = ReadModelManifest(
+      dir, {"views.json", kFormat, kViewsFormatVersion, "a view stream folder",
+            "views from another slowmark version: run slowmark landmarks views again"});
   if (!j.contains("landmarks") || !j["landmarks"].is_array()) throw Error(file + ": field 'landmarks': missing array");
   return j;
 }
@@ -211,8 +200,7 @@ ViewStream ReadViewStream(const std::filesystem::path& dir, int landmark) {
   const std::string manifest = (dir / "views.json").string();
   const nlohmann::json* entry = nullptr;
   ViewStream s;
-  std::string name, checksum;
-  std::uint64_t stated_bytes = 0;
+  std::string name;
   try {  // value() and get() throw nlohmann::json::exception on a wrong type
     for (const auto& l : j["landmarks"])
       if (l.is_object() && l.value("id", -1) == landmark) entry = &l;
@@ -226,29 +214,20 @@ ViewStream ReadViewStream(const std::filesystem::path& dir, int landmark) {
     s.size = int(JsonInt(j, "size", 8, 1024, manifest));
     s.channels = int(JsonInt(j, "channels", 1, 3, manifest));
     name = entry->value("file", FileOf(landmark));
-    stated_bytes = entry->value("bytes", std::uint64_t(0));
-    checksum = entry->value("fnv1a64", std::string());
   } catch (const nlohmann::json::exception& e) {
     throw Error(manifest + ": landmark " + std::to_string(landmark) + ": " + e.what());
   }
   if (s.size < 8 || s.size > 1024 || (s.channels != 1 && s.channels != 3))
     throw Error(manifest + ": field 'size' / 'channels': size must be 8..1024 and channels 1 or 3");
-  // A file of the folder itself: never a path elsewhere (/dev/zero would never end).
-  if (name.empty() || name == "." || name == ".." || std::filesystem::path(name).filename() != name)
-    throw Error(manifest + ": field 'file': '" + name + "' is not a file name in the folder");
-  const std::filesystem::path path = dir / name;
-  const std::string file = path.string();
-  const std::string bytes = ReadFile(path);
-  if (stated_bytes != bytes.size())
-    throw Error(file + ": size " + std::to_string(bytes.size()) + " bytes differs from views.json (truncated?)");
-  if (!ChecksumMatches(bytes, checksum)) throw Error(file + ": checksum mismatch");
-  const auto arrays = sfa::ParseTypedArrays(bytes, file);
-  const long n = long(sfa::RequireArray(arrays, "frames", "i64", {-1}, file).shape[0]);
-  const auto frames = sfa::RequireArray(arrays, "frames", "i64", {n}, file).I64();
-  const auto sequences = sfa::RequireArray(arrays, "sequences", "i64", {n}, file).I64();
-  const auto boxes = sfa::RequireArray(arrays, "boxes", "f32", {n, 4}, file).F32();
-  s.scores = sfa::RequireArray(arrays, "scores", "f32", {n}, file).F32();
-  const sfa::TypedArray& views = sfa::RequireArray(arrays, "views", "u8", {n, s.size, s.size, s.channels}, file);
+  const std::string file = (dir / name).string();
+  const std::string bytes = ReadListedFile(dir, name, *entry, manifest);  // a file of the folder itself
+  const auto arrays = ParseTypedArrays(bytes, file);
+  const long n = long(RequireArray(arrays, "frames", "i64", {-1}, file).shape[0]);
+  const auto frames = RequireArray(arrays, "frames", "i64", {n}, file).I64();
+  const auto sequences = RequireArray(arrays, "sequences", "i64", {n}, file).I64();
+  const auto boxes = RequireArray(arrays, "boxes", "f32", {n, 4}, file).F32();
+  s.scores = RequireArray(arrays, "scores", "f32", {n}, file).F32();
+  const TypedArray& views = RequireArray(arrays, "views", "u8", {n, s.size, s.size, s.channels}, file);
   const size_t view_bytes = size_t(s.size) * size_t(s.size) * size_t(s.channels);
   for (long i = 0; i < n; ++i) {
     if (i > 0 && (frames[size_t(i)] <= frames[size_t(i - 1)] || sequences[size_t(i)] < sequences[size_t(i - 1)]))

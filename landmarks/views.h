@@ -11,7 +11,7 @@
 // A view stream folder (format "slowmark-landmark-views", version 2):
 //   views.json          manifest: the recording, view size, channels, and per landmark its
 //                       file, view box, count, sequence count, byte size and FNV-1a-64 checksum
-//   landmark_<id>.bin   sfa/model_io.h typed arrays (version 2), one entry per view in frame order:
+//   landmark_<id>.bin   core/typed_arrays.h typed arrays (version 2), one entry per view in frame order:
 //                         "frames"    i64 [N]        frame ids of the recording
 //                         "sequences" i64 [N]        sequence index (0, 1, ...): a new sequence
 //                                                    starts where consecutive views are more

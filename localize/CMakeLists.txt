@@ -18,6 +18,6 @@ slowmark_add_library(localize
     slowmark::core
     slowmark::sfa
     slowmark::landmarks
-    slowmark::binary
-    ${OpenCV_LIBS}
 )
+# The binary prior is used by the pipeline's .cpp files only; no localize header includes it.
+target_link_libraries(slowmark_localize PRIVATE slowmark::binary ${OpenCV_LIBS})

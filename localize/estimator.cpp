@@ -61,12 +61,12 @@ RowMatrix PositionRegressor::Predict(const Eigen::Ref<const RowMatrix>& features
   return 0.5 * (ridge_.Predict(features) + knn_.Predict(features));
 }
 
-void PositionRegressor::Write(sfa::ModelWriter& writer, nlohmann::json* meta) const {
+void PositionRegressor::Write(ModelWriter& writer, nlohmann::json* meta) const {
   (*meta)["regressor"] = ridge_.Write(writer, "regressor.");
   if (!knn_.empty()) (*meta)["regressor_knn"] = knn_.Write(writer, "regressor_knn.");
 }
 
-PositionRegressor PositionRegressor::Read(const sfa::ModelReader& reader, const nlohmann::json& meta) {
+PositionRegressor PositionRegressor::Read(const ModelReader& reader, const nlohmann::json& meta) {
   sfa::RidgeRegressor ridge = sfa::RidgeRegressor::Read(reader, reader.Meta<nlohmann::json>(meta, "regressor"), "regressor.");
   if (!meta.contains("regressor_knn")) return PositionRegressor(std::move(ridge));
   return PositionRegressor(std::move(ridge),

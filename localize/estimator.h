@@ -46,8 +46,8 @@ class PositionRegressor {
   // Fields "regressor" (and "regressor_knn" when present) of `meta`, matrices under the
   // prefixes "regressor." and "regressor_knn.". Models written before the kNN have no
   // "regressor_knn" field and load as ridge alone.
-  void Write(sfa::ModelWriter& writer, nlohmann::json* meta) const;
-  static PositionRegressor Read(const sfa::ModelReader& reader, const nlohmann::json& meta);
+  void Write(ModelWriter& writer, nlohmann::json* meta) const;
+  static PositionRegressor Read(const ModelReader& reader, const nlohmann::json& meta);
 
  private:
   sfa::RidgeRegressor ridge_;

@@ -2,7 +2,7 @@
 
 #include "core/error.h"
 #include "localize/landmark_sfa.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 
 namespace slowmark {
 
@@ -63,7 +63,7 @@ RowMatrix FourierSfaEstimator::PredictFromFeatures(const RowMatrix& fourier) con
 }
 
 void FourierSfaEstimator::Save(const std::filesystem::path& dir) const {
-  sfa::ModelWriter w("fourier_sfa_estimator");
+  ModelWriter w("fourier_sfa_estimator");
   const sfa::FourierOptions& f = options_.fourier;
   w.meta()["fourier"] = {{"num_frequencies", f.num_frequencies}, {"first_frequency", f.first_frequency},
                          {"rows", f.rows}, {"grey", f.grey}};
@@ -74,7 +74,7 @@ void FourierSfaEstimator::Save(const std::filesystem::path& dir) const {
 }
 
 FourierSfaEstimator FourierSfaEstimator::Load(const std::filesystem::path& dir) {
-  const sfa::ModelReader r = sfa::ModelReader::Load(dir);
+  const ModelReader r = ModelReader::Load(dir);
   r.RequireType("fourier_sfa_estimator");
   FourierSfaOptions o;
   const auto& fj = r.Meta<nlohmann::json>(r.meta(), "fourier");

@@ -10,7 +10,7 @@
 #include "core/limits.h"
 #include "core/error.h"
 #include "core/options.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 #include "sfa/regression.h"
 
 namespace slowmark {
@@ -201,7 +201,7 @@ RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, std::
 }
 
 void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
-  sfa::ModelWriter w("landmark_sfa_estimator");
+  ModelWriter w("landmark_sfa_estimator");
   w.meta()["landmark"] = landmark_;
   w.meta()["view_box_px"] = {view_w_, view_h_};
   w.meta()["network"] = network_.Write(w, "network.");
@@ -213,7 +213,7 @@ void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
 }
 
 LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir) {
-  const sfa::ModelReader r = sfa::ModelReader::Load(dir);
+  const ModelReader r = ModelReader::Load(dir);
   r.RequireType("landmark_sfa_estimator");
   const auto box = r.Meta<std::vector<double>>(r.meta(), "view_box_px");
   if (box.size() != 2 || !(box[0] > 0) || !(box[1] > 0))
@@ -230,7 +230,7 @@ LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir
   return est;
 }
 
-AreaBounds ReadArea(const sfa::ModelReader& r) {
+AreaBounds ReadArea(const ModelReader& r) {
   const auto a = r.Meta<std::vector<double>>(r.meta(), "area_m");
   if (a.size() != 4 || !(a[2] >= a[0]) || !(a[3] >= a[1]))
     throw Error((r.dir() / "model.json").string() + ": field 'area_m': expected [min_x, min_y, max_x, max_y]");

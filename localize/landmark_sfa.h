@@ -136,7 +136,7 @@ cv::Mat LightJitter(const cv::Mat& view, std::uint64_t seed);
 cv::Mat OccluderJitter(const cv::Mat& view, std::uint64_t seed);
 
 // The "area_m" field of an estimator's model.json (shared by the estimator types).
-AreaBounds ReadArea(const sfa::ModelReader& reader);
+AreaBounds ReadArea(const ModelReader& reader);
 
 // The regression candidates both estimator types try by default (see DefaultRegressions).
 std::vector<sfa::RegressionOptions> RegressionCandidates();

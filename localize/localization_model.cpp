@@ -9,7 +9,7 @@
 #include "core/csv.h"
 #include "core/error.h"
 #include "core/json_read.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 
 namespace fs = std::filesystem;
 

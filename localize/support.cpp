@@ -149,7 +149,7 @@ std::vector<Support> SupportModel::Evaluate(const Eigen::Ref<const sfa::RowMatri
   return out;
 }
 
-nlohmann::json SupportModel::Write(sfa::ModelWriter& w, const std::string& prefix) const {
+nlohmann::json SupportModel::Write(ModelWriter& w, const std::string& prefix) const {
   w.Put(prefix + "features", features_);
   w.Put(prefix + "positions", positions_);
   w.Put(prefix + "thumbnails", thumbnails_);
@@ -159,7 +159,7 @@ nlohmann::json SupportModel::Write(sfa::ModelWriter& w, const std::string& prefi
           {"appearance_reference_distance", appearance_reference_}};
 }
 
-SupportModel SupportModel::Read(const sfa::ModelReader& r, const nlohmann::json& meta, const std::string& prefix) {
+SupportModel SupportModel::Read(const ModelReader& r, const nlohmann::json& meta, const std::string& prefix) {
   SupportModel m;
   const std::string where = (r.dir() / "model.json").string() + ": field 'support'";
   m.options_.num_features = r.Meta<int>(meta, "num_features");

@@ -33,7 +33,7 @@
 #include <vector>
 
 #include "sfa/linear_sfa.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 
 namespace slowmark {
 
@@ -85,8 +85,8 @@ class SupportModel {
                                 const Eigen::Ref<const sfa::RowMatrix>& thumbnails,
                                 const SupportThresholds& thresholds = {}) const;
 
-  nlohmann::json Write(sfa::ModelWriter& writer, const std::string& prefix) const;
-  static SupportModel Read(const sfa::ModelReader& reader, const nlohmann::json& meta, const std::string& prefix);
+  nlohmann::json Write(ModelWriter& writer, const std::string& prefix) const;
+  static SupportModel Read(const ModelReader& reader, const nlohmann::json& meta, const std::string& prefix);
 
   // Fits on the mapping views' features, thumbnails and positions; `validation_mask` marks the
   // held-out views that calibrate the reference distances against the others. Every view is

@@ -17,6 +17,5 @@ slowmark_add_library(poses
   DEPS
     slowmark::core
     slowmark::anchors
-    Eigen3::Eigen
-    ${OpenCV_LIBS}
 )
+target_link_libraries(slowmark_poses PRIVATE ${OpenCV_LIBS})

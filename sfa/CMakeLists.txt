@@ -1,5 +1,5 @@
 # The sfa layer (docs/design.md §5): linear SFA, expansions, SFA nodes, hierarchical networks,
-# regression to (x, y), Fourier features, model files. Depends on core only.
+# regression to (x, y), Fourier features. Depends on core only (model files: core/model_folder.h).
 slowmark_add_library(sfa
   SOURCES
     expansion.cpp
@@ -7,17 +7,13 @@ slowmark_add_library(sfa
     hierarchy.cpp
     knn_regressor.cpp
     linear_sfa.cpp
-    model_io.cpp
     regression.cpp
     sfa_node.cpp
     simd_kernels.cpp
   DEPS
     slowmark::core
-    Eigen3::Eigen
-    ${OpenCV_LIBS}
-    nlohmann_json::nlohmann_json
-    Threads::Threads
 )
+target_link_libraries(slowmark_sfa PRIVATE ${OpenCV_LIBS})
 
 # SIMD kernels (simd_kernels.cpp): the covariance accumulation and the node products are
 # about 2-3x faster with AVX2 + FMA than with the x86-64 baseline (SSE2) the rest of the build

@@ -6,7 +6,7 @@
 
 #include "core/error.h"
 #include "core/options.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 
 namespace slowmark::sfa {
 

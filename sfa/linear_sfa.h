@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 
 namespace slowmark::sfa {
 

@@ -15,7 +15,7 @@
 #include "core/csv.h"
 #include "core/error.h"
 #include "sfa/linear_sfa.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 #include "sfa/sfa_node.h"
 #include "tools/cli_common.h"
 
@@ -106,14 +106,14 @@ void FitAndSave(const SfaFitArgs& a) {
   const CsvReader csv(a.input);
   const std::vector<std::string> names = FeatureColumns(csv);
   const auto sequences = ReadSequences(csv, names);
-  std::unique_ptr<sfa::ModelWriter> writer;
+  std::unique_ptr<ModelWriter> writer;
   if (a.degree == 1) {
     sfa::LinearSfaOptions options;
     options.output_dim = a.output_dim;
     options.rank_threshold = a.rank_threshold;
     options.Check();
     const sfa::LinearSfa model = sfa::FitLinearSfa(sequences, options);
-    writer = std::make_unique<sfa::ModelWriter>("linear_sfa");
+    writer = std::make_unique<ModelWriter>("linear_sfa");
     writer->meta()["sfa"] = model.Write(*writer, "sfa.");
     PrintDeltas(model.delta(), long(csv.rows()), sequences.size(), model.rank_deficit());
   } else {
@@ -124,7 +124,7 @@ void FitAndSave(const SfaFitArgs& a) {
     options.noise_std = a.noise;
     options.Check();
     const sfa::SfaNode model = sfa::FitSfaNode(sequences, options);
-    writer = std::make_unique<sfa::ModelWriter>("sfa_node");
+    writer = std::make_unique<ModelWriter>("sfa_node");
     writer->meta()["node"] = model.Write(*writer, "node.");
     PrintDeltas(model.delta(), long(csv.rows()), sequences.size(), model.slow().rank_deficit());
   }
@@ -135,7 +135,7 @@ void FitAndSave(const SfaFitArgs& a) {
 }
 
 void RunApply(const SfaApplyArgs& a) {
-  const sfa::ModelReader reader = sfa::ModelReader::Load(a.model);
+  const ModelReader reader = ModelReader::Load(a.model);
   const CsvReader csv(a.input);
   std::vector<std::string> names = reader.meta().contains("columns")
                                        ? reader.Meta<std::vector<std::string>>(reader.meta(), "columns")

@@ -1,8 +1,8 @@
 # Binary-code retrieval as a coarse prior (issue 6; ICRA 2010; docs/design.md §5 localize):
 # GIST, semantic hashing (DBN of RBMs), LSH, the code index, binary maps, the particle filter,
 # optical-flow motion bits, bit selection and the BinaryPrior facade used by the fusion.
-# A library of its own (slowmark::binary) inside the localize layer; depends on core and sfa
-# (for the model files of sfa/model_io.h).
+# A library of its own (slowmark::binary) inside the localize layer; depends on core only
+# (model files: core/model_folder.h).
 slowmark_add_library(binary
   SOURCES
     binary_code.cpp
@@ -10,6 +10,7 @@ slowmark_add_library(binary
     binary_prior.cpp
     bit_selection.cpp
     code_index.cpp
+    encoder_factory.cpp
     fast_random.cpp
     gist.cpp
     lsh.cpp
@@ -18,8 +19,6 @@ slowmark_add_library(binary
     rbm.cpp
   DEPS
     slowmark::core
-    slowmark::sfa
-    Eigen3::Eigen
-    ${OpenCV_LIBS}
-    nlohmann_json::nlohmann_json
 )
+# OpenCV's optical flow and image processing are used only inside the .cpp files.
+target_link_libraries(slowmark_binary PRIVATE ${OpenCV_LIBS})

@@ -4,8 +4,6 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "localize/binary/lsh.h"
-#include "localize/binary/rbm.h"
 
 namespace slowmark::binary {
 
@@ -49,18 +47,6 @@ std::vector<Code> CodeEncoder::EncodeRows(const Eigen::MatrixXd& descriptors) co
   for (long i = 0; i < descriptors.rows(); ++i)
     codes[size_t(i)] = Encode(descriptors.row(i).transpose());
   return codes;
-}
-
-std::unique_ptr<CodeEncoder> ReadEncoder(const sfa::ModelReader& reader,
-                                         const std::string& prefix) {
-  const nlohmann::json& meta = reader.meta();
-  const auto object = reader.Meta<nlohmann::json>(meta, prefix);
-  const auto kind = reader.Meta<std::string>(object, "kind");
-  if (kind == "semantic")
-    return std::make_unique<SemanticHasher>(SemanticHasher::Read(reader, prefix));
-  if (kind == "lsh") return std::make_unique<LshHasher>(LshHasher::Read(reader, prefix));
-  throw Error((reader.dir() / "model.json").string() + ": field '" + prefix +
-              ".kind': unknown encoder kind '" + kind + "'");
 }
 
 }  // namespace slowmark::binary

@@ -2,17 +2,17 @@
 // of a 64-bit integer (so eq. (6)'s address Σ c^i 2^(i−1) is the integer itself), K ≤ 64.
 //
 // CodeEncoder is what turns a descriptor (GIST) into a code: semantic hashing (rbm.h) and LSH
-// (lsh.h) implement it. Encoders save into a model folder through sfa/model_io.h
-// (docs/design.md §4): matrices under "<prefix>.<name>", metadata under meta()[prefix].
+// (lsh.h) implement it; encoder_factory.h reads either back. Encoders save into a model folder
+// through core/model_folder.h (docs/design.md §4): matrices under "<prefix>.<name>", metadata
+// under meta()[prefix].
 #pragma once
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <memory>
 #include <string>
 #include <vector>
 
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 
 namespace slowmark::binary {
 
@@ -24,7 +24,7 @@ inline int HammingDistance(Code a, Code b) { return __builtin_popcountll(a ^ b);
 inline Code LowMask(int bits) { return bits >= 64 ? ~Code(0) : (Code(1) << bits) - 1; }
 
 // Codes <-> an n × 2 float64 matrix of the low and high 32-bit halves (exact in float64),
-// for storing codes with sfa::ModelWriter.
+// for storing codes with ModelWriter.
 Eigen::MatrixXd CodesToMatrix(const std::vector<Code>& codes);
 std::vector<Code> MatrixToCodes(const Eigen::MatrixXd& matrix, const std::string& where);
 
@@ -42,12 +42,9 @@ class CodeEncoder {
   // The codes of the rows of `descriptors`.
   std::vector<Code> EncodeRows(const Eigen::MatrixXd& descriptors) const;
   // Stores the encoder under `prefix` (matrices "<prefix>.*", metadata meta()[prefix]).
-  virtual void Write(sfa::ModelWriter& writer, const std::string& prefix) const = 0;
+  virtual void Write(ModelWriter& writer, const std::string& prefix) const = 0;
   // Memory of the encoder's parameters, bytes (the "vocabulary" cost of §IV-G).
   virtual long ParameterBytes() const = 0;
 };
-
-// Reads an encoder written by CodeEncoder::Write (dispatching on its kind).
-std::unique_ptr<CodeEncoder> ReadEncoder(const sfa::ModelReader& reader, const std::string& prefix);
 
 }  // namespace slowmark::binary

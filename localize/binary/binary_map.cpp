@@ -170,7 +170,7 @@ long BinaryMap::IndexBytes() const {
   return bytes;
 }
 
-void BinaryMap::Write(sfa::ModelWriter& w, const std::string& prefix) const {
+void BinaryMap::Write(ModelWriter& w, const std::string& prefix) const {
   w.meta()[prefix] = {{"kind", kind_ == Kind::kLocations ? "locations" : "cells"},
                       {"bits", options_.bits},
                       {"cell_size", options_.cell_size},
@@ -191,7 +191,7 @@ void BinaryMap::Write(sfa::ModelWriter& w, const std::string& prefix) const {
   w.Put(prefix + ".geometry", geometry);
 }
 
-BinaryMap BinaryMap::Read(const sfa::ModelReader& r, const std::string& prefix) {
+BinaryMap BinaryMap::Read(const ModelReader& r, const std::string& prefix) {
   const auto m = r.Meta<nlohmann::json>(r.meta(), prefix);
   const std::string where = (r.dir() / "model.json").string() + ": field '" + prefix + "'";
   BinaryMap map;

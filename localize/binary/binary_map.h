@@ -89,8 +89,8 @@ class BinaryMap {
   long CodeBytes() const { return long((active_bits() * places() + 7) / 8); }
   long IndexBytes() const;
 
-  void Write(sfa::ModelWriter& writer, const std::string& prefix) const;
-  static BinaryMap Read(const sfa::ModelReader& reader, const std::string& prefix);
+  void Write(ModelWriter& writer, const std::string& prefix) const;
+  static BinaryMap Read(const ModelReader& reader, const std::string& prefix);
 
  private:
   void BuildIndex();

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/options.h"
 #include "localize/binary/bit_selection.h"
+#include "localize/binary/encoder_factory.h"
 
 namespace slowmark::binary {
 namespace {
@@ -35,7 +36,7 @@ nlohmann::json MotionJson(const OpticalFlowMotionOptions& m) {
 }
 
 template <typename T>
-void Read(const sfa::ModelReader& r, const nlohmann::json& o, const char* key, T* value) {
+void Read(const ModelReader& r, const nlohmann::json& o, const char* key, T* value) {
   *value = r.Meta<T>(o, key);
 }
 
@@ -106,7 +107,7 @@ BinaryPrior BinaryPrior::Train(const Eigen::MatrixXd& gist,
 }
 
 void BinaryPrior::Save(const std::filesystem::path& dir) const {
-  sfa::ModelWriter w(kBinaryPriorModelType);
+  ModelWriter w(kBinaryPriorModelType);
   w.meta()["options"] = {{"gist", GistJson(options_.gist)},
                          {"encoder", options_.encoder},
                          {"filter", FilterJson(options_.filter)},
@@ -120,7 +121,7 @@ void BinaryPrior::Save(const std::filesystem::path& dir) const {
 }
 
 BinaryPrior BinaryPrior::Load(const std::filesystem::path& dir) {
-  const sfa::ModelReader r = sfa::ModelReader::Load(dir);
+  const ModelReader r = ModelReader::Load(dir);
   r.RequireType(kBinaryPriorModelType);
   BinaryPrior prior;
   BinaryPriorOptions& o = prior.options_;

@@ -12,7 +12,7 @@
 // nothing while the particles have not converged (spread > max_spread, mode mass < min_mass,
 // or fewer than warmup_frames frames seen).
 //
-// Model folder (sfa/model_io.h format, type "binary-prior"): model.json holds the options and
+// Model folder (core/model_folder.h format, type "binary-prior"): model.json holds the options and
 // per-object metadata ("encoder", "map"); arrays.bin the encoder's matrices and the map's codes,
 // places and geometry. Save/Load is bit-exact.
 #pragma once

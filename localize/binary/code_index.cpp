@@ -80,7 +80,7 @@ long CodeIndex::MemoryBytes() const {
          long(codes_.size() * (sizeof(Code) + 2 * sizeof(int32_t)));
 }
 
-void CodeIndex::Write(sfa::ModelWriter& w, const std::string& prefix) const {
+void CodeIndex::Write(ModelWriter& w, const std::string& prefix) const {
   w.meta()[prefix] = {{"bits", options_.bits}, {"table_bytes", options_.table_bytes},
                       {"entries", codes_.size()}};
   w.Put(prefix + ".codes", CodesToMatrix(codes_));
@@ -89,7 +89,7 @@ void CodeIndex::Write(sfa::ModelWriter& w, const std::string& prefix) const {
   w.Put(prefix + ".ids", ids);
 }
 
-CodeIndex CodeIndex::Read(const sfa::ModelReader& r, const std::string& prefix) {
+CodeIndex CodeIndex::Read(const ModelReader& r, const std::string& prefix) {
   const auto m = r.Meta<nlohmann::json>(r.meta(), prefix);
   CodeIndexOptions o;
   o.bits = r.Meta<int>(m, "bits");

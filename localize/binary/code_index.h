@@ -60,8 +60,8 @@ class CodeIndex {
   // Memory in bytes: the table plus the entries.
   long MemoryBytes() const;
 
-  void Write(sfa::ModelWriter& writer, const std::string& prefix) const;
-  static CodeIndex Read(const sfa::ModelReader& reader, const std::string& prefix);
+  void Write(ModelWriter& writer, const std::string& prefix) const;
+  static CodeIndex Read(const ModelReader& reader, const std::string& prefix);
 
  private:
   CodeIndexOptions options_;

@@ -47,7 +47,7 @@ Code LshHasher::Encode(const Eigen::VectorXd& d) const {
   return code;
 }
 
-void LshHasher::Write(sfa::ModelWriter& w, const std::string& prefix) const {
+void LshHasher::Write(ModelWriter& w, const std::string& prefix) const {
   w.meta()[prefix] = {{"kind", kind()},
                       {"bits_per_table", options_.bits_per_table},
                       {"tables", options_.tables},
@@ -58,7 +58,7 @@ void LshHasher::Write(sfa::ModelWriter& w, const std::string& prefix) const {
   w.Put(prefix + ".thresholds", thresholds_);
 }
 
-LshHasher LshHasher::Read(const sfa::ModelReader& r, const std::string& prefix) {
+LshHasher LshHasher::Read(const ModelReader& r, const std::string& prefix) {
   const auto m = r.Meta<nlohmann::json>(r.meta(), prefix);
   LshHasher h;
   h.options_.bits_per_table = r.Meta<int>(m, "bits_per_table");

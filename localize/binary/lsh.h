@@ -20,13 +20,13 @@ class LshHasher : public CodeEncoder {
  public:
   // Learns mean, scale and median thresholds from the rows of `descriptors`.
   static LshHasher Train(const Eigen::MatrixXd& descriptors, const LshOptions& options);
-  static LshHasher Read(const sfa::ModelReader& reader, const std::string& prefix);
+  static LshHasher Read(const ModelReader& reader, const std::string& prefix);
 
   std::string kind() const override { return "lsh"; }
   int bits() const override { return options_.bits_per_table * options_.tables; }
   int input_dimension() const override { return int(mean_.size()); }
   Code Encode(const Eigen::VectorXd& descriptor) const override;
-  void Write(sfa::ModelWriter& writer, const std::string& prefix) const override;
+  void Write(ModelWriter& writer, const std::string& prefix) const override;
   long ParameterBytes() const override;
   const LshOptions& options() const { return options_; }
 

@@ -273,7 +273,7 @@ Code SemanticHasher::Encode(const Eigen::VectorXd& d) const {
   return code;
 }
 
-void SemanticHasher::Write(sfa::ModelWriter& w, const std::string& prefix) const {
+void SemanticHasher::Write(ModelWriter& w, const std::string& prefix) const {
   nlohmann::json layers = nlohmann::json::array();
   for (const Layer& l : encoder_) layers.push_back({{"part", "encoder"}, {"linear", l.linear}});
   for (const Layer& l : decoder_) layers.push_back({{"part", "decoder"}, {"linear", l.linear}});
@@ -295,7 +295,7 @@ void SemanticHasher::Write(sfa::ModelWriter& w, const std::string& prefix) const
   put(decoder_, "decoder");
 }
 
-SemanticHasher SemanticHasher::Read(const sfa::ModelReader& r, const std::string& prefix) {
+SemanticHasher SemanticHasher::Read(const ModelReader& r, const std::string& prefix) {
   const auto m = r.Meta<nlohmann::json>(r.meta(), prefix);
   SemanticHasher h;
   const int bits = r.Meta<int>(m, "bits");

@@ -87,13 +87,13 @@ class SemanticHasher : public CodeEncoder {
   static SemanticHasher Train(const Eigen::MatrixXd& descriptors,
                               const SemanticHashingOptions& options,
                               SemanticHashingReport* report = nullptr);
-  static SemanticHasher Read(const sfa::ModelReader& reader, const std::string& prefix);
+  static SemanticHasher Read(const ModelReader& reader, const std::string& prefix);
 
   std::string kind() const override { return "semantic"; }
   int bits() const override { return int(thresholds_.size()); }
   int input_dimension() const override { return int(mean_.size()); }
   Code Encode(const Eigen::VectorXd& descriptor) const override;
-  void Write(sfa::ModelWriter& writer, const std::string& prefix) const override;
+  void Write(ModelWriter& writer, const std::string& prefix) const override;
   long ParameterBytes() const override;
 
   // Code-layer activations (rows = descriptors), deterministic.

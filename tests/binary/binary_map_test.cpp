@@ -83,10 +83,10 @@ TEST(BinaryMap, SaveLoadRoundTripIsBitExact) {
     BinaryMap map = cells ? BinaryMap::FromCells(codes, pos, o) : BinaryMap::FromLocations(codes, pos, o);
     map.SetActiveMask(0x0ff0ff0f);
     const auto dir = testing::TestDir(cells ? "cells" : "ids");
-    sfa::ModelWriter w("map");
+    ModelWriter w("map");
     map.Write(w, "map");
     w.Save(dir / "m");
-    const BinaryMap loaded = BinaryMap::Read(sfa::ModelReader::Load(dir / "m"), "map");
+    const BinaryMap loaded = BinaryMap::Read(ModelReader::Load(dir / "m"), "map");
     EXPECT_EQ(testing::Serialized(loaded, "map"), testing::Serialized(map, "map"));
     EXPECT_EQ(loaded.active_mask(), map.active_mask());
     EXPECT_EQ(loaded.kind(), map.kind());

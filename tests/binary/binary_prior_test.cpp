@@ -76,7 +76,7 @@ TEST_F(BinaryPriorTest, TrainSaveLoadIsBitExactAndTrackerRuns) {
   prior.Save(*dir_ / "model");
   const BinaryPrior loaded = BinaryPrior::Load(*dir_ / "model");
   EXPECT_EQ(testing::Serialized(loaded.map(), "map"), testing::Serialized(prior.map(), "map"));
-  sfa::ModelWriter a("x"), b("x");
+  ModelWriter a("x"), b("x");
   prior.encoder().Write(a, "e");
   loaded.encoder().Write(b, "e");
   EXPECT_EQ(a.SerializeArrays(), b.SerializeArrays());

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "localize/binary/binary_code.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 
 namespace slowmark::binary::testing {
 
@@ -35,7 +35,7 @@ inline Code FlipBits(Code code, int bits, double p, std::mt19937_64& rng) {
 // The bytes and metadata an object writes under `prefix` (for bit-exact round trips).
 template <typename T>
 std::pair<std::string, std::string> Serialized(const T& object, const std::string& prefix) {
-  sfa::ModelWriter w("test");
+  ModelWriter w("test");
   object.Write(w, prefix);
   return {w.SerializeArrays(), w.meta().dump()};
 }

@@ -98,10 +98,10 @@ TEST(CodeIndex, SaveLoadRoundTripIsExact) {
   CodeIndex index(o);
   for (int i = 0; i < 500; ++i) index.Insert(rng() & LowMask(40), i * 3);
   const auto dir = testing::TestDir("index");
-  sfa::ModelWriter w("code-index");
+  ModelWriter w("code-index");
   index.Write(w, "index");
   w.Save(dir / "m");
-  const sfa::ModelReader r = sfa::ModelReader::Load(dir / "m");
+  const ModelReader r = ModelReader::Load(dir / "m");
   const CodeIndex loaded = CodeIndex::Read(r, "index");
   EXPECT_EQ(testing::Serialized(loaded, "index"), testing::Serialized(index, "index"));
   const FlipMaskTable masks(40, 2);

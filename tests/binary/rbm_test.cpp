@@ -1,3 +1,4 @@
+#include "localize/binary/encoder_factory.h"
 #include "localize/binary/rbm.h"
 
 #include <gtest/gtest.h>
@@ -107,10 +108,10 @@ TEST(SemanticHashing, SaveLoadRoundTripIsBitExact) {
   o.gaussian_rbm.epochs = o.binary_rbm.epochs = o.fine_tune.epochs = 3;
   const SemanticHasher h = SemanticHasher::Train(x, o);
   const auto dir = testing::TestDir("dbn");
-  sfa::ModelWriter w("dbn");
+  ModelWriter w("dbn");
   h.Write(w, "encoder");
   w.Save(dir / "m");
-  const sfa::ModelReader r = sfa::ModelReader::Load(dir / "m");
+  const ModelReader r = ModelReader::Load(dir / "m");
   const auto loaded = ReadEncoder(r, "encoder");
   ASSERT_EQ(loaded->kind(), "semantic");
   const auto& lh = dynamic_cast<const SemanticHasher&>(*loaded);
@@ -134,10 +135,10 @@ TEST(Lsh, BalancedBitsAndRoundTrip) {
     EXPECT_NEAR(ones / 400.0, 0.5, 0.2);
   }
   const auto dir = testing::TestDir("lsh");
-  sfa::ModelWriter w("lsh");
+  ModelWriter w("lsh");
   h.Write(w, "encoder");
   w.Save(dir / "m");
-  const auto loaded = ReadEncoder(sfa::ModelReader::Load(dir / "m"), "encoder");
+  const auto loaded = ReadEncoder(ModelReader::Load(dir / "m"), "encoder");
   EXPECT_EQ(testing::Serialized(dynamic_cast<const LshHasher&>(*loaded), "encoder"),
             testing::Serialized(h, "encoder"));
   EXPECT_EQ(loaded->EncodeRows(x), codes);

@@ -13,10 +13,12 @@ slowmark_add_test(slowmark_core_tests
     json_read_test.cpp
     lawn_test.cpp
     memory_budget_test.cpp
+    model_folder_test.cpp
     parallel_for_test.cpp
     progress_test.cpp
     recording_test.cpp
     reproject_test.cpp
+    typed_arrays_test.cpp
   DEPS
     slowmark::core
 )

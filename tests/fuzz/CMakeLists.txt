@@ -7,7 +7,7 @@
 set(SLOWMARK_FUZZ_TARGETS
   recording:core
   sfa_csv:core
-  typed_arrays:sfa
+  typed_arrays:core
   landmarks_json:landmarks
   colmap_text:poses
   colmap_binary:poses

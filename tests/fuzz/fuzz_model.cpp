@@ -1,7 +1,7 @@
 // Fuzz target: the model folders (manifest + arrays). The rest of the input after the selector
 // byte is split into parts at "%%" lines (tests/fuzz/fuzz_util.h); "@fnv:NAME@" and
 // "@bytes:NAME@" in a manifest part become the checksum and size of part file NAME.
-//   first byte % 11 = 0: sfa::ModelReader::Load + PeekModelType (sfa/model_io.h);
+//   first byte % 11 = 0: ModelReader::Load + PeekModelType (core/model_folder.h);
 //                         parts model.json %% arrays.bin
 //                     1: sfa::LinearSfa::Load          (same parts)
 //                     2: sfa::SfaNode::Load
@@ -27,7 +27,7 @@
 #include "localize/localization_model.h"
 #include "sfa/hierarchy.h"
 #include "sfa/linear_sfa.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 #include "sfa/regression.h"
 #include "sfa/sfa_node.h"
 #include "tests/fuzz/fuzz_util.h"
@@ -70,8 +70,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     switch (selector) {
       case 0: {
         const auto dir = Folder(parts, sfa_names);
-        (void)sfa::PeekModelType(dir);
-        const auto reader = sfa::ModelReader::Load(dir);
+        (void)PeekModelType(dir);
+        const auto reader = ModelReader::Load(dir);
         (void)reader.type();
         break;
       }

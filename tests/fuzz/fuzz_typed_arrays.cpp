@@ -1,11 +1,12 @@
-// Fuzz target: the array files of the model folders (sfa/model_io.h).
+// Fuzz target: the array files of the model folders (core/typed_arrays.h).
 //   first byte % 2 = 0: ParseTypedArrays (versions 1 and 2), then each array's values
 //                       (F32 / I64) and RequireArray;
 //                    1: ModelReader::ParseArrays (float64 matrices).
 #include <cstdint>
 
 #include "core/error.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
+#include "core/typed_arrays.h"
 #include "tests/fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -14,15 +15,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string rest = fuzz::Rest(data, size);
   try {
     if (data[0] % 2 == 0) {
-      const auto arrays = sfa::ParseTypedArrays(rest, "arrays.bin");
+      const auto arrays = ParseTypedArrays(rest, "arrays.bin");
       for (const auto& [name, array] : arrays) {
         if (array.type == "f32") (void)array.F32();
         if (array.type == "i64") (void)array.I64();
         std::vector<long> any(array.shape.size(), -1);
-        (void)sfa::RequireArray(arrays, name, array.type, any, "arrays.bin");
+        (void)RequireArray(arrays, name, array.type, any, "arrays.bin");
       }
     } else {
-      (void)sfa::ModelReader::ParseArrays(rest, "arrays.bin");
+      (void)ModelReader::ParseArrays(rest, "arrays.bin");
     }
   } catch (const Error&) {
   }

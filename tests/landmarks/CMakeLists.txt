@@ -15,6 +15,5 @@ slowmark_add_test(slowmark_landmarks_tests
     window_scores_test.cpp
   DEPS
     slowmark::landmarks
-    slowmark::sfa
 )
 add_dependencies(slowmark_landmarks_tests slowmark)

@@ -1,4 +1,4 @@
-// HOG maps, the linear SVM, the binary arrays (sfa/model_io.h typed arrays), and the landmark detector trained on a synthetic
+// HOG maps, the linear SVM, and the landmark detector trained on a synthetic
 // recording (also across the seam), with its model files.
 #include "landmarks/detector.h"
 
@@ -14,7 +14,8 @@
 #include "core/error.h"
 #include "landmarks/hog.h"
 #include "landmarks/linear_svm.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
+#include "core/typed_arrays.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
 
@@ -93,54 +94,6 @@ TEST(LinearSvm, SeparatesSeparableData) {
   longer.tolerance = 1e-4;
   EXPECT_LT(primal(svm), 1.01 * primal(TrainLinearSvm(x, 2, y, longer)));
   EXPECT_NO_THROW(LinearSvmOptions().Check());
-}
-
-// The landmarks layer's binary arrays are sfa/model_io.h typed arrays (version 2).
-TEST(TypedArrays, RoundTripAndTruncation) {
-  sfa::TypedArrayWriter w;
-  w.PutF32("a", {1.5f, -2.f, 3.f, 4.f}, {2, 2});
-  w.PutU8("b", std::string("\x01\x02\x03", 3), {3});
-  w.PutI64("c", {-7, 1LL << 40}, {2});
-  const std::string bytes = w.Serialize();
-  const auto arrays = sfa::ParseTypedArrays(bytes, "x.bin");
-  EXPECT_EQ(sfa::RequireArray(arrays, "a", "f32", {2, 2}, "x.bin").F32()[1], -2.f);
-  EXPECT_EQ(sfa::RequireArray(arrays, "c", "i64", {-1}, "x.bin").I64()[1], 1LL << 40);
-  EXPECT_EQ(sfa::RequireArray(arrays, "b", "u8", {3}, "x.bin").bytes, std::string("\x01\x02\x03", 3));
-  EXPECT_THROW(sfa::RequireArray(arrays, "a", "f32", {4}, "x.bin"), Error);
-  EXPECT_THROW(sfa::RequireArray(arrays, "a", "i64", {2, 2}, "x.bin"), Error);
-  for (size_t cut : {size_t(3), size_t(30), bytes.size() - 1}) {
-    try {
-      sfa::ParseTypedArrays(bytes.substr(0, cut), "x.bin");
-      FAIL() << "no error at " << cut;
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("x.bin"), std::string::npos);
-    }
-  }
-  std::string huge = bytes;
-  huge[37 + 5] = char(0x01);  // first dim of "a" (at byte 37) becomes 2^40 + 2
-  EXPECT_THROW(sfa::ParseTypedArrays(huge, "x.bin"), Error);
-  // Not float64 matrices: the sfa model reader refuses them with the array's name.
-  try {
-    sfa::ModelReader::ParseArrays(bytes, "x.bin");
-    FAIL() << "typed arrays read as matrices";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'a'"), std::string::npos) << e.what();
-  }
-}
-
-// One reader for both versions: an sfa (version 1) file reads as f64 arrays of rank 2.
-TEST(TypedArrays, ReadsVersionOneMatrixFiles) {
-  sfa::ModelWriter w("x");
-  Eigen::MatrixXd m(2, 3);
-  m << 1, 2, 3, 4, 5, 6;
-  w.Put("m", m);
-  const auto arrays = sfa::ParseTypedArrays(w.SerializeArrays(), "y.bin");
-  const sfa::TypedArray& a = sfa::RequireArray(arrays, "m", "f64", {2, 3}, "y.bin");
-  double v[6];
-  std::memcpy(v, a.bytes.data(), sizeof(v));
-  EXPECT_EQ(v[1], 2.0);
-  EXPECT_EQ(v[3], 4.0);
-  EXPECT_EQ(sfa::ModelReader::ParseArrays(w.SerializeArrays(), "y.bin").at("m"), m);
 }
 
 class DetectorTest : public testing::TempDirTest {

@@ -7,7 +7,7 @@ slowmark_add_test(slowmark_sfa_tests
     knn_regressor_test.cpp
     linear_sfa_test.cpp
     mdp_agreement_test.cpp
-    model_io_test.cpp
+    model_round_trip_test.cpp
     regression_test.cpp
     sfa_node_test.cpp
   DEPS

@@ -5,7 +5,7 @@
 #include <random>
 
 #include "core/error.h"
-#include "sfa/model_io.h"
+#include "core/model_folder.h"
 #include "tests/sfa/sfa_test_util.h"
 
 namespace slowmark::sfa {

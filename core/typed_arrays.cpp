@@ -1,23 +1,18 @@
-#include "sfa/model_io.h"
+#include "core/typed_arrays.h"
 
 #include <cmath>
 
 #include <algorithm>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
-#include "core/atomic_file.h"
-#include "core/checksum.h"
+#include "core/error.h"
 
-namespace fs = std::filesystem;
-
-namespace slowmark::sfa {
+namespace slowmark {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'M', 'K', 'A', 'R', 'R', 'A', 'Y'};
-constexpr std::uint32_t kArraysVersion = 1;
 constexpr std::uint32_t kEndianTag = 0x01020304u;
 constexpr char kScalarF64[4] = {'f', '6', '4', '\0'};
 constexpr std::size_t kMaxName = 255;
@@ -81,9 +76,9 @@ std::uint32_t ReadFileHeader(ByteCursor& in) {
     throw Error(in.where() + ": written with another byte order (endianness tag " +
                 std::to_string(tag) + "); only files of this machine's byte order are read");
   }
-  if (version != kArraysVersion && version != kTypedArraysVersion) {
+  if (version != kMatrixArraysVersion && version != kTypedArraysVersion) {
     throw Error(in.where() + ": array format version " + std::to_string(version) +
-                " is not supported (this build reads versions " + std::to_string(kArraysVersion) + " and " +
+                " is not supported (this build reads versions " + std::to_string(kMatrixArraysVersion) + " and " +
                 std::to_string(kTypedArraysVersion) + ")");
   }
   return version;
@@ -126,18 +121,18 @@ std::pair<std::string, TypedArray> ReadArray(ByteCursor& in, std::uint64_t index
   TypedArray a;
   a.type = scalar.substr(0, scalar.find('\0'));
   const std::size_t size = ScalarSize(a.type);
-  if (version == kArraysVersion ? a.type != "f64" : size == 0)
+  if (version == kMatrixArraysVersion ? a.type != "f64" : size == 0)
     throw Error(in.where() + ": " + what + ": unsupported scalar type '" + a.type + "'" +
-                (version == kArraysVersion ? " (expected f64)" : ""));
+                (version == kMatrixArraysVersion ? " (expected f64)" : ""));
   std::uint32_t rank = 2;
-  if (version != kArraysVersion) {
+  if (version != kMatrixArraysVersion) {
     rank = in.Read<std::uint32_t>(what + " rank");
     if (rank < 1 || rank > 4) throw Error(in.where() + ": " + what + ": rank " + std::to_string(rank) + " not in 1..4");
   }
   const std::uint64_t limit = std::numeric_limits<Eigen::Index>::max() / sizeof(double);
   std::uint64_t count = 1;
   for (std::uint32_t r = 0; r < rank; ++r) {
-    const auto dim = in.Read<std::uint64_t>(what + (version == kArraysVersion ? (r == 0 ? " rows" : " cols") : " dims"));
+    const auto dim = in.Read<std::uint64_t>(what + (version == kMatrixArraysVersion ? (r == 0 ? " rows" : " cols") : " dims"));
     if (dim > limit || (dim != 0 && count > limit / dim))
       throw Error(in.where() + ": " + what + ": shape is too large");
     count *= dim;
@@ -150,58 +145,17 @@ std::pair<std::string, TypedArray> ReadArray(ByteCursor& in, std::uint64_t index
   return {name, std::move(a)};
 }
 
-nlohmann::json ParseManifest(const fs::path& file) {
-  const std::string text = ReadFile(file);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(file.string() + ": not valid JSON: " + e.what());
-  }
-}
-
-template <typename T>
-T ManifestField(const nlohmann::json& manifest, const fs::path& file, const std::string& key) {
-  if (!manifest.is_object() || !manifest.contains(key))
-    throw Error(file.string() + ": field '" + key + "': missing");
-  try {
-    return JsonGetExact<T>(manifest.at(key), file.string(), 0, key);
-  } catch (const nlohmann::json::exception&) {
-    throw Error(file.string() + ": field '" + key + "': wrong type");
-  }
-}
-
-void CheckFormat(const nlohmann::json& manifest, const fs::path& file) {
-  const auto format = ManifestField<std::string>(manifest, file, "format");
-  if (format != kModelFormatName)
-    throw Error(file.string() + ": field 'format': expected '" + kModelFormatName + "', got '" +
-                format + "'");
-  const int version = ManifestField<int>(manifest, file, "format_version");
-  if (version != kModelFormatVersion)
-    throw Error(file.string() + ": field 'format_version': version " + std::to_string(version) +
-                " is not supported (this build reads version " +
-                std::to_string(kModelFormatVersion) + "; fit or train the model again)");
-  CheckManifestSeal(manifest, file.string());
-}
-
 }  // namespace
 
-namespace {
-}  // namespace
+bool IsArrayName(const std::string& name) { return !name.empty() && name.size() <= kMaxName; }
 
-ModelWriter::ModelWriter(std::string type) : type_(std::move(type)) {}
-
-void ModelWriter::Put(const std::string& name, const Eigen::MatrixXd& matrix) {
-  SLOWMARK_CHECK(!name.empty() && name.size() <= kMaxName) << "bad array name '" << name << "'";
-  const bool inserted = arrays_.emplace(name, matrix).second;
-  SLOWMARK_CHECK(inserted) << "duplicate array name '" << name << "'";
-}
-
-std::string ModelWriter::SerializeArrays() const {
+std::string SerializeMatrices(const std::map<std::string, Eigen::MatrixXd>& matrices) {
   std::string out(kMagic, 8);
-  Append(out, kArraysVersion);
+  Append(out, kMatrixArraysVersion);
   Append(out, kEndianTag);
-  Append(out, std::uint64_t(arrays_.size()));
-  for (const auto& [name, matrix] : arrays_) {
+  Append(out, std::uint64_t(matrices.size()));
+  for (const auto& [name, matrix] : matrices) {
+    SLOWMARK_CHECK(IsArrayName(name)) << "bad array name '" << name << "'";
     Append(out, std::uint32_t(name.size()));
     out += name;
     out.append(kScalarF64, 4);
@@ -214,27 +168,7 @@ std::string ModelWriter::SerializeArrays() const {
   return out;
 }
 
-void ModelWriter::Save(const fs::path& dir, bool overwrite) const {
-  const std::string arrays = SerializeArrays();
-  nlohmann::json manifest;
-  manifest["format"] = kModelFormatName;
-  manifest["format_version"] = kModelFormatVersion;
-  manifest["type"] = type_;
-  manifest["meta"] = meta_;
-  nlohmann::json shapes = nlohmann::json::object();
-  for (const auto& [name, matrix] : arrays_) shapes[name] = {matrix.rows(), matrix.cols()};
-  manifest["files"]["arrays.bin"] = {{"bytes", arrays.size()},
-                                     {"fnv1a64", Fnv1a64Hex(arrays)},
-                                     {"arrays", shapes}};
-  SealManifest(&manifest);
-  AtomicDirectory folder(dir, overwrite);
-  WriteFileAtomic(folder.path() / "arrays.bin", arrays);
-  WriteFileAtomic(folder.path() / "model.json", manifest.dump(2) + "\n");
-  folder.Commit();
-}
-
-std::map<std::string, Eigen::MatrixXd> ModelReader::ParseArrays(const std::string& bytes,
-                                                                const std::string& where) {
+std::map<std::string, Eigen::MatrixXd> ParseMatrices(const std::string& bytes, const std::string& where) {
   std::map<std::string, Eigen::MatrixXd> arrays;
   for (auto& [name, a] : ParseTypedArrays(bytes, where)) {
     if (a.type != "f64" || a.shape.size() > 2)
@@ -291,7 +225,7 @@ std::vector<std::int64_t> TypedArray::I64() const {
 }
 
 void TypedArrayWriter::Put(const std::string& name, TypedArray array) {
-  SLOWMARK_CHECK(!name.empty() && name.size() <= kMaxName) << "bad array name '" << name << "'";
+  SLOWMARK_CHECK(IsArrayName(name)) << "bad array name '" << name << "'";
   SLOWMARK_CHECK(!array.shape.empty() && array.shape.size() <= 4) << name;
   SLOWMARK_CHECK(array.bytes.size() == array.Count() * ScalarSize(array.type)) << name;
   for (const auto& a : arrays_) SLOWMARK_CHECK(a.first != name) << "duplicate array name '" << name << "'";
@@ -347,60 +281,4 @@ const TypedArray& RequireArray(const std::map<std::string, TypedArray>& arrays, 
   return a;
 }
 
-ModelReader ModelReader::Load(const fs::path& dir) {
-  if (!fs::is_directory(dir)) throw Error(dir.string() + ": not a model folder (missing or not a directory)");
-  const fs::path manifest_file = dir / "model.json";
-  const nlohmann::json manifest = ParseManifest(manifest_file);
-  CheckFormat(manifest, manifest_file);
-  ModelReader reader;
-  reader.dir_ = dir;
-  reader.type_ = ManifestField<std::string>(manifest, manifest_file, "type");
-  reader.meta_ = manifest.contains("meta") ? manifest.at("meta") : nlohmann::json::object();
-  const fs::path arrays_file = dir / "arrays.bin";
-  const std::string bytes = ReadFile(arrays_file);
-  nlohmann::json entry;
-  try {
-    entry = manifest.at("files").at("arrays.bin");
-  } catch (const nlohmann::json::exception&) {
-    throw Error(manifest_file.string() + ": field 'files.arrays.bin': missing");
-  }
-  const auto expected_bytes = ManifestField<std::uint64_t>(entry, manifest_file, "bytes");
-  if (expected_bytes != bytes.size())
-    throw Error(arrays_file.string() + ": size " + std::to_string(bytes.size()) +
-                " bytes differs from the manifest's " + std::to_string(expected_bytes) +
-                " (truncated or replaced file)");
-  const auto checksum = ManifestField<std::string>(entry, manifest_file, "fnv1a64");
-  if (!ChecksumMatches(bytes, checksum))
-    throw Error(arrays_file.string() + ": checksum mismatch (corrupted file)");
-  reader.arrays_ = ParseArrays(bytes, arrays_file.string());
-  return reader;
-}
-
-void ModelReader::RequireType(const std::string& expected) const {
-  if (type_ != expected)
-    throw Error((dir_ / "model.json").string() + ": field 'type': expected '" + expected +
-                "', got '" + type_ + "'");
-}
-
-const Eigen::MatrixXd& ModelReader::Get(const std::string& name, long rows, long cols) const {
-  const std::string where = (dir_ / "arrays.bin").string() + ": array '" + name + "'";
-  const auto it = arrays_.find(name);
-  if (it == arrays_.end()) throw Error(where + ": missing");
-  if ((rows >= 0 && it->second.rows() != rows) || (cols >= 0 && it->second.cols() != cols)) {
-    std::ostringstream msg;
-    msg << where << ": shape " << it->second.rows() << "x" << it->second.cols() << ", expected "
-        << (rows >= 0 ? std::to_string(rows) : "*") << "x" << (cols >= 0 ? std::to_string(cols) : "*");
-    throw Error(msg.str());
-  }
-  return it->second;
-}
-
-std::string PeekModelType(const fs::path& dir) {
-  const fs::path manifest_file = dir / "model.json";
-  if (!fs::is_directory(dir)) throw Error(dir.string() + ": not a model folder (missing or not a directory)");
-  const nlohmann::json manifest = ParseManifest(manifest_file);
-  CheckFormat(manifest, manifest_file);
-  return ManifestField<std::string>(manifest, manifest_file, "type");
-}
-
-}  // namespace slowmark::sfa
+}  // namespace slowmark
