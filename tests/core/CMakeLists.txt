@@ -1,19 +1,24 @@
 slowmark_add_test(slowmark_core_tests
   SOURCES
     atomic_file_test.cpp
+    box_rows_test.cpp
     checksum_test.cpp
     command_outputs_test.cpp
     camera_test.cpp
     coverage_test.cpp
     csv_test.cpp
     geometry_test.cpp
+    image_crop_test.cpp
     image_file_test.cpp
     json_read_test.cpp
     lawn_test.cpp
     memory_budget_test.cpp
+    model_folder_test.cpp
+    parallel_for_test.cpp
     progress_test.cpp
     recording_test.cpp
     reproject_test.cpp
+    typed_arrays_test.cpp
   DEPS
     slowmark::core
 )
