@@ -11,7 +11,9 @@
 #include <mutex>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <iomanip>
 #include <random>
+#include <sstream>
 #include <set>
 
 #include "core/parallel_for.h"
@@ -1468,6 +1470,34 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (report) *report = r;
   return LandmarkDetector(options, recording.info.camera, std::move(models));
+}
+
+std::string TrainReport::BriefReport(const LandmarkDetector& detector) const {
+  std::ostringstream out;
+  out << std::setprecision(6);
+  for (const LandmarkModel& m : detector.models()) {
+    out << "landmark " << m.id << ": template " << m.cells_w << "x" << m.cells_h << " cells, " << m.positives
+        << " positives, " << m.negatives << " negatives, threshold " << m.threshold << "; validation ("
+        << m.validation_frames << " frames): recall " << m.validation_recall << ", precision "
+        << m.validation_precision << ", far recall " << m.far_recall << "; context " << m.context;
+    if (m.context_width != m.context) out << " (width " << FormatNumber(m.context_width) << ")";
+    const auto tried = contexts_tried.find(m.id);
+    if (tried != contexts_tried.end() && tried->second.size() >= 2) {  // " (far scores: 1 0.41, 1.25 0.44, ...)"
+      out << " (far scores:" << std::setprecision(3);
+      for (const ContextTried& c : tried->second) {
+        out << " " << c.height;
+        if (c.width != c.height) out << "x" << c.width << "w";
+        out << " " << c.far_score;
+      }
+      out << ")" << std::setprecision(6);
+    }
+    out << "\n";
+  }
+  for (const LandmarkModel& m : detector.models())
+    out << TrainVerdict(m.validation_frames, m.validation_recall, m.validation_precision).Line("train", m.id, m.name)
+        << "\n";
+  if (board_frames > 0) out << "anchor boards hidden in " << board_frames << " frames\n";
+  return out.str();
 }
 
 }  // namespace slowmark

@@ -221,6 +221,9 @@ struct TrainReport {
   std::map<int, std::vector<ContextTried>> contexts_tried;  // per landmark, in the order of options.contexts
   long board_frames = 0;  // training frames with anchor boards hidden
   double seconds = 0;
+  // What `landmarks train` prints: each model (template, samples, threshold, validation, the
+  // context kept and those tried), one verdict per landmark, and the hidden boards.
+  std::string BriefReport(const LandmarkDetector& detector) const;
 };
 
 // A landmark's template area, cells: as many cells of template_cell_px px as the lower quartile

@@ -4,6 +4,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "core/atomic_file.h"
 #include "core/box_rows.h"
@@ -13,6 +14,14 @@
 #include "landmarks/landmark_region.h"
 
 namespace slowmark {
+
+std::string LabelReport::BriefReport() const {
+  std::ostringstream out;
+  for (size_t k = 0; k < landmarks.size(); ++k)
+    out << "landmark " << landmarks[k] << ": " << labels[k] << " labels (anchor known in " << anchor_frames[k]
+        << " frames, region outside the image in " << outside[k] << ")\n";
+  return out.str();
+}
 namespace {
 const std::vector<std::string> kLabelColumns = {"frame", "landmark", "x", "y", "w", "h", "source"};
 

@@ -34,6 +34,8 @@ struct LabelReport {
   std::vector<long> labels;           // labels per landmark
   std::vector<long> anchor_frames;    // frames where the landmark's anchor is known
   std::vector<long> outside;          // of those, frames where the region leaves the image
+  // What `landmarks label` prints: one line per landmark with its counts.
+  std::string BriefReport() const;
 };
 
 // A label for every frame where the landmark's anchor is known and its region lies inside the

@@ -3,11 +3,13 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
+#include <sstream>
 
 #include "core/parallel_for.h"
 #include "core/limits.h"
@@ -18,6 +20,17 @@
 #include "landmarks/wall_model.h"
 
 namespace slowmark {
+
+std::string OdometryFillReport::BriefReport() const {
+  std::ostringstream out;
+  for (size_t k = 0; k < landmarks.size(); ++k) {
+    char fit[32];
+    std::snprintf(fit, sizeof fit, "%.2f", fit_error_px[k]);
+    out << "landmark " << landmarks[k] << ": " << filled[k] << " labels filled through odometry (" << clusters_fitted[k]
+        << " of " << clusters[k] << " label clusters fitted, worst fit " << fit << " px RMS)\n";
+  }
+  return out.str();
+}
 namespace {
 
 // The landmark: a vertical rectangle in the odometry frame.

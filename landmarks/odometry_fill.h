@@ -64,6 +64,8 @@ struct OdometryFillReport {
   std::vector<int> clusters_fitted;  // of those, fitted within max_fit_error
   std::vector<double> fit_error_px;  // worst fitted cluster's RMS box-edge error, px (0: none)
   std::vector<long> filled;          // labels added per landmark
+  // What `landmarks label` prints: one line per landmark, the labels filled and the fits.
+  std::string BriefReport() const;
 };
 
 // The labels plus those filled (source kOdometry), in (frame, landmark) order. Throws Error

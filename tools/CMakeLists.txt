@@ -16,6 +16,10 @@ add_executable(slowmark
   cli_inspect.cpp
   cli_landmarks.cpp
   cli_landmarks_check.cpp
+  cli_landmarks_define.cpp
+  cli_landmarks_detect.cpp
+  cli_landmarks_label.cpp
+  cli_landmarks_train.cpp
   cli_poses.cpp
   cli_localize.cpp
   cli_map.cpp

@@ -29,8 +29,12 @@ void AddLandmarksCommand(CLI::App& app);
 void AddPosesCommand(CLI::App& app);   // tools/cli_poses.cpp
 void AddImportCommand(CLI::App& app);  // tools/cli_import.cpp
 void AddExportCommand(CLI::App& app);  // tools/cli_export.cpp
-// `landmarks check` (tools/cli_landmarks_check.cpp), attached to the landmarks group.
-void AddLandmarksCheckCommand(CLI::App* landmarks_group);
+// The verbs of the landmarks group (tools/cli_landmarks.cpp), each attached to it:
+void AddLandmarksDefineCommand(CLI::App* landmarks_group);   // tools/cli_landmarks_define.cpp
+void AddLandmarksLabelCommand(CLI::App* landmarks_group);    // tools/cli_landmarks_label.cpp
+void AddLandmarksTrainCommand(CLI::App* landmarks_group);    // tools/cli_landmarks_train.cpp
+void AddLandmarksDetectCommands(CLI::App* landmarks_group);  // detect, views: tools/cli_landmarks_detect.cpp
+void AddLandmarksCheckCommand(CLI::App* landmarks_group);    // tools/cli_landmarks_check.cpp
 
 // Every verb declares the paths it reads and writes (core/command_outputs.h, issue 24):
 //   Input(cmd->add_option("--recording", ...))   help section "Inputs"
