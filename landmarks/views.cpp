@@ -139,7 +139,7 @@ void WriteViewStreams(const std::filesystem::path& dir, const Recording& recordi
                       const std::vector<ViewStream>& streams, bool overwrite) {
   nlohmann::json landmarks = nlohmann::json::array();
   AtomicDirectory folder(dir, overwrite);
-  int size = streams.empty() ? 120 : streams.front().size;
+  int size = streams.empty() ? kViewSide : streams.front().size;
   int channels = streams.empty() ? 1 : streams.front().channels;
   for (const ViewStream& s : streams) {
     const size_t n = s.views.size();

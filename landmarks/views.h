@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "core/recording.h"
+#include "core/view_size.h"
 #include "landmarks/anchor_boards.h"
 #include "landmarks/detections.h"
 #include "landmarks/detector.h"
@@ -40,7 +41,7 @@ namespace slowmark {
 inline constexpr int kViewsFormatVersion = 3;
 
 struct ViewOptions {
-  int size = 120;              // view side, px
+  int size = kViewSide;        // view side, px
   bool colour = false;         // BGR views (else grey)
   int max_sequence_gap = 1;    // recording frames between consecutive views of one sequence (max 1000000)
   int threads = 0;             // worker threads (0 = all hardware threads); max 1024
@@ -58,7 +59,7 @@ struct ViewStream {
   int landmark = 0;
   std::string name;
   double view_w = 0, view_h = 0;   // crop size, px
-  int size = 120, channels = 1;
+  int size = kViewSide, channels = 1;
   std::vector<long> frames;        // frame ids
   std::vector<int> sequences;      // sequence index per view
   std::vector<Box> boxes;          // crop boxes

@@ -15,12 +15,6 @@
 
 namespace slowmark {
 
-sfa::HierarchyOptions LandmarkSfaOptions::DefaultNetwork() {
-  sfa::HierarchyOptions o;
-  for (auto& layer : o.layers) layer.node.noise_std = 0.01;
-  return o;
-}
-
 std::vector<sfa::RegressionOptions> RegressionCandidates() {
   std::vector<sfa::RegressionOptions> out;
   for (const auto& [features, degree] : std::vector<std::pair<int, int>>{{16, 3}, {16, 2}, {8, 2}}) {

@@ -16,7 +16,7 @@
 namespace slowmark {
 
 struct LandmarkSfaOptions {
-  sfa::HierarchyOptions network = DefaultNetwork();
+  sfa::HierarchyOptions network;  // the default network of sfa/hierarchy.h on kViewSide x kViewSide grey views
   std::vector<sfa::RegressionOptions> regression = DefaultRegressions();  // candidates (estimator.h)
   // kNN regressors tried in a mean with the kept ridge regressor (FitAndValidate), each kept
   // only if it lowers the held-out median. Empty: ridge alone (the paper's regression).
@@ -53,9 +53,6 @@ struct LandmarkSfaOptions {
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped (max 1000000)
   SupportOptions support;              // is a test view like the mapping views (localize/support.h)
   void Check() const;
-  // The 4 layers of sfa/hierarchy.h on 120 x 120 grey views, with training noise 0.01 (not
-  // 0.05) on every expansion.
-  static sfa::HierarchyOptions DefaultNetwork();
   // Candidates, the best on the held-out blocks is kept: all 16 slow features cubic, 16
   // quadratic, the slowest 8 quadratic; λ by cross-validation for each.
   static std::vector<sfa::RegressionOptions> DefaultRegressions();

@@ -31,7 +31,7 @@ std::vector<LayerOptions> DefaultLayers() {
     l.node.reduce_dim = reduce;
     l.node.output_dim = out;
     l.node.degree = 2;
-    l.node.noise_std = 0.05;
+    l.node.noise_std = kDefaultNodeNoise;
     l.node.clip = 4.0;
     return l;
   };

@@ -26,6 +26,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "core/view_size.h"
 #include "sfa/sfa_node.h"
 
 namespace slowmark::sfa {
@@ -42,12 +43,16 @@ struct LayerOptions {
 //   layer 2: 5×5 fields, stride 2  → 10×10 nodes; node 400 → SFA 24 → quad 324 → SFA 24
 //   layer 3: 4×4 fields, stride 2  → 4×4 nodes;   node 384 → SFA 32 → quad 560 → SFA 32
 //   layer 4: 4×4 field (all)       → 1 node;      node 512 → SFA 32 → quad 560 → SFA 16
-// every node with training noise 0.05 and clipping at ±4 output standard deviations.
+// every node with training noise kDefaultNodeNoise and clipping at ±4 output standard deviations.
+// This is the network `slowmark map` trains per landmark.
 std::vector<LayerOptions> DefaultLayers();
+// Training noise (standard deviation, in units of the node's whitened inputs) on every expansion
+// of the default network: 0.01 fits the landmark views better than 0.05 (docs/results/sfa_tuning.md).
+inline constexpr double kDefaultNodeNoise = 0.01;
 
 struct HierarchyOptions {
-  int input_width = 120;    // view width, pixels (max 4096)
-  int input_height = 120;   // view height, pixels (max 4096)
+  int input_width = kViewSide;    // view width, pixels (max 4096)
+  int input_height = kViewSide;   // view height, pixels (max 4096)
   int input_channels = 1;   // 1 (grey) or 3 (colour, BGR)
   std::vector<LayerOptions> layers = DefaultLayers();  // bottom to top
   int batch_size = 50;      // views per batch in training and execution (>= 1); max 100000
