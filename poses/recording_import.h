@@ -31,6 +31,8 @@
 
 #include "core/camera.h"
 #include "core/geometry.h"
+#include "poses/camera_spec.h"
+#include "poses/pose_file.h"
 #include "poses/tum.h"
 
 namespace slowmark {
@@ -92,46 +94,8 @@ struct ImportReport {
 ImportReport ImportRecording(const ImportOptions& options, const std::filesystem::path& out_dir);
 
 // ---------------------------------------------------------------------------------------
-// The pieces, public for tests and for other importers.
-
-struct TimedPose2 {
-  double t = 0;  // s
-  Pose2 pose;    // m, m, rad
-};
-
-// Pose at time t from samples with strictly increasing t: the relative motion between the
-// two bracketing samples, a = samples[i], b = samples[i+1], is interpolated on SE(2)'s
-// geodesic (a constant-curvature arc): pose = a * exp(s * log(a⁻¹ b)), s = (t - ta)/(tb - ta),
-// the rotation by the shortest arc (|Δyaw| <= pi). Exact at the samples (the sample itself
-// is returned). The yaw is a.yaw + s * Δyaw, not wrapped, so unwrapped input stays
-// continuous. nullopt outside [t_first, t_last]: never extrapolated.
-std::optional<Pose2> InterpolatePose2(const std::vector<TimedPose2>& samples, double t);
-
-// An odometry file: a CSV with a header holding t,x,y,yaw (other columns ignored), or a TUM
-// trajectory (told apart by a comma on the first data line), converted to the ground plane
-// with GroundPoseFromTum(frame, robot_from_camera). Errors name file, line and field
-// (NaN, non-increasing t).
-std::vector<TimedPose2> ReadPoseFile(const std::filesystem::path& file, TrajectoryFrame frame,
-                                     const Eigen::Matrix3d& robot_from_camera);
-
-// Times from a timestamps file: one number per line ('#' comments and blank lines skipped),
-// or a CSV whose header has a 't' column. Strictly increasing, finite; errors name the line.
-// `lines` receives the 1-based line of each time.
-std::vector<double> ReadTimestamps(const std::filesystem::path& file,
-                                   std::vector<long>* lines = nullptr);
-
-// The camera of a spec string (ImportOptions::camera), for images of width x height.
-// Angles in the spec are degrees. Throws UsageError naming the spec's field.
-CameraModel ParseCameraSpec(const std::string& spec, int width, int height);
-
-// The camera of a calibration file for images of width x height: an OpenCV FileStorage file
-// (YAML/XML: camera_matrix, distortion_coefficients {k1, k2, p1, p2[, k3]} (further
-// coefficients must be 0), image_width, image_height; a non-zero fisheye_model marks
-// cv::fisheye's four coefficients) or a COLMAP cameras.txt (.txt, one camera: SIMPLE_PINHOLE,
-// PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, FULL_OPENCV with k4..k6 = 0, OPENCV_FISHEYE; its
-// principal point is moved by -0.5 px to slowmark's integer pixel centres). A stated image
-// size must match. Errors name the file and field.
-CameraModel ReadCalibrationFile(const std::filesystem::path& file, int width, int height);
+// The pieces, public for tests and for other importers: the pose and timestamp files
+// (poses/pose_file.h), the camera specs and calibration files (poses/camera_spec.h), and:
 
 // Image files of a folder in name order (the extensions above); Error when none.
 std::vector<std::filesystem::path> ListImageFiles(const std::filesystem::path& dir);

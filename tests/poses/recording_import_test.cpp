@@ -161,45 +161,6 @@ TEST_F(ImportTest, OdometryShorterThanTheFramesLeavesEmptyPosesAndOneWarning) {
   EXPECT_FALSE(rec.frames[7].odom);
 }
 
-TEST(Interpolation, ExactAtSamplesAndOnAnArc) {
-  // A robot on a circle of radius 2 about the origin, counter-clockwise, heading tangent.
-  const double r = 2.0;
-  const auto on_circle = [r](double angle) {
-    return Pose2{r * std::cos(angle), r * std::sin(angle), angle + 0.5 * kPi};
-  };
-  const std::vector<TimedPose2> samples = {{1.0, on_circle(0.0)}, {3.0, on_circle(1.2)},
-                                           {4.0, on_circle(1.3)}};
-  for (const TimedPose2& s : samples) {
-    const std::optional<Pose2> p = InterpolatePose2(samples, s.t);
-    ASSERT_TRUE(p);
-    EXPECT_EQ(p->x, s.pose.x);
-    EXPECT_EQ(p->y, s.pose.y);
-    EXPECT_EQ(p->yaw, s.pose.yaw);
-  }
-  const std::optional<Pose2> mid = InterpolatePose2(samples, 2.0);  // halfway along the arc
-  ASSERT_TRUE(mid);
-  const Pose2 expected = on_circle(0.6);
-  EXPECT_NEAR(mid->x, expected.x, 1e-12);
-  EXPECT_NEAR(mid->y, expected.y, 1e-12);
-  EXPECT_NEAR(mid->yaw, expected.yaw, 1e-12);
-  EXPECT_FALSE(InterpolatePose2(samples, 0.999));
-  EXPECT_FALSE(InterpolatePose2(samples, 4.001));
-  EXPECT_FALSE(InterpolatePose2({}, 1.0));
-}
-
-TEST(Interpolation, YawTakesTheShortestArcAndStraightLinesStayStraight) {
-  const std::vector<TimedPose2> turn = {{0, {0, 0, 3.0}}, {1, {0, 0, -3.0}}};
-  const std::optional<Pose2> p = InterpolatePose2(turn, 0.5);
-  ASSERT_TRUE(p);
-  EXPECT_NEAR(WrapAngle(p->yaw - kPi), 0.0, 1e-12);  // through pi, not through 0
-  const std::vector<TimedPose2> line = {{0, {1, 1, 0.5}}, {2, {3, 2, 0.5}}};
-  const std::optional<Pose2> q = InterpolatePose2(line, 0.5);
-  ASSERT_TRUE(q);
-  EXPECT_NEAR(q->x, 1.5, 1e-12);
-  EXPECT_NEAR(q->y, 1.25, 1e-12);
-  EXPECT_EQ(q->yaw, 0.5);
-}
-
 TEST_F(ImportTest, TruthFromTumCameraPoses) {
   const fs::path images = MakeImages(3);
   // Camera poses of a forward-looking camera, robot at (t, 0) heading +x, camera 0.3 m up.
@@ -313,37 +274,6 @@ TEST_F(ImportTest, VideoFramesWithTheirOwnTimeStamps) {
   EXPECT_NEAR(rec.frames[1].t, 0.5, 1e-6);
   EXPECT_NEAR(rec.frames[2].t, 1.0, 1e-6);
   EXPECT_NEAR(rec.info.frame_rate, 2.0, 1e-9);
-}
-
-TEST(CameraSpec, ParsesEachModelAndNamesBadFields) {
-  const CameraModel p = ParseCameraSpec("pinhole:718.856,718.856,607.1928,185.2157", 1241, 376);
-  EXPECT_EQ(p.type, CameraModelType::kPinhole);
-  EXPECT_EQ(p.cx, 607.1928);
-  EXPECT_NO_THROW(ParseCameraSpec("pinhole:700,700,600,180,0,0,0,0", 1241, 376));
-  const CameraModel f = ParseCameraSpec("fisheye:300,300,640,480,0.1,0.01,0,0", 1280, 960);
-  EXPECT_EQ(f.k[1], 0.01);
-  const CameraModel a = ParseCameraSpec("panorama:60", 1440, 240);
-  EXPECT_NEAR(a.vertical_fov, kPi / 3, 1e-15);
-  const auto message = [](const std::string& spec) {
-    try {
-      ParseCameraSpec(spec, 100, 100);
-    } catch (const UsageError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
-  EXPECT_NE(message("pinhole:1,2,x,4").find("field 'cx'"), std::string::npos);
-  EXPECT_NE(message("pinhole:1,2,3").find("expected fx,fy,cx,cy"), std::string::npos);
-  EXPECT_NE(message("fisheye:1,2,3,4").find("got 4 numbers"), std::string::npos);
-  EXPECT_NE(message("orthographic:1").find("unknown model"), std::string::npos);
-  EXPECT_NE(message("panorama:0").find("VFOV_DEG"), std::string::npos);
-  EXPECT_NE(message("pinhole:-1,1,50,50").find("pinhole"), std::string::npos);
-  EXPECT_NE(message("pinhole:100,100,50,50,0.1,0").find("got 6 numbers"), std::string::npos);
-  const CameraModel d = ParseCameraSpec("pinhole:100,100,50,50,0.1,-0.01,0.001,0.002", 100, 100);
-  EXPECT_EQ(d.distortion[0], 0.1);
-  EXPECT_EQ(d.distortion[3], 0.002);
-  EXPECT_EQ(d.distortion[4], 0.0);
-  EXPECT_EQ(ParseCameraSpec("pinhole:100,100,50,50,0,0,0,0,0.03", 100, 100).distortion[4], 0.03);
 }
 
 TEST_F(ImportTest, ColmapCamerasTxt) {
