@@ -7,6 +7,7 @@ slowmark_add_library(poses
     colmap_model.cpp
     colmap_input.cpp
     colmap_poses.cpp
+    colmap_projection.cpp
     colmap_runner.cpp
     ground_plane.cpp
     odometry_alignment.cpp

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/geometry.h"
 #include "poses/colmap_model.h"
+#include "poses/colmap_projection.h"
 #include "poses/text_lines.h"
 
 namespace fs = std::filesystem;

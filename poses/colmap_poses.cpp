@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "core/recording.h"
 #include "poses/colmap_model.h"
+#include "poses/colmap_projection.h"
 #include "poses/colmap_runner.h"
 #include "poses/ground_plane.h"
 #include "poses/odometry_alignment.h"

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "poses/colmap_model.h"
+#include "poses/colmap_projection.h"
 #include "tests/fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

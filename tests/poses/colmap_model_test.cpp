@@ -1,4 +1,5 @@
 #include "poses/colmap_model.h"
+#include "poses/colmap_projection.h"
 
 #include <gtest/gtest.h>
 
