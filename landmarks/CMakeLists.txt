@@ -4,20 +4,28 @@
 slowmark_add_library(landmarks
   SOURCES
     anchor_boards.cpp
+    box_refinement.cpp
     define.cpp
     detection_sheet.cpp
     detections.cpp
     detector.cpp
+    detector_io.cpp
+    detector_model.cpp
+    detector_training.cpp
+    feature_pyramid.cpp
     hog.cpp
     labels.cpp
     landmark_check.cpp
     landmark_region.cpp
     landmark_spec.cpp
     linear_svm.cpp
+    model_trainer.cpp
     odometry_fill.cpp
+    row_prior.cpp
     views.cpp
     wall_model.cpp
     window_scores.cpp
+    window_search.cpp
   DEPS
     slowmark::anchors
     slowmark::core
