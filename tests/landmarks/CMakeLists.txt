@@ -3,6 +3,7 @@
 slowmark_add_test(slowmark_landmarks_tests
   SOURCES
     anchor_boards_test.cpp
+    box_refinement_test.cpp
     cli_landmarks_test.cpp
     define_labels_test.cpp
     detection_sheet_test.cpp
@@ -12,6 +13,7 @@ slowmark_add_test(slowmark_landmarks_tests
     landmark_spec_test.cpp
     linear_svm_test.cpp
     odometry_fill_test.cpp
+    row_prior_test.cpp
     views_test.cpp
     wall_model_test.cpp
     window_scores_test.cpp
