@@ -17,7 +17,7 @@ TEST(ParallelFor, CallsEveryTaskOnceForAnyThreadCount) {
   }
 }
 
-TEST(ParallelFor, NothingToDo) {
+TEST(ParallelFor, ZeroOrNegativeCountsCallNothing) {
   std::atomic<int> calls{0};
   ParallelFor(0, 4, [&](int) { ++calls; });
   ParallelFor(-3, 4, [&](int) { ++calls; });
