@@ -222,7 +222,6 @@ std::vector<AnchorRow> DetectAnchors(const Recording& recording, const AnchorDet
   for (int t = 0; t < threads; ++t) detectors.push_back(make_detector());
   std::vector<std::vector<AnchorRow>> per_frame(static_cast<size_t>(n));
   ProgressOptions progress_options = DefaultProgressOptions();
-  if (options.quiet) progress_options.quiet = true;
   Progress progress("detect anchors", n, progress_options);
   const bool panorama = IsPanorama(recording);
   // One worker per detector: each claims frames from a shared counter.
@@ -257,7 +256,6 @@ std::vector<AnchorRow> FillAnchorGaps(const Recording& recording, const std::vec
   const std::vector<Gap> gaps = FindGaps(recording, detections);
   std::vector<GapResult> results(gaps.size());
   ProgressOptions progress_options = DefaultProgressOptions();
-  if (options.quiet) progress_options.quiet = true;
   Progress progress("track anchor gaps", long(gaps.size()), progress_options);
   ParallelFor(int(gaps.size()), options.threads, [&](int g) {
     results[size_t(g)] = FillGap(recording, gaps[size_t(g)], options);

@@ -40,7 +40,6 @@ struct AnchorTrackOptions {
   double max_area_change = 2.5;   // a fill stops when its box area changes by more than this factor
   int upsample = 2;               // the tracker sees frames scaled up by this factor (small tags)
   int threads = 0;                // worker threads for detection and tracking (0 = all hardware threads); max 1024
-  bool quiet = false;             // no progress bars
   void Check() const;
 };
 

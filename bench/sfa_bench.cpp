@@ -19,6 +19,7 @@
 #include <string>
 
 #include "bench/sfa_bench_views.h"
+#include "core/progress.h"
 #include "core/atomic_file.h"
 #include "sfa/hierarchy.h"
 #include "core/parallel_for.h"
@@ -46,7 +47,7 @@ double PeakRssMb() {
 
 HierarchyOptions BenchOptions(bool noise) {
   HierarchyOptions options;  // the default network for 120 × 120 views
-  options.quiet = true;
+  DefaultProgressOptions().quiet = true;
   if (!noise)
     for (auto& layer : options.layers) layer.node.noise_std = 0.0;
   return options;

@@ -35,7 +35,6 @@ std::vector<DetectionRow> DetectRecording(const Recording& recording, const Land
                 ToString(trained.type) + " " + std::to_string(trained.width) + "x" + std::to_string(trained.height));
   std::vector<std::vector<DetectionRow>> per_frame(recording.frames.size());
   ProgressOptions p = DefaultProgressOptions();
-  if (options.quiet) p.quiet = true;
   Progress progress("detect landmarks", long(recording.frames.size()), p);
   ParallelFor(int(recording.frames.size()), options.threads, [&](int i) {
     for (const LandmarkDetection& d : detector.DetectBest(recording.LoadImage(size_t(i))))

@@ -25,7 +25,6 @@ struct DetectionRow {
 struct DetectRecordingOptions {
   bool all = false;    // also rows below the threshold (the best box of every landmark, every frame)
   int threads = 0;     // worker threads (0 = all hardware threads); max 1024
-  bool quiet = false;  // no progress
   void Check() const;
 };
 

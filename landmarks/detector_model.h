@@ -76,7 +76,6 @@ struct DetectorOptions {
   LinearSvmOptions svm;               // the SVM solver
   std::uint64_t random_seed = 1;      // negative sampling
   int threads = 0;                    // worker threads (0 = all hardware threads); max 1024
-  bool quiet = false;                 // no progress
   void Check() const;
 };
 

@@ -414,11 +414,7 @@ class ModelTrainer {
     return name;
   }
 
-  ProgressOptions ProgressFor() const {
-    ProgressOptions p = DefaultProgressOptions();
-    if (o_.quiet) p.quiet = true;
-    return p;
-  }
+  ProgressOptions ProgressFor() const { return DefaultProgressOptions(); }
 
   const Recording& rec_;
   const DetectorOptions& o_;

@@ -415,7 +415,6 @@ std::vector<LabelRow> FillLabelsByOdometry(const Recording& recording, const std
   std::map<std::pair<long, int>, Fill> best;  // (frame, landmark)
   std::mutex mutex;
   ProgressOptions po = DefaultProgressOptions();
-  if (options.quiet) po.quiet = true;
   Progress progress("odometry fill", long(walks.size()), po);
   ParallelFor(int(walks.size()), options.threads, [&](int k) {
     const std::vector<Fill> fills = filler.RunWalk(walks[size_t(k)]);

@@ -54,7 +54,6 @@ struct OdometryFillOptions {
   int max_misses = 50;          // misses in a row that end a walk (10 s at 5 fps: occlusions, oblique passages;
                                 // 4 before 2026-12-18); max 1000000
   int threads = 0;              // worker threads (0 = all hardware threads); max 1024
-  bool quiet = false;           // no progress
   void Check() const;
 };
 

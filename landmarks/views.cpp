@@ -90,7 +90,6 @@ std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std
   // Per frame, the views of its detections.
   std::vector<std::vector<cv::Mat>> per_frame(frames.size());
   ProgressOptions p = DefaultProgressOptions();
-  if (options.quiet) p.quiet = true;
   Progress progress("extract views", long(frames.size()), p);
   ParallelFor(int(frames.size()), options.threads, [&](int k) {
     cv::Mat image = recording.LoadImage(frames[size_t(k)]);

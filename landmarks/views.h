@@ -45,7 +45,6 @@ struct ViewOptions {
   bool colour = false;         // BGR views (else grey)
   int max_sequence_gap = 1;    // recording frames between consecutive views of one sequence (max 1000000)
   int threads = 0;             // worker threads (0 = all hardware threads); max 1024
-  bool quiet = false;          // no progress
   void Check() const;
 };
 

@@ -207,12 +207,10 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   report.coverage = TotalCoverage(mapping, lawn, options.coverage, dir.path());
   nlohmann::json landmark_coverage = nlohmann::json::array();
   DetectRecordingOptions dro;
-  dro.quiet = DefaultProgressOptions().quiet;
   const std::vector<DetectionRow> detections = DetectRecording(mapping, detector, dro);
   ViewOptions vo;
   vo.size = options.landmark.network.input_width;
   vo.colour = options.landmark.network.input_channels == 3;
-  vo.quiet = dro.quiet;
   // The mapping run's views with its anchor boards hidden, as the detector was trained: the test
   // runs have none. Each detection places its landmark's board through the spec.
   std::vector<LabelRow> placed;

@@ -93,12 +93,6 @@ double RateOf(const std::vector<SelectedFrame>& frames, double fallback) {
   return double(frames.size() - 1) / (frames.back().t - frames.front().t);
 }
 
-ProgressOptions BarOptions(const ImportOptions& o) {
-  ProgressOptions p = DefaultProgressOptions();
-  if (!o.progress) p.quiet = true;
-  return p;
-}
-
 struct PoseTracks {
   std::vector<TimedPose2> odometry, truth;
 };
@@ -195,7 +189,7 @@ std::vector<FrameRecord> ImportImages(const ImportOptions& o, const fs::path& ou
 
   std::vector<FrameRecord> frames;
   frames.reserve(selected.size());
-  Progress bar(o.link ? "import (link)" : "import (copy)", long(selected.size()), BarOptions(o));
+  Progress bar(o.link ? "import (link)" : "import (copy)", long(selected.size()), DefaultProgressOptions());
   for (const SelectedFrame& s : selected) {
     const cv::Size this_size = ImageFileSize(s.file);
     if (this_size.width <= 0 || this_size.height <= 0)
@@ -306,7 +300,7 @@ std::vector<FrameRecord> ImportVideo(const ImportOptions& o, const fs::path& out
       wo.jpeg_quality = o.jpeg_quality;
       writer = std::make_unique<RecordingWriter>(
           out_dir, MakeInfo(o, report->camera, nominal, report->time_source), wo);
-      bar = std::make_unique<Progress>("import (video)", expected, BarOptions(o));
+      bar = std::make_unique<Progress>("import (video)", expected, DefaultProgressOptions());
     } else if (image.size() != size) {
       ThrowAt(file, 0, "frame " + std::to_string(index),
               "frames of mixed size: " + std::to_string(image.cols) + "x" +

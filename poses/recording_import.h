@@ -66,7 +66,6 @@ struct ImportOptions {
   bool overwrite = false;    // replace an existing output folder
   std::string video_image_extension = ".jpg";  // video frames: ".jpg" or ".png"
   int jpeg_quality = 95;     // 1..100, video frames as JPEG
-  bool progress = true;      // show a progress bar (DefaultProgressOptions())
 
   void Check() const;  // throws UsageError naming the field
 };

@@ -362,7 +362,6 @@ LinearSfa TrainStage(const ViewSource& source, const HierarchicalNetwork& below,
     state[size_t(k)].moments = SfaMoments(dim);
   }
   ProgressOptions progress_options = DefaultProgressOptions();
-  progress_options.quiet = progress_options.quiet || options.quiet;
   Progress progress(label, source.size(), progress_options);
   bool has_previous = false;
   std::uint64_t sample = 0;

@@ -58,7 +58,6 @@ struct HierarchyOptions {
   int batch_size = 50;      // views per batch in training and execution (>= 1); max 100000
   int threads = 0;          // worker threads (0 = all hardware threads); max 1024
   std::uint64_t random_seed = 1;  // seed of the training noise (combined with the layer index)
-  bool quiet = false;       // print no progress
   void Check() const;       // also checks that every layer covers its grid exactly
 };
 

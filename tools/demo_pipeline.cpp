@@ -122,7 +122,6 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
   t.Run("preview", [&] { sim::WritePreview(mapping, out / "preview", {}); });
   const std::vector<AnchorRow> anchors = t.Run("anchors", [&] {
     AnchorTrackOptions ao;
-    ao.quiet = DefaultProgressOptions().quiet;
     const AprilTagOptions tag;
     auto rows = TrackAnchors(mapping, [tag]() { return std::make_unique<AprilTagDetector>(tag); }, ao);
     WriteAnchors(out / "anchors.csv", rows);
@@ -137,14 +136,12 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
     std::vector<LabelRow> labels = GenerateLabels(mapping, anchors, specs);
     if (mapping.has_odometry) {  // as `landmarks label` does by default
       OdometryFillOptions fo;
-      fo.quiet = DefaultProgressOptions().quiet;
       labels = FillLabelsByOdometry(mapping, labels, fo);
     }
     WriteLabels(out / "labels.csv", labels);
   });
   t.Run("train landmark detector", [&] {
     DetectorOptions d;
-    d.quiet = DefaultProgressOptions().quiet;
     TrainDetector(mapping, ReadLabels(out / "labels.csv"), specs, d, nullptr, anchors).Save(out / "detector");
   });
   MapOptions mo;

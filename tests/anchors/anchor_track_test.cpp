@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/recording.h"
 #include "core/truth.h"
+#include "core/progress.h"
 #include "tests/anchors/sim_recording.h"
 #include "tests/core/test_dir.h"
 
@@ -64,7 +65,7 @@ AnchorRow Detection(int k, double x0, double speed) {
 
 AnchorTrackOptions Quiet() {
   AnchorTrackOptions o;
-  o.quiet = true;
+  DefaultProgressOptions().quiet = true;
   o.threads = 1;
   return o;
 }
@@ -167,7 +168,7 @@ TEST(AnchorTrackSim, DetectsAndTracksTheSimulatedTags) {
   const auto dir = testing::SimRecording(testing::SmallSimOptions("random", 40, true));
   const Recording rec = ReadRecording(dir);
   AnchorTrackOptions options;
-  options.quiet = true;
+  DefaultProgressOptions().quiet = true;
   AnchorTrackReport report;
   const std::vector<AnchorRow> rows = TrackAnchors(
       rec, []() { return std::make_unique<AprilTagDetector>(); }, options, &report);

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/model_folder.h"
 #include "core/typed_arrays.h"
+#include "core/progress.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
 
@@ -26,7 +27,7 @@ class DetectorTest : public testing::TempDirTest {
  protected:
   static DetectorOptions Options() {
     DetectorOptions o;
-    o.quiet = true;
+    DefaultProgressOptions().quiet = true;
     o.threads = 2;
     o.mining_frames = 20;
     return o;

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
 
@@ -139,7 +140,7 @@ TEST_F(OdometryFillTest, CarriesLabelsIntoFarViewsDespiteHeadingDrift) {
   const Recording rec = Make(s);
   OdometryFillOptions o;
   o.threads = 2;
-  o.quiet = true;
+  DefaultProgressOptions().quiet = true;
   OdometryFillReport report;
   const std::vector<LabelRow> out = FillLabelsByOdometry(rec, FirstLabels(12), o, &report);
   ASSERT_EQ(report.landmarks, std::vector<int>{3});
@@ -173,7 +174,7 @@ TEST_F(OdometryFillTest, SplitsALabelledStretchWhereOdometrySlips) {
   s.slip_yaw = 0.3;
   const Recording rec = Make(s);
   OdometryFillOptions o;
-  o.quiet = true;
+  DefaultProgressOptions().quiet = true;
   OdometryFillReport report;
   const std::vector<LabelRow> out = FillLabelsByOdometry(rec, FirstLabels(36), o, &report);
   EXPECT_EQ(report.clusters[0], 2);  // one rectangle does not fit all 36 views: split at the slip
@@ -198,7 +199,7 @@ TEST_F(OdometryFillTest, SkipsHiddenFramesAndRejectsBadInput) {
   s.hidden = {20, 21, 22};
   const Recording rec = Make(s);
   OdometryFillOptions o;
-  o.quiet = true;
+  DefaultProgressOptions().quiet = true;
   const std::vector<LabelRow> out = FillLabelsByOdometry(rec, FirstLabels(12), o);
   std::set<long> frames;
   for (const LabelRow& l : out) frames.insert(l.frame);

@@ -6,6 +6,7 @@
 #include "core/atomic_file.h"
 #include "core/checksum.h"
 #include "core/error.h"
+#include "core/progress.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
 
@@ -58,7 +59,7 @@ TEST_F(ViewsTest, StreamsRoundTripWithSequences) {
   std::vector<DetectionRow> detections;
   for (int k : {0, 1, 2, 5, 6}) detections.push_back({10 + k, 2, testing::TargetBox(s, k), 1.0 + k});
   ViewOptions o;
-  o.quiet = true;
+  DefaultProgressOptions().quiet = true;
   const auto streams = ExtractViewStreams(rec, detections, det, o);
   ASSERT_EQ(streams.size(), 1u);
   EXPECT_EQ(streams[0].sequences, (std::vector<int>{0, 0, 0, 1, 1}));
@@ -131,7 +132,7 @@ TEST_F(ViewsTest, BoardsHiddenInViews) {
   std::vector<DetectionRow> detections;
   for (int k = 0; k < s.frames; ++k) detections.push_back({10 + k, 0, testing::TargetBox(s, k), 1.0});
   ViewOptions o;
-  o.quiet = true;
+  DefaultProgressOptions().quiet = true;
   o.colour = true;
   const AnchorBoards boards(with, testing::SyntheticLabels(s), {}, testing::SyntheticAnchors(s), AnchorBoardOptions());
   const auto raw = ExtractViewStreams(with, detections, det, o);

@@ -50,7 +50,7 @@ TEST_F(LandmarkPipelineTest, LandmarkNeverDetectedFailsAndLeavesNoModel) {
   scene.frames = 40;
   const Recording train = testing::MakeSyntheticRecording(root_ / "train", scene, true, 1);
   DetectorOptions d;
-  d.quiet = true;
+  DefaultProgressOptions().quiet = true;
   d.threads = 2;
   d.mining_frames = 20;
   TrainDetector(train, testing::SyntheticLabels(scene), {}, d).Save(root_ / "detector");
@@ -91,7 +91,7 @@ TEST_F(LandmarkPipelineTest, AWeakLandmarkIsDroppedUnlessKeepWeak) {
   scene.frames = 60;
   const Recording mapping = testing::MakeSyntheticRecording(root_ / "mapping", scene, true, 1, /*truth=*/true);
   DetectorOptions d;
-  d.quiet = true;
+  DefaultProgressOptions().quiet = true;
   d.threads = 2;
   d.mining_frames = 20;
   d.anchor_boards.hide = false;
@@ -114,7 +114,7 @@ TEST_F(LandmarkPipelineTest, AWeakLandmarkIsDroppedUnlessKeepWeak) {
   l2.node.output_dim = 6;
   mo.landmark.network.input_width = mo.landmark.network.input_height = 40;
   mo.landmark.network.layers = {l1, l2};
-  mo.landmark.network.quiet = true;
+  DefaultProgressOptions().quiet = true;
   mo.landmark.regression.resize(1);
   mo.landmark.regression[0].num_features = 6;
   mo.landmark.regression[0].degree = 2;

@@ -1,6 +1,7 @@
 // Landmark-SFA estimators: view normalization, the choice of network (view normalization ×
 // top-layer degree) on the held-out blocks, and the estimator's model files.
 #include "localize/landmark_sfa.h"
+#include "core/progress.h"
 
 #include <gtest/gtest.h>
 
@@ -86,7 +87,7 @@ LandmarkSfaOptions SmallOptions() {
   l2.node.output_dim = 6;
   l2.node.noise_std = 0.01;
   o.network.layers = {l1, l2};
-  o.network.quiet = true;
+  DefaultProgressOptions().quiet = true;
   o.regression.resize(1);
   o.regression[0].num_features = 6;
   o.regression[0].degree = 2;

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/recording.h"
 #include "core/reproject.h"
+#include "core/progress.h"
 #include "tests/core/test_dir.h"
 
 namespace slowmark {
@@ -44,7 +45,7 @@ class ImportTest : public TempDirTest {
     o.images_dir = images;
     o.fps = 10;
     o.camera = "pinhole:50,50,31.5,23.5";
-    o.progress = false;
+    DefaultProgressOptions().quiet = true;
     return o;
   }
   std::string ImportError(const ImportOptions& o) {
@@ -246,7 +247,7 @@ TEST_F(ImportTest, VideoOpenCvCannotOpenIsOneClearError) {
   ImportOptions o;
   o.video_file = root_ / "clip.mp4";
   o.camera = "panorama:60";
-  o.progress = false;
+  DefaultProgressOptions().quiet = true;
   const std::string error = ImportError(o);
   EXPECT_NE(error.find("clip.mp4: OpenCV cannot open this video"), std::string::npos) << error;
 }
@@ -263,7 +264,7 @@ TEST_F(ImportTest, VideoFramesWithTheirOwnTimeStamps) {
   o.video_file = video;
   o.camera = "fisheye:30,30,31.5,23.5,0.01,0,0,0";
   o.every = 2;
-  o.progress = false;
+  DefaultProgressOptions().quiet = true;
   const ImportReport report = ImportRecording(o, root_ / "out");
   EXPECT_EQ(report.input_frames, 6);
   EXPECT_EQ(report.time_source, "video time stamps");

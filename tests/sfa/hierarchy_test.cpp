@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/progress.h"
 #include "sfa/regression.h"
 #include "tests/sfa/sfa_test_util.h"
 
@@ -28,7 +29,7 @@ HierarchyOptions SmallNetwork() {
   HierarchyOptions options;
   options.input_width = options.input_height = 40;
   options.layers = {Layer(8, 4, 12, 12), Layer(3, 2, 16, 16), Layer(4, 1, 16, 8)};
-  options.quiet = true;
+  DefaultProgressOptions().quiet = true;
   return options;
 }
 
@@ -135,7 +136,7 @@ TEST(Hierarchy, StreamingTrainingDoesNotDependOnBatchSize) {
   HierarchyOptions options;
   options.input_width = options.input_height = 16;
   options.layers = {Layer(8, 4, 6, 6), Layer(3, 1, 8, 4)};
-  options.quiet = true;
+  DefaultProgressOptions().quiet = true;
   options.batch_size = 150;
   const HierarchicalNetwork whole = TrainHierarchy(InMemoryViews({a.views, b.views}), options);
   for (int batch : {1, 17}) {
@@ -156,7 +157,7 @@ TEST(Hierarchy, AlternativeTopsAreTheNetworksOfTheirOptions) {
   HierarchyOptions options;
   options.input_width = options.input_height = 16;
   options.layers = {Layer(8, 4, 6, 6), Layer(3, 1, 8, 4)};
-  options.quiet = true;
+  DefaultProgressOptions().quiet = true;
   SfaNodeOptions linear = options.layers.back().node;
   linear.degree = 1;
   const std::vector<HierarchicalNetwork> tops =
@@ -190,7 +191,7 @@ TEST(Hierarchy, ColourViewsAndWrongSizes) {
   options.input_width = options.input_height = 16;
   options.input_channels = 3;
   options.layers = {Layer(8, 4, 6, 6), Layer(3, 1, 8, 4)};
-  options.quiet = true;
+  DefaultProgressOptions().quiet = true;
   const HierarchicalNetwork net = TrainHierarchy(InMemoryViews({colour}), options);
   EXPECT_EQ(net.shapes()[0].input_dim(), 8 * 8 * 3);
   EXPECT_EQ(net.Execute(colour).rows(), 120);

@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/progress.h"
 #include "sfa/hierarchy.h"
 #include "sfa/regression.h"
 #include "sfa/sfa_node.h"
@@ -93,7 +94,7 @@ TEST(ModelIo, HierarchyRoundTripIsBitExact) {
   options.layers[1].stride = 1;
   options.layers[1].node.reduce_dim = 8;
   options.layers[1].node.output_dim = 4;
-  options.quiet = true;
+  DefaultProgressOptions().quiet = true;
   const HierarchicalNetwork net = TrainHierarchy(InMemoryViews({walk.views}), options);
   net.Save(dir.path() / "m");
   const HierarchicalNetwork back = HierarchicalNetwork::Load(dir.path() / "m");
