@@ -43,6 +43,7 @@
 #include <opencv2/core.hpp>
 
 #include "anchors/anchors_csv.h"
+#include "core/option_fields.h"
 #include "core/recording.h"
 #include "landmarks/labels.h"
 #include "landmarks/landmark_spec.h"
@@ -59,6 +60,19 @@ struct AnchorBoardOptions {
   double feather_px = 1.2;  // Gaussian sigma of the mask's edge, px
   void Check() const;
 };
+
+// Every field of AnchorBoardOptions, once, by its name in a model's JSON: f(name, field) for each
+// (the detector's model.json; landmarks/detector_io.cpp).
+template <typename O, typename F, ForOptions<O, AnchorBoardOptions> = 0>
+void VisitFields(O& o, F&& f) {
+  f("hide", o.hide);
+  f("mine_shown", o.mine_shown);
+  f("left", o.left);
+  f("right", o.right);
+  f("top", o.top);
+  f("bottom", o.bottom);
+  f("feather_px", o.feather_px);
+}
 
 // One board in one frame: its quad (image px, top-left, top-right, bottom-right, bottom-left;
 // on a panorama x may lie outside [0, width)) and the side its fill is taken from.

@@ -90,7 +90,10 @@
 namespace slowmark {
 
 // 4 (2026-12-21): model.json is sealed with its own checksum (core/checksum.h).
-inline constexpr int kDetectorFormatVersion = 4;
+// 5 (2026-12-21): "options" holds every field of DetectorOptions' VisitFields list (svm's
+// random_seed too) and each landmark its context, context_width, far_recall and far_score; older
+// models are refused (train again) instead of filled in with the values they were trained with.
+inline constexpr int kDetectorFormatVersion = 5;
 
 class LandmarkDetector {
  public:

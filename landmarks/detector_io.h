@@ -14,12 +14,13 @@
 
 namespace slowmark::detector {
 
-// The options as model.json's "options" object.
+// The options as model.json's "options" object: the fields of DetectorOptions' VisitFields list
+// (landmarks/detector_model.h), with "anchor_boards" and "svm" as objects of theirs.
 nlohmann::json OptionsJson(const DetectorOptions& o);
 
-// The options from model.json's "options" object; fields that older models lack take the
-// value those models were trained with. Throws Error naming `where` and the field for a
-// missing or mistyped field, or options that fail Check().
+// The options from model.json's "options" object, every field of that list required (a model of
+// an older format is refused before, by its format_version). Throws Error naming `where` and the
+// field for a missing or mistyped field, or options that fail Check().
 DetectorOptions OptionsFromJson(const nlohmann::json& j, const std::string& where);
 
 }  // namespace slowmark::detector

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/geometry.h"
+#include "core/option_fields.h"
 #include "landmarks/anchor_boards.h"
 #include "landmarks/linear_svm.h"
 
@@ -78,6 +79,50 @@ struct DetectorOptions {
   int threads = 0;                    // worker threads (0 = all hardware threads); max 1024
   void Check() const;
 };
+
+// Every field of DetectorOptions that shapes a model, once, by its name in model.json's "options"
+// (landmarks/detector_io.cpp writes and reads them through this list; core/options.h). `threads`
+// is how a run uses the machine, not part of the model, and is not stored.
+template <typename O, typename F, ForOptions<O, DetectorOptions> = 0>
+void VisitFields(O& o, F&& f) {
+  f("cell", o.cell);
+  f("template_cells", o.template_cells);
+  f("max_template_cells", o.max_template_cells);
+  f("template_cell_px", o.template_cell_px);
+  f("min_template_side", o.min_template_side);
+  f("scale_step", o.scale_step);
+  f("min_scale_factor", o.min_scale_factor);
+  f("max_scale_factor", o.max_scale_factor);
+  f("min_level_scale", o.min_level_scale);
+  f("augment_scales", o.augment_scales);
+  f("stretch", o.stretch);
+  f("max_search_stretch", o.max_search_stretch);
+  f("contexts", o.contexts);
+  f("context_widths", o.context_widths);
+  f("context_above_camera", o.context_above_camera);
+  f("far_validation_scales", o.far_validation_scales);
+  f("refine_steps", o.refine_steps);
+  f("refine_subcell", o.refine_subcell);
+  f("stretch_scale_every", o.stretch_scale_every);
+  f("min_stretched_cell", o.min_stretched_cell);
+  f("row_prior", o.row_prior);
+  f("colour", o.colour);
+  f("prior_min_tolerance", o.prior_min_tolerance);
+  f("prior_tolerance_fraction", o.prior_tolerance_fraction);
+  f("max_positive_frames", o.max_positive_frames);
+  f("occluded_positives", o.occluded_positives);
+  f("random_negatives", o.random_negatives);
+  f("hard_rounds", o.hard_rounds);
+  f("hard_per_frame", o.hard_per_frame);
+  f("mining_frames", o.mining_frames);
+  f("negative_iou", o.negative_iou);
+  f("validation_every", o.validation_every);
+  f("threshold_quantile", o.threshold_quantile);
+  f("calibration_frames", o.calibration_frames);
+  f("anchor_boards", o.anchor_boards);
+  f("svm", o.svm);
+  f("random_seed", o.random_seed);
+}
 
 struct LandmarkDetection {
   int landmark = 0;

@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/option_fields.h"
+
 namespace slowmark {
 
 struct LinearSvmOptions {
@@ -24,6 +26,19 @@ struct LinearSvmOptions {
   std::uint64_t random_seed = 1; // order of the coordinate passes
   void Check() const;
 };
+
+// Every field of LinearSvmOptions, once, by its name in a model's JSON: f(name, field) for each
+// (O is LinearSvmOptions or const LinearSvmOptions). The detector's model.json is written and read
+// through it (landmarks/detector_io.cpp).
+template <typename O, typename F, ForOptions<O, LinearSvmOptions> = 0>
+void VisitFields(O& o, F&& f) {
+  f("c", o.c);
+  f("positive_weight", o.positive_weight);
+  f("max_epochs", o.max_epochs);
+  f("tolerance", o.tolerance);
+  f("bias_feature", o.bias_feature);
+  f("random_seed", o.random_seed);
+}
 
 struct LinearSvm {
   std::vector<float> w;  // weights, one per feature

@@ -49,6 +49,82 @@ void RunTrain(const TrainArgs& a) {
   std::cout << "wrote " << a.out << " (" << report.seconds << " s)\n";
 }
 
+// The detector's training options on `app`, each one flag (DetectorOptions, landmarks/detector_model.h;
+// the fields not here keep their defaults).
+void AddDetectorOptions(CLI::App* app, DetectorOptions* o) {
+  app->add_flag("!--keep-anchors", o->anchor_boards.hide,
+                "Train on the frames as recorded (default: the anchors' boards are hidden, as test runs lack them)");
+  app->add_option("--hard-rounds", o->hard_rounds, "Hard negative mining rounds")->capture_default_str();
+  app->add_option("--mining-frames", o->mining_frames, "Training frames scanned per mining round")
+      ->capture_default_str();
+  app->add_option("--hard-per-frame", o->hard_per_frame, "Hard negatives added per scanned frame and round")
+      ->capture_default_str();
+  app->add_option("--cell", o->cell, "HOG cell, px")->capture_default_str();
+  app->add_option("--template-cells", o->template_cells, "Least template area, cells")->capture_default_str();
+  app->add_option("--max-template-cells", o->max_template_cells,
+                    "Largest template area, cells (each landmark gets as many cells of --template-cell-px px as the "
+                    "lower quartile of its labels covers, within these two; equal to --template-cells: that for all)")
+      ->capture_default_str();
+  app->add_option("--template-cell-px", o->template_cell_px,
+                    "Side of a template cell at the lower quartile of the labels, px")
+      ->capture_default_str();
+  app->add_option("--svm-c", o->svm.c, "SVM C")->capture_default_str();
+  app->add_option("--quantile", o->threshold_quantile,
+                    "Threshold = this quantile of the validation frames' best false-window score")
+      ->capture_default_str();
+  app->add_option("--max-positive-frames", o->max_positive_frames,
+                    "Labelled frames used per landmark (evenly subsampled)")
+      ->capture_default_str();
+  app->add_option("--calibration-frames", o->calibration_frames,
+                    "Held-out labelled frames the threshold is calibrated on (0: the validation frames alone)")
+      ->capture_default_str();
+  app->add_option("--max-scale-factor", o->max_scale_factor,
+                    "Search boxes up to this x the largest labelled box (closer views than the labels')")
+      ->capture_default_str();
+  app->add_option("--augment-scales", o->augment_scales,
+                    "Extra positives from the frames scaled down by these (far views)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app->add_option("--occluded-positives", o->occluded_positives,
+                    "Extra positives per training frame of a landmark reaching below the camera's height, with part of "
+                    "it hidden behind a patch of the scene (a trunk in front, furniture below); 0: none")
+      ->capture_default_str();
+  app->add_option("--contexts", o->contexts,
+                    "Candidate contexts: the template covers each label grown by one of these; each landmark keeps the "
+                    "one with the best far validation score")
+      ->delimiter(',')
+      ->capture_default_str();
+  app->add_option("--context-widths", o->context_widths,
+                    "The width's context for each of --contexts (default: the same as the height's)")
+      ->delimiter(',');
+  app->add_option("--context-above-camera", o->context_above_camera,
+                    "> 0: the context of a landmark wholly above the camera's height, seen against its own wall "
+                    "or roof, instead of --contexts (0: off)")
+      ->capture_default_str();
+  app->add_option("--refine-steps", o->refine_steps,
+                    "Box refinement around each best window: fractional scale and stretch steps each side (0: off)")
+      ->capture_default_str();
+  app->add_flag("!--no-refine-subcell", o->refine_subcell,
+                  "Keep the refinement's grid box instead of moving it to the peak of a parabola through the "
+                  "neighbouring windows' scores");
+  app->add_option("--seed", o->random_seed, "Random seed (negative sampling)")->capture_default_str();
+  app->add_option("--stretch", o->stretch,
+                    "Horizontal stretches, first 1 (oblique views; those above --max-search-stretch shape training only)")
+      ->delimiter(',')
+      ->capture_default_str();
+  app->add_option("--negative-iou", o->negative_iou,
+                    "Windows below this IoU with the label are negatives (random and mined)")
+      ->capture_default_str();
+  app->add_option("--max-search-stretch", o->max_search_stretch,
+                    "Stretches above this shape training only and are not searched (speed)")
+      ->capture_default_str();
+  app->add_option("--stretch-every", o->stretch_scale_every,
+                    "Stretches > 1 only at every n-th pyramid scale (larger: faster, coarser in scale)")
+      ->capture_default_str();
+  app->add_flag("!--no-colour", o->colour, "HOG only, no colour values per cell");
+  app->add_option("--threads", o->threads, "Worker threads (0 = all)")->capture_default_str();
+}
+
 }  // namespace
 
 void AddLandmarksTrainCommand(CLI::App* group) {
@@ -61,78 +137,8 @@ void AddLandmarksTrainCommand(CLI::App* group) {
   Input(train->add_option("--landmarks", t->landmarks,
                     "landmarks.json (names; and where each label's anchor board is, to hide it)"));
   Input(train->add_option("--anchors", t->anchors, "anchors.csv (the tags' exact corners, to hide their boards)"));
-  train->add_flag("!--keep-anchors", t->options.anchor_boards.hide,
-                  "Train on the frames as recorded (default: the anchors' boards are hidden, as test runs lack them)");
   Output(train->add_option("--out", t->out, "Detector folder to write"))->required();
-  train->add_option("--hard-rounds", t->options.hard_rounds, "Hard negative mining rounds")->capture_default_str();
-  train->add_option("--mining-frames", t->options.mining_frames, "Training frames scanned per mining round")
-      ->capture_default_str();
-  train->add_option("--hard-per-frame", t->options.hard_per_frame, "Hard negatives added per scanned frame and round")
-      ->capture_default_str();
-  train->add_option("--cell", t->options.cell, "HOG cell, px")->capture_default_str();
-  train->add_option("--template-cells", t->options.template_cells, "Least template area, cells")->capture_default_str();
-  train->add_option("--max-template-cells", t->options.max_template_cells,
-                    "Largest template area, cells (each landmark gets as many cells of --template-cell-px px as the "
-                    "lower quartile of its labels covers, within these two; equal to --template-cells: that for all)")
-      ->capture_default_str();
-  train->add_option("--template-cell-px", t->options.template_cell_px,
-                    "Side of a template cell at the lower quartile of the labels, px")
-      ->capture_default_str();
-  train->add_option("--svm-c", t->options.svm.c, "SVM C")->capture_default_str();
-  train->add_option("--quantile", t->options.threshold_quantile,
-                    "Threshold = this quantile of the validation frames' best false-window score")
-      ->capture_default_str();
-  train->add_option("--max-positive-frames", t->options.max_positive_frames,
-                    "Labelled frames used per landmark (evenly subsampled)")
-      ->capture_default_str();
-  train->add_option("--calibration-frames", t->options.calibration_frames,
-                    "Held-out labelled frames the threshold is calibrated on (0: the validation frames alone)")
-      ->capture_default_str();
-  train->add_option("--max-scale-factor", t->options.max_scale_factor,
-                    "Search boxes up to this x the largest labelled box (closer views than the labels')")
-      ->capture_default_str();
-  train->add_option("--augment-scales", t->options.augment_scales,
-                    "Extra positives from the frames scaled down by these (far views)")
-      ->delimiter(',')
-      ->capture_default_str();
-  train->add_option("--occluded-positives", t->options.occluded_positives,
-                    "Extra positives per training frame of a landmark reaching below the camera's height, with part of "
-                    "it hidden behind a patch of the scene (a trunk in front, furniture below); 0: none")
-      ->capture_default_str();
-  train->add_option("--contexts", t->options.contexts,
-                    "Candidate contexts: the template covers each label grown by one of these; each landmark keeps the "
-                    "one with the best far validation score")
-      ->delimiter(',')
-      ->capture_default_str();
-  train->add_option("--context-widths", t->options.context_widths,
-                    "The width's context for each of --contexts (default: the same as the height's)")
-      ->delimiter(',');
-  train->add_option("--context-above-camera", t->options.context_above_camera,
-                    "> 0: the context of a landmark wholly above the camera's height, seen against its own wall "
-                    "or roof, instead of --contexts (0: off)")
-      ->capture_default_str();
-  train->add_option("--refine-steps", t->options.refine_steps,
-                    "Box refinement around each best window: fractional scale and stretch steps each side (0: off)")
-      ->capture_default_str();
-  train->add_flag("!--no-refine-subcell", t->options.refine_subcell,
-                  "Keep the refinement's grid box instead of moving it to the peak of a parabola through the "
-                  "neighbouring windows' scores");
-  train->add_option("--seed", t->options.random_seed, "Random seed (negative sampling)")->capture_default_str();
-  train->add_option("--stretch", t->options.stretch,
-                    "Horizontal stretches, first 1 (oblique views; those above --max-search-stretch shape training only)")
-      ->delimiter(',')
-      ->capture_default_str();
-  train->add_option("--negative-iou", t->options.negative_iou,
-                    "Windows below this IoU with the label are negatives (random and mined)")
-      ->capture_default_str();
-  train->add_option("--max-search-stretch", t->options.max_search_stretch,
-                    "Stretches above this shape training only and are not searched (speed)")
-      ->capture_default_str();
-  train->add_option("--stretch-every", t->options.stretch_scale_every,
-                    "Stretches > 1 only at every n-th pyramid scale (larger: faster, coarser in scale)")
-      ->capture_default_str();
-  train->add_flag("!--no-colour", t->options.colour, "HOG only, no colour values per cell");
-  train->add_option("--threads", t->options.threads, "Worker threads (0 = all)")->capture_default_str();
+  AddDetectorOptions(train, &t->options);
   train->add_flag("--force", t->force, "Replace the detector folder if it exists");
   SetCallback(train, [t]() { RunTrain(*t); });
 }

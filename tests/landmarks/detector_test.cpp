@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <functional>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 #include "core/error.h"
 #include "core/model_folder.h"
 #include "core/typed_arrays.h"
+#include "landmarks/detector_io.h"
 #include "core/progress.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
@@ -400,46 +402,45 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(a[0].score, b[0].score);
   EXPECT_EQ(a[0].box.x, b[0].box.x);
   EXPECT_EQ(back.model(3).threshold, det.model(3).threshold);
-  EXPECT_EQ(back.options().max_search_stretch, o.max_search_stretch);
   EXPECT_EQ(back.model(3).context, det.model(3).context);
+  EXPECT_EQ(back.model(3).context_width, det.model(3).context_width);
   EXPECT_EQ(back.model(3).far_recall, det.model(3).far_recall);
   EXPECT_EQ(back.model(3).far_score, det.model(3).far_score);
-  EXPECT_EQ(back.options().contexts, o.contexts);
-  EXPECT_EQ(back.model(3).context_width, det.model(3).context_width);
-  EXPECT_EQ(back.options().context_widths, o.context_widths);
-  EXPECT_EQ(back.options().max_template_cells, o.max_template_cells);
-  EXPECT_EQ(back.options().template_cell_px, o.template_cell_px);
-  EXPECT_EQ(back.options().occluded_positives, o.occluded_positives);
-  EXPECT_EQ(back.options().refine_subcell, o.refine_subcell);
-  EXPECT_EQ(back.options().context_above_camera, o.context_above_camera);
-  // A model written before max_search_stretch existed searched every stretch it had.
-  nlohmann::json j = nlohmann::json::parse(ReadFile(root_ / "det" / "model.json"));
-  // and was calibrated on the held-out validation frames alone.
-  j["options"].erase("max_search_stretch");
-  j["options"].erase("calibration_frames");
-  j["options"].erase("refine_steps");
-  j["options"].erase("contexts");
-  j["options"].erase("far_validation_scales");
-  j["options"].erase("context_widths");
-  j["options"].erase("max_template_cells");
-  j["options"].erase("occluded_positives");
-  j["options"].erase("refine_subcell");
-  j["options"].erase("context_above_camera");
-  for (auto& l : j["landmarks"]) l.erase("context"), l.erase("context_width");
-  SealManifest(&j);
-  WriteFileAtomic(root_ / "det" / "model.json", j.dump());
-  const LandmarkDetector old = LandmarkDetector::Load(root_ / "det");
-  EXPECT_EQ(old.options().max_search_stretch, 8.0);
-  EXPECT_EQ(old.options().calibration_frames, 0);
-  EXPECT_EQ(old.options().refine_steps, 0);  // and kept the pyramid's boxes
-  EXPECT_EQ(old.model(3).context, 1.0);       // of templates without context
-  EXPECT_EQ(old.options().contexts, std::vector<double>{1.0});
-  EXPECT_EQ(old.model(3).context_width, 1.0);  // the width grown as the height
-  EXPECT_TRUE(old.options().context_widths.empty());
-  EXPECT_EQ(old.options().max_template_cells, old.options().template_cells);  // one template size for all
-  EXPECT_EQ(old.options().occluded_positives, 0);                              // and no occluded positives
-  EXPECT_FALSE(old.options().refine_subcell);                                  // and grid boxes
-  EXPECT_EQ(old.options().context_above_camera, 0.0);                          // and `contexts` for all
+  // Every stored option comes back, nested ones too.
+  EXPECT_EQ(detector::OptionsJson(back.options()), detector::OptionsJson(o));
+  EXPECT_EQ(back.options().max_search_stretch, o.max_search_stretch);
+  EXPECT_EQ(back.options().svm.random_seed, o.svm.random_seed);
+  EXPECT_EQ(back.options().anchor_boards.bottom, o.anchor_boards.bottom);
+  // A field missing from model.json is an error naming it, not a default filled in; so is a
+  // model of an older format.
+  const std::string manifest = ReadFile(root_ / "det" / "model.json");
+  const auto load_error = [&](const std::function<void(nlohmann::json*)>& edit) {
+    nlohmann::json j = nlohmann::json::parse(manifest);
+    edit(&j);
+    SealManifest(&j);
+    WriteFileAtomic(root_ / "det" / "model.json", j.dump());
+    try {
+      LandmarkDetector::Load(root_ / "det");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("loaded");
+  };
+  const auto expect_error = [&](const std::function<void(nlohmann::json*)>& edit, const std::string& needle) {
+    const std::string e = load_error(edit);
+    EXPECT_NE(e.find(needle), std::string::npos) << "wanted '" << needle << "' in: " << e;
+  };
+  expect_error([](nlohmann::json* j) { (*j)["options"].erase("max_search_stretch"); },
+               "field 'max_search_stretch': missing");
+  expect_error([](nlohmann::json* j) { (*j)["options"]["svm"].erase("random_seed"); },
+               "svm: field 'random_seed': missing");
+  expect_error([](nlohmann::json* j) { (*j)["options"]["anchor_boards"]["hide"] = 1; },
+               "anchor_boards: field 'hide': wrong type");
+  expect_error([](nlohmann::json* j) { (*j)["options"]["cell"] = 4.5; }, "cell");
+  expect_error([](nlohmann::json* j) { (*j)["landmarks"][0].erase("context_width"); },
+               "field 'context_width': missing");
+  expect_error([](nlohmann::json* j) { (*j)["format_version"] = kDetectorFormatVersion - 1; }, "train it again");
+  EXPECT_EQ(load_error([](nlohmann::json*) {}), "loaded");
   // Flip one byte of the weights: the checksum catches it.
   std::string bytes = ReadFile(root_ / "det" / "weights.bin");
   bytes[bytes.size() - 3] ^= 0x40;
