@@ -17,6 +17,7 @@ slowmark_add_test(slowmark_core_tests
     parallel_for_test.cpp
     progress_test.cpp
     recording_test.cpp
+    truth_test.cpp
     reproject_test.cpp
     typed_arrays_test.cpp
   DEPS

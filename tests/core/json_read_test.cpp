@@ -4,18 +4,12 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "tests/core/test_dir.h"
 
 namespace slowmark {
 namespace {
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+std::string ErrorOf(const std::function<void()>& f) { return testing::ErrorMessageOf(f); }
 
 nlohmann::json Parse(const std::string& text) { return nlohmann::json::parse(text); }
 

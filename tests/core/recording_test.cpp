@@ -13,29 +13,13 @@ namespace slowmark {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::ExpectErrorAt;
 using testing::Line;
 using testing::ReadText;
 using testing::ReplaceLine;
 using testing::SampleRecordingOptions;
 using testing::WriteSampleRecording;
 using testing::WriteText;
-
-// Runs `read` and expects an Error whose message contains "<file>:<line>: field '<field>'"
-// and `detail`.
-template <typename F>
-void ExpectErrorAt(F read, const std::string& file, long line, const std::string& field,
-                   const std::string& detail) {
-  try {
-    read();
-    ADD_FAILURE() << "expected an Error at " << file << ":" << line << " field " << field;
-  } catch (const Error& e) {
-    const std::string msg = e.what();
-    const std::string where = file + ":" + std::to_string(line) + ": field '" + field + "'";
-    EXPECT_NE(msg.find(where), std::string::npos) << "message: " << msg << "\nwanted: " << where;
-    EXPECT_NE(msg.find(detail), std::string::npos) << "message: " << msg << "\nwanted: " << detail;
-    EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
-  }
-}
 
 class RecordingTest : public testing::TempDirTest {
  protected:
@@ -419,63 +403,6 @@ TEST_F(RecordingTest, WrongUnits) {
 TEST_F(RecordingTest, MissingJson) {
   fs::remove(Json());
   ExpectJsonError(1, "(document)", "missing");
-}
-
-// --- truth.csv -------------------------------------------------------------------------
-
-TEST_F(RecordingTest, TruthRoundTrip) {
-  const std::vector<TruthRow> rows = ReadTruth(dir_ / "truth.csv");
-  ASSERT_EQ(rows.size(), 5u);
-  EXPECT_EQ(rows[1].frame, 11);
-  EXPECT_EQ(rows[1].kind, "tag");
-  EXPECT_EQ(rows[1].id, 3);
-  EXPECT_NEAR(rows[1].box.x, 60, 1e-9);
-  EXPECT_NEAR(rows[1].box.h, 5.5, 1e-9);
-  EXPECT_FALSE(rows[1].visible);
-  EXPECT_TRUE(rows[2].visible);
-  EXPECT_EQ(Line(dir_ / "truth.csv", 1), "frame,kind,id,x,y,w,h,visible");
-  EXPECT_EQ(Line(dir_ / "truth.csv", 2), "10,tag,3,60.00,2.00,8.00,5.50,1");
-}
-
-TEST_F(RecordingTest, TruthBadKind) {
-  ReplaceLine(dir_ / "truth.csv", 3, "11,tree,3,60.00,2.00,8.00,5.50,0");
-  ExpectErrorAt([&] { ReadRecording(dir_); }, (dir_ / "truth.csv").string(), 3, "kind",
-                "must be 'tag' or 'landmark'");
-}
-
-TEST_F(RecordingTest, TruthNegativeSize) {
-  ReplaceLine(dir_ / "truth.csv", 4, "12,tag,3,60.00,2.00,-8.00,5.50,0");
-  ExpectErrorAt([&] { ReadTruth(dir_ / "truth.csv"); }, (dir_ / "truth.csv").string(), 4, "w",
-                ">= 0");
-}
-
-TEST_F(RecordingTest, TruthBoxOutOfRange) {
-  ReplaceLine(dir_ / "truth.csv", 4, "12,tag,3,1e308,2.00,8.00,5.50,0");
-  ExpectErrorAt([&] { ReadRecording(dir_); }, (dir_ / "truth.csv").string(), 4, "x", "out of range ('1e308'");
-}
-
-TEST_F(RecordingTest, TruthVisibleNotBinary) {
-  ReplaceLine(dir_ / "truth.csv", 4, "12,tag,3,60.00,2.00,8.00,5.50,2");
-  ExpectErrorAt([&] { ReadTruth(dir_ / "truth.csv"); }, (dir_ / "truth.csv").string(), 4,
-                "visible", "0 or 1");
-}
-
-TEST_F(RecordingTest, TruthDuplicateRow) {
-  ReplaceLine(dir_ / "truth.csv", 3, "10,tag,3,60.00,2.00,8.00,5.50,0");
-  ExpectErrorAt([&] { ReadTruth(dir_ / "truth.csv"); }, (dir_ / "truth.csv").string(), 3, "id",
-                "duplicate");
-}
-
-TEST_F(RecordingTest, TruthUnknownFrame) {
-  ReplaceLine(dir_ / "truth.csv", 6, "99,tag,3,60.00,2.00,8.00,5.50,0");
-  ExpectErrorAt([&] { ReadRecording(dir_); }, (dir_ / "truth.csv").string(), 6, "frame",
-                "not in frames.csv");
-}
-
-TEST_F(RecordingTest, TruthMissingColumn) {
-  WriteText(dir_ / "truth.csv", "frame,kind,id,x,y,w,h\n10,tag,3,1,2,3,4\n");
-  ExpectErrorAt([&] { ReadTruth(dir_ / "truth.csv"); }, (dir_ / "truth.csv").string(), 1,
-                "visible", "missing column");
 }
 
 // --- writer ----------------------------------------------------------------------------

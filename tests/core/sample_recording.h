@@ -1,11 +1,14 @@
 // A small valid recording for tests, and helpers to break it on purpose.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/recording.h"
 #include "core/truth.h"
 #include "tests/core/test_dir.h"
@@ -81,6 +84,24 @@ inline std::string Line(const std::filesystem::path& file, int line) {
   for (int n = 1; std::getline(in, cur); ++n)
     if (n == line) return cur;
   return "";
+}
+
+
+// Runs `read` and expects an Error whose message contains "<file>:<line>: field '<field>'"
+// and `detail`.
+template <typename F>
+void ExpectErrorAt(F read, const std::string& file, long line, const std::string& field,
+                   const std::string& detail) {
+  try {
+    read();
+    ADD_FAILURE() << "expected an Error at " << file << ":" << line << " field " << field;
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    const std::string where = file + ":" + std::to_string(line) + ": field '" + field + "'";
+    EXPECT_NE(msg.find(where), std::string::npos) << "message: " << msg << "\nwanted: " << where;
+    EXPECT_NE(msg.find(detail), std::string::npos) << "message: " << msg << "\nwanted: " << detail;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line: " << msg;
+  }
 }
 
 }  // namespace slowmark::testing

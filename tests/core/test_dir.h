@@ -6,8 +6,11 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
+
+#include "core/error.h"
 
 namespace slowmark::testing {
 
@@ -44,6 +47,16 @@ inline std::string ReadText(const std::filesystem::path& path) {
   std::ostringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The message of the slowmark::Error that `f` throws, or "no error".
+inline std::string ErrorMessageOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
 }
 
 }  // namespace slowmark::testing

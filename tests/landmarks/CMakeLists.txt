@@ -5,10 +5,12 @@ slowmark_add_test(slowmark_landmarks_tests
     anchor_boards_test.cpp
     box_refinement_test.cpp
     cli_landmarks_test.cpp
-    define_labels_test.cpp
+    define_test.cpp
+    detections_test.cpp
     detection_sheet_test.cpp
     detector_test.cpp
     hog_test.cpp
+    labels_test.cpp
     landmark_check_test.cpp
     landmark_spec_test.cpp
     linear_svm_test.cpp

@@ -9,7 +9,9 @@
 
 #include "anchors/anchors_csv.h"
 #include "core/recording.h"
+#include "landmarks/define.h"
 #include "landmarks/labels.h"
+#include "tests/core/test_dir.h"
 
 namespace slowmark::testing {
 
@@ -102,5 +104,19 @@ inline std::vector<LabelRow> SyntheticLabels(const SyntheticScene& s, int landma
   for (int k = 0; k < s.frames; ++k) rows.push_back({10 + k, landmark, TargetBox(s, k), AnchorSource::kDetector});
   return rows;
 }
+
+// A test with the synthetic recording (anchor shown) in root_/rec and its anchors.csv rows.
+class AnchoredSceneTest : public TempDirTest {
+ protected:
+  void SetUp() override {
+    TempDirTest::SetUp();
+    rec_ = MakeSyntheticRecording(root_ / "rec", scene_, true);
+    anchors_ = SyntheticAnchors(scene_);
+  }
+  DefineContext Context(int anchor = 4) { return {&rec_, &anchors_, anchor, -1, ""}; }
+  SyntheticScene scene_;
+  Recording rec_;
+  std::vector<AnchorRow> anchors_;
+};
 
 }  // namespace slowmark::testing

@@ -1,8 +1,7 @@
-// Defining landmarks (all four modes) and generating, writing and exporting labels.
+// Defining landmarks (landmarks/define.h): the box, offset, random and auto modes.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "landmarks/define.h"
@@ -15,27 +14,7 @@ namespace {
 
 using testing::SyntheticScene;
 
-class DefineTest : public testing::TempDirTest {
- protected:
-  void SetUp() override {
-    TempDirTest::SetUp();
-    rec_ = testing::MakeSyntheticRecording(root_ / "rec", scene_, true);
-    anchors_ = testing::SyntheticAnchors(scene_);
-  }
-  DefineContext Context(int anchor = 4) { return {&rec_, &anchors_, anchor, -1, ""}; }
-  SyntheticScene scene_;
-  Recording rec_;
-  std::vector<AnchorRow> anchors_;
-};
-
-std::string MessageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using DefineTest = testing::AnchoredSceneTest;
 
 TEST(DefineOptions, DefaultsPassCheck) {
   EXPECT_NO_THROW(RandomRegionOptions().Check());
@@ -72,26 +51,26 @@ TEST_F(DefineTest, SeveralBoxesTakeTheMedianAndOutvoteABadOne) {
   EXPECT_DOUBLE_EQ(one.offset_x, same.offset_x);
   EXPECT_DOUBLE_EQ(one.height, same.height);
   EXPECT_EQ(one.defined, same.defined);
-  EXPECT_NE(MessageOf([&] { DefineFromBoxes(Context(), {{12, testing::TargetBox(scene_, 2)}, {500, {1, 1, 5, 5}}}); })
+  EXPECT_NE(testing::ErrorMessageOf([&] { DefineFromBoxes(Context(), {{12, testing::TargetBox(scene_, 2)}, {500, {1, 1, 5, 5}}}); })
                 .find("frame 500 is not in the recording"),
             std::string::npos);
-  EXPECT_NE(MessageOf([&] { DefineFromBoxes(Context(), {}); }).find("at least one box"), std::string::npos);
+  EXPECT_NE(testing::ErrorMessageOf([&] { DefineFromBoxes(Context(), {}); }).find("at least one box"), std::string::npos);
 }
 
 TEST_F(DefineTest, ClearErrors) {
-  EXPECT_NE(MessageOf([&] { DefineFromOffset(Context(9), "above", 1); }).find("unknown anchor id 9"), std::string::npos);
-  EXPECT_NE(MessageOf([&] { DefineFromBox(Context(), 500, {1, 1, 5, 5}); }).find("frame 500 is not in the recording"),
+  EXPECT_NE(testing::ErrorMessageOf([&] { DefineFromOffset(Context(9), "above", 1); }).find("unknown anchor id 9"), std::string::npos);
+  EXPECT_NE(testing::ErrorMessageOf([&] { DefineFromBox(Context(), 500, {1, 1, 5, 5}); }).find("frame 500 is not in the recording"),
             std::string::npos);
   // Anchors are 17-24 px high in a 120 px image: 3 anchor boxes above is always outside.
-  EXPECT_NE(MessageOf([&] { DefineFromOffset(Context(), "above", 3); }).find("falls outside the image in every"),
+  EXPECT_NE(testing::ErrorMessageOf([&] { DefineFromOffset(Context(), "above", 3); }).find("falls outside the image in every"),
             std::string::npos);
   LandmarkSpec far = DefineFromOffset(Context(), "left", 1);
   far.offset_y = -20;
-  EXPECT_NE(MessageOf([&] { GenerateLabels(rec_, anchors_, {far}); }).find("falls outside the image in every"),
+  EXPECT_NE(testing::ErrorMessageOf([&] { GenerateLabels(rec_, anchors_, {far}); }).find("falls outside the image in every"),
             std::string::npos);
   LandmarkSpec other = far;
   other.anchor = 7;
-  EXPECT_NE(MessageOf([&] { GenerateLabels(rec_, anchors_, {other}); }).find("unknown anchor id 7"), std::string::npos);
+  EXPECT_NE(testing::ErrorMessageOf([&] { GenerateLabels(rec_, anchors_, {other}); }).find("unknown anchor id 7"), std::string::npos);
 }
 
 TEST_F(DefineTest, OffsetModeIsAdjacent) {
@@ -133,22 +112,7 @@ TEST_F(DefineTest, AutoPrefersTheUniqueTargetOverRepeatedClutter) {
   EXPECT_GT(Distinctiveness(unique, {100, 40, 24, 24}, true, 8), 0.2);
 }
 
-TEST_F(DefineTest, LabelsCsvRoundTripAndErrors) {
-  const auto labels = GenerateLabels(rec_, anchors_, AppendSpecs({}, {DefineFromOffset(Context(), "left", 1)}));
-  WriteLabels(root_ / "labels.csv", labels);
-  const auto back = ReadLabels(root_ / "labels.csv");
-  ASSERT_EQ(back.size(), labels.size());
-  EXPECT_NEAR(back[3].box.x, labels[3].box.x, 0.005);
-  testing::WriteText(root_ / "bad.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,3,4,manual\n");
-  EXPECT_NE(MessageOf([&] { ReadLabels(root_ / "bad.csv"); }).find("bad.csv:2: field 'source'"), std::string::npos);
-  testing::WriteText(root_ / "absent.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,3,4,detector\n999,0,1,2,3,4,detector\n");
-  const auto absent = ReadLabels(root_ / "absent.csv");
-  EXPECT_NE(MessageOf([&] { CheckLabelFrames(absent, root_ / "absent.csv", rec_); }).find("absent.csv:3: field 'frame'"),
-            std::string::npos);
-}
-
-// Issue 24: a box far outside the image is refused before any wrap (it looped forever at 1e308),
-// and so are labels whose boxes no image can hold.
+// Issue 24: a box far outside the image is refused before any wrap (it looped forever at 1e308).
 TEST_F(DefineTest, BoxesOutsideTheirRangeAreRefused) {
   for (const Box& b : {Box{1e308, 0, 10, 10}, Box{0, -1e9, 10, 10}, Box{0, 0, 1e308, 10}, Box{std::nan(""), 0, 10, 10}}) {
     try {
@@ -159,29 +123,6 @@ TEST_F(DefineTest, BoxesOutsideTheirRangeAreRefused) {
       EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
     }
   }
-  testing::WriteText(root_ / "wide.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,1e308,4,detector\n");
-  EXPECT_NE(MessageOf([&] { ReadLabels(root_ / "wide.csv"); }).find("wide.csv:2: field 'w': out of range"),
-            std::string::npos);
-  testing::WriteText(root_ / "far.csv", "frame,landmark,x,y,w,h,source\n10,0,-2e6,2,3,4,detector\n");
-  EXPECT_NE(MessageOf([&] { ReadLabels(root_ / "far.csv"); }).find("far.csv:2: field 'x': out of range"),
-            std::string::npos);
-}
-
-TEST_F(DefineTest, YoloAndCocoSplitSeamBoxes) {
-  std::vector<LandmarkSpec> specs(1);
-  specs[0].name = "target";
-  const std::vector<LabelRow> labels = {{10, 0, {470, 20, 20, 10}, AnchorSource::kDetector},
-                                        {11, 0, {100, 20, 20, 10}, AnchorSource::kTracker}};
-  ExportYolo(rec_, labels, specs, root_ / "yolo");
-  EXPECT_EQ(testing::ReadText(root_ / "yolo" / "classes.txt"), "target\n");
-  const std::string first = testing::ReadText(root_ / "yolo" / "labels" / "000010.txt");
-  EXPECT_EQ(std::count(first.begin(), first.end(), '\n'), 2) << first;
-  EXPECT_EQ(testing::ReadText(root_ / "yolo" / "labels" / "000011.txt"), "0 0.229167 0.208333 0.041667 0.083333\n");
-  ExportCoco(rec_, labels, specs, root_ / "coco.json");
-  const auto j = nlohmann::json::parse(testing::ReadText(root_ / "coco.json"));
-  EXPECT_EQ(j["images"].size(), 2u);
-  EXPECT_EQ(j["annotations"].size(), 3u);
-  EXPECT_EQ(j["annotations"][1]["bbox"][2], 10.0);
 }
 
 }  // namespace
