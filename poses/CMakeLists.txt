@@ -6,6 +6,7 @@ slowmark_add_library(poses
     camera_spec.cpp
     colmap_model.cpp
     colmap_input.cpp
+    colmap_mapping.cpp
     colmap_poses.cpp
     colmap_projection.cpp
     colmap_runner.cpp
