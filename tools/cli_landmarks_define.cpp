@@ -44,7 +44,7 @@ struct DefineArgs {
   bool auto_mode = false, append = false, box_units = false, force = false, pick = false;
 };
 
-void RunDefine(const DefineArgs& a) {
+void CheckDefineModes(const DefineArgs& a) {
   const int modes =
       int(!a.boxes.empty()) + int(!a.offset.empty()) + int(a.random > 0) + int(a.auto_mode) + int(a.pick);
   if (modes != 1)
@@ -52,67 +52,68 @@ void RunDefine(const DefineArgs& a) {
   if (a.boxes.size() != a.frames.size())
     throw UsageError("landmarks define: " + std::to_string(a.boxes.size()) + " --box but " +
                      std::to_string(a.frames.size()) + " --frame: give one --frame F per --box, in the same order");
-  const Recording recording = ReadRecording(a.recording);
-  const std::vector<AnchorRow> anchors = ReadAnchors(a.anchors);
-  DefineContext c{&recording, &anchors, a.anchor, a.id, a.name, !a.box_units};
-  std::vector<LandmarkSpec> added;
-  std::string note;
-  std::vector<long> frames = a.frames;
-  std::vector<Box> boxes;
-  for (const std::string& b : a.boxes) boxes.push_back(ParseBox(b));
-  if (a.pick) {  // the box dragged in the frame where the tag is seen largest: as --frame F --box B
-    const long frame = LargestAnchorFrame(anchors, a.anchor);
-    Box anchor_box;
-    for (const AnchorRow& r : anchors)
-      if (r.id == a.anchor && r.frame == frame) anchor_box = r.box;
-    const std::string fallback = "slowmark landmarks define --recording " + a.recording + " --anchors " + a.anchors +
-                                 " --anchor " + std::to_string(a.anchor) + " --frame " + std::to_string(frame) +
-                                 " --box X,Y,W,H --out " + a.out + (a.append ? " --append" : "");
-    boxes.push_back(PickBox(recording, frame, anchor_box, fallback));
-    frames.push_back(frame);
-    std::cout << "picked frame " << frame << " box " << FormatFixed(boxes.back().x, 1) << ","
-              << FormatFixed(boxes.back().y, 1) << "," << FormatFixed(boxes.back().w, 1) << ","
-              << FormatFixed(boxes.back().h, 1) << "\n";
+}
+
+// --pick: the box dragged in the frame where the tag is seen largest, as --frame F --box B.
+DrawnBox PickDrawnBox(const DefineArgs& a, const Recording& recording, const std::vector<AnchorRow>& anchors) {
+  const long frame = LargestAnchorFrame(anchors, a.anchor);
+  Box anchor_box;
+  for (const AnchorRow& r : anchors)
+    if (r.id == a.anchor && r.frame == frame) anchor_box = r.box;
+  const std::string fallback = "slowmark landmarks define --recording " + a.recording + " --anchors " + a.anchors +
+                               " --anchor " + std::to_string(a.anchor) + " --frame " + std::to_string(frame) +
+                               " --box X,Y,W,H --out " + a.out + (a.append ? " --append" : "");
+  const Box box = PickBox(recording, frame, anchor_box, fallback);
+  std::cout << "picked frame " << frame << " box " << FormatFixed(box.x, 1) << "," << FormatFixed(box.y, 1) << ","
+            << FormatFixed(box.w, 1) << "," << FormatFixed(box.h, 1) << "\n";
+  return {frame, box};
+}
+
+// Mode (a): one landmark from the drawn boxes (their medians), with warnings for a box on the
+// image's edge and for boxes that disagree.
+LandmarkSpec DefineFromDrawn(const DefineContext& c, const std::vector<DrawnBox>& drawn, std::string* note) {
+  for (const DrawnBox& d : drawn)
+    if (d.box.y < 1 || d.box.y + d.box.h > c.recording->info.camera.height - 1)
+      std::cerr << "warning: the box in frame " << d.frame << " touches the image's top or bottom edge: if the "
+                << "image cuts the landmark there, its offset and size come out wrong; draw it where it is in full view\n";
+  LandmarkSpec spec = DefineFromBoxes(c, drawn);
+  if (drawn.size() > 1) {
+    *note = " (medians of " + std::to_string(drawn.size()) + " boxes)";
+    const double offset_spread = spec.defined["offset_spread"], size_spread = spec.defined["size_spread"];
+    if (offset_spread > 0.5 || size_spread > 1.3)
+      std::cerr << "warning: the boxes disagree (a centre " << offset_spread << " anchor boxes from the median, a size "
+                << size_spread << "x off it): check that each box is drawn on the same region\n";
   }
-  if (!boxes.empty()) {
-    std::vector<DrawnBox> drawn;
-    for (size_t i = 0; i < boxes.size(); ++i) {
-      drawn.push_back({frames[i], boxes[i]});
-      const Box& b = drawn.back().box;
-      if (b.y < 1 || b.y + b.h > recording.info.camera.height - 1)
-        std::cerr << "warning: the box in frame " << frames[i] << " touches the image's top or bottom edge: if the "
-                  << "image cuts the landmark there, its offset and size come out wrong; draw it where it is in full view\n";
-    }
-    added.push_back(DefineFromBoxes(c, drawn));
-    if (drawn.size() > 1) {
-      const LandmarkSpec& s = added.back();
-      note = " (medians of " + std::to_string(drawn.size()) + " boxes)";
-      const double offset_spread = s.defined["offset_spread"], size_spread = s.defined["size_spread"];
-      if (offset_spread > 0.5 || size_spread > 1.3)
-        std::cerr << "warning: the boxes disagree (a centre " << offset_spread << " anchor boxes from the median, a size "
-                  << size_spread << "x off it): check that each box is drawn on the same region\n";
-    }
-  } else if (!a.offset.empty()) {
-    added.push_back(DefineFromOffset(c, a.offset, a.size));
-  } else if (a.random > 0) {
+  return spec;
+}
+
+// The landmarks of the one mode given; `note` says how they were found, for the summary.
+std::vector<LandmarkSpec> DefineNew(const DefineArgs& a, const DefineContext& c, const std::vector<AnchorRow>& anchors,
+                                    std::string* note) {
+  std::vector<DrawnBox> drawn;
+  for (size_t i = 0; i < a.boxes.size(); ++i) drawn.push_back({a.frames[i], ParseBox(a.boxes[i])});
+  if (a.pick) drawn.push_back(PickDrawnBox(a, *c.recording, anchors));
+  if (!drawn.empty()) return {DefineFromDrawn(c, drawn, note)};
+  if (!a.offset.empty()) return {DefineFromOffset(c, a.offset, a.size)};
+  if (a.random > 0) {
     RandomRegionOptions o;
     o.count = a.random;
     o.random_seed = a.seed;
-    added = DefineRandom(c, o);
-  } else {
-    const AutoChoice choice = DefineAuto(c, AutoRegionOptions());
-    added.push_back(choice.spec);
-    note = " (distinctiveness " + std::to_string(choice.score) + " best of " + std::to_string(choice.candidates) +
-           " candidates)";
+    return DefineRandom(c, o);
   }
-  std::vector<LandmarkSpec> existing;
-  if (a.append && std::filesystem::exists(a.out)) existing = ReadLandmarks(a.out);
-  std::vector<LandmarkSpec> all = AppendSpecs(existing, added);
-  // The region's verdict (landmarks/landmark_check.h), stored with the spec; an unusable
-  // region is refused unless --force (random regions, the scaling experiment's, are kept).
+  const AutoChoice choice = DefineAuto(c, AutoRegionOptions());
+  *note = " (distinctiveness " + std::to_string(choice.score) + " best of " + std::to_string(choice.candidates) +
+          " candidates)";
+  return {choice.spec};
+}
+
+// The region's verdict (landmarks/landmark_check.h) of each spec from `first` on, stored with it;
+// an unusable region is refused unless --force (random regions, the scaling experiment's, are kept).
+void CheckNewRegions(const DefineArgs& a, const Recording& recording, const std::vector<AnchorRow>& anchors,
+                     size_t first, std::vector<LandmarkSpec>* all) {
   std::vector<std::string> refused;
-  for (size_t k = existing.size(); k < all.size(); ++k) {
-    LandmarkSpec& s = all[k];
+  for (size_t k = first; k < all->size(); ++k) {
+    LandmarkSpec& s = (*all)[k];
     const LandmarkCheck check = CheckLandmarkRegion(recording, anchors, s);
     s.defined["check"] = check.ToJson();
     std::cout << check.verdict.Line("define", s.id, s.name) << "\n";
@@ -121,6 +122,19 @@ void RunDefine(const DefineArgs& a) {
   if (!refused.empty())
     throw Error("landmarks define: " + refused.front() + " is unusable as a landmark (above); nothing was written to " +
                 a.out + " (--force writes it anyway)");
+}
+
+void RunDefine(const DefineArgs& a) {
+  CheckDefineModes(a);
+  const Recording recording = ReadRecording(a.recording);
+  const std::vector<AnchorRow> anchors = ReadAnchors(a.anchors);
+  const DefineContext c{&recording, &anchors, a.anchor, a.id, a.name, !a.box_units};
+  std::string note;
+  const std::vector<LandmarkSpec> added = DefineNew(a, c, anchors, &note);
+  std::vector<LandmarkSpec> existing;
+  if (a.append && std::filesystem::exists(a.out)) existing = ReadLandmarks(a.out);
+  std::vector<LandmarkSpec> all = AppendSpecs(existing, added);
+  CheckNewRegions(a, recording, anchors, existing.size(), &all);
   WriteLandmarks(a.out, all);
   for (size_t k = existing.size(); k < all.size(); ++k) {
     const LandmarkSpec& s = all[k];

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <memory>
 #include <new>
 #include <opencv2/core.hpp>
 #include <string>
@@ -43,51 +44,55 @@ std::string FirstLine(const std::string& text) {
   return line.empty() ? "no details" : line;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{
-      "slowmark: visual localization for garden robots from one camera.\n"
-      "Learns landmarks with minimal supervision (AprilTag anchors), maps them with\n"
-      "hierarchical Slow Feature Analysis and localizes the robot in metres."};
-  app.set_version_flag("--version", std::string("slowmark ") + SLOWMARK_VERSION);
-  app.require_subcommand(1);
-  app.fallthrough();  // global flags (--quiet) may also follow the verb
+// The flags that apply to every verb, applied once parsing is complete.
+struct GlobalFlags {
   bool quiet = false;
-  app.add_flag("-q,--quiet", quiet, "Print no progress")->configurable(false);
   double max_memory_gb = slowmark::DefaultMemoryBudget() / 1e9;
-  app.add_option("--max-memory", max_memory_gb,
-                 "Refuse work whose predictable memory (SFA covariances and samples, view stacks) exceeds this, GB")
+};
+
+void AddGlobalFlags(CLI::App* app, const std::shared_ptr<GlobalFlags>& flags) {
+  app->set_version_flag("--version", std::string("slowmark ") + SLOWMARK_VERSION);
+  app->require_subcommand(1);
+  app->fallthrough();  // global flags (--quiet) may also follow the verb
+  app->add_flag("-q,--quiet", flags->quiet, "Print no progress")->configurable(false);
+  app->add_option("--max-memory", flags->max_memory_gb,
+                  "Refuse work whose predictable memory (SFA covariances and samples, view stacks) exceeds this, GB")
       ->default_str(slowmark::FormatGigabytes(slowmark::DefaultMemoryBudget()) + ": 80 % of this machine's memory")
       ->configurable(false);
-  app.parse_complete_callback([&quiet, &max_memory_gb]() {
-    slowmark::cli::SetQuiet(quiet);
-    slowmark::SetMemoryBudget(max_memory_gb * 1e9);
+  app->parse_complete_callback([flags]() {
+    slowmark::cli::SetQuiet(flags->quiet);
+    slowmark::SetMemoryBudget(flags->max_memory_gb * 1e9);
   });
+}
 
-  slowmark::cli::AddSimulateCommand(app);
-  slowmark::cli::AddDemoCommand(app);
-  slowmark::cli::AddInspectCommand(app);
-  slowmark::cli::AddMapCommand(app);
-  slowmark::cli::AddLocalizeCommand(app);
-  slowmark::cli::AddEvaluateCommand(app);
-  slowmark::cli::AddReportCommand(app);
-  slowmark::cli::AddReprojectCommand(app);
-  slowmark::cli::AddSfaCommand(app);
-  slowmark::cli::AddAnchorsCommand(app);
-  slowmark::cli::AddLandmarksCommand(app);
-  slowmark::cli::AddPosesCommand(app);
-  slowmark::cli::AddImportCommand(app);
-  slowmark::cli::AddExportCommand(app);
+void AddVerbs(CLI::App* app) {
+  slowmark::cli::AddSimulateCommand(*app);
+  slowmark::cli::AddDemoCommand(*app);
+  slowmark::cli::AddInspectCommand(*app);
+  slowmark::cli::AddMapCommand(*app);
+  slowmark::cli::AddLocalizeCommand(*app);
+  slowmark::cli::AddEvaluateCommand(*app);
+  slowmark::cli::AddReportCommand(*app);
+  slowmark::cli::AddReprojectCommand(*app);
+  slowmark::cli::AddSfaCommand(*app);
+  slowmark::cli::AddAnchorsCommand(*app);
+  slowmark::cli::AddLandmarksCommand(*app);
+  slowmark::cli::AddPosesCommand(*app);
+  slowmark::cli::AddImportCommand(*app);
+  slowmark::cli::AddExportCommand(*app);
   // Every verb's output flags, for the test that walks them (hidden from --help).
-  app.add_flag_callback("--list-outputs", [&app]() {
-       std::cout << slowmark::cli::ListOutputs(app);
+  app->add_flag_callback("--list-outputs", [app]() {
+       std::cout << slowmark::cli::ListOutputs(*app);
        throw CLI::Success();
      })
       ->group("");
+}
 
+// Parses and runs the verb; maps every failure to one line on stderr and the exit code.
+int ParseAndRun(CLI::App& app, int argc, char** argv) {
   try {
     app.parse(argc, argv);
+    return 0;
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
@@ -127,5 +132,16 @@ int main(int argc, char** argv) {
               << "are valid" << std::endl;
     return 1;
   }
-  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "slowmark: visual localization for garden robots from one camera.\n"
+      "Learns landmarks with minimal supervision (AprilTag anchors), maps them with\n"
+      "hierarchical Slow Feature Analysis and localizes the robot in metres."};
+  AddGlobalFlags(&app, std::make_shared<GlobalFlags>());
+  AddVerbs(&app);
+  return ParseAndRun(app, argc, argv);
 }

@@ -157,6 +157,90 @@ CameraModel SimulateOptions::Camera() const {
   return CameraModel::Panorama(width, height, 2 * kPi * height / width, center_elevation_deg * kPi / 180);
 }
 
+namespace {
+
+RecordingInfo SimulatedInfo(const SimulateOptions& o) {
+  RecordingInfo info;
+  info.camera = o.Camera();
+  info.camera_height = o.camera_height;
+  info.frame_rate = o.frame_rate;
+  info.source = {{"tool", "slowmark simulate"}, {"scene", o.scene}, {"trajectory", o.trajectory},
+                 {"anchors", o.anchors}, {"condition", o.condition}, {"dynamic", o.dynamic},
+                 {"seed", o.random_seed}, {"samples", o.samples}};
+  return info;
+}
+
+// Each planned frame rendered and written (in parallel): its image name in `writer` and its
+// truth boxes; with `pinhole_writer`, the same frame through `pinhole_camera` too.
+struct RenderedFrames {
+  std::vector<std::string> names;
+  std::vector<std::vector<TruthRow>> truth;
+};
+
+RenderedFrames RenderFrames(const Renderer& renderer, const std::vector<FramePlan>& plan, const SimulateOptions& o,
+                            const RecordingInfo& info, RecordingWriter* writer, RecordingWriter* pinhole_writer,
+                            const CameraModel& pinhole_camera) {
+  RenderedFrames out;
+  out.names.resize(plan.size());
+  out.truth.resize(plan.size());
+  Progress progress("simulate " + o.scene, long(plan.size()), DefaultProgressOptions());
+  cv::parallel_for_(cv::Range(0, int(plan.size())), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k) {
+      const FramePlan& f = plan[k];
+      SensorOptions sensor;
+      sensor.exposure_gain = f.exposure_gain;
+      sensor.noise_seed = o.random_seed * 1000003ull + uint64_t(k);
+      const cv::Mat rad = renderer.RenderRadiance(info.camera, f.camera, f.time, o.samples, false);
+      out.names[k] = writer->WriteImage(k, renderer.Develop(rad, sensor));
+      out.truth[k] = TruthFor(renderer, info.camera, f, k);
+      if (pinhole_writer) {
+        const cv::Mat prad = renderer.RenderRadiance(pinhole_camera, f.camera, f.time, o.samples, false);
+        pinhole_writer->WriteImage(k, renderer.Develop(prad, sensor));
+      }
+      progress.Advance();
+    }
+  });
+  progress.Finish();
+  return out;
+}
+
+// All truth rows in frame order, and in `report` the frames in which each tag and landmark is visible.
+std::vector<TruthRow> CollectTruth(const std::vector<std::vector<TruthRow>>& truth, const Scene& scene,
+                                   SimulateReport* report) {
+  report->tag_visible_frames.assign(scene.tags.size(), 0);
+  report->landmark_visible_frames.assign(scene.landmarks.size(), 0);
+  std::vector<TruthRow> all;
+  for (const auto& rows : truth)
+    for (const TruthRow& r : rows) {
+      all.push_back(r);
+      if (!r.visible) continue;
+      for (size_t i = 0; i < scene.tags.size(); ++i)
+        if (r.kind == "tag" && scene.tags[i].id == r.id) ++report->tag_visible_frames[i];
+      for (size_t i = 0; i < scene.landmarks.size(); ++i)
+        if (r.kind == "landmark" && scene.landmarks[i].id == r.id) ++report->landmark_visible_frames[i];
+    }
+  return all;
+}
+
+// frames.csv's rows: time, image, truth pose, odometry and zone; the path length into `report`.
+std::vector<FrameRecord> FrameRecords(const std::vector<FramePlan>& plan, const std::vector<std::string>& names,
+                                      const std::vector<Pose2>& poses, const std::vector<Pose2>& odom,
+                                      const Scene& scene, SimulateReport* report) {
+  std::vector<FrameRecord> frames(plan.size());
+  for (size_t k = 0; k < plan.size(); ++k) {
+    frames[k].frame = long(k);
+    frames[k].t = plan[k].time;
+    frames[k].image = names[k];
+    frames[k].truth = poses[k];
+    frames[k].odom = odom[k];
+    frames[k].zone = scene.ZoneAt({poses[k].x, poses[k].y});
+    if (k > 0) report->path_length += std::hypot(poses[k].x - poses[k - 1].x, poses[k].y - poses[k - 1].y);
+  }
+  return frames;
+}
+
+}  // namespace
+
 SimulateReport Simulate(const SimulateOptions& o, const std::filesystem::path& out) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
@@ -178,13 +262,7 @@ SimulateReport Simulate(const SimulateOptions& o, const std::filesystem::path& o
   oo.random_seed = o.random_seed;
   const std::vector<Pose2> odom = MakeOdometry(poses, oo);
 
-  RecordingInfo info;
-  info.camera = o.Camera();
-  info.camera_height = o.camera_height;
-  info.frame_rate = o.frame_rate;
-  info.source = {{"tool", "slowmark simulate"}, {"scene", o.scene}, {"trajectory", o.trajectory},
-                 {"anchors", o.anchors}, {"condition", o.condition}, {"dynamic", o.dynamic},
-                 {"seed", o.random_seed}, {"samples", o.samples}};
+  const RecordingInfo info = SimulatedInfo(o);
   RecordingWriterOptions wo;
   wo.overwrite = o.overwrite;
   wo.image_extension = o.image_extension;
@@ -197,51 +275,11 @@ SimulateReport Simulate(const SimulateOptions& o, const std::filesystem::path& o
   }
 
   const std::vector<FramePlan> plan = PlanFrames(poses, o, info);
-  std::vector<std::vector<TruthRow>> truth(plan.size());
-  std::vector<std::string> names(plan.size());
-  Progress progress("simulate " + o.scene, long(plan.size()), DefaultProgressOptions());
-  cv::parallel_for_(cv::Range(0, int(plan.size())), [&](const cv::Range& range) {
-    for (int k = range.start; k < range.end; ++k) {
-      const FramePlan& f = plan[k];
-      SensorOptions sensor;
-      sensor.exposure_gain = f.exposure_gain;
-      sensor.noise_seed = o.random_seed * 1000003ull + uint64_t(k);
-      const cv::Mat rad = renderer.RenderRadiance(info.camera, f.camera, f.time, o.samples, false);
-      names[k] = writer.WriteImage(k, renderer.Develop(rad, sensor));
-      truth[k] = TruthFor(renderer, info.camera, f, k);
-      if (pinhole_writer) {
-        const cv::Mat prad = renderer.RenderRadiance(pinhole_info.camera, f.camera, f.time, o.samples, false);
-        pinhole_writer->WriteImage(k, renderer.Develop(prad, sensor));
-      }
-      progress.Advance();
-    }
-  });
-  progress.Finish();
-
+  const RenderedFrames rendered = RenderFrames(renderer, plan, o, info, &writer, pinhole_writer.get(), pinhole_info.camera);
   SimulateReport report;
   report.frames = int(plan.size());
-  report.tag_visible_frames.assign(scene.tags.size(), 0);
-  report.landmark_visible_frames.assign(scene.landmarks.size(), 0);
-  std::vector<TruthRow> all;
-  for (const auto& rows : truth)
-    for (const TruthRow& r : rows) {
-      all.push_back(r);
-      if (!r.visible) continue;
-      for (size_t i = 0; i < scene.tags.size(); ++i)
-        if (r.kind == "tag" && scene.tags[i].id == r.id) ++report.tag_visible_frames[i];
-      for (size_t i = 0; i < scene.landmarks.size(); ++i)
-        if (r.kind == "landmark" && scene.landmarks[i].id == r.id) ++report.landmark_visible_frames[i];
-    }
-  std::vector<FrameRecord> frames(plan.size());
-  for (size_t k = 0; k < plan.size(); ++k) {
-    frames[k].frame = long(k);
-    frames[k].t = plan[k].time;
-    frames[k].image = names[k];
-    frames[k].truth = poses[k];
-    frames[k].odom = odom[k];
-    frames[k].zone = scene.ZoneAt({poses[k].x, poses[k].y});
-    if (k > 0) report.path_length += std::hypot(poses[k].x - poses[k - 1].x, poses[k].y - poses[k - 1].y);
-  }
+  const std::vector<TruthRow> all = CollectTruth(rendered.truth, scene, &report);
+  const std::vector<FrameRecord> frames = FrameRecords(plan, rendered.names, poses, odom, scene, &report);
   const bool zones = !scene.zones.empty();
   MapGeometry map;
   map.min_x = scene.extent_min.x();
