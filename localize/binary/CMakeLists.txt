@@ -16,6 +16,7 @@ slowmark_add_library(binary
     lsh.cpp
     optical_flow_motion.cpp
     particle_filter.cpp
+    pose_particles.cpp
     rbm.cpp
   DEPS
     slowmark::core

@@ -32,72 +32,44 @@ void ParticleFilterOptions::Check() const {
   CheckOption(estimate_radius > 0, o, "estimate_radius", "must be > 0", estimate_radius);
 }
 
-double EffectiveSampleSize(const std::vector<double>& w) {
-  double sum = 0, sum2 = 0;
-  for (double v : w) {
-    sum += v;
-    sum2 += v * v;
-  }
-  return sum2 > 0 ? sum * sum / sum2 : 0.0;
-}
-
-void LowVarianceResample(const std::vector<double>& w, double u, std::vector<int>* chosen) {
-  const size_t n = w.size();
-  chosen->resize(n);
-  double total = 0;
-  for (double v : w) total += v;
-  SLOWMARK_CHECK(total > 0 && n > 0) << "resampling needs positive weights";
-  const double step = total / double(n);
-  double r = u * step, c = w[0];
-  size_t i = 0;
-  for (size_t m = 0; m < n; ++m) {
-    const double target = r + double(m) * step;
-    while (c < target && i + 1 < n) c += w[++i];
-    (*chosen)[m] = int(i);
-  }
-}
-
 ParticleFilter::ParticleFilter(const BinaryMap& map, const ParticleFilterOptions& options)
     : map_(map), options_(options), random_(options.random_seed),
       one_d_(map.kind() == BinaryMap::Kind::kLocations) {
   options_.Check();
   if (map_.known_places().empty()) throw Error("ParticleFilter: the map has no known place");
   const size_t n = size_t(options_.particles);
-  x_.resize(n);
-  y_.resize(n);
-  yaw_.resize(n);
-  w_.resize(n);
-  nx_.resize(n);
-  ny_.resize(n);
-  nyaw_.resize(n);
-  chosen_.reserve(n);
+  p_.Resize(n);
+  if (one_d_) {
+    px_.resize(n);
+    py_.resize(n);
+  }
   likelihood_ = LikelihoodTable(options_.c_l, map_.active_bits());
   Reset();
 }
 
 void ParticleFilter::PlaceParticle(int i, size_t place) {
   if (one_d_) {
-    x_[size_t(i)] = std::clamp(double(place) + random_.Uniform() - 0.5, 0.0,
+    p_.x[size_t(i)] = std::clamp(double(place) + random_.Uniform() - 0.5, 0.0,
                                double(map_.places() - 1));
     return;
   }
   const double s = map_.options().cell_size;
   const Eigen::Vector2d& c = map_.position(place);
-  x_[size_t(i)] = c.x() + (random_.Uniform() - 0.5) * s;
-  y_[size_t(i)] = c.y() + (random_.Uniform() - 0.5) * s;
-  yaw_[size_t(i)] = (random_.Uniform() * 2 - 1) * kPi;
+  p_.x[size_t(i)] = c.x() + (random_.Uniform() - 0.5) * s;
+  p_.y[size_t(i)] = c.y() + (random_.Uniform() - 0.5) * s;
+  p_.yaw[size_t(i)] = (random_.Uniform() * 2 - 1) * kPi;
 }
 
 void ParticleFilter::Reset() {
   const auto& known = map_.known_places();
   for (int i = 0; i < options_.particles; ++i)
     PlaceParticle(i, known[random_.Below(uint32_t(known.size()))]);
-  std::fill(w_.begin(), w_.end(), 1.0 / options_.particles);
+  p_.SetUniformWeights();
 }
 
 long ParticleFilter::PlaceOf(int i) const {
-  if (one_d_) return std::clamp(std::lround(x_[size_t(i)]), 0L, long(map_.places()) - 1);
-  return map_.CellAt(x_[size_t(i)], y_[size_t(i)]);
+  if (one_d_) return std::clamp(std::lround(p_.x[size_t(i)]), 0L, long(map_.places()) - 1);
+  return map_.CellAt(p_.x[size_t(i)], p_.y[size_t(i)]);
 }
 
 void ParticleFilter::Motion(const MotionInput& motion) {
@@ -118,7 +90,7 @@ void ParticleFilter::Motion(const MotionInput& motion) {
       sd = o.still_noise / spacing;
     }
     for (int i = 0; i < n; ++i)
-      x_[size_t(i)] = std::clamp(x_[size_t(i)] + mean + sd * random_.Normal(), 0.0, last);
+      p_.x[size_t(i)] = std::clamp(p_.x[size_t(i)] + mean + sd * random_.Normal(), 0.0, last);
     return;
   }
   if (motion.odometry_delta) {
@@ -127,23 +99,23 @@ void ParticleFilter::Motion(const MotionInput& motion) {
     const double sd = step * o.odometry_distance_noise + o.odometry_min_noise;
     for (int i = 0; i < n; ++i) {
       const double dx = d.x + sd * random_.Normal(), dy = d.y + sd * random_.Normal();
-      const double yaw = yaw_[size_t(i)], c = std::cos(yaw), s = std::sin(yaw);
-      x_[size_t(i)] += c * dx - s * dy;
-      y_[size_t(i)] += s * dx + c * dy;
-      yaw_[size_t(i)] = yaw + d.yaw + o.odometry_yaw_noise * random_.Normal();
+      const double yaw = p_.yaw[size_t(i)], c = std::cos(yaw), s = std::sin(yaw);
+      p_.x[size_t(i)] += c * dx - s * dy;
+      p_.y[size_t(i)] += s * dx + c * dy;
+      p_.yaw[size_t(i)] = yaw + d.yaw + o.odometry_yaw_noise * random_.Normal();
     }
   } else if (motion.moving.value_or(true)) {
     for (int i = 0; i < n; ++i) {
-      const double yaw = yaw_[size_t(i)] + o.motion_bit_yaw_noise * random_.Normal();
+      const double yaw = p_.yaw[size_t(i)] + o.motion_bit_yaw_noise * random_.Normal();
       const double step = o.motion_bit_step * (1 + o.motion_bit_step_noise * random_.Normal());
-      x_[size_t(i)] += std::cos(yaw) * step;
-      y_[size_t(i)] += std::sin(yaw) * step;
-      yaw_[size_t(i)] = yaw;
+      p_.x[size_t(i)] += std::cos(yaw) * step;
+      p_.y[size_t(i)] += std::sin(yaw) * step;
+      p_.yaw[size_t(i)] = yaw;
     }
   } else {
     for (int i = 0; i < n; ++i) {
-      x_[size_t(i)] += o.still_noise * random_.Normal();
-      y_[size_t(i)] += o.still_noise * random_.Normal();
+      p_.x[size_t(i)] += o.still_noise * random_.Normal();
+      p_.y[size_t(i)] += o.still_noise * random_.Normal();
     }
   }
 }
@@ -155,7 +127,7 @@ void ParticleFilter::Perception(Code code) {
   double total = 0;
   for (int i = 0; i < options_.particles; ++i) {
     const long p = PlaceOf(i);
-    double& w = w_[size_t(i)];
+    double& w = p_.w[size_t(i)];
     if (p < 0) {
       w = 0;
     } else if (!map_.known(size_t(p))) {
@@ -170,22 +142,12 @@ void ParticleFilter::Perception(Code code) {
     return;
   }
   const double inv = 1.0 / total;
-  for (double& w : w_) w *= inv;
+  for (double& w : p_.w) w *= inv;
   if (EffectiveSampleSize() < options_.resample_ess_fraction * options_.particles) Resample();
 }
 
 void ParticleFilter::Resample() {
-  LowVarianceResample(w_, random_.Uniform(), &chosen_);
-  for (int m = 0; m < options_.particles; ++m) {
-    const size_t i = size_t(chosen_[size_t(m)]);
-    nx_[size_t(m)] = x_[i];
-    ny_[size_t(m)] = y_[i];
-    nyaw_[size_t(m)] = yaw_[i];
-  }
-  x_.swap(nx_);
-  y_.swap(ny_);
-  yaw_.swap(nyaw_);
-  std::fill(w_.begin(), w_.end(), 1.0 / options_.particles);
+  p_.Resample(random_.Uniform());
   ++resample_count_;
 }
 
@@ -200,11 +162,11 @@ void ParticleFilter::SensorReset(Code code) {
   for (int k = 0; k < count; ++k) {
     const int i = int(random_.Below(uint32_t(options_.particles)));
     PlaceParticle(i, size_t(hits_[random_.Below(uint32_t(hits_.size()))]));
-    total += mean_w - w_[size_t(i)];
-    w_[size_t(i)] = mean_w;
+    total += mean_w - p_.w[size_t(i)];
+    p_.w[size_t(i)] = mean_w;
   }
   const double inv = 1.0 / total;
-  for (double& w : w_) w *= inv;
+  for (double& w : p_.w) w *= inv;
 }
 
 void ParticleFilter::Step(const MotionInput& motion, Code code) {
@@ -213,90 +175,34 @@ void ParticleFilter::Step(const MotionInput& motion, Code code) {
   SensorReset(code);
 }
 
-double ParticleFilter::EffectiveSampleSize() const { return binary::EffectiveSampleSize(w_); }
+double ParticleFilter::EffectiveSampleSize() const { return p_.EffectiveSampleSize(); }
 
 PositionEstimate ParticleFilter::Estimate() const {
-  // Positions of the particles (1D: of their location ID).
-  const int n = options_.particles;
-  const double r = options_.estimate_radius;
-  auto position = [&](int i, double* px, double* py) {
-    if (one_d_) {
-      const Eigen::Vector2d& p = map_.position(size_t(PlaceOf(i)));
-      *px = p.x();
-      *py = p.y();
-    } else {
-      *px = x_[size_t(i)];
-      *py = y_[size_t(i)];
+  const size_t n = size_t(options_.particles);
+  const double* px = p_.x.data();
+  const double* py = p_.y.data();
+  if (one_d_) {  // the positions of the particles' location IDs
+    for (size_t i = 0; i < n; ++i) {
+      const Eigen::Vector2d& p = map_.position(size_t(PlaceOf(int(i))));
+      px_[i] = p.x();
+      py_[i] = p.y();
     }
-  };
-  double min_x = 1e300, min_y = 1e300, max_x = -1e300, max_y = -1e300;
-  for (int i = 0; i < n; ++i) {
-    double px, py;
-    position(i, &px, &py);
-    min_x = std::min(min_x, px);
-    min_y = std::min(min_y, py);
-    max_x = std::max(max_x, px);
-    max_y = std::max(max_y, py);
+    px = px_.data();
+    py = py_.data();
   }
-  const long cols = long((max_x - min_x) / r) + 1, rows = long((max_y - min_y) / r) + 1;
-  mode_bins_.assign(size_t(std::min(cols * rows, 4'000'000L)), 0.0);
-  const bool binned = cols * rows <= 4'000'000L;
-  auto bin_of = [&](double px, double py, long* bx, long* by) {
-    *bx = std::min(cols - 1, long((px - min_x) / r));
-    *by = std::min(rows - 1, long((py - min_y) / r));
-  };
-  long best_x = 0, best_y = 0;
-  if (binned) {
-    for (int i = 0; i < n; ++i) {
-      double px, py;
-      long bx, by;
-      position(i, &px, &py);
-      bin_of(px, py, &bx, &by);
-      mode_bins_[size_t(by * cols + bx)] += w_[size_t(i)];
-    }
-    // The mode of the 3 × 3 box sums.
-    double best = -1;
-    for (long by = 0; by < rows; ++by)
-      for (long bx = 0; bx < cols; ++bx) {
-        if (mode_bins_[size_t(by * cols + bx)] == 0) continue;
-        double s = 0;
-        for (long dy = -1; dy <= 1; ++dy)
-          for (long dx = -1; dx <= 1; ++dx) {
-            const long x = bx + dx, y = by + dy;
-            if (x >= 0 && y >= 0 && x < cols && y < rows) s += mode_bins_[size_t(y * cols + x)];
-          }
-        if (s > best) best = s, best_x = bx, best_y = by;
-      }
-  }
+  const ModeCluster c = mode_.Find(px, py, p_.w.data(), n, options_.estimate_radius);
   PositionEstimate e;
-  double sw = 0, sx = 0, sy = 0, ss = 0;
-  for (int i = 0; i < n; ++i) {
-    double px, py;
-    long bx, by;
-    position(i, &px, &py);
-    bin_of(px, py, &bx, &by);
-    if (binned && (std::abs(bx - best_x) > 1 || std::abs(by - best_y) > 1)) continue;
-    const double w = w_[size_t(i)];
-    sw += w;
-    sx += w * px;
-    sy += w * py;
-    if (one_d_) ss += w * x_[size_t(i)];
+  if (!(c.mass > 0)) return e;
+  e.x = c.x;
+  e.y = c.y;
+  e.mass = c.mass;
+  e.spread = c.spread;
+  if (one_d_) {
+    double ss = 0;
+    for (size_t i = 0; i < n; ++i)
+      if (mode_.Contains(px[i], py[i])) ss += p_.w[i] * p_.x[i];
+    e.location_id = ss / c.mass;
   }
-  if (!(sw > 0)) return e;
-  e.x = sx / sw;
-  e.y = sy / sw;
-  e.mass = sw;
-  if (one_d_) e.location_id = ss / sw;
-  double var = 0;
-  for (int i = 0; i < n; ++i) {
-    double px, py;
-    long bx, by;
-    position(i, &px, &py);
-    bin_of(px, py, &bx, &by);
-    if (binned && (std::abs(bx - best_x) > 1 || std::abs(by - best_y) > 1)) continue;
-    var += w_[size_t(i)] * ((px - e.x) * (px - e.x) + (py - e.y) * (py - e.y));
-  }
-  e.spread = std::sqrt(var / sw);
   return e;
 }
 

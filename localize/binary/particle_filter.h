@@ -16,6 +16,7 @@
 // Estimate: the weighted mode of particle positions on a grid of estimate_radius cells, refined
 // by the weighted mean of the particles within estimate_radius of it; spread = their weighted
 // RMS distance to that mean (m), mass = their share of the weight.
+// The particle set, resampling and the mode estimate are localize/binary/pose_particles.h.
 // Time: O(N) per viewpoint, no allocation after construction (see bench/binary_bench.cpp).
 #pragma once
 
@@ -25,6 +26,7 @@
 #include "core/geometry.h"
 #include "localize/binary/binary_map.h"
 #include "localize/binary/fast_random.h"
+#include "localize/binary/pose_particles.h"
 
 namespace slowmark::binary {
 
@@ -59,12 +61,6 @@ struct PositionEstimate {
   double location_id = -1;  // 1D maps: the weighted mean location ID of the mode, else −1
 };
 
-// Effective sample size 1 / Σ w² of normalized weights.
-double EffectiveSampleSize(const std::vector<double>& weights);
-// Low-variance resampling (Thrun et al., Probabilistic Robotics, Table 4.4): the indices of
-// the particles to keep, `u` in [0, 1) the single random offset. Weights need not be normalized.
-void LowVarianceResample(const std::vector<double>& weights, double u, std::vector<int>* chosen);
-
 class ParticleFilter {
  public:
   // The map must outlive the filter.
@@ -82,9 +78,9 @@ class ParticleFilter {
   int resample_count() const { return resample_count_; }
 
   // Particle state (for tests): s or x, y, yaw; normalized weights.
-  const std::vector<double>& xs() const { return x_; }
-  const std::vector<double>& ys() const { return y_; }
-  const std::vector<double>& weights() const { return w_; }
+  const std::vector<double>& xs() const { return p_.x; }
+  const std::vector<double>& ys() const { return p_.y; }
+  const std::vector<double>& weights() const { return p_.w; }
 
  private:
   long PlaceOf(int i) const;
@@ -95,12 +91,11 @@ class ParticleFilter {
   ParticleFilterOptions options_;
   FastRandom random_;
   bool one_d_;
-  std::vector<double> x_, y_, yaw_, w_;
-  std::vector<double> nx_, ny_, nyaw_;  // resampling buffers
-  std::vector<int> chosen_;
+  PoseParticles p_;
   std::vector<int> hits_;
   std::vector<double> likelihood_;      // c_L^(m/K') for m = 0..K'
-  mutable std::vector<double> mode_bins_;
+  mutable std::vector<double> px_, py_; // 1D: the positions of the particles' location IDs
+  mutable ModeFinder mode_;
   int resample_count_ = 0;
 };
 

@@ -7,6 +7,7 @@ slowmark_add_test(slowmark_binary_tests
     gist_test.cpp
     optical_flow_motion_test.cpp
     particle_filter_test.cpp
+    pose_particles_test.cpp
     rbm_test.cpp
   DEPS
     slowmark::binary

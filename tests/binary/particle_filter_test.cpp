@@ -18,31 +18,6 @@ TEST(ParticleFilter, DefaultsPassCheck) {
   EXPECT_THROW(o.Check(), UsageError);
 }
 
-TEST(ParticleFilter, LowVarianceResamplingKeepsProportions) {
-  const std::vector<double> w = {0.1, 0.0, 0.6, 0.3};
-  std::vector<int> chosen;
-  LowVarianceResample(w, 0.37, &chosen);
-  ASSERT_EQ(chosen.size(), 4u);
-  std::vector<int> count(4, 0);
-  for (int c : chosen) ++count[size_t(c)];
-  EXPECT_EQ(count[1], 0);
-  // Systematic resampling: each count is floor or ceil of N w_i.
-  for (size_t i = 0; i < 4; ++i) {
-    EXPECT_GE(count[i], int(std::floor(4 * w[i])));
-    EXPECT_LE(count[i], int(std::ceil(4 * w[i])));
-  }
-  std::vector<double> big(1000);
-  std::mt19937_64 rng(1);
-  for (double& v : big) v = std::uniform_real_distribution<double>(0, 1)(rng);
-  LowVarianceResample(big, 0.5, &chosen);
-  const double total = std::accumulate(big.begin(), big.end(), 0.0);
-  std::vector<int> counts(1000, 0);
-  for (int c : chosen) ++counts[size_t(c)];
-  for (size_t i = 0; i < 1000; ++i) EXPECT_LE(std::abs(counts[i] - 1000 * big[i] / total), 1.0);
-  EXPECT_NEAR(EffectiveSampleSize(std::vector<double>(50, 0.02)), 50, 1e-9);
-  EXPECT_NEAR(EffectiveSampleSize({1, 0, 0}), 1, 1e-12);
-}
-
 // A synthetic 1D corridor: 300 location IDs 0.5 m apart with random 32-bit codes; the robot
 // drives along it with noisy odometry and observes its place's code with 20 % of the bits
 // flipped. From a uniform start the filter must converge onto the true location.
