@@ -3,21 +3,26 @@ slowmark_add_library(localize
     estimates.cpp
     estimator.cpp
     evaluation.cpp
+    filtered_estimates.cpp
     fourier_sfa.cpp
     fusion.cpp
     landmark_sfa.cpp
     localization_model.cpp
     localizer.cpp
+    motion_model.cpp
     pipeline.cpp
     plot.cpp
+    position_measurement.cpp
     report.cpp
     scaling.cpp
     sequences.cpp
     support.cpp
+    temporal_filter.cpp
   DEPS
     slowmark::core
     slowmark::sfa
     slowmark::landmarks
 )
-# The binary prior is used by the pipeline's .cpp files only; no localize header includes it.
-target_link_libraries(slowmark_localize PRIVATE slowmark::binary ${OpenCV_LIBS})
+# The binary prior's particle set and random generator are part of the temporal filter's
+# interface (localize/temporal_filter.h, localize/motion_model.h), so binary is linked PUBLIC.
+target_link_libraries(slowmark_localize PUBLIC slowmark::binary PRIVATE ${OpenCV_LIBS})

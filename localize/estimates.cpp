@@ -1,5 +1,6 @@
 #include "localize/estimates.h"
 
+#include <cmath>
 #include <map>
 
 #include "core/atomic_file.h"
@@ -10,7 +11,7 @@
 namespace slowmark {
 namespace {
 bool KnownEstimator(const std::string& name) {
-  if (name == "fused" || name == "fourier-sfa" || name == "prior") return true;
+  if (name == "fused" || name == "fourier-sfa" || name == "prior" || name == "filtered") return true;
   if (name.rfind("landmark/", 0) != 0 || name.size() == 9 || name.size() > 9 + 7) return false;
   return name.find_first_not_of("0123456789", 9) == std::string::npos && std::stol(name.substr(9)) <= 1000000;
 }
@@ -32,11 +33,28 @@ void CheckUniqueEstimates(const std::vector<Estimate>& rows, const std::string& 
 
 std::string LandmarkEstimatorName(int landmark_id) { return "landmark/" + std::to_string(landmark_id); }
 
+namespace {
+const std::vector<std::string> kHeader5 = {"frame", "estimator", "x", "y", "weight"};
+const std::vector<std::string> kHeader7 = {"frame", "estimator", "x", "y", "weight", "support", "low_confidence"};
+const std::vector<std::string> kHeader9 = {"frame", "estimator", "x", "y", "weight", "support", "low_confidence",
+                                           "yaw", "sigma"};
+
+std::string OptionalFixed(const std::optional<double>& v) { return v ? FormatFixed(*v, 4) : ""; }
+}  // namespace
+
 std::string EstimatesCsv(const std::vector<Estimate>& rows) {
-  CsvWriter csv({"frame", "estimator", "x", "y", "weight", "support", "low_confidence"});
-  for (const Estimate& e : rows)
-    csv.AddRow({std::to_string(e.frame), e.estimator, FormatFixed(e.x, 4), FormatFixed(e.y, 4), FormatNumber(e.weight),
-                e.support ? FormatFixed(*e.support, 4) : "", e.low_confidence ? "1" : "0"});
+  bool pose_columns = false;
+  for (const Estimate& e : rows) pose_columns = pose_columns || e.yaw || e.sigma;
+  CsvWriter csv(pose_columns ? kHeader9 : kHeader7);
+  for (const Estimate& e : rows) {
+    std::vector<std::string> fields = {std::to_string(e.frame), e.estimator, FormatFixed(e.x, 4), FormatFixed(e.y, 4),
+                                       FormatNumber(e.weight), OptionalFixed(e.support), e.low_confidence ? "1" : "0"};
+    if (pose_columns) {
+      fields.push_back(OptionalFixed(e.yaw));
+      fields.push_back(OptionalFixed(e.sigma));
+    }
+    csv.AddRow(fields);
+  }
   return csv.str();
 }
 
@@ -55,11 +73,10 @@ std::vector<Estimate> ReadEstimateFiles(const std::vector<std::string>& files) {
 
 std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
   const CsvReader csv(file);
-  const std::vector<std::string> old_header = {"frame", "estimator", "x", "y", "weight"};
-  const std::vector<std::string> header = {"frame", "estimator", "x", "y", "weight", "support", "low_confidence"};
-  if (csv.header() != header && csv.header() != old_header)
-    ThrowAt(file.string(), 1, "", "expected the header frame,estimator,x,y,weight,support,low_confidence");
-  const bool has_support = csv.header().size() == header.size();
+  if (csv.header() != kHeader9 && csv.header() != kHeader7 && csv.header() != kHeader5)
+    ThrowAt(file.string(), 1, "", "expected the header frame,estimator,x,y,weight,support,low_confidence[,yaw,sigma]");
+  const bool has_support = csv.header().size() >= kHeader7.size();
+  const bool has_pose = csv.header().size() == kHeader9.size();
   const size_t f = csv.RequireColumn("frame"), e = csv.RequireColumn("estimator"), x = csv.RequireColumn("x"),
                y = csv.RequireColumn("y"), w = csv.RequireColumn("weight");
   std::vector<Estimate> rows;
@@ -71,7 +88,7 @@ std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
     est.estimator = csv.Field(r, e);
     if (!KnownEstimator(est.estimator))
       csv.Fail(r, e, "unknown estimator '" + est.estimator +
-                         "' (fused, landmark/<id> with id 0..1000000, fourier-sfa or prior)");
+                         "' (fused, landmark/<id> with id 0..1000000, fourier-sfa, prior or filtered)");
     const auto [it, added] = seen.emplace(RowKey(est), r);
     if (!added)
       csv.Fail(r, e, "duplicate estimate: frame " + std::to_string(est.frame) + " already has a '" + est.estimator +
@@ -87,6 +104,12 @@ std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
       const std::string& low = csv.Field(r, 6);
       if (low != "0" && low != "1") csv.Fail(r, 6, "must be 0 or 1");
       est.low_confidence = low == "1";
+    }
+    if (has_pose) {
+      est.yaw = csv.OptionalNumber(r, 7);
+      if (est.yaw && std::abs(*est.yaw) > kMaxAngleRad) csv.Fail(r, 7, "out of range (|yaw| <= 1e6 rad)");
+      est.sigma = csv.OptionalNumber(r, 8);
+      if (est.sigma && (*est.sigma < 0 || *est.sigma > kMaxPositionM)) csv.Fail(r, 8, "must be in 0..1e4 m");
     }
     rows.push_back(est);
   }

@@ -1,9 +1,10 @@
 // estimates.csv: what `slowmark localize` writes and `evaluate` / `report` read (docs/localize.md).
 //
-// Header: frame,estimator,x,y,weight,support,low_confidence
+// Header: frame,estimator,x,y,weight,support,low_confidence[,yaw,sigma]
 //   estimator       "fused" (the robust weighted average of the landmarks seen in the frame,
 //                   localize/fusion.h), "landmark/<id>" (one landmark's SFA estimate),
-//                   "fourier-sfa" (whole-panorama baseline) or "prior" (binary-code prior)
+//                   "fourier-sfa" (whole-panorama baseline), "prior" (binary-code prior) or
+//                   "filtered" (the temporal filter, localize/filtered_estimates.h)
 //   x, y            estimated robot position in the world frame, metres
 //   weight          the estimate's fusion weight (1 / validation error, 1/m); 1 for fused rows
 //   support         landmark rows: how like the mapping views the view is (localize/support.h:
@@ -11,7 +12,13 @@
 //                   unlike every mapping view); fused rows: the share of the fused weight from
 //                   supported landmarks that agree, 0..1; empty where not measured
 //   low_confidence  1 when the estimate lacks support (landmark rows: support.h's rule; fused
-//                   rows: no supported landmark, or the supported ones disagree), else 0
+//                   rows: no supported landmark, or the supported ones disagree; filtered rows:
+//                   the particles' spread exceeds TemporalFilterOptions::max_confident_sigma), else 0
+//   yaw             robot heading in the world frame, rad (filtered rows; empty elsewhere)
+//   sigma           the estimate's spread, m: RMS distance of the filter's particles to (x, y)
+//                   (filtered rows; empty elsewhere)
+// The yaw and sigma columns are written only when some row has them (a run with the filter), so
+// a file without filtered rows keeps the seven-column header that older readers expect.
 // Rows are ordered by frame, then estimator. A frame where no landmark is seen has no fused row.
 // Files with the older header frame,estimator,x,y,weight are read with empty support and
 // low_confidence 0.
@@ -36,6 +43,8 @@ struct Estimate {
   double weight = 1;    // 1/m
   std::optional<double> support;  // see the header comment; empty: not measured
   bool low_confidence = false;
+  std::optional<double> yaw;      // rad, world frame (filtered rows)
+  std::optional<double> sigma;    // m, the spread of the estimate (filtered rows)
 };
 
 std::string EstimatesCsv(const std::vector<Estimate>& rows);

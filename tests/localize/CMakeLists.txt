@@ -6,6 +6,7 @@ slowmark_add_test(slowmark_localize_tests
     scaling_test.cpp
     sequences_test.cpp
     support_test.cpp
+    temporal_filter_test.cpp
     evaluation_test.cpp
     landmark_pipeline_test.cpp
     landmark_sfa_test.cpp

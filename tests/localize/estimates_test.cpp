@@ -21,6 +21,29 @@ TEST_F(EstimatesTest, RoundTrip) {
   EXPECT_EQ(back[2].frame, 3);
 }
 
+// Issue 26: filtered rows carry yaw and sigma; the two columns appear only when a row has them,
+// so files of runs without the filter keep the seven-column header older readers expect.
+TEST_F(EstimatesTest, FilteredRowsRoundTripWithYawAndSigma) {
+  Estimate filtered(4, "filtered", 1.5, 2.5, 1.0, std::nullopt, true);
+  filtered.yaw = -0.75;
+  filtered.sigma = 0.125;
+  const std::vector<Estimate> rows = {{4, "fused", 1.0, 2.0, 1}, filtered};
+  WriteEstimates(root_ / "e.csv", rows);
+  EXPECT_EQ(EstimatesCsv(rows).substr(0, EstimatesCsv(rows).find('\n')),
+            "frame,estimator,x,y,weight,support,low_confidence,yaw,sigma");
+  const auto back = ReadEstimates(root_ / "e.csv");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_FALSE(back[0].yaw);
+  EXPECT_FALSE(back[0].sigma);
+  EXPECT_EQ(back[1].estimator, "filtered");
+  ASSERT_TRUE(back[1].yaw && back[1].sigma);
+  EXPECT_DOUBLE_EQ(*back[1].yaw, -0.75);
+  EXPECT_DOUBLE_EQ(*back[1].sigma, 0.125);
+  EXPECT_TRUE(back[1].low_confidence);
+  const std::vector<Estimate> plain = {{4, "fused", 1.0, 2.0, 1}};
+  EXPECT_EQ(EstimatesCsv(plain).substr(0, EstimatesCsv(plain).find('\n')), "frame,estimator,x,y,weight,support,low_confidence");
+}
+
 TEST_F(EstimatesTest, BadInputNamesFileLineAndField) {
   testing::WriteText(root_ / "e.csv", "frame,estimator,x,y,weight\n0,fused,1,2,1\n1,landmark/x,1,2,1\n");
   try {
