@@ -115,7 +115,7 @@ std::string MetricsMarkdown(const Metrics& metrics) {
     add("%", FormatFixed(100 * metrics.coverage, 0));
   }
   for (const EstimatorMetrics& m : metrics.estimators)
-    if (Rank(m.estimator) >= 2) add(m.estimator == "fourier-sfa" ? "Fourier-SFA" : m.estimator,
+    if (Rank(m.estimator) >= 2) add(m.estimator == "fourier-sfa" ? "Fourier-SFA" : m.estimator == "filtered" ? "Filtered" : m.estimator,
                                     Metres(m.median) + " [" + Percent(m.detection_rate) + "]");
   std::string detail =
       "\n| estimator | frames | detection | median | mean | p90 | without low-confidence rows: frames | median | p90 |\n"

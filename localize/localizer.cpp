@@ -11,6 +11,7 @@
 #include "landmarks/views.h"
 #include "localize/fourier_sfa.h"
 #include "localize/binary/binary_prior.h"
+#include "localize/filtered_estimates.h"
 #include "localize/fusion.h"
 #include "localize/landmark_sfa.h"
 #include "localize/localization_model.h"
@@ -23,6 +24,7 @@ void LocalizeOptions::Check() const {
   CheckOption(gate_radius > 0, "LocalizeOptions", "gate_radius", "must be > 0 m", gate_radius);
   support.Check();
   fusion.Check();
+  temporal.Check();
 }
 
 namespace {
@@ -34,6 +36,10 @@ std::vector<Estimate> LocalizeFourier(const Recording& test, const std::filesyst
   std::vector<Estimate> rows;
   for (size_t i = 0; i < test.frames.size(); ++i)
     rows.push_back({test.frames[i].frame, "fourier-sfa", xy(long(i), 0), xy(long(i), 1), e.weight});
+  if (o.filter) {  // frame k's filtered row uses the rows of frames <= k only
+    const std::vector<Estimate> filtered = FilterEstimates(test, rows, o.temporal);
+    rows.insert(rows.end(), filtered.begin(), filtered.end());
+  }
   return rows;
 }
 
@@ -50,12 +56,13 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
   const bool panorama = test.info.camera.type == CameraModelType::kPanorama;
   std::optional<binary::BinaryPrior> prior;
   std::optional<binary::BinaryPriorTracker> tracker;
-  if (o.prior) {
-    if (m.prior_folder.empty())
-      throw Error((model / "model.json").string() + ": field 'prior': the model has no binary prior (map with --prior binary)");
-    prior = binary::BinaryPrior::Load(model / m.prior_folder);
-    tracker.emplace(*prior);
-  }
+  if (o.prior && m.prior_folder.empty())
+    throw Error((model / "model.json").string() + ": field 'prior': the model has no binary prior (map with --prior binary)");
+  const bool filter_codes = o.filter && o.filter_binary && !m.prior_folder.empty();
+  if (o.prior || filter_codes) prior = binary::BinaryPrior::Load(model / m.prior_folder);
+  if (o.prior) tracker.emplace(*prior);
+  std::optional<EstimateFilter> filter;
+  if (o.filter) filter.emplace(o.temporal, filter_codes ? &prior->map() : nullptr);
   FusionOptions fusion = o.fusion;
   if (o.prior) {
     fusion.gate_radius = o.gate_radius;
@@ -99,10 +106,17 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
       const long frame = test.frames[first + k].frame;
       std::sort(per_frame[k].begin(), per_frame[k].end(),
                 [](const LandmarkEstimate& a, const LandmarkEstimate& b) { return a.landmark < b.landmark; });
+      const FrameRecord& record = test.frames[first + k];
+      const size_t frame_begin = rows.size();
+      std::optional<binary::Code> code;
+      if (filter_codes) code = prior->Encode(images[k]);
       std::optional<Eigen::Vector2d> prior_xy;
       double prior_weight = 0;
       if (tracker) {  // frames in order: the particle filter is sequential
-        if (const auto p = tracker->Update(images[k], test.frames[first + k].odom)) {
+        // With odometry the tracker needs only the code; share it with the filter's.
+        const auto p = code && record.odom ? tracker->Update(*code, record.odom, std::nullopt)
+                                           : tracker->Update(images[k], record.odom);
+        if (p) {
           prior_xy = p->position;
           prior_weight = 1.0 / std::max(p->spread, 0.1);
           rows.push_back({frame, "prior", p->position.x(), p->position.y(), prior_weight});
@@ -118,6 +132,10 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
         if (const auto it = support_of.find({k, le.landmark}); it != support_of.end()) row.support = it->second;
         row.low_confidence = !le.supported;
         rows.push_back(row);
+      }
+      if (filter) {  // online: this frame's rows and the frames before it
+        const std::vector<Estimate> frame_rows(rows.begin() + long(frame_begin), rows.end());
+        if (const auto e = filter->Step(record, frame_rows, code)) rows.push_back(*e);
       }
     }
   }, "localize");

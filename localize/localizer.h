@@ -2,7 +2,10 @@
 //
 // Per frame and estimator one row: "landmark/<id>" for each landmark detected in the frame,
 // "fused" (weighted average with weight = 1 / the landmark's validation error, ICIAP §3.3) when
-// at least one landmark was seen, "fourier-sfa" for the whole-panorama baseline.
+// at least one landmark was seen, "fourier-sfa" for the whole-panorama baseline; with
+// options.filter also "filtered" (the temporal filter over the frames so far, online:
+// localize/filtered_estimates.h), which uses the landmark or Fourier-SFA rows, the odometry
+// and, when the model has a binary prior, its code likelihood.
 #pragma once
 
 #include <filesystem>
@@ -12,6 +15,7 @@
 #include "localize/estimates.h"
 #include "localize/fusion.h"
 #include "localize/support.h"
+#include "localize/temporal_filter.h"
 
 namespace slowmark {
 
@@ -25,6 +29,9 @@ struct LocalizeOptions {
   bool prior_votes = true;
   SupportThresholds support;  // when a landmark estimate is low-confidence (localize/support.h)
   FusionOptions fusion;       // the robust combination (gate and prior fields are set from the above)
+  bool filter = false;        // also write "filtered" rows (the temporal filter, issue 26)
+  bool filter_binary = true;  // with filter: use the model's binary prior codes, where it has one
+  TemporalFilterOptions temporal;  // the filter's options
   void Check() const;
 };
 

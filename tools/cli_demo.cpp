@@ -27,9 +27,13 @@ void AddDemoCommand(CLI::App& app) {
   d->add_option("--width", o->width, "Panorama width, px (height = width / 6; smaller is faster, tags decode less far)")
       ->capture_default_str();
   d->add_flag("!--no-prior", o->binary_prior, "Skip the binary-code prior (GIST codes + particle filter)");
+  d->add_flag("!--no-filter", o->filter, "Skip the temporal filter (the 'filtered' estimator)");
   SetCallback(d, [o, out]() {
     const DemoResult r = RunDemo(*o, *out);
     std::printf("\nLandmarks alone:\n%s\n", r.table.c_str());
+    if (const EstimatorMetrics* f = r.metrics.Find("filtered"))
+      std::printf("Temporal filter (landmarks + odometry, and binary codes where the model has a prior): median %.2f m, mean %.2f m, p90 %.2f m "
+                  "[%.0f %% of the frames]\n\n", f->median, f->mean, f->p90, 100 * f->detection_rate);
     if (o->binary_prior) std::printf("With the binary-code prior:\n%s\n", r.table_prior.c_str());
     double total = 0;
     for (const auto& [name, s] : r.stage_seconds) total += s;

@@ -53,6 +53,25 @@ void AddLocalizeCommand(CLI::App& app) {
                 "this, m: a weak landmark never decides alone")->capture_default_str();
   l->add_option("--min-agreement", o.fusion.min_agreement,
                 "Fusion: below this share of agreeing weight the fused estimate is low-confidence")->capture_default_str();
+  l->add_flag("--filter", o.filter,
+              "Also write 'filtered' rows (with yaw and sigma columns): a particle filter over (x, y, yaw) that fuses "
+              "the landmark (or Fourier-SFA) estimates, the wheel odometry and, when the model has one, the binary "
+              "prior's codes, frame by frame (online: frame k uses frames <= k only)");
+  l->add_flag("!--filter-no-binary", o.filter_binary, "With --filter: ignore the model's binary prior");
+  TemporalFilterOptions& f = o.temporal;
+  l->add_option("--filter-particles", f.particles, "With --filter: particles")->capture_default_str();
+  l->add_option("--filter-seed", f.random_seed, "With --filter: random seed")->capture_default_str();
+  l->add_option("--odom-alpha1", f.odometry.alpha1, "With --filter: rotation noise from rotation, rad^2/rad^2")
+      ->capture_default_str();
+  l->add_option("--odom-alpha2", f.odometry.alpha2, "With --filter: rotation noise from translation, rad^2/m^2")
+      ->capture_default_str();
+  l->add_option("--odom-alpha3", f.odometry.alpha3, "With --filter: translation noise from translation, m^2/m^2")
+      ->capture_default_str();
+  l->add_option("--odom-alpha4", f.odometry.alpha4, "With --filter: translation noise from rotation, m^2/rad^2")
+      ->capture_default_str();
+  l->add_option("--outlier-share", f.likelihood.outlier_share,
+                "With --filter: share of landmark estimates taken for outliers (the uniform floor), 0..1")
+      ->capture_default_str();
   SetCallback(l, [a]() { RunLocalize(*a); });
 }
 

@@ -149,7 +149,10 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
   mo.binary_prior = o.binary_prior;
   t.Run(o.binary_prior ? "map (landmark-SFA + binary prior)" : "map (landmark-SFA)",
         [&] { MapLandmarkSfa(mapping, out / "landmarks.json", out / "detector", mo, out / "model"); });
-  std::vector<Estimate> estimates = t.Run("localize (landmark-SFA)", [&] { return Localize(test, out / "model"); });
+  LocalizeOptions landmark_lo;
+  landmark_lo.filter = o.filter;
+  std::vector<Estimate> estimates = t.Run(o.filter ? "localize (landmark-SFA + temporal filter)" : "localize (landmark-SFA)",
+                                          [&] { return Localize(test, out / "model", landmark_lo); });
   WriteEstimates(out / "estimates.csv", estimates);
   if (o.binary_prior) {
     LocalizeOptions lo;

@@ -2,7 +2,8 @@
 //   simulate a mapping recording with anchors and a test recording without them -> preview ->
 //   anchors -> define one landmark per anchor -> label -> train the landmark detector ->
 //   map (landmark-SFA with the binary-code prior, and the Fourier-SFA baseline) -> localize
-//   (landmarks alone, and landmarks gated and filled by the prior) -> evaluate -> report.
+//   (landmarks alone with the temporal filter beside them, and landmarks gated and filled by the
+//   prior) -> evaluate -> report.
 // The demo plays the user once: it "draws" each landmark's box in one frame — the frame where
 // the landmark's tag is detected largest, with the box taken from the simulator's truth — which
 // is the single manual step of the method (ICIAP §3.1, mode (a)).
@@ -27,6 +28,7 @@ struct DemoOptions {
   int width = 1440;                    // panorama width, px (height = width / 6)
   bool fourier_baseline = true;        // also map and localize with Fourier-SFA
   bool binary_prior = true;            // also build the binary-code prior and localize with it
+  bool filter = true;                  // also run the temporal filter ("filtered" rows, issue 26)
   void Check() const;
 };
 

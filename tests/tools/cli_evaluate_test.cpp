@@ -59,6 +59,35 @@ TEST_F(CliEvaluateTest, ScalingJsonAndPlot) {
   EXPECT_NE(testing::ReadText(root_ / "report" / "report.md").find("scaling.png"), std::string::npos);
 }
 
+// Issue 26: a file of `localize --filter` (the yaw and sigma columns, `filtered` rows) is
+// evaluated and reported like any other: its own figures and a Filtered column.
+TEST_F(CliEvaluateTest, FilteredRowsAreEvaluatedAndReported) {
+  std::string csv = "frame,estimator,x,y,weight,support,low_confidence,yaw,sigma\n";
+  for (const FrameRecord& f : frames_) {
+    const std::string frame = std::to_string(f.frame), x = std::to_string(f.truth->x);
+    csv += frame + ",fused," + x + "," + std::to_string(f.truth->y + 1) + ",1,,0,,\n";
+    csv += frame + ",filtered," + x + "," + std::to_string(f.truth->y + 0.25) + ",1,,0,0.5,0.2\n";
+  }
+  WriteText(root_ / "est.csv", csv);
+  const std::string args = "--recording '" + rec_.string() + "' --estimates '" + (root_ / "est.csv").string() + "'";
+  testing::CliResult r = RunSlowmark("-q evaluate " + args + " --out '" + (root_ / "metrics.json").string() + "'", root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(testing::ReadText(root_ / "metrics.json"));
+  bool found = false;
+  for (const nlohmann::json& e : j["estimators"])
+    if (e["estimator"] == "filtered") {
+      found = true;
+      EXPECT_NEAR(e["median_m"].get<double>(), 0.25, 1e-5);
+      EXPECT_NEAR(e["detection_rate"].get<double>(), 1.0, 1e-9);
+    }
+  EXPECT_TRUE(found) << j.dump();
+  EXPECT_NE(r.out.find("Filtered"), std::string::npos) << r.out;
+  r = RunSlowmark("-q report " + args + " --out '" + (root_ / "report").string() + "'", root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GT(fs::file_size(root_ / "report" / "trajectory.png"), 1000u);
+  EXPECT_NE(testing::ReadText(root_ / "report" / "report.md").find("filtered"), std::string::npos);
+}
+
 TEST_F(CliEvaluateTest, ScalingWithoutLandmarkRowsFailsAndWritesNothing) {
   WriteText(root_ / "est.csv", "frame,estimator,x,y,weight\n10,fourier-sfa,1,2,1\n");
   const testing::CliResult r =
