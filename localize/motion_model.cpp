@@ -27,6 +27,13 @@ void ConstantVelocityOptions::Check() const {
 }
 
 namespace {
+// WrapAngle for angles that left (-π, π] by a few turns at most, without fmod (the hot loops).
+double WrapNear(double a) {
+  while (a > kPi) a -= 2 * kPi;
+  while (a <= -kPi) a += 2 * kPi;
+  return a;
+}
+
 // The smaller angle between a rotation and forward or backward motion (AMCL's rot noise term).
 double RotationNoiseAngle(double rot) {
   return std::min(std::abs(WrapAngle(rot)), std::abs(WrapAngle(rot - kPi)));
@@ -56,7 +63,7 @@ void SampleOdometryMotion(const Pose2& delta, const OdometryMotionOptions& o, bi
     if (floor_yaw > 0) yaw += floor_yaw * random->Normal();
     p->x[i] = x;
     p->y[i] = y;
-    p->yaw[i] = WrapAngle(yaw);
+    p->yaw[i] = WrapNear(yaw);
   }
 }
 
@@ -68,7 +75,7 @@ void SampleConstantVelocityMotion(const Eigen::Vector2d& velocity, const Constan
   for (size_t i = 0; i < p->size(); ++i) {
     p->x[i] += v.x() + sd * random->Normal();
     p->y[i] += v.y() + sd * random->Normal();
-    p->yaw[i] = WrapAngle(p->yaw[i] + o.yaw_noise * random->Normal());
+    p->yaw[i] = WrapNear(p->yaw[i] + o.yaw_noise * random->Normal());
   }
 }
 

@@ -133,17 +133,35 @@ void TemporalFilter::SensorReset(const std::vector<PositionMeasurement>& ms) {
   injected_ = count;
 }
 
-FilteredPose TemporalFilter::Estimate() {
+double TemporalFilter::ModeHeading() const {
+  // A reference heading: the circular mean over up to 64 evenly spaced particles of the mode
+  // block; then the weighted mean of every mode particle's heading difference to it (no sin
+  // and cos per particle).
   const binary::PoseParticles& p = particles_;
-  const binary::ModeCluster c = mode_.Find(p.x.data(), p.y.data(), p.w.data(), p.size(), options_.estimate_radius);
+  const size_t stride = std::max<size_t>(1, p.size() / 64);
   double s = 0, co = 0;
-  for (size_t i = 0; i < p.size(); ++i) {
+  for (size_t i = 0; i < p.size(); i += stride) {
     if (!mode_.Contains(p.x[i], p.y[i])) continue;
     s += p.w[i] * std::sin(p.yaw[i]);
     co += p.w[i] * std::cos(p.yaw[i]);
   }
+  const double reference = s == 0 && co == 0 ? 0.0 : std::atan2(s, co);
+  double sw = 0, sd = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (!mode_.Contains(p.x[i], p.y[i])) continue;
+    double d = p.yaw[i] - reference;
+    d = d > kPi ? d - 2 * kPi : d <= -kPi ? d + 2 * kPi : d;
+    sw += p.w[i];
+    sd += p.w[i] * d;
+  }
+  return sw > 0 ? WrapAngle(reference + sd / sw) : reference;
+}
+
+FilteredPose TemporalFilter::Estimate() {
+  const binary::PoseParticles& p = particles_;
+  const binary::ModeCluster c = mode_.Find(p.x.data(), p.y.data(), p.w.data(), p.size(), options_.estimate_radius);
   FilteredPose e;
-  e.robot_in_world = {c.x, c.y, std::atan2(s, co)};
+  e.robot_in_world = {c.x, c.y, ModeHeading()};
   e.covariance << c.cxx, c.cxy, c.cxy, c.cyy;
   e.sigma = c.spread;
   e.mass = c.mass;

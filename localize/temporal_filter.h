@@ -24,7 +24,8 @@
 //      replaced by poses drawn around their consensus (its σ, uniform yaw), with the mean weight.
 //      This is how it comes back after a kidnap.
 //   4. Estimate: the weighted mode block of the positions (localize/binary/pose_particles.h,
-//      cells of estimate_radius), its weighted mean, covariance and circular-mean yaw.
+//      cells of estimate_radius), its weighted mean, covariance and mean yaw (the weighted mean
+//      of the headings' differences to their circular mean over a subsample).
 // The filter starts on the first frame with a measurement: particles drawn around the
 // measurements (σ each, uniform yaw); Initialize() starts it from a known pose instead. Before
 // that Step returns nothing. The frame the filter starts on gets no motion update.
@@ -101,6 +102,7 @@ class TemporalFilter {
   void Weigh(const FilterFrame& frame);
   void SensorReset(const std::vector<PositionMeasurement>& measurements);
   FilteredPose Estimate();
+  double ModeHeading() const;  // rad, weighted mean heading of the mode block's particles
 
   TemporalFilterOptions options_;
   const binary::BinaryMap* map_;
