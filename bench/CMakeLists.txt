@@ -37,3 +37,8 @@ target_link_libraries(regressor_variants PRIVATE slowmark::localize)
 # bench/apriltag_photos.py (anchors.csv keeps one row per (frame, id)).
 add_executable(apriltag_photos_detect apriltag_photos_detect.cpp)
 target_link_libraries(apriltag_photos_detect PRIVATE slowmark::anchors slowmark::core)
+
+# localize (issue 26): the temporal filter's time per frame at its default particle count;
+# bench/localize_filter.py runs the accuracy experiment into docs/results/localize_filter.md.
+add_executable(localize_filter_bench localize_filter_bench.cpp)
+target_link_libraries(localize_filter_bench PRIVATE slowmark::localize benchmark::benchmark)
