@@ -192,12 +192,15 @@ def recovery_frames(est_path, rec, jump, radius=0.5):
     _, rows = read_frames(rec)
     truth = {int(r["frame"]): pose(r)[:2] for r in rows}
     filtered = read_estimates(est_path).get("filtered", {})
-    ok = [k in filtered and math.hypot(filtered[k][0] - truth[k][0], filtered[k][1] - truth[k][1]) < radius
-          for k in range(jump, len(rows))]
+    def error(k):
+        return math.hypot(filtered[k][0] - truth[k][0], filtered[k][1] - truth[k][1]) if k in filtered else 1e9
+
+    before = statistics.median(error(k) for k in range(max(0, jump - 10), jump))
+    ok = [error(k) < radius for k in range(jump, len(rows))]
     for i in range(len(ok)):
         if all(ok[i:i + 10]):
-            return i
-    return None
+            return i, before
+    return None, before
 
 
 # --- stages ----------------------------------------------------------------------------------
@@ -254,10 +257,11 @@ def kidnaps(a, model):
         before, after = pose(rows[jump - 1]), pose(rows[jump])
         est = rec + "_estimates.csv"
         localize(a, model, rec, est, seed=100 + i)
+        recovered, before = recovery_frames(est, rec, jump)
         out.append({"case": i, "a": os.path.basename(src_a), "b": os.path.basename(src_b), "cut_a": cut_a,
                     "cut_b": cut_b, "jump_m": math.hypot(after[0] - before[0], after[1] - before[1]),
                     "turn_rad": abs(wrap(after[2] - before[2])), "filter_seed": 100 + i,
-                    "recovery_frames": recovery_frames(est, rec, jump)})
+                    "recovery_frames": recovered, "error_before_jump_m": before})
     return out
 
 
@@ -268,7 +272,7 @@ def filter_speed(a):
     run([a.filter_bench, "--benchmark_format=json", "--benchmark_out=" + out, "--benchmark_repetitions=3",
          "--benchmark_report_aggregates_only=true"])
     with open(out) as f:
-        return [{"name": b["name"], "us": b["real_time"]} for b in json.load(f)["benchmarks"]
+        return [{"name": b["name"], "us": b["real_time"], "cpu_us": b["cpu_time"]} for b in json.load(f)["benchmarks"]
                 if b.get("aggregate_name") == "median"]
 
 
@@ -278,6 +282,32 @@ def cell(f):
     if not f.get("frames"):
         return "–"
     return "%.2f / %.2f / %.2f m [%.0f %%]" % (f["median_m"], f["mean_m"], f["p90_m"], 100 * f["share"])
+
+
+def targets_section(cont, kid, speed):
+    """Which of issue 26's targets this page measures, and where."""
+    half = sum(1 for r in cont if r["filtered"].get("median_m", 1e9) <= 0.5 * r["fused"].get("median_m", 0))
+    full = sum(1 for r in cont if r["filtered"].get("share", 0) >= 0.999)
+    ok = sum(1 for k in kid if k["recovery_frames"] is not None and k["recovery_frames"] <= 30)
+    fps = min((r["localize_fps"] for r in cont), default=0)
+    step = [s["us"] for s in (speed or []) if s["name"].startswith("BM_TemporalFilterStep/1000")]
+    lines = ["", "## The issue's targets: what was measured here", "",
+             "| target (issue 26) | measured here | result |", "|---|---|---|",
+             "| sim18, 15,000-frame Table-1 mapping, stripes >= 1,000 frames: median <= 0.12 m, p90 <= 0.35 m, "
+             "100 % of frames | **not measured** (the mapping run alone takes hours on this machine) | – |",
+             "| small and big under another light (localize_temporal.md setting): filtered median <= half of "
+             "fused | **not measured** in that setting; the same comparison on the `small` continuous runs "
+             "above (same light) | filtered <= half of fused on %d of %d runs |" % (half, len(cont)),
+             "| an estimate on 100 %% of frames | `small` continuous runs | %d of %d runs (the filter starts on "
+             "the first frame with a landmark estimate) |" % (full, len(cont)),
+             "| kidnapped: within 0.5 m within 30 frames, 10 of 10 seeds | `small`, %d concatenated cases | "
+             "%d of %d |" % (len(kid), ok, len(kid)),
+             "| <= 0.2 ms per frame at the default particle count | Google Benchmark below | %s |"
+             % (("%.0f µs wall (shared machine; CPU time below)" % step[0]) if step else "not run"),
+             "| `localize --filter` >= 40 frames/s on 2 cores | the continuous runs (wall time of the whole "
+             "command, shared machine) | slowest run %.1f frames/s |" % fps,
+             "| odometry alone as a row | every continuous run | see the table |"]
+    return lines
 
 
 def commit():
@@ -314,22 +344,24 @@ def write_page(a, cont, kid, speed):
         lines.append("| %s seed %d | %dx | %s | %s | %s | %s | %.1f frames/s |" % (
             r["trajectory"], r["seed"], r["drift"], cell(r["filtered"]), cell(r["filtered_on_fused_frames"]),
             cell(r["fused"]), cell(r["odometry"]), r["localize_fps"]))
+    lines += targets_section(cont, kid, speed)
     ok = [k for k in kid if k["recovery_frames"] is not None and k["recovery_frames"] <= 30]
     lines += ["", "## Kidnapped robot", "",
               "Frames after the jump until the filtered estimate is within 0.5 m of the truth and stays there",
               "for 10 frames (target: <= 30 in every case). **%d of %d cases met it.**" % (len(ok), len(kid)), "",
-              "| case | first part | second part | jump | turn | filter seed | frames to recover |",
-              "|---|---|---|---|---|---|---|"]
+              "| case | first part | second part | jump | turn | filter seed | error before the jump (median of 10 frames) | frames to recover |",
+              "|---|---|---|---|---|---|---|---|"]
     for k in kid:
         rec = "never" if k["recovery_frames"] is None else str(k["recovery_frames"])
-        lines.append("| %d | %s [0, %d) | %s from %d | %.1f m | %.2f rad | %d | %s |" % (
-            k["case"], k["a"], k["cut_a"], k["b"], k["cut_b"], k["jump_m"], k["turn_rad"], k["filter_seed"], rec))
+        lines.append("| %d | %s [0, %d) | %s from %d | %.1f m | %.2f rad | %d | %.2f m | %s |" % (
+            k["case"], k["a"], k["cut_a"], k["b"], k["cut_b"], k["jump_m"], k["turn_rad"], k["filter_seed"],
+            k["error_before_jump_m"], rec))
     if speed:
         lines += ["", "## Speed", "", "Google Benchmark `localize_filter_bench` (median of 3 repetitions), one `Step`:",
                   "odometry increment plus three landmark estimates per frame.", "",
-                  "| benchmark | time per frame |", "|---|---|"]
+                  "| benchmark | wall time per frame | CPU time per frame |", "|---|---|---|"]
         for s in speed:
-            lines.append("| `%s` | %.1f µs |" % (s["name"].replace("_median", ""), s["us"]))
+            lines.append("| `%s` | %.1f µs | %.1f µs |" % (s["name"].replace("_median", ""), s["us"], s["cpu_us"]))
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "localize_filter.json"), "w") as f:
         json.dump({"continuous": cont, "kidnap": kid, "speed": speed, "commands": LOG}, f, indent=2)

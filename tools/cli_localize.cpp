@@ -72,6 +72,9 @@ void AddLocalizeCommand(CLI::App& app) {
   l->add_option("--outlier-share", f.likelihood.outlier_share,
                 "With --filter: share of landmark estimates taken for outliers (the uniform floor), 0..1")
       ->capture_default_str();
+  l->add_option("--sigma-scale", f.likelihood.sigma_scale,
+                "With --filter: a landmark estimate's sigma is its validation median / 1.177 times this")
+      ->capture_default_str();
   SetCallback(l, [a]() { RunLocalize(*a); });
 }
 
