@@ -26,6 +26,9 @@ void TemporalFilterOptions::Check() const {
               reset_max_fraction);
   CheckOption(reset_max_fit >= 0 && reset_max_fit <= 1, o, "reset_max_fit", "must be in [0, 1]", reset_max_fit);
   CheckOption(reset_min_agreeing >= 1, o, "reset_min_agreeing", "must be >= 1", reset_min_agreeing);
+  CheckOption(reset_keep_heading_share >= 0 && reset_keep_heading_share <= 1, o, "reset_keep_heading_share",
+              "must be in [0, 1]", reset_keep_heading_share);
+  CheckOption(reset_heading_noise >= 0, o, "reset_heading_noise", "must be >= 0 rad", reset_heading_noise);
   CheckOption(agree_radius > 0, o, "agree_radius", "must be > 0 m", agree_radius);
   CheckOption(estimate_radius > 0, o, "estimate_radius", "must be > 0 m", estimate_radius);
   CheckOption(max_confident_sigma > 0, o, "max_confident_sigma", "must be > 0 m", max_confident_sigma);
@@ -126,7 +129,9 @@ void TemporalFilter::SensorReset(const std::vector<PositionMeasurement>& ms) {
     const size_t i = random_.Below(uint32_t(particles_.size()));
     particles_.x[i] = c.position_in_world.x() + c.sigma * random_.Normal();
     particles_.y[i] = c.position_in_world.y() + c.sigma * random_.Normal();
-    particles_.yaw[i] = (random_.Uniform() * 2 - 1) * kPi;
+    particles_.yaw[i] = random_.Uniform() < options_.reset_keep_heading_share
+                            ? WrapAngle(heading_ + options_.reset_heading_noise * random_.Normal())
+                            : (random_.Uniform() * 2 - 1) * kPi;
     particles_.w[i] = mean_w;
   }
   particles_.Normalize();
@@ -186,6 +191,7 @@ std::optional<FilteredPose> TemporalFilter::Step(const FilterFrame& frame) {
   const Eigen::Vector2d position(e.robot_in_world.x, e.robot_in_world.y);
   if (last_position_) velocity_ = position - *last_position_;
   last_position_ = position;
+  heading_ = e.robot_in_world.yaw;
   return e;
 }
 

@@ -21,7 +21,9 @@
 //      measurements (AgreeingMeasurements, at least reset_min_agreeing of them) all fit the
 //      particles worse than reset_max_fit — the filter disagrees with them — a share
 //      min(reset_max_fraction, 1 − w_fast / w_slow) of the particles, chosen at random, is
-//      replaced by poses drawn around their consensus (its σ, uniform yaw), with the mean weight.
+//      replaced by poses drawn around their consensus (its σ), with the mean weight; a share
+//      reset_keep_heading_share of them keeps the filter's heading (with noise), the rest get a
+//      uniform one (a kidnap may also turn the robot).
 //      This is how it comes back after a kidnap.
 //   4. Estimate: the weighted mode block of the positions (localize/binary/pose_particles.h,
 //      cells of estimate_radius), its weighted mean, covariance and mean yaw (the weighted mean
@@ -61,6 +63,10 @@ struct TemporalFilterOptions {
   double reset_max_fraction = 0.25;     // largest share of particles replaced in one frame, 0..1
   double reset_max_fit = 0.01;          // the filter disagrees when the agreeing measurements fit below this, 0..1
   int reset_min_agreeing = 1;           // measurements that must agree before particles are injected (>= 1)
+  // Share of the injected particles that keep the filter's heading (+ N(0, reset_heading_noise²))
+  // instead of a uniform one: a spurious reset then does not lose the heading, 0..1.
+  double reset_keep_heading_share = 0.5;
+  double reset_heading_noise = 0.2;     // rad
   double agree_radius = 1.5;            // m, measurements this close agree
   double estimate_radius = 0.5;         // m, cell size of the mode block
   double max_confident_sigma = 1.0;     // m, a larger spread marks the estimate low-confidence
@@ -115,6 +121,7 @@ class TemporalFilter {
   std::optional<Pose2> last_odometry_;
   std::optional<Eigen::Vector2d> last_position_, velocity_;  // m, m per frame (world)
   double w_slow_ = 0, w_fast_ = 0;
+  double heading_ = 0;  // rad, the last estimate's heading
   int injected_ = 0;
   bool initialized_ = false;
   bool fresh_ = false;  // initialized on this frame: no motion before the first measurement
