@@ -257,11 +257,11 @@ def kidnaps(a, model):
         before, after = pose(rows[jump - 1]), pose(rows[jump])
         est = rec + "_estimates.csv"
         localize(a, model, rec, est, seed=100 + i)
-        recovered, before = recovery_frames(est, rec, jump)
+        recovered, error_before = recovery_frames(est, rec, jump)
         out.append({"case": i, "a": os.path.basename(src_a), "b": os.path.basename(src_b), "cut_a": cut_a,
                     "cut_b": cut_b, "jump_m": math.hypot(after[0] - before[0], after[1] - before[1]),
                     "turn_rad": abs(wrap(after[2] - before[2])), "filter_seed": 100 + i,
-                    "recovery_frames": recovered, "error_before_jump_m": before})
+                    "recovery_frames": recovered, "error_before_jump_m": error_before})
     return out
 
 
@@ -333,9 +333,10 @@ def write_page(a, cont, kid, speed):
              "Model: `slowmark demo --seed %d` on the `small` garden (1500-frame random mapping run with the"
              % a.model_seed,
              "boards, three landmarks, landmark-SFA with the binary-code prior). Test runs: `small`, boards off,",
-             "%d frames each, simulator seeds %s (not used while the filter's defaults were chosen; those were set"
+             "%d frames each, simulator seeds %s. These seeds were not used while the filter's defaults were"
              % (a.frames, ", ".join(map(str, a.seeds))),
-             "on the demo's own 400-frame stripes test run, seed %d)." % (a.model_seed + 1000), "",
+             "chosen: those come from the synthetic cases of tests/localize/temporal_filter_test.cpp and from",
+             "the demo's own 400-frame stripes test run (simulator seed %d)." % (a.model_seed + 1000), "",
              "## Continuous test runs", "",
              "Each cell: median / mean / p90 error [share of the test frames with an estimate].", "",
              "| run | drift | filtered, all frames | filtered, frames with fused | fused | odometry alone | localize --filter |",
@@ -379,7 +380,15 @@ def main():
     p.add_argument("--seeds", type=int, nargs="+", default=[101, 102])
     p.add_argument("--frames", type=int, default=500)
     p.add_argument("--kidnaps", type=int, default=10)
+    p.add_argument("--page-only", action="store_true",
+                   help="rewrite the page from --out/localize_filter.json without running anything")
     a = p.parse_args()
+    if a.page_only:
+        with open(os.path.join(a.out, "localize_filter.json")) as f:
+            j = json.load(f)
+        LOG.extend(j["commands"])
+        write_page(a, j["continuous"], j["kidnap"], j["speed"])
+        return
     os.makedirs(a.work, exist_ok=True)
     model = os.path.join(build_model(a), "model")
     cont = continuous(a, model)
