@@ -305,7 +305,7 @@ def targets_section(cont, kid, speed):
              "| <= 0.2 ms per frame at the default particle count | Google Benchmark below | %s |"
              % (("%.0f µs wall (shared machine; CPU time below)" % step[0]) if step else "not run"),
              "| `localize --filter` >= 40 frames/s on 2 cores | the continuous runs (wall time of the whole "
-             "command, shared machine) | slowest run %.1f frames/s |" % fps,
+             "command; another job held one of the 2 cores throughout) | slowest run %.1f frames/s |" % fps,
              "| odometry alone as a row | every continuous run | see the table |"]
     return lines
 
@@ -318,7 +318,28 @@ def commit():
         return "?"
 
 
-def write_page(a, cont, kid, speed):
+def summary_lines(cont):
+    """Counts over the continuous runs, so that the page's reading follows its figures."""
+    def med(r, k):
+        return r[k].get("median_m", float("inf"))
+
+    def mean(r, k):
+        return r[k].get("mean_m", float("inf"))
+
+    n = len(cont)
+    return ["", "In short, over the %d continuous runs: filtered beats fused in median on %d, in mean on %d and "
+            "in p90 on %d; odometry alone beats filtered in median on %d." % (
+                n, sum(med(r, "filtered") < med(r, "fused") for r in cont),
+                sum(mean(r, "filtered") < mean(r, "fused") for r in cont),
+                sum(r["filtered"].get("p90_m", 1e9) < r["fused"].get("p90_m", 1e9) for r in cont),
+                sum(med(r, "odometry") < med(r, "filtered") for r in cont)),
+            "These runs are 500 frames (100 s, 20-30 m): too short for the simulator's odometry to drift far,",
+            "while the landmark estimates can be wrong together for stretches of frames (on the demo's test run",
+            "all three were 5-7 m off for 40 frames); the filter takes each frame's estimates as independent and",
+            "follows such a stretch, and its sensor resetting jumps onto it."]
+
+
+def write_page(a, cont, kid, speed, measured_commit=None):
     lines = ["# The temporal filter (issue 26)", "",
              "The `filtered` estimator (localize/temporal_filter.h: a particle filter over (x, y, yaw) with the",
              "wheel odometry as its motion model, the landmark estimates as robust measurements, the binary",
@@ -326,7 +347,7 @@ def write_page(a, cont, kid, speed):
              "same test frames.", "",
              "- Date: %s" % datetime.date.today().isoformat(),
              "- Machine: AMD EPYC, 2 cores, Debian 12 (shared with other jobs while it ran)",
-             "- Commit: %s" % commit(),
+             "- Commit: %s" % (measured_commit or commit()),
              "- Reproduce (after `SLOWMARK_BUILD_BENCH=ON ./setup.sh`):", "", "```sh",
              "python3 bench/localize_filter.py --slowmark build/bin/slowmark --work /tmp/filter_bench \\",
              "    --filter-bench build/bin/localize_filter_bench --out docs/results", "```", "",
@@ -345,6 +366,7 @@ def write_page(a, cont, kid, speed):
         lines.append("| %s seed %d | %dx | %s | %s | %s | %s | %.1f frames/s |" % (
             r["trajectory"], r["seed"], r["drift"], cell(r["filtered"]), cell(r["filtered_on_fused_frames"]),
             cell(r["fused"]), cell(r["odometry"]), r["localize_fps"]))
+    lines += summary_lines(cont)
     lines += targets_section(cont, kid, speed)
     ok = [k for k in kid if k["recovery_frames"] is not None and k["recovery_frames"] <= 30]
     lines += ["", "## Kidnapped robot", "",
@@ -365,7 +387,8 @@ def write_page(a, cont, kid, speed):
             lines.append("| `%s` | %.1f µs | %.1f µs |" % (s["name"].replace("_median", ""), s["us"], s["cpu_us"]))
     os.makedirs(a.out, exist_ok=True)
     with open(os.path.join(a.out, "localize_filter.json"), "w") as f:
-        json.dump({"continuous": cont, "kidnap": kid, "speed": speed, "commands": LOG}, f, indent=2)
+        json.dump({"commit": measured_commit or commit(), "continuous": cont, "kidnap": kid, "speed": speed,
+                   "commands": LOG}, f, indent=2)
     with open(os.path.join(a.out, "localize_filter.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
 
@@ -387,7 +410,7 @@ def main():
         with open(os.path.join(a.out, "localize_filter.json")) as f:
             j = json.load(f)
         LOG.extend(j["commands"])
-        write_page(a, j["continuous"], j["kidnap"], j["speed"])
+        write_page(a, j["continuous"], j["kidnap"], j["speed"], j.get("commit"))
         return
     os.makedirs(a.work, exist_ok=True)
     model = os.path.join(build_model(a), "model")
