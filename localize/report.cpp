@@ -91,9 +91,10 @@ cv::Mat TrajectoryPlot(const Recording& rec, const std::vector<Estimate>& estima
   for (const Estimate& e : estimates)
     if (e.estimator == "filtered") filtered.push_back(c.ToPixel(e.x, e.y));
   if (!filtered.empty()) cv::polylines(c.image, filtered, false, cv::Scalar(200, 110, 20), 2, cv::LINE_AA);
-  DrawText(c.image,
-           std::string("truth (grey), fused estimate (red; orange rings: low-confidence), error (pink line)") +
-               (filtered.empty() ? "" : ", filtered (blue line)"),
+  // The key, on two lines so that it fits the image's width.
+  DrawText(c.image, "truth (grey), fused estimate (red; orange rings: low-confidence),", {10, c.image.rows - 34}, 0.55,
+           cv::Scalar(20, 20, 20), 2);
+  DrawText(c.image, std::string("error (pink line)") + (filtered.empty() ? "" : ", filtered (blue line)"),
            {10, c.image.rows - 12}, 0.55, cv::Scalar(20, 20, 20), 2);
   const int bar = int(5.0 / c.mpp);
   cv::line(c.image, {10, 20}, {10 + bar, 20}, cv::Scalar(20, 20, 20), 3);
