@@ -397,7 +397,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--slowmark", default="build/bin/slowmark")
     p.add_argument("--filter-bench", default="", help="localize_filter_bench executable (speed rows)")
-    p.add_argument("--work", default="/tmp/filter_bench")
+    p.add_argument("--work", default="out/filter")
     p.add_argument("--out", default="docs/results")
     p.add_argument("--model-seed", type=int, default=1)
     p.add_argument("--seeds", type=int, nargs="+", default=[101, 102])
