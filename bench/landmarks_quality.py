@@ -256,7 +256,7 @@ def run_scene(a, scene):
                 continue
             est = os.path.join(mw, name + ".csv")
             r["tests"][name] = {"localize": run([a.slowmark, "-q", "localize", "--recording", test, "--model", model,
-                                                 "--out", est], est, a.reuse)}
+                                                 "--out", est] + a.localize_args.split(), est, a.reuse)}
             metrics = os.path.join(mw, name + "_metrics.json")
             run([a.slowmark, "-q", "evaluate", "--recording", test, "--estimates", est, "--out", metrics],
                 metrics, a.reuse)
@@ -358,6 +358,8 @@ def main():
     p.add_argument("--force-define", action="store_true", help="pass --force to define (keep unusable regions)")
     p.add_argument("--out", default="docs/results")
     p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
+    p.add_argument("--localize-args", default="", metavar="ARGS",
+                   help="more arguments for every `slowmark localize`, e.g. --validation-weights")
     p.add_argument("--render", metavar="JSON", help="only write the page again from a results JSON of this script")
     a = p.parse_args()
     if a.render:

@@ -75,10 +75,15 @@ PositionRegressor PositionRegressor::Read(const ModelReader& reader, const nlohm
 
 namespace {
 
-// Median and mean Euclidean error of predictions clamped to `area`.
-std::pair<double, double> HeldOutErrors(RowMatrix predicted, const RowMatrix& truth, const AreaBounds& area) {
+// Euclidean error of each prediction clamped to `area`.
+Eigen::VectorXd ClampedErrors(RowMatrix predicted, const RowMatrix& truth, const AreaBounds& area) {
   area.Clamp(&predicted);
-  const Eigen::VectorXd err = sfa::RowErrors(predicted, truth);
+  return sfa::RowErrors(predicted, truth);
+}
+
+// Median and mean of ClampedErrors.
+std::pair<double, double> HeldOutErrors(const RowMatrix& predicted, const RowMatrix& truth, const AreaBounds& area) {
+  const Eigen::VectorXd err = ClampedErrors(predicted, truth, area);
   return {sfa::Median(err), err.mean()};
 }
 
@@ -86,7 +91,8 @@ std::pair<double, double> HeldOutErrors(RowMatrix predicted, const RowMatrix& tr
 
 PositionRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets, const std::vector<bool>& mask,
                                  const std::vector<sfa::RegressionOptions>& candidates,
-                                 const std::vector<sfa::KnnOptions>& knn_candidates, EstimatorReport* report) {
+                                 const std::vector<sfa::KnnOptions>& knn_candidates, EstimatorReport* report,
+                                 Eigen::VectorXd* held_out_errors) {
   if (candidates.empty()) throw Error("FitAndValidate: no regression candidate");
   const RowMatrix train_x = SelectRows(features, mask, false), train_y = SelectRows(targets, mask, false);
   const RowMatrix val_x = SelectRows(features, mask, true), val_y = SelectRows(targets, mask, true);
@@ -115,17 +121,20 @@ PositionRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& tar
   }
   report->knn_k = report->knn_features = 0;
   const sfa::KnnOptions* kept_knn = nullptr;
+  RowMatrix kept_val = ridge_val;
   for (const sfa::KnnOptions& knn : knn_candidates) {
     if (knn.num_features > features.cols()) continue;
-    const RowMatrix mean_pred = 0.5 * (ridge_val + sfa::FitKnn(train_x, train_y, knn).Predict(val_x));
+    RowMatrix mean_pred = 0.5 * (ridge_val + sfa::FitKnn(train_x, train_y, knn).Predict(val_x));
     const auto [median, mean] = HeldOutErrors(mean_pred, val_y, area);
     if (median >= report->validation_median) continue;
     kept_knn = &knn;
+    kept_val = std::move(mean_pred);
     report->validation_median = median;
     report->validation_mean = mean;
     report->knn_k = knn.k;
     report->knn_features = knn.num_features;
   }
+  if (held_out_errors) *held_out_errors = ClampedErrors(kept_val, val_y, area);
   sfa::RidgeRegressor ridge = sfa::FitRidge(features, targets, report->num_features, report->degree, report->lambda);
   if (!kept_knn) return PositionRegressor(std::move(ridge));
   return PositionRegressor(std::move(ridge), sfa::FitKnn(features, targets, *kept_knn));

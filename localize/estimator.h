@@ -81,11 +81,14 @@ std::vector<RowMatrix> TrainingSequences(const RowMatrix& samples, const std::ve
 // error slightly optimistic; refitting makes it slightly pessimistic. Candidates matter
 // because the best expansion depends on the amount of data: a cubic expansion of 16 slow
 // features wins with thousands of views and overfits with a hundred
-// (docs/results/sfa_tuning.md). Throws Error when either side has too few samples or there is
-// no ridge candidate.
+// (docs/results/sfa_tuning.md). With `held_out_errors`, the kept candidate's error on each
+// held-out row (m, in row order; before the refit), which calibrates the support model's
+// expected error (localize/support.h). Throws Error when either side has too few samples or
+// there is no ridge candidate.
 PositionRegressor FitAndValidate(const RowMatrix& features, const RowMatrix& targets,
                                  const std::vector<bool>& validation_mask,
                                  const std::vector<sfa::RegressionOptions>& candidates,
-                                 const std::vector<sfa::KnnOptions>& knn_candidates, EstimatorReport* report);
+                                 const std::vector<sfa::KnnOptions>& knn_candidates, EstimatorReport* report,
+                                 Eigen::VectorXd* held_out_errors = nullptr);
 
 }  // namespace slowmark

@@ -240,6 +240,7 @@ struct NetworkChoice {
   EstimatorReport report;
   bool normalize = false;
   RowMatrix features;  // the network's output for every view of the stream
+  Eigen::VectorXd held_out_errors;  // m, the regressor's error on each held-out view
 };
 
 void CheckEnoughViews(const ViewStream& stream, const LandmarkSfaOptions& options) {
@@ -284,9 +285,10 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
   for (sfa::HierarchicalNetwork& network : networks) {
     EstimatorReport r;
     RowMatrix features = network.Execute(views);
+    Eigen::VectorXd held_out_errors;
     PositionRegressor reg = [&] {
       try {
-        return FitAndValidate(features, targets, mask, options.regression, options.knn, &r);
+        return FitAndValidate(features, targets, mask, options.regression, options.knn, &r, &held_out_errors);
       } catch (const Error& e) {
         throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + e.what());
       }
@@ -296,7 +298,8 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
       continue;
     r.top_degree = network.options().layers.back().node.degree;
     r.normalized_views = normalize;
-    *best = NetworkChoice{std::move(network), std::move(reg), r, normalize, std::move(features)};
+    *best = NetworkChoice{std::move(network), std::move(reg), r, normalize, std::move(features),
+                          std::move(held_out_errors)};
   }
 }
 
@@ -323,7 +326,8 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
   est.set_bounds(AreaBounds::Of(targets));
   SupportOptions so = options.support;
   so.num_features = int(std::min<long>(so.num_features, best->features.cols()));
-  est.set_support(SupportModel::Fit(best->features, ViewThumbnails(stream.views), targets, mask, so));
+  est.set_support(
+      SupportModel::Fit(best->features, ViewThumbnails(stream.views), targets, mask, best->held_out_errors, so));
   return est;
 }
 

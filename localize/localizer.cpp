@@ -96,7 +96,10 @@ std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesy
       std::vector<Support> support;
       const RowMatrix xy = estimators[e].Predict(views[e], &support, o.support);
       for (size_t i = 0; i < owner[e].size(); ++i) {
-        LandmarkEstimate le{estimators[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, m.estimators[e].weight,
+        const double weight = o.expected_error_weights && support[i].expected_error_m > 0
+                                  ? WeightFromValidationError(support[i].expected_error_m)
+                                  : m.estimators[e].weight;
+        LandmarkEstimate le{estimators[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, weight,
                             !support[i].low_confidence};
         per_frame[owner[e][i]].push_back(le);
         if (!estimators[e].support().empty()) support_of[{owner[e][i], le.landmark}] = support[i].Figure();

@@ -20,6 +20,12 @@
 //                   person in front of the landmark) can project next to mapping views; its
 //                   thumbnail cannot. A view without contrast (flatter than one grey level)
 //                   has no appearance to compare and gets no support (ratio 1000).
+//   expected_error_m  the error to expect from this estimate, m: the held-out views' errors,
+//                   calibrated against their ratio r = max(distance_ratio, appearance_ratio)
+//                   (Calibration below). The fusion weighs each estimate by 1 / this figure,
+//                   in place of ICIAP §3.3's one 1 / validation error per landmark: a landmark
+//                   whose validation median is 1.5 m over a garden it half saw is still worth
+//                   0.4 m where the view is like its mapping views, and worth nothing where not.
 // An estimate is low-confidence when distance_ratio > max_distance_ratio, appearance_ratio >
 // max_appearance_ratio or spread_m > max_spread_m (SupportThresholds). The support figure written to
 // estimates.csv is 1 / the larger of the two ratios (1 = as like the mapping views as the
@@ -30,6 +36,8 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "sfa/linear_sfa.h"
@@ -54,7 +62,32 @@ struct SupportThresholds {
   void Check() const;
 };
 
+// Expected error against the ratio r: the held-out views sorted by r and cut into up to
+// kMaxBins bins of equal count (at least kMinPerBin views each); each bin gives a knot (median r,
+// median error); the knots' errors are made non-decreasing in r (pool-adjacent-violators,
+// weighted by count), and between knots the error is interpolated linearly, beyond them held
+// at the end knot's.
+class ErrorCalibration {
+ public:
+  static constexpr int kMaxBins = 8;
+  static constexpr int kMinPerBin = 20;
+  ErrorCalibration() = default;
+  // One ratio and one error (m) per held-out view. Throws Error when they differ in length, are
+  // empty, or hold a value that is not finite and >= 0.
+  static ErrorCalibration Fit(const Eigen::VectorXd& ratios, const Eigen::VectorXd& errors_m);
+  bool empty() const { return knots_.empty(); }
+  double ExpectedError(double ratio) const;  // m; requires !empty()
+  const std::vector<std::pair<double, double>>& knots() const { return knots_; }  // (r, m), r increasing
+  // Throws Error when the knots are empty, their r not strictly increasing or a value not finite
+  // and >= 0 (a damaged model.json); `where` names the file and field.
+  static ErrorCalibration FromKnots(std::vector<std::pair<double, double>> knots, const std::string& where);
+
+ private:
+  std::vector<std::pair<double, double>> knots_;
+};
+
 struct Support {
+  double expected_error_m = 0;  // m (ErrorCalibration), 0 = the model has none
   double distance_ratio = 0;    // mean k-NN distance of the slow features / the reference distance
   double appearance_ratio = 0;  // mean k-NN distance of the thumbnails / their reference distance
   double spread_m = 0;          // RMS spread of the feature neighbours' positions, m
@@ -89,12 +122,14 @@ class SupportModel {
   static SupportModel Read(const ModelReader& reader, const nlohmann::json& meta, const std::string& prefix);
 
   // Fits on the mapping views' features, thumbnails and positions; `validation_mask` marks the
-  // held-out views that calibrate the reference distances against the others. Every view is
-  // kept as a reference for queries. Throws Error when either side of the mask is empty or the
-  // shapes disagree.
+  // held-out views that calibrate the reference distances against the others, and
+  // `held_out_errors` (m, one per held-out view in row order: the regressor's error there,
+  // trained without them) calibrates the expected error. Every view is kept as a reference for
+  // queries. Throws Error when either side of the mask is empty or the shapes disagree.
   static SupportModel Fit(const sfa::RowMatrix& features, const sfa::RowMatrix& thumbnails,
                           const sfa::RowMatrix& positions, const std::vector<bool>& validation_mask,
-                          const SupportOptions& options);
+                          const Eigen::VectorXd& held_out_errors, const SupportOptions& options);
+  const ErrorCalibration& calibration() const { return calibration_; }
 
  private:
   // Mean distance to the k nearest rows of `reference` and the neighbours' position spread,
@@ -107,6 +142,7 @@ class SupportModel {
   sfa::RowMatrix positions_;  // views x 2, m
   sfa::RowMatrix thumbnails_;  // views x 144
   double reference_distance_ = 1, appearance_reference_ = 1;
+  ErrorCalibration calibration_;
 };
 
 }  // namespace slowmark
