@@ -26,7 +26,7 @@ std::optional<Estimate> EstimateFilter::Step(const FrameRecord& frame, const std
                                            << frame.frame;
     if (!IsFilterMeasurement(r) || !(r.weight > 0)) continue;
     const double sigma = SigmaFromValidationMedian(1.0 / r.weight, r.low_confidence, filter_.options().likelihood);
-    input_.measurements.push_back({Eigen::Vector2d(r.x, r.y), sigma});
+    input_.measurements.push_back({Eigen::Vector2d(r.x, r.y), sigma, !r.low_confidence});
   }
   const std::optional<FilteredPose> pose = filter_.Step(input_);
   if (!pose) return std::nullopt;

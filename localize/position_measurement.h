@@ -24,6 +24,7 @@ namespace slowmark {
 struct PositionMeasurement {
   Eigen::Vector2d position_in_world = Eigen::Vector2d::Zero();  // m
   double sigma = 1;                                              // m, per axis
+  bool supported = true;  // not low-confidence (localize/support.h): may start a sensor reset
 };
 
 struct PositionLikelihoodOptions {

@@ -26,6 +26,7 @@ void TemporalFilterOptions::Check() const {
               reset_max_fraction);
   CheckOption(reset_max_fit >= 0 && reset_max_fit <= 1, o, "reset_max_fit", "must be in [0, 1]", reset_max_fit);
   CheckOption(reset_min_agreeing >= 1, o, "reset_min_agreeing", "must be >= 1", reset_min_agreeing);
+  CheckOption(reset_min_frames >= 1, o, "reset_min_frames", "must be >= 1", reset_min_frames);
   CheckOption(reset_keep_heading_share >= 0 && reset_keep_heading_share <= 1, o, "reset_keep_heading_share",
               "must be in [0, 1]", reset_keep_heading_share);
   CheckOption(reset_heading_noise >= 0, o, "reset_heading_noise", "must be >= 0 rad", reset_heading_noise);
@@ -43,6 +44,8 @@ TemporalFilter::TemporalFilter(const TemporalFilterOptions& options, const binar
   options_.Check();
   particles_.Resize(size_t(options_.particles));
   fit_.reserve(kReservedMeasurements);
+  supported_.reserve(kReservedMeasurements);
+  supported_fit_.reserve(kReservedMeasurements);
   likelihoods_.reserve(kReservedMeasurements);
   if (map_) code_likelihood_ = binary::LikelihoodTable(options_.binary_c_l, map_->active_bits());
 }
@@ -69,10 +72,11 @@ void TemporalFilter::InitializeFromMeasurements(const std::vector<PositionMeasur
 }
 
 void TemporalFilter::Move(const FilterFrame& frame) {
-  if (frame.odometry && last_odometry_)
-    SampleOdometryMotion(binary::RelativePose(*last_odometry_, *frame.odometry), options_.odometry, &random_,
-                         &particles_);
-  else
+  if (frame.odometry && last_odometry_) {
+    const Pose2 step = binary::RelativePose(*last_odometry_, *frame.odometry);
+    driven_since_consensus_ += std::hypot(step.x, step.y);
+    SampleOdometryMotion(step, options_.odometry, &random_, &particles_);
+  } else
     SampleConstantVelocityMotion(velocity_.value_or(Eigen::Vector2d::Zero()), options_.constant_velocity, &random_,
                                  &particles_);
 }
@@ -115,12 +119,29 @@ void TemporalFilter::SensorReset(const std::vector<PositionMeasurement>& ms) {
   if (w_slow_ == 0 && w_fast_ == 0) w_slow_ = w_fast_ = fit;
   w_slow_ += options_.reset_alpha_slow * (fit - w_slow_);
   w_fast_ += options_.reset_alpha_fast * (fit - w_fast_);
-  const std::optional<MeasurementConsensus> consensus = AgreeingMeasurements(ms, options_.agree_radius);
-  if (!consensus || consensus->members < options_.reset_min_agreeing) return;
+  supported_.clear();
+  supported_fit_.clear();
+  for (size_t m = 0; m < ms.size(); ++m)
+    if (ms[m].supported) {
+      supported_.push_back(ms[m]);
+      supported_fit_.push_back(fit_[m]);
+    }
+  const std::optional<MeasurementConsensus> consensus = AgreeingMeasurements(supported_, options_.agree_radius);
+  if (!consensus || consensus->members < options_.reset_min_agreeing) return;  // no word either way
   double best_fit = 0;
-  for (size_t m = 0; m < ms.size() && m < 64; ++m)
-    if (consensus->member_mask >> m & 1) best_fit = std::max(best_fit, fit_[m]);
-  if (best_fit >= options_.reset_max_fit || !(w_slow_ > 0)) return;
+  for (size_t m = 0; m < supported_.size() && m < 64; ++m)
+    if (consensus->member_mask >> m & 1) best_fit = std::max(best_fit, supported_fit_[m]);
+  if (best_fit >= options_.reset_max_fit || !(w_slow_ > 0)) {
+    disagreeing_frames_ = 0;
+    return;
+  }
+  const Eigen::Vector2d& at = consensus->measurement.position_in_world;
+  const bool moved_with_odometry =
+      disagreeing_frames_ > 0 && (at - last_consensus_).norm() <= options_.agree_radius + driven_since_consensus_;
+  disagreeing_frames_ = moved_with_odometry ? disagreeing_frames_ + 1 : 1;
+  last_consensus_ = at;
+  driven_since_consensus_ = 0;
+  if (disagreeing_frames_ < options_.reset_min_frames) return;
   const double share = std::min(options_.reset_max_fraction, std::max(0.0, 1 - w_fast_ / w_slow_));
   const int count = int(std::lround(share * double(particles_.size())));
   const PositionMeasurement& c = consensus->measurement;

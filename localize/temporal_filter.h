@@ -18,13 +18,19 @@
 //      sensor resetting as in the binary prior's filter): the frame's fit is the mean over its
 //      measurements of Σ w_i p(z | x_i) / p_peak(z) (0..1, independent of how many landmarks
 //      were seen); short- and long-term averages w_fast, w_slow follow it. When the agreeing
-//      measurements (AgreeingMeasurements, at least reset_min_agreeing of them) all fit the
-//      particles worse than reset_max_fit — the filter disagrees with them — a share
+//      supported measurements (AgreeingMeasurements over those not low-confidence, at least
+//      reset_min_agreeing of them) all fit the particles worse than reset_max_fit — the filter
+//      disagrees with them — in reset_min_frames frames in a row, a share
 //      min(reset_max_fraction, 1 − w_fast / w_slow) of the particles, chosen at random, is
 //      replaced by poses drawn around their consensus (its σ), with the mean weight; a share
 //      reset_keep_heading_share of them keeps the filter's heading (with noise), the rest get a
 //      uniform one (a kidnap may also turn the robot).
-//      This is how it comes back after a kidnap.
+//      This is how it comes back after a kidnap. Low-confidence estimates still weigh (with
+//      their larger σ) but never reset: the landmark estimates of views unlike the mapping
+//      views are often wrong together for a stretch, and a reset onto them is what led the
+//      filter astray. One frame of disagreement is not enough for the same reason.
+//      (A consensus that moves by more than agree_radius + the odometry's distance between two
+//      disagreeing frames starts the count again: a kidnapped robot's measurements stay together.)
 //   4. Estimate: the weighted mode block of the positions (localize/binary/pose_particles.h,
 //      cells of estimate_radius), its weighted mean, covariance and mean yaw (the weighted mean
 //      of the headings' differences to their circular mean over a subsample).
@@ -63,6 +69,7 @@ struct TemporalFilterOptions {
   double reset_max_fraction = 0.25;     // largest share of particles replaced in one frame, 0..1
   double reset_max_fit = 0.01;          // the filter disagrees when the agreeing measurements fit below this, 0..1
   int reset_min_agreeing = 1;           // measurements that must agree before particles are injected (>= 1)
+  int reset_min_frames = 3;             // frames in a row of disagreement before particles are injected (>= 1)
   // Share of the injected particles that keep the filter's heading (+ N(0, reset_heading_noise²))
   // instead of a uniform one: a spurious reset then does not lose the heading, 0..1.
   double reset_keep_heading_share = 0.5;
@@ -117,12 +124,17 @@ class TemporalFilter {
   binary::ModeFinder mode_;
   std::vector<double> fit_;          // per measurement: Σ w_i p(z | x_i) / p_peak
   std::vector<PositionLikelihood> likelihoods_;
+  std::vector<PositionMeasurement> supported_;  // this frame's supported measurements
+  std::vector<double> supported_fit_;           // and their fit
   std::vector<double> code_likelihood_;  // c_L^(m/K') for m = 0..K'
   std::optional<Pose2> last_odometry_;
   std::optional<Eigen::Vector2d> last_position_, velocity_;  // m, m per frame (world)
   double w_slow_ = 0, w_fast_ = 0;
   double heading_ = 0;  // rad, the last estimate's heading
   int injected_ = 0;
+  int disagreeing_frames_ = 0;                 // frames in a row the filter disagreed with the consensus
+  Eigen::Vector2d last_consensus_ = Eigen::Vector2d::Zero();  // m, of the last disagreeing frame
+  double driven_since_consensus_ = 0;          // m, odometry distance since that frame
   bool initialized_ = false;
   bool fresh_ = false;  // initialized on this frame: no motion before the first measurement
 };

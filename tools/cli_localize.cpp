@@ -76,7 +76,12 @@ void AddLocalizeCommand(CLI::App& app) {
                 "With --filter: share of landmark estimates taken for outliers (the uniform floor), 0..1")
       ->capture_default_str();
   l->add_option("--sigma-scale", f.likelihood.sigma_scale,
-                "With --filter: a landmark estimate's sigma is its validation median / 1.177 times this")
+                "With --filter: a landmark estimate's sigma is its expected error (the weight column's 1 / weight) "
+                "/ 1.177 times this")
+      ->capture_default_str();
+  l->add_option("--filter-reset-frames", f.reset_min_frames,
+                "With --filter: frames in a row in which the supported landmark estimates agree with each other and "
+                "not with the filter before particles are injected there (a kidnap)")
       ->capture_default_str();
   SetCallback(l, [a]() { RunLocalize(*a); });
 }

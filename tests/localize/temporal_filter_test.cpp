@@ -161,6 +161,49 @@ TEST(TemporalFilter, RecoversFromAKidnap) {
   }
 }
 
+// The filter holds still at (0, 0) on exact odometry; from frame 40 a measurement 6 m away
+// arrives every frame. Returns the first frame at which particles were injected, -1 if none.
+int FirstInjection(const TemporalFilterOptions& o, bool supported, int frames_away) {
+  TemporalFilter filter(o);
+  filter.Initialize({0, 0, 0}, 0.1, 0.05);
+  for (int k = 0; k < 40 + frames_away; ++k) {
+    std::vector<PositionMeasurement> z;
+    if (k < 40) z.push_back({Eigen::Vector2d(0, 0), 0.3, true});
+    else z.push_back({Eigen::Vector2d(6, 0), 0.3, supported});
+    const std::optional<FilteredPose> e = filter.Step(Frame({0, 0, 0}, z));
+    if (e && e->injected > 0) return k;
+  }
+  return -1;
+}
+
+// Sensor resetting needs reset_min_frames frames in a row of disagreement, and supported
+// measurements: low-confidence estimates never reset.
+TEST(TemporalFilter, ResetsOnlyAfterSustainedSupportedDisagreement) {
+  TemporalFilterOptions o;
+  o.reset_min_frames = 3;
+  EXPECT_EQ(FirstInjection(o, true, 2), -1);  // two frames away: not yet
+  EXPECT_EQ(FirstInjection(o, true, 10), 42);  // the third
+  o.reset_min_frames = 1;
+  EXPECT_EQ(FirstInjection(o, true, 10), 40);
+  EXPECT_EQ(FirstInjection(o, false, 30), -1);
+  o.reset_min_frames = 0;
+  EXPECT_THROW(o.Check(), UsageError);
+}
+
+// A consensus that jumps about between disagreeing frames (farther than agree_radius plus the
+// distance driven) starts the count again.
+TEST(TemporalFilter, AWanderingConsensusDoesNotReset) {
+  TemporalFilterOptions o;
+  TemporalFilter filter(o);
+  filter.Initialize({0, 0, 0}, 0.1, 0.05);
+  for (int k = 0; k < 30; ++k) {
+    const Eigen::Vector2d z = k % 2 ? Eigen::Vector2d(6, 0) : Eigen::Vector2d(0, 6);
+    const std::optional<FilteredPose> e = filter.Step(Frame({0, 0, 0}, {{z, 0.3, true}}));
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->injected, 0) << "frame " << k;
+  }
+}
+
 // A recording of `frames` frames on a line with one landmark row per frame.
 void MakeRun(int frames, Recording* rec, std::vector<Estimate>* rows) {
   std::mt19937_64 rng(5);
