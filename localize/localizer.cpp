@@ -2,9 +2,9 @@
 
 #include "core/error.h"
 #include "core/options.h"
+#include <algorithm>
 #include <map>
 #include <optional>
-#include <mutex>
 #include <opencv2/core/utility.hpp>
 
 #include "landmarks/detector.h"
@@ -43,107 +43,152 @@ std::vector<Estimate> LocalizeFourier(const Recording& test, const std::filesyst
   return rows;
 }
 
-// Detect -> view -> SFA -> regress -> fuse, a batch of frames at a time.
-std::vector<Estimate> LocalizeLandmarks(const Recording& test, const std::filesystem::path& model, const ModelManifest& m,
-                                        const LocalizeOptions& o) {
-  const LandmarkDetector detector = LandmarkDetector::Load(model / m.detector_folder);
-  std::vector<LandmarkSfaEstimator> estimators;
-  std::map<int, size_t> index;
-  for (const EstimatorEntry& e : m.estimators) {
-    index[e.landmark_id] = estimators.size();
-    estimators.push_back(LandmarkSfaEstimator::Load(model / e.folder));
+// The landmark views of one batch of frames: per estimator, its views and the frame (index
+// into the batch) each came from.
+struct BatchViews {
+  std::vector<std::vector<cv::Mat>> views;
+  std::vector<std::vector<size_t>> owner;
+};
+
+// The landmark estimates of one frame, and each one's support figure (landmark id -> figure;
+// absent for estimators without a support model).
+struct FrameLandmarks {
+  std::vector<LandmarkEstimate> estimates;
+  std::map<int, double> support;
+};
+
+// Detect -> view -> SFA -> regress -> fuse, a batch of frames at a time; then the prior and the
+// filter, frame by frame in order.
+class LandmarkLocalizer {
+ public:
+  LandmarkLocalizer(const Recording& test, const std::filesystem::path& model, const ModelManifest& m,
+                    const LocalizeOptions& o)
+      : test_(test), manifest_(m), options_(o), detector_(LandmarkDetector::Load(model / m.detector_folder)) {
+    for (const EstimatorEntry& e : m.estimators) {
+      index_[e.landmark_id] = estimators_.size();
+      estimators_.push_back(LandmarkSfaEstimator::Load(model / e.folder));
+    }
+    if (o.prior && m.prior_folder.empty())
+      throw Error((model / "model.json").string() +
+                  ": field 'prior': the model has no binary prior (map with --prior binary)");
+    filter_codes_ = o.filter && o.filter_binary && !m.prior_folder.empty();
+    if (o.prior || filter_codes_) prior_ = binary::BinaryPrior::Load(model / m.prior_folder);
+    if (o.prior) tracker_.emplace(*prior_);
+    if (o.filter) filter_.emplace(o.temporal, filter_codes_ ? &prior_->map() : nullptr);
+    fusion_ = o.fusion;
+    if (o.prior) {
+      fusion_.gate_radius = o.gate_radius;
+      fusion_.fill_from_prior = true;
+    }
   }
-  const bool panorama = test.info.camera.type == CameraModelType::kPanorama;
-  std::optional<binary::BinaryPrior> prior;
-  std::optional<binary::BinaryPriorTracker> tracker;
-  if (o.prior && m.prior_folder.empty())
-    throw Error((model / "model.json").string() + ": field 'prior': the model has no binary prior (map with --prior binary)");
-  const bool filter_codes = o.filter && o.filter_binary && !m.prior_folder.empty();
-  if (o.prior || filter_codes) prior = binary::BinaryPrior::Load(model / m.prior_folder);
-  if (o.prior) tracker.emplace(*prior);
-  std::optional<EstimateFilter> filter;
-  if (o.filter) filter.emplace(o.temporal, filter_codes ? &prior->map() : nullptr);
-  FusionOptions fusion = o.fusion;
-  if (o.prior) {
-    fusion.gate_radius = o.gate_radius;
-    fusion.fill_from_prior = true;
+
+  std::vector<Estimate> Run() {
+    ForEachImageBatch(test_, options_.batch, [&](size_t first, const std::vector<cv::Mat>& images) {
+      const std::vector<FrameLandmarks> landmarks = EstimateLandmarks(CutViews(images), images.size());
+      for (size_t k = 0; k < images.size(); ++k) FrameRows(test_.frames[first + k], images[k], landmarks[k]);
+    }, "localize");
+    return std::move(rows_);
   }
-  std::vector<Estimate> rows;
-  ForEachImageBatch(test, o.batch, [&](size_t first, const std::vector<cv::Mat>& images) {
-    // Per landmark: the views of this batch and the frame (index into the batch) of each.
-    std::vector<std::vector<cv::Mat>> views(estimators.size());
-    std::vector<std::vector<size_t>> owner(estimators.size());
-    std::mutex mutex;
+
+ private:
+  // In frame order, and within a frame in the detector's order, whatever the threads do: the
+  // estimates are the same bytes on every run.
+  BatchViews CutViews(const std::vector<cv::Mat>& images) const {
+    const bool panorama = test_.info.camera.type == CameraModelType::kPanorama;
+    std::vector<std::vector<std::pair<size_t, cv::Mat>>> per_frame(images.size());  // (estimator, view)
     cv::parallel_for_(cv::Range(0, int(images.size())), [&](const cv::Range& r) {
       for (int k = r.start; k < r.end; ++k)
-        for (const LandmarkDetection& d : detector.Detect(images[size_t(k)])) {
-          const auto it = index.find(d.landmark);
-          if (it == index.end()) continue;
-          const LandmarkSfaEstimator& est = estimators[it->second];
+        for (const LandmarkDetection& d : detector_.Detect(images[size_t(k)])) {
+          const auto it = index_.find(d.landmark);
+          if (it == index_.end()) continue;
+          const LandmarkSfaEstimator& est = estimators_[it->second];
           ViewOptions vo;
           vo.size = est.view_size();
           vo.colour = est.colour();
-          cv::Mat view = ExtractView(images[size_t(k)], d.box, est.view_w(), est.view_h(), panorama, vo);
-          std::lock_guard<std::mutex> lock(mutex);
-          views[it->second].push_back(view);
-          owner[it->second].push_back(size_t(k));
+          per_frame[size_t(k)].emplace_back(
+              it->second, ExtractView(images[size_t(k)], d.box, est.view_w(), est.view_h(), panorama, vo));
         }
     });
-    std::vector<std::vector<LandmarkEstimate>> per_frame(images.size());
-    std::map<std::pair<size_t, int>, double> support_of;  // (frame in batch, landmark) -> support figure
-    for (size_t e = 0; e < estimators.size(); ++e) {
-      if (views[e].empty()) continue;
+    BatchViews b{std::vector<std::vector<cv::Mat>>(estimators_.size()),
+                 std::vector<std::vector<size_t>>(estimators_.size())};
+    for (size_t k = 0; k < per_frame.size(); ++k)
+      for (auto& [e, view] : per_frame[k]) {
+        b.views[e].push_back(std::move(view));
+        b.owner[e].push_back(k);
+      }
+    return b;
+  }
+
+  // Each estimator on its views; per frame of the batch its estimates, sorted by landmark.
+  std::vector<FrameLandmarks> EstimateLandmarks(const BatchViews& b, size_t frames) const {
+    std::vector<FrameLandmarks> out(frames);
+    for (size_t e = 0; e < estimators_.size(); ++e) {
+      if (b.views[e].empty()) continue;
       std::vector<Support> support;
-      const RowMatrix xy = estimators[e].Predict(views[e], &support, o.support);
-      for (size_t i = 0; i < owner[e].size(); ++i) {
-        const double weight = o.expected_error_weights && support[i].expected_error_m > 0
+      const RowMatrix xy = estimators_[e].Predict(b.views[e], &support, options_.support);
+      for (size_t i = 0; i < b.owner[e].size(); ++i) {
+        const double weight = options_.expected_error_weights && support[i].expected_error_m > 0
                                   ? WeightFromValidationError(support[i].expected_error_m)
-                                  : m.estimators[e].weight;
-        LandmarkEstimate le{estimators[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, weight,
-                            !support[i].low_confidence};
-        per_frame[owner[e][i]].push_back(le);
-        if (!estimators[e].support().empty()) support_of[{owner[e][i], le.landmark}] = support[i].Figure();
+                                  : manifest_.estimators[e].weight;
+        FrameLandmarks& f = out[b.owner[e][i]];
+        f.estimates.push_back({estimators_[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, weight,
+                               !support[i].low_confidence});
+        if (!estimators_[e].support().empty()) f.support[estimators_[e].landmark()] = support[i].Figure();
       }
     }
-    for (size_t k = 0; k < images.size(); ++k) {
-      const long frame = test.frames[first + k].frame;
-      std::sort(per_frame[k].begin(), per_frame[k].end(),
+    for (FrameLandmarks& f : out)
+      std::sort(f.estimates.begin(), f.estimates.end(),
                 [](const LandmarkEstimate& a, const LandmarkEstimate& b) { return a.landmark < b.landmark; });
-      const FrameRecord& record = test.frames[first + k];
-      const size_t frame_begin = rows.size();
-      std::optional<binary::Code> code;
-      if (filter_codes) code = prior->Encode(images[k]);
-      std::optional<Eigen::Vector2d> prior_xy;
-      double prior_weight = 0;
-      if (tracker) {  // frames in order: the particle filter is sequential
-        // With odometry the tracker needs only the code; share it with the filter's.
-        const auto p = code && record.odom ? tracker->Update(*code, record.odom, std::nullopt)
-                                           : tracker->Update(images[k], record.odom);
-        if (p) {
-          prior_xy = p->position;
-          prior_weight = 1.0 / std::max(p->spread, 0.1);
-          rows.push_back({frame, "prior", p->position.x(), p->position.y(), prior_weight});
-        }
-      }
-      FusionOptions frame_fusion = fusion;
-      if (prior_xy && o.prior_votes) frame_fusion.prior_weight = prior_weight;
-      if (const auto fused = Fuse(per_frame[k], prior_xy, frame_fusion))
-        rows.push_back({frame, "fused", fused->position.x(), fused->position.y(), 1.0, fused->support,
-                        fused->low_confidence});
-      for (const LandmarkEstimate& le : per_frame[k]) {
-        Estimate row{frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight};
-        if (const auto it = support_of.find({k, le.landmark}); it != support_of.end()) row.support = it->second;
-        row.low_confidence = !le.supported;
-        rows.push_back(row);
-      }
-      if (filter) {  // online: this frame's rows and the frames before it
-        const std::vector<Estimate> frame_rows(rows.begin() + long(frame_begin), rows.end());
-        if (const auto e = filter->Step(record, frame_rows, code)) rows.push_back(*e);
+    return out;
+  }
+
+  // The rows of one frame: prior, fused, landmark/<id>, filtered.
+  void FrameRows(const FrameRecord& record, const cv::Mat& image, const FrameLandmarks& landmarks) {
+    const size_t frame_begin = rows_.size();
+    std::optional<binary::Code> code;
+    if (filter_codes_) code = prior_->Encode(image);
+    FusionOptions frame_fusion = fusion_;
+    std::optional<Eigen::Vector2d> prior_xy;
+    if (tracker_) {  // frames in order: the particle filter is sequential
+      // With odometry the tracker needs only the code; share it with the filter's.
+      const auto p = code && record.odom ? tracker_->Update(*code, record.odom, std::nullopt)
+                                         : tracker_->Update(image, record.odom);
+      if (p) {
+        prior_xy = p->position;
+        const double prior_weight = 1.0 / std::max(p->spread, 0.1);
+        rows_.push_back({record.frame, "prior", p->position.x(), p->position.y(), prior_weight});
+        if (options_.prior_votes) frame_fusion.prior_weight = prior_weight;
       }
     }
-  }, "localize");
-  return rows;
-}
+    if (const auto fused = Fuse(landmarks.estimates, prior_xy, frame_fusion))
+      rows_.push_back({record.frame, "fused", fused->position.x(), fused->position.y(), 1.0, fused->support,
+                       fused->low_confidence});
+    for (const LandmarkEstimate& le : landmarks.estimates) {
+      Estimate row{record.frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight};
+      if (const auto it = landmarks.support.find(le.landmark); it != landmarks.support.end()) row.support = it->second;
+      row.low_confidence = !le.supported;
+      rows_.push_back(row);
+    }
+    if (filter_) {  // online: this frame's rows and the frames before it
+      const std::vector<Estimate> frame_rows(rows_.begin() + long(frame_begin), rows_.end());
+      if (const auto e = filter_->Step(record, frame_rows, code)) rows_.push_back(*e);
+    }
+  }
+
+  const Recording& test_;
+  const ModelManifest& manifest_;
+  const LocalizeOptions& options_;
+  const LandmarkDetector detector_;
+  std::vector<LandmarkSfaEstimator> estimators_;
+  std::map<int, size_t> index_;
+  bool filter_codes_ = false;
+  std::optional<binary::BinaryPrior> prior_;
+  std::optional<binary::BinaryPriorTracker> tracker_;
+  std::optional<EstimateFilter> filter_;
+  FusionOptions fusion_;
+  std::vector<Estimate> rows_;
+};
+
 }  // namespace
 
 std::vector<Estimate> Localize(const Recording& test, const std::filesystem::path& model, const LocalizeOptions& o) {
@@ -151,7 +196,7 @@ std::vector<Estimate> Localize(const Recording& test, const std::filesystem::pat
   const ModelManifest m = ReadManifest(model);
   CheckCameraMatches(m, test.info.camera, test.dir.string());
   if (m.method == "fourier-sfa") return LocalizeFourier(test, model, m, o);
-  if (m.method == "landmark-sfa") return LocalizeLandmarks(test, model, m, o);
+  if (m.method == "landmark-sfa") return LandmarkLocalizer(test, model, m, o).Run();
   throw Error((model / "model.json").string() + ": field 'method': '" + m.method + "' is not supported by this build");
 }
 
