@@ -3,6 +3,7 @@
 #include <chrono>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <opencv2/core/utility.hpp>
 
 #include "core/atomic_file.h"
@@ -187,6 +188,95 @@ Verdict MapVerdict(const EstimatorReport& r, const MapOptions& o) {
 
 }  // namespace
 
+namespace {
+
+// The detector, checked against the mapping recording's camera and the landmarks defined.
+LandmarkDetector LoadDetectorFor(const Recording& mapping, const std::vector<LandmarkSpec>& specs,
+                                 const std::filesystem::path& detector_dir) {
+  LandmarkDetector detector = LandmarkDetector::Load(detector_dir);
+  const CameraModel& cam = detector.camera();
+  if (cam.type != mapping.info.camera.type || cam.width != mapping.info.camera.width || cam.height != mapping.info.camera.height)
+    throw Error((detector_dir / "model.json").string() + ": field 'camera': the detector was trained on " +
+                std::to_string(cam.width) + "x" + std::to_string(cam.height) + " images, the recording has " +
+                std::to_string(mapping.info.camera.width) + "x" + std::to_string(mapping.info.camera.height));
+  for (const LandmarkSpec& s : specs) detector.model(s.id);  // every defined landmark has a detector model
+  return detector;
+}
+
+// The mapping run's views of every landmark, with its anchor boards hidden, as the detector was
+// trained: the test runs have none. Each detection places its landmark's board through the spec.
+std::vector<ViewStream> MappingViewStreams(const Recording& mapping, const LandmarkDetector& detector,
+                                           const std::vector<LandmarkSpec>& specs, const ViewOptions& vo) {
+  const std::vector<DetectionRow> detections = DetectRecording(mapping, detector, DetectRecordingOptions());
+  std::vector<LabelRow> placed;
+  for (const DetectionRow& d : detections) placed.push_back({d.frame, d.landmark, d.box, AnchorSource::kDetector});
+  const AnchorBoardOptions& bo = detector.options().anchor_boards;
+  const AnchorBoards boards = bo.hide ? AnchorBoards(mapping, placed, specs, {}, bo) : AnchorBoards();
+  return ExtractViewStreams(mapping, detections, detector, vo, &boards);
+}
+
+// What mapping one landmark gave: its estimator's entry when kept, else the reason it was dropped.
+struct LandmarkOutcome {
+  std::optional<EstimatorEntry> kept;
+  nlohmann::json dropped;
+};
+
+// Trains one landmark's estimator (saved into dir/landmark_<id> when kept), with its verdict
+// line in report->verdicts and its coverage in *coverage.
+LandmarkOutcome MapOneLandmark(const Recording& mapping, const LandmarkSpec& spec, const ViewStream* stream,
+                               const std::filesystem::path& landmarks_json, const MapOptions& options,
+                               const Lawn& lawn, const std::filesystem::path& dir, MapReport* report,
+                               nlohmann::json* coverage) {
+  const size_t views = stream ? stream->views.size() : 0;
+  const long needed = options.landmark.min_views;
+  if (long(views) < needed && options.drop_undetected) {
+    std::fprintf(stderr, "warning: landmark %d (%s) was detected in only %zu frames (at least %ld needed): dropped\n",
+                 spec.id, spec.name.c_str(), views, needed);
+    report->verdicts.push_back(Verdict::Unusable("detected in " + std::to_string(views) + " mapping frames (at least " +
+                                                     std::to_string(needed) + " needed)",
+                                                 "retrain its detector, or define a region seen from more of the garden")
+                                   .Line("map", spec.id, spec.name) +
+                               " (dropped)");
+    return {std::nullopt, {{"landmark", spec.id}, {"views", views}, {"reason", "detected in too few mapping frames"}}};
+  }
+  if (long(views) < needed)
+    throw Error(landmarks_json.string() + ": landmark " + std::to_string(spec.id) + " ('" + spec.name + "') was detected in " +
+                std::to_string(views) + " frames of " + mapping.dir.string() + " (at least " + std::to_string(needed) +
+                " needed): retrain its detector or drop it");
+  const std::vector<bool> mask = ValidationMask(stream->frames.size(), options.split);
+  EstimatorEntry entry;
+  entry.name = LandmarkEstimatorName(spec.id);
+  entry.folder = "landmark_" + std::to_string(spec.id);
+  entry.landmark_id = spec.id;
+  const RowMatrix targets = TargetsOf(mapping, stream->frames);
+  coverage->push_back(LandmarkCoverage(spec.id, targets, lawn, options.coverage));
+  std::fprintf(stderr, "training landmark %d (%s) on %zu views\n", spec.id, spec.name.c_str(), views);
+  const LandmarkSfaEstimator est = TrainLandmarkSfa(*stream, targets, mask, options.landmark, &entry.report);
+  entry.report.constant_validation_median = ConstantGuessMedian(targets, mask);
+  entry.weight = WeightFromValidationError(entry.report.validation_median);
+  entry.verdict = MapVerdict(entry.report, options);
+  const bool drop = !entry.verdict.ok() && !options.keep_weak;
+  report->verdicts.push_back(entry.verdict.Line("map", spec.id, spec.name) + (drop ? " (dropped)" : ""));
+  std::fprintf(stderr, "%s\n", report->verdicts.back().c_str());
+  if (drop)
+    return {std::nullopt, {{"landmark", spec.id}, {"views", views},
+                           {"validation_median_m", entry.report.validation_median}, {"reason", entry.verdict.reason}}};
+  est.Save(dir / entry.folder);
+  return {entry, nullptr};
+}
+
+nlohmann::json LandmarkManifestOptions(const MapOptions& options, const ViewOptions& vo, const nlohmann::json& dropped) {
+  return {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}},
+          {"view_size", vo.size}, {"colour", vo.colour}, {"dropped_landmarks", dropped},
+          {"top_degrees", options.landmark.top_degrees},
+          {"view_normalizations", options.landmark.view_normalizations},
+          {"light_robust", options.landmark.light_robust},
+          {"light_jitter", options.landmark.light_jitter},
+          {"occluder_jitter", options.landmark.occluder_jitter}};
+}
+
+}  // namespace
+
 MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& landmarks_json,
                          const std::filesystem::path& detector_dir, const MapOptions& options,
                          const std::filesystem::path& out) {
@@ -194,75 +284,26 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   const auto start = std::chrono::steady_clock::now();
   RequireTruth(mapping);
   const std::vector<LandmarkSpec> specs = ReadLandmarks(landmarks_json);
-  const LandmarkDetector detector = LandmarkDetector::Load(detector_dir);
-  const CameraModel& cam = detector.camera();
-  if (cam.type != mapping.info.camera.type || cam.width != mapping.info.camera.width || cam.height != mapping.info.camera.height)
-    throw Error((detector_dir / "model.json").string() + ": field 'camera': the detector was trained on " +
-                std::to_string(cam.width) + "x" + std::to_string(cam.height) + " images, the recording has " +
-                std::to_string(mapping.info.camera.width) + "x" + std::to_string(mapping.info.camera.height));
-  for (const LandmarkSpec& s : specs) detector.model(s.id);  // every defined landmark has a detector model
+  const LandmarkDetector detector = LoadDetectorFor(mapping, specs, detector_dir);
   const Lawn lawn = ReadLawn(mapping);
   AtomicDirectory dir(out, options.overwrite);
   MapReport report;
   report.coverage = TotalCoverage(mapping, lawn, options.coverage, dir.path());
-  nlohmann::json landmark_coverage = nlohmann::json::array();
-  DetectRecordingOptions dro;
-  const std::vector<DetectionRow> detections = DetectRecording(mapping, detector, dro);
   ViewOptions vo;
   vo.size = options.landmark.network.input_width;
   vo.colour = options.landmark.network.input_channels == 3;
-  // The mapping run's views with its anchor boards hidden, as the detector was trained: the test
-  // runs have none. Each detection places its landmark's board through the spec.
-  std::vector<LabelRow> placed;
-  for (const DetectionRow& d : detections) placed.push_back({d.frame, d.landmark, d.box, AnchorSource::kDetector});
-  const AnchorBoardOptions& bo = detector.options().anchor_boards;
-  const AnchorBoards boards = bo.hide ? AnchorBoards(mapping, placed, specs, {}, bo) : AnchorBoards();
-  const std::vector<ViewStream> streams = ExtractViewStreams(mapping, detections, detector, vo, &boards);
+  const std::vector<ViewStream> streams = MappingViewStreams(mapping, detector, specs, vo);
   report.manifest.method = "landmark-sfa";
   report.manifest.camera = mapping.info.camera;
-  nlohmann::json dropped = nlohmann::json::array();
+  nlohmann::json dropped = nlohmann::json::array(), landmark_coverage = nlohmann::json::array();
   for (const LandmarkSpec& spec : specs) {
     const ViewStream* stream = nullptr;
     for (const ViewStream& s : streams)
       if (s.landmark == spec.id) stream = &s;
-    const size_t views = stream ? stream->views.size() : 0;
-    if (long(views) < options.landmark.min_views && options.drop_undetected) {
-      std::fprintf(stderr, "warning: landmark %d (%s) was detected in only %zu frames (at least %ld needed): dropped\n",
-                   spec.id, spec.name.c_str(), views, options.landmark.min_views);
-      dropped.push_back({{"landmark", spec.id}, {"views", views}, {"reason", "detected in too few mapping frames"}});
-      report.verdicts.push_back(
-          Verdict::Unusable("detected in " + std::to_string(views) + " mapping frames (at least " +
-                                std::to_string(options.landmark.min_views) + " needed)",
-                            "retrain its detector, or define a region seen from more of the garden")
-              .Line("map", spec.id, spec.name) + " (dropped)");
-      continue;
-    }
-    if (long(views) < options.landmark.min_views)
-      throw Error(landmarks_json.string() + ": landmark " + std::to_string(spec.id) + " ('" + spec.name + "') was detected in " +
-                  std::to_string(views) + " frames of " + mapping.dir.string() +
-                  " (at least " + std::to_string(options.landmark.min_views) + " needed): retrain its detector or drop it");
-    const std::vector<bool> mask = ValidationMask(stream->frames.size(), options.split);
-    EstimatorEntry entry;
-    entry.name = LandmarkEstimatorName(spec.id);
-    entry.folder = "landmark_" + std::to_string(spec.id);
-    entry.landmark_id = spec.id;
-    const RowMatrix targets = TargetsOf(mapping, stream->frames);
-    landmark_coverage.push_back(LandmarkCoverage(spec.id, targets, lawn, options.coverage));
-    std::fprintf(stderr, "training landmark %d (%s) on %zu views\n", spec.id, spec.name.c_str(), stream->views.size());
-    const LandmarkSfaEstimator est = TrainLandmarkSfa(*stream, targets, mask, options.landmark, &entry.report);
-    entry.report.constant_validation_median = ConstantGuessMedian(targets, mask);
-    entry.weight = WeightFromValidationError(entry.report.validation_median);
-    entry.verdict = MapVerdict(entry.report, options);
-    report.verdicts.push_back(entry.verdict.Line("map", spec.id, spec.name) +
-                              (!entry.verdict.ok() && !options.keep_weak ? " (dropped)" : ""));
-    std::fprintf(stderr, "%s\n", report.verdicts.back().c_str());
-    if (!entry.verdict.ok() && !options.keep_weak) {
-      dropped.push_back({{"landmark", spec.id}, {"views", views}, {"validation_median_m", entry.report.validation_median},
-                         {"reason", entry.verdict.reason}});
-      continue;
-    }
-    est.Save(dir.path() / entry.folder);
-    report.manifest.estimators.push_back(entry);
+    LandmarkOutcome o =
+        MapOneLandmark(mapping, spec, stream, landmarks_json, options, lawn, dir.path(), &report, &landmark_coverage);
+    if (o.kept) report.manifest.estimators.push_back(std::move(*o.kept));
+    else dropped.push_back(std::move(o.dropped));
   }
   if (report.manifest.estimators.empty())
     throw Error(landmarks_json.string() + ": nothing to map: no landmark is left from " + mapping.dir.string() + " (" +
@@ -276,13 +317,7 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
     report.manifest.prior_folder = "binary_prior";
   }
   report.manifest.detector_folder = "detector";
-  report.manifest.options = {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}},
-                             {"view_size", vo.size}, {"colour", vo.colour}, {"dropped_landmarks", dropped},
-                             {"top_degrees", options.landmark.top_degrees},
-                             {"view_normalizations", options.landmark.view_normalizations},
-                             {"light_robust", options.landmark.light_robust},
-                             {"light_jitter", options.landmark.light_jitter},
-                             {"occluder_jitter", options.landmark.occluder_jitter}};
+  report.manifest.options = LandmarkManifestOptions(options, vo, dropped);
   WriteManifest(dir.path(), report.manifest);
   dir.Commit();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -149,6 +149,17 @@ std::vector<double> TimestampsFor(const ImportOptions& o, std::vector<long>* lin
   return ReadTimestamps(o.timestamps_file, lines);
 }
 
+// The odometry and truth of every frame, at its time (FillPoses).
+void FillPoseTracks(const ImportOptions& o, const PoseTracks& tracks, std::vector<FrameRecord>* frames,
+                    ImportReport* report) {
+  if (!o.odometry_file.empty())
+    report->odometry_frames =
+        FillPoses(tracks.odometry, "odometry", o.odometry_file, frames, &FrameRecord::odom, &report->warnings);
+  if (!o.truth_file.empty())
+    report->truth_frames =
+        FillPoses(tracks.truth, "truth", o.truth_file, frames, &FrameRecord::truth, &report->warnings);
+}
+
 // Image folder: selection, times, sizes, then copy or link.
 std::vector<FrameRecord> ImportImages(const ImportOptions& o, const fs::path& out_dir,
                                       ImportReport* report) {
@@ -209,12 +220,7 @@ std::vector<FrameRecord> ImportImages(const ImportOptions& o, const fs::path& ou
   }
   bar.Finish();
   report->linked = o.link;
-  if (!o.odometry_file.empty())
-    report->odometry_frames = FillPoses(tracks.odometry, "odometry", o.odometry_file, &frames,
-                                        &FrameRecord::odom, &report->warnings);
-  if (!o.truth_file.empty())
-    report->truth_frames = FillPoses(tracks.truth, "truth", o.truth_file, &frames,
-                                     &FrameRecord::truth, &report->warnings);
+  FillPoseTracks(o, tracks, &frames, report);
   writer.Commit(frames, !o.odometry_file.empty(), false);
   return frames;
 }
@@ -235,6 +241,49 @@ cv::VideoCapture OpenVideoQuietly(const std::string& file) {
   return capture;
 }
 
+// The frames a video import will write, for the progress bar (0 when the video does not say).
+long ExpectedVideoFrames(const ImportOptions& o, const cv::VideoCapture& capture) {
+  const long count = long(capture.get(cv::CAP_PROP_FRAME_COUNT));
+  long expected = count > 0 ? count : 0;
+  if (o.end >= 0 && expected > 0) expected = std::min(expected, o.end);
+  expected = std::max(0L, (expected - o.start + o.every - 1) / o.every);
+  if (o.max_frames > 0) expected = std::min(expected, o.max_frames);
+  return expected;
+}
+
+// The time of video frame `index` (s): from the timestamps file, --fps or the video; checked to
+// be finite and after the last frame kept.
+double VideoFrameTime(const ImportOptions& o, const std::vector<double>& stamps, const std::vector<long>& ts_lines,
+                      const cv::VideoCapture& capture, long index, const std::vector<FrameRecord>& frames) {
+  const std::string file = o.video_file.string();
+  double t;
+  if (!stamps.empty()) {
+    if (index >= long(stamps.size()))
+      ThrowAt(o.timestamps_file.string(), ts_lines.back() + 1, "t",
+              "only " + std::to_string(stamps.size()) + " times, but " + file +
+                  " has more frames: give one time per video frame");
+    t = stamps[size_t(index)];
+  } else if (o.fps > 0) {
+    t = double(index) / o.fps;
+  } else {
+    t = capture.get(cv::CAP_PROP_POS_MSEC) / 1000.0;
+  }
+  if (!std::isfinite(t)) ThrowAt(file, 0, "frame " + std::to_string(index), "no time stamp; give --fps");
+  if (!frames.empty() && !(t > frames.back().t))
+    ThrowAt(file, 0, "frame " + std::to_string(index),
+            "time not increasing (" + FormatNumber(t) + " s after " + FormatNumber(frames.back().t) +
+                " s); give --fps or a timestamps file");
+  return t;
+}
+
+// The grabbed frame, decoded to 8-bit grey or BGR.
+void RetrieveFrame(cv::VideoCapture& capture, const std::string& file, long index, cv::Mat* image) {
+  if (!capture.retrieve(*image) || image->empty())
+    ThrowAt(file, 0, "frame " + std::to_string(index), "OpenCV cannot decode this frame");
+  if (image->depth() != CV_8U) image->convertTo(*image, CV_8U);
+  if (image->channels() == 4) cv::cvtColor(*image, *image, cv::COLOR_BGRA2BGR);
+}
+
 // Video: frames decoded one by one, times from the file, the video or fps.
 std::vector<FrameRecord> ImportVideo(const ImportOptions& o, const fs::path& out_dir,
                                      ImportReport* report) {
@@ -252,12 +301,6 @@ std::vector<FrameRecord> ImportVideo(const ImportOptions& o, const fs::path& out
   const double nominal =
       (o.fps > 0 ? o.fps : (video_fps > 0 && std::isfinite(video_fps) ? video_fps : 1.0)) /
       double(o.every);
-  const long count = long(capture.get(cv::CAP_PROP_FRAME_COUNT));
-  long expected = count > 0 ? count : 0;
-  if (o.end >= 0 && expected > 0) expected = std::min(expected, o.end);
-  expected = std::max(0L, (expected - o.start + o.every - 1) / o.every);
-  if (o.max_frames > 0) expected = std::min(expected, o.max_frames);
-
   const PoseTracks tracks = ReadPoseTracks(o);  // fail on bad pose files before decoding
   std::unique_ptr<RecordingWriter> writer;
   std::unique_ptr<Progress> bar;
@@ -270,27 +313,8 @@ std::vector<FrameRecord> ImportVideo(const ImportOptions& o, const fs::path& out
     if (o.max_frames > 0 && long(frames.size()) >= o.max_frames) break;
     if (!capture.grab()) break;
     if (!Selected(o, index)) continue;
-    double t;
-    if (!stamps.empty()) {
-      if (index >= long(stamps.size()))
-        ThrowAt(o.timestamps_file.string(), ts_lines.back() + 1, "t",
-                "only " + std::to_string(stamps.size()) + " times, but " + file +
-                    " has more frames: give one time per video frame");
-      t = stamps[size_t(index)];
-    } else if (o.fps > 0) {
-      t = double(index) / o.fps;
-    } else {
-      t = capture.get(cv::CAP_PROP_POS_MSEC) / 1000.0;
-    }
-    if (!std::isfinite(t)) ThrowAt(file, 0, "frame " + std::to_string(index), "no time stamp; give --fps");
-    if (!frames.empty() && !(t > frames.back().t))
-      ThrowAt(file, 0, "frame " + std::to_string(index),
-              "time not increasing (" + FormatNumber(t) + " s after " +
-                  FormatNumber(frames.back().t) + " s); give --fps or a timestamps file");
-    if (!capture.retrieve(image) || image.empty())
-      ThrowAt(file, 0, "frame " + std::to_string(index), "OpenCV cannot decode this frame");
-    if (image.depth() != CV_8U) image.convertTo(image, CV_8U);
-    if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
+    const double t = VideoFrameTime(o, stamps, ts_lines, capture, index, frames);
+    RetrieveFrame(capture, file, index, &image);
     if (!writer) {
       size = image.size();
       report->camera = MakeCamera(o, size.width, size.height);
@@ -300,7 +324,7 @@ std::vector<FrameRecord> ImportVideo(const ImportOptions& o, const fs::path& out
       wo.jpeg_quality = o.jpeg_quality;
       writer = std::make_unique<RecordingWriter>(
           out_dir, MakeInfo(o, report->camera, nominal, report->time_source), wo);
-      bar = std::make_unique<Progress>("import (video)", expected, DefaultProgressOptions());
+      bar = std::make_unique<Progress>("import (video)", ExpectedVideoFrames(o, capture), DefaultProgressOptions());
     } else if (image.size() != size) {
       ThrowAt(file, 0, "frame " + std::to_string(index),
               "frames of mixed size: " + std::to_string(image.cols) + "x" +
@@ -321,12 +345,7 @@ std::vector<FrameRecord> ImportVideo(const ImportOptions& o, const fs::path& out
                        : "no frame selected (" + std::to_string(index) + " frames read)");
   bar->Finish();
   report->frame_rate = nominal;
-  if (!o.odometry_file.empty())
-    report->odometry_frames = FillPoses(tracks.odometry, "odometry", o.odometry_file, &frames,
-                                        &FrameRecord::odom, &report->warnings);
-  if (!o.truth_file.empty())
-    report->truth_frames = FillPoses(tracks.truth, "truth", o.truth_file, &frames,
-                                     &FrameRecord::truth, &report->warnings);
+  FillPoseTracks(o, tracks, &frames, report);
   writer->Commit(frames, !o.odometry_file.empty(), false);
   return frames;
 }

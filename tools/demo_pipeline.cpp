@@ -107,19 +107,10 @@ void DemoOptions::Check() const {
   CheckOption(width >= 360 && width % 6 == 0, "DemoOptions", "width", "must be >= 360 and a multiple of 6", width);
 }
 
-DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
-  o.Check();
-  DemoResult result;
-  StageTimer t(&result);
-  AtomicDirectory folder(final_out, true);  // built aside: a failed demo leaves the old one
-  const fs::path out = folder.path();
-  const Recording mapping = t.Run("simulate mapping recording (anchors on)", [&] {
-    return Simulate(o, "random", o.mapping_frames, true, o.random_seed, out / "mapping");
-  });
-  const Recording test = t.Run("simulate test recording (anchors off)", [&] {
-    return Simulate(o, o.test_trajectory, o.test_frames, false, o.random_seed + 1000, out / "test");
-  });
-  t.Run("preview", [&] { sim::WritePreview(mapping, out / "preview", {}); });
+namespace {
+
+// Anchors, landmarks, labels and the detector (the boards hidden), into `out`.
+void LearnLandmarks(const Recording& mapping, const fs::path& out, StageTimer& t) {
   const std::vector<AnchorRow> anchors = t.Run("anchors", [&] {
     AnchorTrackOptions ao;
     const AprilTagOptions tag;
@@ -144,6 +135,51 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
     DetectorOptions d;
     TrainDetector(mapping, ReadLabels(out / "labels.csv"), specs, d, nullptr, anchors).Save(out / "detector");
   });
+}
+
+// The landmark model localized with the binary prior: estimates_prior.csv, report_prior/ and
+// the figures in *result.
+void LocalizeWithPrior(const Recording& test, const fs::path& out, StageTimer& t, DemoResult* result) {
+  LocalizeOptions lo;
+  lo.prior = true;
+  const auto with_prior = t.Run("localize (landmark-SFA + prior)", [&] { return Localize(test, out / "model", lo); });
+  WriteEstimates(out / "estimates_prior.csv", with_prior);
+  result->metrics_prior = Evaluate(test, with_prior);
+  result->table_prior = MetricsMarkdown(result->metrics_prior);
+  WriteReport(test, with_prior, out / "report_prior");
+}
+
+std::string SummaryMarkdown(const DemoOptions& o, const Recording& mapping, const Recording& test, const DemoResult& r) {
+  std::string md = "# slowmark demo\n\nScene `" + o.scene + "`, condition `" + o.condition + "`, seed " +
+                   std::to_string(o.random_seed) + ": a " + std::to_string(mapping.frames.size()) +
+                   "-frame mapping run with anchors, a " + std::to_string(test.frames.size()) + "-frame `" +
+                   o.test_trajectory + "` test run without them.\n\n" + r.table + "\n";
+  if (o.binary_prior)
+    md += "With the binary-code prior (gate " + FormatFixed(LocalizeOptions().gate_radius, 1) +
+          " m, the prior averaged in with weight 1 / its spread; report: [report_prior/report.md](report_prior/report.md)):\n\n" + r.table_prior + "\n";
+  md += "| stage | seconds |\n|---|---|\n";
+  for (const auto& [name, s] : r.stage_seconds) md += "| " + name + " | " + FormatFixed(s, 1) + " |\n";
+  md += "\nReport: [report/report.md](report/report.md). Preview: [preview/contact_sheet.png](preview/contact_sheet.png), "
+        "[preview/map.png](preview/map.png).\n";
+  return md;
+}
+
+}  // namespace
+
+DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
+  o.Check();
+  DemoResult result;
+  StageTimer t(&result);
+  AtomicDirectory folder(final_out, true);  // built aside: a failed demo leaves the old one
+  const fs::path out = folder.path();
+  const Recording mapping = t.Run("simulate mapping recording (anchors on)", [&] {
+    return Simulate(o, "random", o.mapping_frames, true, o.random_seed, out / "mapping");
+  });
+  const Recording test = t.Run("simulate test recording (anchors off)", [&] {
+    return Simulate(o, o.test_trajectory, o.test_frames, false, o.random_seed + 1000, out / "test");
+  });
+  t.Run("preview", [&] { sim::WritePreview(mapping, out / "preview", {}); });
+  LearnLandmarks(mapping, out, t);
   MapOptions mo;
   mo.overwrite = true;
   mo.binary_prior = o.binary_prior;
@@ -154,15 +190,7 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
   std::vector<Estimate> estimates = t.Run(o.filter ? "localize (landmark-SFA + temporal filter)" : "localize (landmark-SFA)",
                                           [&] { return Localize(test, out / "model", landmark_lo); });
   WriteEstimates(out / "estimates.csv", estimates);
-  if (o.binary_prior) {
-    LocalizeOptions lo;
-    lo.prior = true;
-    const auto with_prior = t.Run("localize (landmark-SFA + prior)", [&] { return Localize(test, out / "model", lo); });
-    WriteEstimates(out / "estimates_prior.csv", with_prior);
-    result.metrics_prior = Evaluate(test, with_prior);
-    result.table_prior = MetricsMarkdown(result.metrics_prior);
-    WriteReport(test, with_prior, out / "report_prior");
-  }
+  if (o.binary_prior) LocalizeWithPrior(test, out, t, &result);
   if (o.fourier_baseline) {
     mo.method = "fourier-sfa";
     t.Run("map (Fourier-SFA)", [&] { MapFourierSfa(mapping, mo, out / "model_fourier"); });
@@ -176,18 +204,7 @@ DemoResult RunDemo(const DemoOptions& o, const fs::path& final_out) {
   });
   result.table = MetricsMarkdown(result.metrics);
   result.report = final_out / "report" / "report.md";
-  std::string md = "# slowmark demo\n\nScene `" + o.scene + "`, condition `" + o.condition + "`, seed " +
-                   std::to_string(o.random_seed) + ": a " + std::to_string(mapping.frames.size()) +
-                   "-frame mapping run with anchors, a " + std::to_string(test.frames.size()) + "-frame `" +
-                   o.test_trajectory + "` test run without them.\n\n" + result.table + "\n";
-  if (o.binary_prior)
-    md += "With the binary-code prior (gate " + FormatFixed(LocalizeOptions().gate_radius, 1) +
-          " m, the prior averaged in with weight 1 / its spread; report: [report_prior/report.md](report_prior/report.md)):\n\n" + result.table_prior + "\n";
-  md += "| stage | seconds |\n|---|---|\n";
-  for (const auto& [name, s] : result.stage_seconds) md += "| " + name + " | " + FormatFixed(s, 1) + " |\n";
-  md += "\nReport: [report/report.md](report/report.md). Preview: [preview/contact_sheet.png](preview/contact_sheet.png), "
-        "[preview/map.png](preview/map.png).\n";
-  WriteFileAtomic(out / "summary.md", md);
+  WriteFileAtomic(out / "summary.md", SummaryMarkdown(o, mapping, test, result));
   folder.Commit();
   return result;
 }
