@@ -153,7 +153,19 @@ def tag_ids(anchors_csv):
     return sorted({k[0] for k in la.read_rows(anchors_csv, "id")})
 
 
-def define_drawn(a, mapping, anchors_csv, out):
+def define_one(cmd, landmark, refused):
+    """Runs one `landmarks define`. A region that define refuses as unusable is what a user would
+    be told too: it is left out (kept in `refused`, {landmark: the verdict line}) and the others go on."""
+    r = run(cmd, check=False)
+    if r["code"] == 0:
+        return
+    refusal = [l for l in r["stderr"].splitlines() if "is unusable as a landmark" in l]
+    if not refusal:
+        sys.exit("command failed (exit %d): %s" % (r["code"], " ".join(cmd)))
+    refused[landmark] = refusal[0].strip()
+
+
+def define_drawn(a, mapping, anchors_csv, out, refused):
     truth = la.read_truth(mapping)
     anchors = la.read_rows(anchors_csv, "id")
     if os.path.exists(out):
@@ -161,10 +173,10 @@ def define_drawn(a, mapping, anchors_csv, out):
     for i in sorted({k[1] for k in truth if k[0] == "landmark"}):
         cmd, _ = la.define_command(a.slowmark, mapping, anchors_csv, anchors, truth, i, 1, out)
         if cmd is not None:
-            run(cmd + ["--force"] if a.force_define else cmd)
+            define_one(cmd + ["--force"] if a.force_define else cmd, i, refused)
 
 
-def define_mode(a, mapping, anchors_csv, out, mode):
+def define_mode(a, mapping, anchors_csv, out, mode, refused):
     if os.path.exists(out):
         os.remove(out)
     for i in tag_ids(anchors_csv):
@@ -172,17 +184,28 @@ def define_mode(a, mapping, anchors_csv, out, mode):
                str(i), "--out", out, "--append"] + (["--auto"] if mode == "auto" else ["--offset", mode])
         if a.force_define or mode not in ("auto",):  # offsets: keep unusable ones, to measure their outcome
             cmd.append("--force")
-        run(cmd)
+        define_one(cmd, i, refused)
 
 
 def learn_and_map(a, mapping, anchors_csv, work, mode, keep_weak):
     os.makedirs(work, exist_ok=True)
     lm = os.path.join(work, "landmarks.json")
+    refused_json = os.path.join(work, "define_refused.json")
     if not (a.reuse and os.path.exists(lm)):
-        define_drawn(a, mapping, anchors_csv, lm) if mode == "drawn" else define_mode(a, mapping, anchors_csv, lm, mode)
+        refused = {}
+        if mode == "drawn":
+            define_drawn(a, mapping, anchors_csv, lm, refused)
+        else:
+            define_mode(a, mapping, anchors_csv, lm, mode, refused)
+        with open(refused_json, "w") as f:
+            json.dump(refused, f, indent=1)
+    refused = json.load(open(refused_json)) if os.path.exists(refused_json) else {}
     th = ["--threads", str(a.threads)]
     labels = os.path.join(work, "labels.csv")
-    r = {"stages": {}}
+    r = {"stages": {}, "define_refused": refused}
+    if not os.path.exists(lm):
+        r["map_failed"] = ["define refused every region"]
+        return r, None
     r["stages"]["label"] = run([a.slowmark, "-q", "landmarks", "label", "--recording", mapping, "--anchors",
                                 anchors_csv, "--landmarks", lm, "--out", labels], labels, a.reuse)
     det = os.path.join(work, "detector")
@@ -320,7 +343,19 @@ def tables(results):
                 L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
                     scene, mode, lid, v.get("define") or "-", v.get("label") or "-", v.get("train") or "-",
                     v.get("map") or "-", fmt(m), outcome))
+            for lid in sorted(d.get("define_refused", {}), key=int):
+                L.append("| %s | %s | %s | unusable (refused) | - | - | - | - | flagged, not defined |" % (
+                    scene, mode, lid))
     L.append("")
+    refusals = [(scene, mode, lid, line) for scene, r in results.items()
+                for mode, d in list(r["defines"].items()) + list(r["offsets"].items())
+                for lid, line in sorted(d.get("define_refused", {}).items(), key=lambda kv: int(kv[0]))]
+    if refusals:
+        L.append("Regions `landmarks define` refused (without --force, as a user would see them; the other "
+                 "landmarks go on):\n")
+        for scene, mode, lid, line in refusals:
+            L.append("- %s, %s, landmark %s: %s" % (scene, mode, lid, line))
+        L.append("")
     L.append("Why the coverage target is judged on the grid test: the share of the lawn within 0.5 m of the "
              "mapping path predicts the share of a test run's frames there only when those frames spread over the "
              "lawn as its area does. The grid test's positions do; a 300-frame infield or stripes run covers one part "
@@ -359,7 +394,7 @@ def main():
     p.add_argument("--out", default="docs/results")
     p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
     p.add_argument("--localize-args", default="", metavar="ARGS",
-                   help="more arguments for every `slowmark localize`, e.g. --validation-weights")
+                   help="more arguments for every `slowmark localize`, e.g. --max-expected-error 1.5")
     p.add_argument("--render", metavar="JSON", help="only write the page again from a results JSON of this script")
     a = p.parse_args()
     if a.render:

@@ -90,10 +90,12 @@ std::optional<FusedEstimate> Fuse(const std::vector<LandmarkEstimate>& estimates
     }
     mu = sum / total;
   }
-  double agreeing = 0, all = 0;
+  double agreeing = 0, all = 0, agreeing_precision = 0;
   for (const LandmarkEstimate* e : set) {
     all += e->weight;
-    if ((e->position - mu).norm() <= options.agree_m) agreeing += e->weight;
+    if ((e->position - mu).norm() > options.agree_m) continue;
+    agreeing += e->weight;
+    agreeing_precision += e->Precision();
   }
   if (prior && options.prior_weight > 0) {
     // The prior joins with its weight beside the consensus, which carries the landmarks' weight.
@@ -101,8 +103,8 @@ std::optional<FusedEstimate> Fuse(const std::vector<LandmarkEstimate>& estimates
   }
   out.position = mu;
   out.support = any_supported ? agreeing / all : 0;
-  out.low_confidence = !any_supported || out.support < options.min_agreement ||
-                       !(agreeing > 0) || 1.0 / agreeing > options.max_expected_error_m;
+  out.low_confidence = !any_supported || out.support < options.min_agreement || !(agreeing_precision > 0) ||
+                       1.0 / agreeing_precision > options.max_expected_error_m;
   return out;
 }
 

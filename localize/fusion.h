@@ -18,12 +18,20 @@ namespace slowmark {
 
 struct LandmarkEstimate {
   LandmarkEstimate() = default;
-  LandmarkEstimate(int landmark_, const Eigen::Vector2d& position_, double weight_, bool supported_ = true)
-      : landmark(landmark_), position(position_), weight(weight_), supported(supported_) {}
+  LandmarkEstimate(int landmark_, const Eigen::Vector2d& position_, double weight_, bool supported_ = true,
+                   double expected_error_m_ = 0)
+      : landmark(landmark_),
+        position(position_),
+        weight(weight_),
+        supported(supported_),
+        expected_error_m(expected_error_m_) {}
   int landmark = 0;
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m, world
   double weight = 1;                                   // 1/m
   bool supported = true;   // the view is like the mapping views (localize/support.h)
+  // m: the error to expect from this estimate (localize/support.h); 0 = unknown, 1 / weight.
+  double expected_error_m = 0;
+  double Precision() const { return expected_error_m > 0 ? 1.0 / expected_error_m : weight; }
 };
 
 struct FusionOptions {
@@ -34,9 +42,9 @@ struct FusionOptions {
   double consensus_scale_m = 1.0;  // m: Cauchy scale c of the consensus weights 1 / (1 + (r / c)^2)
   double agree_m = 1.5;            // m: an estimate this close to the consensus agrees with it
   double min_agreement = 0.6;      // share of the supported weight that must agree, else low-confidence
-  // m: the fused row is low-confidence when 1 / (the agreeing supported landmarks' summed
-  // weight), the error their validation errors let one expect, exceeds this. A landmark with a
-  // validation median of 2 m never decides alone (docs/design.md §5); two agreeing ones of 1 m do.
+  // m: the fused row is low-confidence when 1 / Σ 1 / (the agreeing supported estimates'
+  // expected errors; 1 / weight where unknown) exceeds this. An estimate expected 2 m off never
+  // decides alone (docs/design.md §5); two agreeing ones of 1 m do.
   double max_expected_error_m = 1.0;
   void Check() const;
 };
@@ -58,8 +66,11 @@ std::optional<Eigen::Vector2d> FuseWeighted(const std::vector<LandmarkEstimate>&
 //     With one estimate μ is that estimate; with two that disagree μ leans to the heavier;
 //  4. the prior joins the final average with prior_weight, as in FuseWeighted;
 //  5. support = the share of the fused estimates' weight w_i within agree_m of μ;
-//     low-confidence when nothing was supported, support < min_agreement, or 1 / (the
-//     agreeing weight) > max_expected_error_m.
+//     low-confidence when nothing was supported, support < min_agreement, or
+//     1 / Σ_agreeing Precision() > max_expected_error_m. The weights that place μ are the
+//     paper's, one per landmark; the confidence uses each estimate's expected error, which
+//     says how far off this view's estimate is likely to be (a landmark of 1.5 m validation
+//     median is 0.5 m off where its view is like its mapping views).
 struct FusedEstimate {
   Eigen::Vector2d position = Eigen::Vector2d::Zero();  // m, world
   double support = 0;          // 0..1

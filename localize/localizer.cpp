@@ -127,12 +127,10 @@ class LandmarkLocalizer {
       std::vector<Support> support;
       const RowMatrix xy = estimators_[e].Predict(b.views[e], &support, options_.support);
       for (size_t i = 0; i < b.owner[e].size(); ++i) {
-        const double weight = options_.expected_error_weights && support[i].expected_error_m > 0
-                                  ? WeightFromValidationError(support[i].expected_error_m)
-                                  : manifest_.estimators[e].weight;
         FrameLandmarks& f = out[b.owner[e][i]];
-        f.estimates.push_back({estimators_[e].landmark(), {xy(long(i), 0), xy(long(i), 1)}, weight,
-                               !support[i].low_confidence});
+        f.estimates.push_back({estimators_[e].landmark(), {xy(long(i), 0), xy(long(i), 1)},
+                               manifest_.estimators[e].weight, !support[i].low_confidence,
+                               support[i].expected_error_m});
         if (!estimators_[e].support().empty()) f.support[estimators_[e].landmark()] = support[i].Figure();
       }
     }

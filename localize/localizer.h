@@ -1,8 +1,8 @@
 // `slowmark localize`: every frame of a test recording through a model folder -> estimates.
 //
 // Per frame and estimator one row: "landmark/<id>" for each landmark detected in the frame,
-// "fused" (the robust combination of localize/fusion.h, each estimate weighed by 1 / its
-// expected error, or 1 / its landmark's validation error as ICIAP §3.3 does) when at least one
+// "fused" (the robust combination of localize/fusion.h: weights 1 / the landmark's validation
+// error as in ICIAP §3.3, confidence from each estimate's expected error) when at least one
 // landmark was seen, "fourier-sfa" for the whole-panorama baseline; with
 // options.filter also "filtered" (the temporal filter over the frames so far, online:
 // localize/filtered_estimates.h), which uses the landmark or Fourier-SFA rows, the odometry
@@ -29,10 +29,6 @@ struct LocalizeOptions {
   double gate_radius = 3.0;  // m
   bool prior_votes = true;
   SupportThresholds support;  // when a landmark estimate is low-confidence (localize/support.h)
-  // Weigh each landmark estimate by 1 / its expected error (localize/support.h: the held-out
-  // errors calibrated on how like the mapping views the view is); false: by 1 / its landmark's
-  // validation median, as ICIAP §3.3 does.
-  bool expected_error_weights = true;
   FusionOptions fusion;       // the robust combination (gate and prior fields are set from the above)
   bool filter = false;        // also write "filtered" rows (the temporal filter, issue 26)
   bool filter_binary = true;  // with filter: use the model's binary prior codes, where it has one

@@ -288,6 +288,9 @@ SupportModel SupportModel::Read(const ModelReader& r, const nlohmann::json& meta
   if (n < 1 || thumb < 1 || !(m.reference_distance_ > 0) || !std::isfinite(m.reference_distance_) ||
       !(m.appearance_reference_ > 0) || !std::isfinite(m.appearance_reference_))
     throw Error(where + ": samples and thumbnail_size must be >= 1 and the reference distances finite numbers > 0");
+  if (!meta.contains("error_calibration"))
+    throw Error(where + ": field 'error_calibration': missing (the model was mapped by an older slowmark, "
+                "before the expected errors: run `slowmark map` again)");
   const nlohmann::json knots = r.Meta<nlohmann::json>(meta, "error_calibration");
   std::vector<std::pair<double, double>> parsed;
   if (!knots.is_array()) throw Error(where + ": field 'error_calibration': expected [[ratio, m], ...]");

@@ -46,14 +46,12 @@ void AddLocalizeCommand(CLI::App& app) {
                 "The same for the view's 12x12 thumbnail")->capture_default_str();
   l->add_option("--max-neighbour-spread", o.support.max_spread_m,
                 "... or when its nearest mapping views come from places spread more than this, m")->capture_default_str();
-  l->add_flag("!--validation-weights", o.expected_error_weights,
-              "Fusion: weigh each landmark by 1 / its validation median, as ICIAP 3.3 does; by default each "
-              "estimate is weighed by 1 / its expected error, from how like the mapping views its view is");
   l->add_option("--agree", o.fusion.agree_m,
                 "Fusion: a landmark within this distance of the consensus agrees with it, m")->capture_default_str();
   l->add_option("--max-expected-error", o.fusion.max_expected_error_m,
-                "Fusion: low-confidence when 1 / the agreeing landmarks' summed weight (1 / expected error) exceeds "
-                "this, m: a weak landmark never decides alone")->capture_default_str();
+                "Fusion: low-confidence when the error the agreeing landmark estimates let one expect, 1 / the sum "
+                "of 1 / each one's expected error (from how like the mapping views its view is), exceeds this, m: a "
+                "weak estimate never decides alone")->capture_default_str();
   l->add_option("--min-agreement", o.fusion.min_agreement,
                 "Fusion: below this share of agreeing weight the fused estimate is low-confidence")->capture_default_str();
   l->add_flag("--filter", o.filter,
@@ -76,8 +74,7 @@ void AddLocalizeCommand(CLI::App& app) {
                 "With --filter: share of landmark estimates taken for outliers (the uniform floor), 0..1")
       ->capture_default_str();
   l->add_option("--sigma-scale", f.likelihood.sigma_scale,
-                "With --filter: a landmark estimate's sigma is its expected error (the weight column's 1 / weight) "
-                "/ 1.177 times this")
+                "With --filter: a landmark estimate's sigma is its validation median / 1.177 times this")
       ->capture_default_str();
   l->add_option("--filter-reset-frames", f.reset_min_frames,
                 "With --filter: frames in a row in which the supported landmark estimates agree with each other and "

@@ -100,6 +100,22 @@ TEST(RobustFusion, AWeakLandmarkNeverDecidesAlone) {
   EXPECT_FALSE(Fuse({{2, {4, 4}, 0.5}}, std::nullopt, o)->low_confidence);
 }
 
+// The expected error decides the confidence, the validation weight the position: a landmark of
+// 2 m validation median whose view is expected 0.6 m off may decide alone; the same landmark
+// expected 3 m off beside one of 1 m is low-confidence, and the position is the same either way.
+TEST(RobustFusion, ExpectedErrorsDecideTheConfidenceNotThePosition) {
+  const auto near = Fuse({{2, {4, 4}, 0.5, true, 0.6}});
+  ASSERT_TRUE(near);
+  EXPECT_FALSE(near->low_confidence);
+  const auto far = Fuse({{2, {4, 4}, 0.5, true, 3.0}, {3, {4.2, 4.1}, 1.0, true, 3.0}});
+  const auto unknown = Fuse({{2, {4, 4}, 0.5}, {3, {4.2, 4.1}, 1.0}});
+  ASSERT_TRUE(far && unknown);
+  EXPECT_TRUE(far->low_confidence);   // 1 / (1/3 + 1/3) = 1.5 m
+  EXPECT_FALSE(unknown->low_confidence);
+  EXPECT_EQ(far->position, unknown->position);
+  EXPECT_EQ(far->support, unknown->support);
+}
+
 TEST(RobustFusion, UnsupportedEstimatesNeverDecideBesideSupportedOnes) {
   const std::vector<LandmarkEstimate> e = {{0, {1, 1}, 1, true}, {1, {5, 5}, 10, false}};
   const auto f = Fuse(e);

@@ -220,6 +220,19 @@ TEST(LandmarkSfa, ViewUnlikeTheMappingViewsIsLowConfidence) {
     EXPECT_LT(support[i].distance_ratio, 1.0) << i;
     EXPECT_LT(support[i].appearance_ratio, 1.0) << i;
   }
+  // The expected error survives Save/Load, is > 0 everywhere, and is larger for the views of
+  // something else than for any training view (the calibration is non-decreasing in the ratio).
+  ASSERT_FALSE(est.support().calibration().empty());
+  EXPECT_EQ(est.support().calibration().knots(), trained.support().calibration().knots());
+  double worst_training = 0;
+  for (size_t i = 0; i < views.size(); ++i) {
+    EXPECT_GT(support[i].expected_error_m, 0) << i;
+    if (i < training) worst_training = std::max(worst_training, support[i].expected_error_m);
+  }
+  for (size_t i = training; i < views.size(); ++i) {
+    EXPECT_GE(support[i].expected_error_m, worst_training) << i;
+    EXPECT_EQ(support[i].expected_error_m, est.support().calibration().knots().back().second) << i;
+  }
 }
 
 TEST(LandmarkSfa, RejectsAnEmptyNormalizationList) {
