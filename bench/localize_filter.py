@@ -23,7 +23,7 @@ Google Benchmark bench/localize_filter_bench.cpp (--filter-bench); localize --fi
 is timed on the continuous runs.
 
 Example:
-  python3 bench/localize_filter.py --slowmark build/bin/slowmark --work /tmp/filter_bench \
+  python3 bench/localize_filter.py --slowmark build/bin/slowmark --work out/filter \
       --filter-bench build/bin/localize_filter_bench --out docs/results
 """
 import argparse
@@ -172,7 +172,7 @@ def figures(errs, total):
 
 def evaluate_run(a, rec, est_path):
     run([a.slowmark, "evaluate", "--recording", rec, "--estimates", est_path,
-         "--out", est_path.replace(".csv", "_metrics.json")])
+         "--out", est_path.replace(".csv", "_metrics.json"), "--force"])
     _, rows = read_frames(rec)
     truth = {int(r["frame"]): pose(r)[:2] for r in rows}
     est = read_estimates(est_path)
@@ -222,8 +222,11 @@ def simulate(a, trajectory, seed):
 
 
 def localize(a, model, rec, out, seed=1):
+    if a.reuse and os.path.exists(out):
+        return None  # timed only when run
+    # --force: a second run into the same --work replaces its estimates (the model may be new).
     wall = run([a.slowmark, "-q", "localize", "--recording", rec, "--model", model, "--out", out, "--filter",
-                "--filter-seed", str(seed)])
+                "--filter-seed", str(seed), "--force"])
     return wall
 
 
@@ -241,7 +244,8 @@ def continuous(a, model):
                 wall = localize(a, model, r, est)
                 frames = len(read_frames(r)[1])
                 results.append({"trajectory": trajectory, "seed": seed, "drift": drift, "frames": frames,
-                                "localize_fps": frames / wall, **evaluate_run(a, r, est)})
+                                "localize_fps": frames / wall if wall else None,
+                                **evaluate_run(a, r, est)})
     return results
 
 
@@ -289,7 +293,7 @@ def targets_section(cont, kid, speed):
     half = sum(1 for r in cont if r["filtered"].get("median_m", 1e9) <= 0.5 * r["fused"].get("median_m", 0))
     full = sum(1 for r in cont if r["filtered"].get("share", 0) >= 0.999)
     ok = sum(1 for k in kid if k["recovery_frames"] is not None and k["recovery_frames"] <= 30)
-    fps = min((r["localize_fps"] for r in cont), default=0)
+    fps = min((r["localize_fps"] for r in cont if r["localize_fps"]), default=0)
     step = [s["us"] for s in (speed or []) if s["name"].startswith("BM_TemporalFilterStep/1000")]
     lines = ["", "## The issue's targets: what was measured here", "",
              "| target (issue 26) | measured here | result |", "|---|---|---|",
@@ -305,7 +309,8 @@ def targets_section(cont, kid, speed):
              "| <= 0.2 ms per frame at the default particle count | Google Benchmark below | %s |"
              % (("%.0f µs wall (shared machine; CPU time below)" % step[0]) if step else "not run"),
              "| `localize --filter` >= 40 frames/s on 2 cores | the continuous runs (wall time of the whole "
-             "command; another job held one of the 2 cores throughout) | slowest run %.1f frames/s |" % fps,
+             "command; another job held one of the 2 cores throughout) | %s |" % (
+                 "slowest run %.1f frames/s" % fps if fps else "not timed in this run (`--reuse`)"),
              "| odometry alone as a row | every continuous run | see the table |"]
     return lines
 
@@ -335,8 +340,9 @@ def summary_lines(cont):
                 sum(med(r, "odometry") < med(r, "filtered") for r in cont)),
             "These runs are 500 frames (100 s, 20-30 m): too short for the simulator's odometry to drift far,",
             "while the landmark estimates can be wrong together for stretches of frames (on the demo's test run",
-            "all three were 5-7 m off for 40 frames); the filter takes each frame's estimates as independent and",
-            "follows such a stretch, and its sensor resetting jumps onto it."]
+            "all three were 5-7 m off for 40 frames). The filter takes each frame's estimates as independent",
+            "and, where such a stretch holds views like the mapping views, follows it: sensor resetting waits",
+            "for three frames of supported, consistent disagreement, which a stretch of that kind provides."]
 
 
 def write_page(a, cont, kid, speed, measured_commit=None):
@@ -349,7 +355,7 @@ def write_page(a, cont, kid, speed, measured_commit=None):
              "- Machine: AMD EPYC, 2 cores, Debian 12 (shared with other jobs while it ran)",
              "- Commit: %s" % (measured_commit or commit()),
              "- Reproduce (after `SLOWMARK_BUILD_BENCH=ON ./setup.sh`):", "", "```sh",
-             "python3 bench/localize_filter.py --slowmark build/bin/slowmark --work /tmp/filter_bench \\",
+             "python3 bench/localize_filter.py --slowmark build/bin/slowmark --work out/filter \\",
              "    --filter-bench build/bin/localize_filter_bench --out docs/results", "```", "",
              "Model: `slowmark demo --seed %d` on the `small` garden (1500-frame random mapping run with the"
              % a.model_seed,
@@ -363,9 +369,10 @@ def write_page(a, cont, kid, speed, measured_commit=None):
              "| run | drift | filtered, all frames | filtered, frames with fused | fused | odometry alone | localize --filter |",
              "|---|---|---|---|---|---|---|"]
     for r in cont:
-        lines.append("| %s seed %d | %dx | %s | %s | %s | %s | %.1f frames/s |" % (
+        lines.append("| %s seed %d | %dx | %s | %s | %s | %s | %s |" % (
             r["trajectory"], r["seed"], r["drift"], cell(r["filtered"]), cell(r["filtered_on_fused_frames"]),
-            cell(r["fused"]), cell(r["odometry"]), r["localize_fps"]))
+            cell(r["fused"]), cell(r["odometry"]),
+            "%.1f frames/s" % r["localize_fps"] if r["localize_fps"] else "not timed (--reuse)"))
     lines += summary_lines(cont)
     lines += targets_section(cont, kid, speed)
     ok = [k for k in kid if k["recovery_frames"] is not None and k["recovery_frames"] <= 30]
@@ -405,7 +412,11 @@ def main():
     p.add_argument("--kidnaps", type=int, default=10)
     p.add_argument("--page-only", action="store_true",
                    help="rewrite the page from --out/localize_filter.json without running anything")
+    p.add_argument("--reuse", action="store_true",
+                   help="keep estimates already in --work (after a model change, leave it off)")
     a = p.parse_args()
+    if a.filter_bench and not os.path.exists(a.filter_bench):
+        sys.exit("--filter-bench %s: no such file (SLOWMARK_BUILD_BENCH=ON ./setup.sh builds it)" % a.filter_bench)
     if a.page_only:
         with open(os.path.join(a.out, "localize_filter.json")) as f:
             j = json.load(f)
