@@ -162,7 +162,7 @@ def define_one(cmd, landmark, refused):
     refusal = [l for l in r["stderr"].splitlines() if "is unusable as a landmark" in l]
     if not refusal:
         sys.exit("command failed (exit %d): %s" % (r["code"], " ".join(cmd)))
-    refused[landmark] = refusal[0].strip()
+    refused[landmark] = refusal[0].split("; nothing was written")[0].replace("slowmark: error: ", "").strip()
 
 
 def define_drawn(a, mapping, anchors_csv, out, refused):
@@ -354,7 +354,8 @@ def tables(results):
         L.append("Regions `landmarks define` refused (without --force, as a user would see them; the other "
                  "landmarks go on):\n")
         for scene, mode, lid, line in refusals:
-            L.append("- %s, %s, landmark %s: %s" % (scene, mode, lid, line))
+            L.append("- %s, %s, landmark %s: %s" % (scene, mode, lid,
+                                                    line.split("; nothing was written")[0].replace("slowmark: error: ", "")))
         L.append("")
     L.append("Why the coverage target is judged on the grid test: the share of the lawn within 0.5 m of the "
              "mapping path predicts the share of a test run's frames there only when those frames spread over the "
