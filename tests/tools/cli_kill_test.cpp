@@ -38,11 +38,13 @@ class CliKillTest : public testing::TempDirTest {
     posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
     posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
     pid_t pid = -1;
-    EXPECT_EQ(posix_spawn(&pid, bin.c_str(), &actions, nullptr, argv.data(), environ), 0);
+    const int spawned = posix_spawn(&pid, bin.c_str(), &actions, nullptr, argv.data(), environ);
+    EXPECT_EQ(spawned, 0) << bin;
     posix_spawn_file_actions_destroy(&actions);
-    return pid;
+    return spawned == 0 ? pid : -1;
   }
   static int Wait(pid_t pid) {
+    if (pid <= 0) return -1;  // the spawn failed (reported there); waitpid(-1) would reap any child
     int status = 0;
     waitpid(pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -54,6 +56,12 @@ class CliKillTest : public testing::TempDirTest {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   static void KillAfter(pid_t pid, double seconds) {
+    // Never kill(-1, ...) or kill(0, ...): after a failed spawn that would kill every process
+    // of the user, or the test's own group, not the child.
+    if (pid <= 0) {
+      ADD_FAILURE() << "no child to kill (the spawn failed)";
+      return;
+    }
     std::this_thread::sleep_for(std::chrono::duration<double>(seconds));
     kill(pid, SIGKILL);
     Wait(pid);
