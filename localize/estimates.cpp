@@ -38,14 +38,20 @@ const std::vector<std::string> kHeader5 = {"frame", "estimator", "x", "y", "weig
 const std::vector<std::string> kHeader7 = {"frame", "estimator", "x", "y", "weight", "support", "low_confidence"};
 const std::vector<std::string> kHeader9 = {"frame", "estimator", "x", "y", "weight", "support", "low_confidence",
                                            "yaw", "sigma"};
+const std::vector<std::string> kHeader10 = {"frame", "estimator", "x", "y", "weight", "support", "low_confidence",
+                                            "yaw", "sigma", "expected_error"};
 
 std::string OptionalFixed(const std::optional<double>& v) { return v ? FormatFixed(*v, 4) : ""; }
 }  // namespace
 
 std::string EstimatesCsv(const std::vector<Estimate>& rows) {
-  bool pose_columns = false;
-  for (const Estimate& e : rows) pose_columns = pose_columns || e.yaw || e.sigma;
-  CsvWriter csv(pose_columns ? kHeader9 : kHeader7);
+  bool pose_columns = false, error_column = false;
+  for (const Estimate& e : rows) {
+    pose_columns = pose_columns || e.yaw || e.sigma;
+    error_column = error_column || e.expected_error_m;
+  }
+  pose_columns = pose_columns || error_column;
+  CsvWriter csv(error_column ? kHeader10 : pose_columns ? kHeader9 : kHeader7);
   for (const Estimate& e : rows) {
     std::vector<std::string> fields = {std::to_string(e.frame), e.estimator, FormatFixed(e.x, 4), FormatFixed(e.y, 4),
                                        FormatNumber(e.weight), OptionalFixed(e.support), e.low_confidence ? "1" : "0"};
@@ -53,6 +59,7 @@ std::string EstimatesCsv(const std::vector<Estimate>& rows) {
       fields.push_back(OptionalFixed(e.yaw));
       fields.push_back(OptionalFixed(e.sigma));
     }
+    if (error_column) fields.push_back(OptionalFixed(e.expected_error_m));
     csv.AddRow(fields);
   }
   return csv.str();
@@ -73,10 +80,12 @@ std::vector<Estimate> ReadEstimateFiles(const std::vector<std::string>& files) {
 
 std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
   const CsvReader csv(file);
-  if (csv.header() != kHeader9 && csv.header() != kHeader7 && csv.header() != kHeader5)
-    ThrowAt(file.string(), 1, "", "expected the header frame,estimator,x,y,weight,support,low_confidence[,yaw,sigma]");
+  if (csv.header() != kHeader10 && csv.header() != kHeader9 && csv.header() != kHeader7 && csv.header() != kHeader5)
+    ThrowAt(file.string(), 1, "",
+            "expected the header frame,estimator,x,y,weight,support,low_confidence[,yaw,sigma[,expected_error]]");
   const bool has_support = csv.header().size() >= kHeader7.size();
-  const bool has_pose = csv.header().size() == kHeader9.size();
+  const bool has_pose = csv.header().size() >= kHeader9.size();
+  const bool has_error = csv.header().size() == kHeader10.size();
   const size_t f = csv.RequireColumn("frame"), e = csv.RequireColumn("estimator"), x = csv.RequireColumn("x"),
                y = csv.RequireColumn("y"), w = csv.RequireColumn("weight");
   std::vector<Estimate> rows;
@@ -110,6 +119,11 @@ std::vector<Estimate> ReadEstimates(const std::filesystem::path& file) {
       if (est.yaw && std::abs(*est.yaw) > kMaxAngleRad) csv.Fail(r, 7, "out of range (|yaw| <= 1e6 rad)");
       est.sigma = csv.OptionalNumber(r, 8);
       if (est.sigma && (*est.sigma < 0 || *est.sigma > kMaxPositionM)) csv.Fail(r, 8, "must be in 0..1e4 m");
+    }
+    if (has_error) {
+      est.expected_error_m = csv.OptionalNumber(r, 9);
+      if (est.expected_error_m && !(*est.expected_error_m > 0 && *est.expected_error_m <= kMaxPositionM))
+        csv.Fail(r, 9, "must be in (0, 1e4] m");
     }
     rows.push_back(est);
   }

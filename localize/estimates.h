@@ -1,6 +1,6 @@
 // estimates.csv: what `slowmark localize` writes and `evaluate` / `report` read (docs/localize.md).
 //
-// Header: frame,estimator,x,y,weight,support,low_confidence[,yaw,sigma]
+// Header: frame,estimator,x,y,weight,support,low_confidence[,yaw,sigma[,expected_error]]
 //   estimator       "fused" (the robust weighted average of the landmarks seen in the frame,
 //                   localize/fusion.h), "landmark/<id>" (one landmark's SFA estimate),
 //                   "fourier-sfa" (whole-panorama baseline), "prior" (binary-code prior) or
@@ -17,8 +17,12 @@
 //   yaw             robot heading in the world frame, rad (filtered rows; empty elsewhere)
 //   sigma           the estimate's spread, m: RMS distance of the filter's particles to (x, y)
 //                   (filtered rows; empty elsewhere)
-// The yaw and sigma columns are written only when some row has them (a run with the filter), so
-// a file without filtered rows keeps the seven-column header that older readers expect.
+//   expected_error  landmark rows: the error one may expect of this estimate, m: the median
+//                   held-out error of mapping views as like the mapping views as this one
+//                   (localize/support.h, ErrorCalibration); empty elsewhere
+// The yaw, sigma and expected_error columns are written only when some row has one of them
+// (expected_error: a model with support calibration; yaw and sigma: a run with the filter), so a
+// file without them keeps the seven-column header; files with nine columns (yaw, sigma) are read too.
 // Rows are ordered by frame, then estimator. A frame where no landmark is seen has no fused row.
 // Files with the older header frame,estimator,x,y,weight are read with empty support and
 // low_confidence 0.
@@ -45,6 +49,7 @@ struct Estimate {
   bool low_confidence = false;
   std::optional<double> yaw;      // rad, world frame (filtered rows)
   std::optional<double> sigma;    // m, the spread of the estimate (filtered rows)
+  std::optional<double> expected_error_m;  // m, landmark rows of a calibrated model (see above)
 };
 
 std::string EstimatesCsv(const std::vector<Estimate>& rows);

@@ -25,7 +25,9 @@ std::optional<Estimate> EstimateFilter::Step(const FrameRecord& frame, const std
     SLOWMARK_CHECK(r.frame == frame.frame) << "EstimateFilter: a row of frame " << r.frame << " given for frame "
                                            << frame.frame;
     if (!IsFilterMeasurement(r) || !(r.weight > 0)) continue;
-    const double sigma = SigmaFromValidationMedian(1.0 / r.weight, r.low_confidence, filter_.options().likelihood);
+    const PositionLikelihoodOptions& lo = filter_.options().likelihood;
+    const double median = lo.sigma_from_expected_error && r.expected_error_m ? *r.expected_error_m : 1.0 / r.weight;
+    const double sigma = SigmaFromValidationMedian(median, r.low_confidence, lo);
     input_.measurements.push_back({Eigen::Vector2d(r.x, r.y), sigma, !r.low_confidence});
   }
   const std::optional<FilteredPose> pose = filter_.Step(input_);

@@ -2,9 +2,10 @@
 // "landmark/<id>" and "fourier-sfa" rows become position measurements, the frames' odometry
 // drives the motion, and each frame gets one "filtered" row (localize/estimates.h).
 //
-// A row's σ comes from its weight, which is 1 / the estimator's validation median error
-// (localize/fusion.h WeightFromValidationError), through SigmaFromValidationMedian; a
-// low-confidence row gets the larger σ. "fused" rows are not used (they repeat the landmarks)
+// A row's σ comes from its expected error (the median error of like views, localize/support.h)
+// where it has one and options.likelihood.sigma_from_expected_error, else from its weight, which
+// is 1 / the estimator's validation median error (localize/fusion.h WeightFromValidationError),
+// through SigmaFromValidationMedian; a low-confidence row gets the larger σ. "fused" rows are not used (they repeat the landmarks)
 // and neither are "prior" rows (the binary prior enters through its code likelihood instead).
 // Online: the filtered row of frame k is computed from frames ≤ k only.
 #pragma once

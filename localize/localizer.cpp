@@ -165,6 +165,7 @@ class LandmarkLocalizer {
       Estimate row{record.frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight};
       if (const auto it = landmarks.support.find(le.landmark); it != landmarks.support.end()) row.support = it->second;
       row.low_confidence = !le.supported;
+      if (le.expected_error_m > 0) row.expected_error_m = le.expected_error_m;
       rows_.push_back(row);
     }
     if (filter_) {  // online: this frame's rows and the frames before it

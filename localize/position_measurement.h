@@ -8,7 +8,8 @@
 // particle the floor dominates, so one wild estimate cannot drag the filter (Thrun et al.,
 // Probabilistic Robotics §6.3, the mixture of a hit model and a random-measurement model).
 //
-// σ comes from the landmark's validation error: the median radial error of a 2D Gaussian with
+// σ comes from the estimate's expected error (the median error of views like its view,
+// localize/support.h), or from its landmark's validation error where it has none: the median radial error of a 2D Gaussian with
 // σ per axis is σ·sqrt(2 ln 2) ≈ 1.177 σ (the Rayleigh median), so σ = median / 1.177, times
 // sigma_scale and at least min_sigma; low-confidence estimates (localize/support.h) get
 // low_confidence_sigma_scale times that.
@@ -33,6 +34,9 @@ struct PositionLikelihoodOptions {
   double sigma_scale = 1.0;        // σ multiplier on the validation-derived σ
   double min_sigma = 0.1;          // m
   double low_confidence_sigma_scale = 2.0;  // σ multiplier for low-confidence estimates, >= 1
+  // σ from the estimate's own expected error (the calibrated median error of like views,
+  // localize/support.h) where it has one, instead of its estimator's validation median.
+  bool sigma_from_expected_error = true;
   void Check() const;
 };
 

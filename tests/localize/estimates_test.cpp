@@ -44,6 +44,37 @@ TEST_F(EstimatesTest, FilteredRowsRoundTripWithYawAndSigma) {
   EXPECT_EQ(EstimatesCsv(plain).substr(0, EstimatesCsv(plain).find('\n')), "frame,estimator,x,y,weight,support,low_confidence");
 }
 
+// A landmark row's expected error (issue 22, localize/support.h) has a column of its own, after
+// yaw and sigma; a file of an older run, with nine or seven columns, is still read.
+TEST_F(EstimatesTest, ExpectedErrorRoundTripsAndNineColumnFilesAreRead) {
+  Estimate landmark(2, "landmark/1", 1.5, 2.5, 4.0, 0.8, false);
+  landmark.expected_error_m = 0.3125;
+  const std::vector<Estimate> rows = {{2, "fused", 1.0, 2.0, 1}, landmark};
+  const std::string text = EstimatesCsv(rows);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "frame,estimator,x,y,weight,support,low_confidence,yaw,sigma,expected_error");
+  WriteEstimates(root_ / "e.csv", rows);
+  const auto back = ReadEstimates(root_ / "e.csv");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_FALSE(back[0].expected_error_m);
+  ASSERT_TRUE(back[1].expected_error_m);
+  EXPECT_DOUBLE_EQ(*back[1].expected_error_m, 0.3125);
+  EXPECT_FALSE(back[1].yaw);
+  testing::WriteText(root_ / "nine.csv",
+                     "frame,estimator,x,y,weight,support,low_confidence,yaw,sigma\n0,filtered,1,2,1,,0,0.5,0.25\n");
+  const auto nine = ReadEstimates(root_ / "nine.csv");
+  ASSERT_EQ(nine.size(), 1u);
+  EXPECT_FALSE(nine[0].expected_error_m);
+  EXPECT_DOUBLE_EQ(*nine[0].sigma, 0.25);
+  testing::WriteText(root_ / "bad.csv", "frame,estimator,x,y,weight,support,low_confidence,yaw,sigma,expected_error\n"
+                                        "0,landmark/1,1,2,1,1,0,,,-0.5\n");
+  try {
+    ReadEstimates(root_ / "bad.csv");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.csv:2: field 'expected_error'"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(EstimatesTest, BadInputNamesFileLineAndField) {
   testing::WriteText(root_ / "e.csv", "frame,estimator,x,y,weight\n0,fused,1,2,1\n1,landmark/x,1,2,1\n");
   try {

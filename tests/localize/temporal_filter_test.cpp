@@ -240,6 +240,35 @@ TEST(TemporalFilter, EstimateAtFrameKIgnoresLaterFrames) {
   }
 }
 
+// Two landmarks of the same validation median straddle the truth's line 1 m either side. The one
+// whose views are like the mapping views (expected error 0.2 m) pulls the estimate to itself;
+// the other (1 m) hardly counts. Without the expected errors the two weigh alike.
+double FilteredOffsetBetween(bool sigma_from_expected_error) {
+  Recording run;
+  std::vector<Estimate> rows;
+  for (int k = 0; k < 40; ++k) {
+    FrameRecord f;
+    f.frame = k;
+    f.t = 0.2 * k;
+    f.truth = f.odom = Pose2{0.1 * k, 0, 0};
+    run.frames.push_back(f);
+    Estimate near(k, "landmark/0", 0.1 * k, 1.0, 1 / 0.5), far(k, "landmark/1", 0.1 * k, -1.0, 1 / 0.5);
+    near.expected_error_m = 0.2;
+    far.expected_error_m = 1.0;
+    rows.push_back(near);
+    rows.push_back(far);
+  }
+  TemporalFilterOptions o;
+  o.likelihood.sigma_from_expected_error = sigma_from_expected_error;
+  return FilterEstimates(run, rows, o).back().y;
+}
+
+TEST(TemporalFilter, AnEstimatesExpectedErrorSetsItsSigma) {
+  // The Gaussian product of σ 0.2 / 1.177 and 1 / 1.177 m puts y at (25 - 1) / (25 + 1) = 0.92 m.
+  EXPECT_NEAR(FilteredOffsetBetween(true), 0.92, 0.15);
+  EXPECT_NEAR(FilteredOffsetBetween(false), 0.0, 0.15);
+}
+
 // A fixed seed gives the same estimates; another seed other ones.
 TEST(TemporalFilter, FixedSeedGivesTheSameEstimates) {
   Recording run;
