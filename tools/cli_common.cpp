@@ -1,5 +1,8 @@
 #include "tools/cli_common.h"
 
+#include <cctype>
+#include <filesystem>
+
 #include <map>
 #include <memory>
 #include <sstream>
@@ -85,6 +88,18 @@ CLI::Option* Input(CLI::Option* option) {
 CLI::Option* Output(CLI::Option* option, std::vector<std::string> companions) {
   Roles()[option] = PathRole{true, std::move(companions)};
   return option->group("Outputs");
+}
+
+CLI::Option* ImageOutput(CLI::Option* option) {
+  const CLI::Validator image(
+      [](std::string& path) -> std::string {
+        std::string ext = std::filesystem::path(path).extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return "";
+        return "'" + path + "': an image file must end in .png, .jpg or .jpeg";
+      },
+      "PNG|JPEG");
+  return Output(option)->check(image);
 }
 
 void SetCallback(CLI::App* cmd, std::function<void()> run) {

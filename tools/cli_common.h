@@ -47,6 +47,9 @@ void AddLandmarksCheckCommand(CLI::App* landmarks_group);    // tools/cli_landma
 // SetCallback adds --force to a verb with outputs that has none.
 CLI::Option* Input(CLI::Option* option);
 CLI::Option* Output(CLI::Option* option, std::vector<std::string> companions = {});
+// An Output that is one image: its name must end in .png, .jpg or .jpeg, checked when the
+// command line is parsed (exit 2), not after the work that draws it.
+CLI::Option* ImageOutput(CLI::Option* option);
 void SetCallback(CLI::App* cmd, std::function<void()> run);
 
 // The verbs with outputs and their output flags, one line each ("landmarks label: --out --yolo

@@ -82,6 +82,10 @@ void AddLocalizeCommand(CLI::App& app) {
   l->add_flag("!--filter-no-expected-error", f.likelihood.sigma_from_expected_error,
               "With --filter: take each landmark estimate's sigma from its landmark's validation median, not from "
               "its own expected error");
+  l->add_option("--filter-heading-refresh", f.heading_refresh_share,
+                "With --filter: share of the particles that get a random heading (keeping their position) in every "
+                "frame with a landmark estimate, 0..1")
+      ->capture_default_str();
   l->add_option("--filter-reset-frames", f.reset_min_frames,
                 "With --filter: frames in a row in which the supported landmark estimates agree with each other and "
                 "not with the filter before particles are injected there (a kidnap)")

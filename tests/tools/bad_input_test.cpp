@@ -269,6 +269,21 @@ std::vector<Case> Cases() {
                 Q(d / "landmarks.json") + " --coco " + Q(d / "F") + " --out " + Q(d / "F");
        },
        2, "are the same path", {"F"}},
+      {"label --coco that cannot be written (labels.csv was left behind)",
+       [with_anchors](const fs::path& d) {
+         const fs::path r = with_anchors(d);
+         WriteText(d / "landmarks.json", LandmarksJson("0", "[0, 0]"));
+         WriteText(d / "file", "a file, not a folder");  // the offset: the region is the tag itself
+         return "-q landmarks label --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") + " --landmarks " +
+                Q(d / "landmarks.json") + " --coco " + Q(d / "file" / "coco.json") + " --out " + Q(d / "labels.csv");
+       },
+       1, "cannot create folder", {"labels.csv", "labels.check.json"}},
+      {"detect --sheet x.txt (failed after writing detections.csv)",
+       [rec](const fs::path& d) {
+         return "landmarks detect --recording " + Q(rec(d)) + " --detector " + Q(d / "det") + " --sheet " +
+                Q(d / "x.txt") + " --out " + Q(d / "detections.csv");
+       },
+       2, "an image file must end in .png, .jpg or .jpeg", {"detections.csv", "x.txt"}},
       {"evaluate --scaling F --out F (overwrote each other)",
        [rec](const fs::path& d) {
          const fs::path r = rec(d);
