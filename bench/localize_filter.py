@@ -309,7 +309,7 @@ def targets_section(cont, kid, speed):
              "| <= 0.2 ms per frame at the default particle count | Google Benchmark below | %s |"
              % (("%.0f µs wall (shared machine; CPU time below)" % step[0]) if step else "not run"),
              "| `localize --filter` >= 40 frames/s on 2 cores | the continuous runs (wall time of the whole "
-             "command; another job held one of the 2 cores throughout) | %s |" % (
+             "command, on the shared machine named above: not a speed figure while other jobs ran) | %s |" % (
                  "slowest run %.1f frames/s" % fps if fps else "not timed in this run (`--reuse`)"),
              "| odometry alone as a row | every continuous run | see the table |"]
     return lines
@@ -363,7 +363,8 @@ def write_page(a, cont, kid, speed, measured_commit=None):
              "%d frames each, simulator seeds %s. These seeds were not used while the filter's defaults were"
              % (a.frames, ", ".join(map(str, a.seeds))),
              "chosen: those come from the synthetic cases of tests/localize/temporal_filter_test.cpp and from",
-             "the demo's own 400-frame stripes test run (simulator seed %d)." % (a.model_seed + 1000), "",
+             "the demo's own 400-frame stripes test run (simulator seed %d), and since the expected-error sigma "
+             "from the runs of simulator seeds 201 and 202 (`--seeds 201 202`)." % (a.model_seed + 1000), "",
              "## Continuous test runs", "",
              "Each cell: median / mean / p90 error [share of the test frames with an estimate].", "",
              "| run | drift | filtered, all frames | filtered, frames with fused | fused | odometry alone | localize --filter |",
