@@ -32,7 +32,7 @@ void RunAnchors(const AnchorsArgs& args) {
   const std::vector<AnchorRow> rows = TrackAnchors(
       recording, [tag]() { return std::make_unique<AprilTagDetector>(tag); }, track, &report);
   WriteAnchors(args.out, rows);
-  std::cout << "wrote " << args.out << ": " << rows.size() << " rows over " << report.frames << " frames ("
+  Wrote() << "wrote " << args.out << ": " << rows.size() << " rows over " << report.frames << " frames ("
             << report.detections << " from the detector, " << report.tracked << " from the tracker";
   if (track.track) std::cout << "; " << report.gaps << " gaps, " << report.fills_rejected << " fills dropped for drift";
   std::cout << ")\n";

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <filesystem>
+#include <iostream>
 
 #include <map>
 #include <memory>
@@ -52,6 +53,9 @@ bool Given(CLI::App* cmd, const std::string& flag) {
   return o != nullptr && o->count() > 0;
 }
 
+// The "wrote" lines of the verb that runs (one at a time), printed after its commit.
+std::vector<std::string>* pending_wrote = nullptr;
+
 void RunChecked(CLI::App* cmd, const std::function<void()>& run) {
   const bool append = Given(cmd, "--append");
   CommandOutputs paths(VerbName(cmd), Given(cmd, "--force"));
@@ -73,12 +77,25 @@ void RunChecked(CLI::App* cmd, const std::function<void()>& run) {
   }
   paths.Check();
   const std::vector<std::filesystem::path> must_not_exist = paths.MustNotExist();
+  std::vector<std::string> wrote;
+  pending_wrote = &wrote;
+  struct Reset {
+    ~Reset() { pending_wrote = nullptr; }
+  } reset;
   WriteTransaction transaction;
   run();
   transaction.Commit(must_not_exist);
+  pending_wrote = nullptr;
+  for (const std::string& line : wrote) std::cout << line;
+  std::cout.flush();
 }
 
 }  // namespace
+
+Wrote::~Wrote() {
+  if (pending_wrote) pending_wrote->push_back(line_.str());
+  else std::cout << line_.str();
+}
 
 CLI::Option* Input(CLI::Option* option) {
   Roles()[option] = PathRole{false, {}};

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -51,6 +52,26 @@ CLI::Option* Output(CLI::Option* option, std::vector<std::string> companions = {
 // command line is parsed (exit 2), not after the work that draws it.
 CLI::Option* ImageOutput(CLI::Option* option);
 void SetCallback(CLI::App* cmd, std::function<void()> run);
+
+// A "wrote ..." line (give it its "\n"): inside a verb's run it is printed once the outputs are in
+// place, after the transaction commits, and dropped when a later failure rolls them back, so no
+// line announces a file that is not there. Outside a verb it is printed at once.
+//   Wrote() << "wrote " << path << ": " << n << " labels\n";
+class Wrote {
+ public:
+  Wrote() = default;
+  Wrote(const Wrote&) = delete;
+  Wrote& operator=(const Wrote&) = delete;
+  ~Wrote();
+  template <class T>
+  Wrote& operator<<(const T& value) {
+    line_ << value;
+    return *this;
+  }
+
+ private:
+  std::ostringstream line_;
+};
 
 // The verbs with outputs and their output flags, one line each ("landmarks label: --out --yolo
 // --coco"), for the test that walks every verb's outputs (`slowmark --list-outputs`).

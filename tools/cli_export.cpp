@@ -104,7 +104,7 @@ void RunExport(const ExportArgs& args) {
                 (args.estimates.empty() ? std::string(" (and no --estimates)")
                                         : std::string(", no estimates")));
   out.Commit();
-  std::cout << "wrote " << args.out << ":\n";
+  Wrote() << "wrote " << args.out << ":\n";
   for (const std::string& line : lines) std::cout << "  " << line << "\n";
   if (truth.empty()) std::cout << "  (no truth in the recording: no truth.tum)\n";
 }

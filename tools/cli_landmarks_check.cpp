@@ -99,7 +99,7 @@ void RunCheck(const CheckArgs& a) {
   }
   WriteFileAtomic(dir.path() / "check.json", nlohmann::json{{"landmarks", all}}.dump(2) + "\n");
   dir.Commit();
-  std::cout << "wrote " << a.out << "/check.json\n";
+  Wrote() << "wrote " << a.out << "/check.json\n";
 }
 
 }  // namespace

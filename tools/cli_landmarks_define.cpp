@@ -143,7 +143,7 @@ void RunDefine(const DefineArgs& a) {
               << (s.geometry == "wall" ? " tag sides on the tag's wall (" : " anchor boxes (") << s.mode << ")" << note
               << "\n";
   }
-  std::cout << "wrote " << a.out << ": " << all.size() << " landmarks\n";
+  Wrote() << "wrote " << a.out << ": " << all.size() << " landmarks\n";
 }
 
 }  // namespace

@@ -30,12 +30,12 @@ void RunDetect(const DetectArgs& a) {
   const LandmarkDetector detector = LandmarkDetector::Load(a.detector);
   const std::vector<DetectionRow> rows = DetectRecording(recording, detector, a.options);
   WriteDetections(a.out, rows);
-  std::cout << "wrote " << a.out << ": " << rows.size() << " detections over " << recording.frames.size() << " frames\n";
+  Wrote() << "wrote " << a.out << ": " << rows.size() << " detections over " << recording.frames.size() << " frames\n";
   if (a.sheet.empty()) return;
   const std::filesystem::path truth_csv = recording.dir / "truth.csv";
   const std::vector<TruthRow> truth = std::filesystem::exists(truth_csv) ? ReadTruth(truth_csv) : std::vector<TruthRow>{};
   WriteImageAtomic(a.sheet, DetectionSheet(recording, rows, truth, a.sheet_options));
-  std::cout << "wrote " << a.sheet << " (" << a.sheet_options.frames << " frames; white: truth boxes)\n";
+  Wrote() << "wrote " << a.sheet << " (" << a.sheet_options.frames << " frames; white: truth boxes)\n";
 }
 
 // ---------------------------------------------------------------------------------------
@@ -62,7 +62,7 @@ void RunViews(const ViewsArgs& a) {
     std::cout << "landmark " << s.landmark << ": " << s.views.size() << " views in "
               << (s.sequences.empty() ? 0 : s.sequences.back() + 1) << " sequences (view box " << s.view_w << " x "
               << s.view_h << " px)\n";
-  std::cout << "wrote " << a.out << "\n";
+  Wrote() << "wrote " << a.out << "\n";
 }
 
 }  // namespace

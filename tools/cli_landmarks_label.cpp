@@ -49,14 +49,14 @@ void RunLabel(const LabelArgs& a) {
   std::filesystem::path check_file = a.out;
   check_file.replace_extension(".check.json");
   WriteFileAtomic(check_file, nlohmann::json{{"landmarks", checks}}.dump(2) + "\n");
-  std::cout << "wrote " << a.out << ": " << labels.size() << " labels (verdicts in " << check_file.string() << ")\n";
+  Wrote() << "wrote " << a.out << ": " << labels.size() << " labels (verdicts in " << check_file.string() << ")\n";
   if (!a.yolo.empty()) {
     ExportYolo(recording, labels, specs, a.yolo);
-    std::cout << "wrote YOLO labels to " << a.yolo << "\n";
+    Wrote() << "wrote YOLO labels to " << a.yolo << "\n";
   }
   if (!a.coco.empty()) {
     ExportCoco(recording, labels, specs, a.coco);
-    std::cout << "wrote COCO annotations to " << a.coco << "\n";
+    Wrote() << "wrote COCO annotations to " << a.coco << "\n";
   }
 }
 

@@ -46,7 +46,7 @@ void RunTrain(const TrainArgs& a) {
   const LandmarkDetector detector = TrainDetector(recording, labels, specs, a.options, &report, anchors);
   detector.Save(a.out, a.force);
   std::cout << report.BriefReport(detector);
-  std::cout << "wrote " << a.out << " (" << report.seconds << " s)\n";
+  Wrote() << "wrote " << a.out << " (" << report.seconds << " s)\n";
 }
 
 // The detector's training options on `app`, each one flag (DetectorOptions, landmarks/detector_model.h;

@@ -21,7 +21,7 @@ void RunLocalize(LocalizeArgs a) {
   a.options.prior = a.prior == "binary";
   const std::vector<Estimate> rows = Localize(rec, a.model, a.options);
   WriteEstimates(a.out, rows);
-  std::printf("wrote %s: %zu estimates for %zu frames\n", a.out.c_str(), rows.size(), rec.frames.size());
+  Wrote() << "wrote " << a.out << ": " << rows.size() << " estimates for " << rec.frames.size() << " frames\n";
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ void RunMap(MapArgs a) {
   const Recording rec = ReadRecording(a.recording);
   if (a.coverage_only) {
     MapCoverageOnly(rec, a.options, a.out);  // prints the coverage on stderr
-    std::printf("wrote %s/coverage.json and coverage.png\n", a.out.c_str());
+    Wrote() << "wrote " << a.out << "/coverage.json and coverage.png\n";
     return;
   }
   if (a.options.method == "fourier-sfa") {

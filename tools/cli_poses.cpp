@@ -46,7 +46,7 @@ void RunColmapPoses(const ColmapArgs& args) {
   options.overwrite = args.force;
   options.Check();
   const ColmapPosesReport report = ComputeColmapPoses(args.recording, args.out, options);
-  std::cout << "wrote " << args.out << "\n";
+  Wrote() << "wrote " << args.out << "\n";
   report.Print(std::cout);
 }
 

@@ -21,7 +21,7 @@ void RunReport(const ReportArgs& a) {
   ReportOptions o;
   o.scaling_json = a.scaling;
   for (const auto& f : WriteReport(rec, ReadEstimateFiles(a.estimates), a.out, o))
-    std::printf("wrote %s\n", f.c_str());
+    Wrote() << "wrote " << f.string() << "\n";
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ void RunReproject(const ReprojectArgs& args) {
   options.Check();
   const ReprojectReport report = ReprojectRecording(args.recording, args.out, options);
   const CameraModel& c = report.camera;
-  std::cout << "wrote " << args.out << ": " << report.frames << " frames, " << report.views
+  Wrote() << "wrote " << args.out << ": " << report.frames << " frames, " << report.views
             << (report.views == 1 ? " view" : " views") << " of " << ToString(c.type) << " "
             << c.width << "x" << c.height << "\n";
   if (report.truth_copied) std::cout << "truth.csv: copied (boxes mapped exactly)\n";

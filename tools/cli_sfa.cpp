@@ -131,7 +131,7 @@ void FitAndSave(const SfaFitArgs& a) {
   writer->meta()["columns"] = names;
   writer->meta()["trained_on"] = {{"file", a.input}, {"samples", csv.rows()}, {"sequences", sequences.size()}};
   writer->Save(a.out, a.force);
-  std::printf("wrote %s\n", a.out.c_str());
+  Wrote() << "wrote " << a.out << "\n";
 }
 
 void RunApply(const SfaApplyArgs& a) {
@@ -163,7 +163,7 @@ void RunApply(const SfaApplyArgs& a) {
     out.AddRow(row);
   }
   WriteFileAtomic(a.out, out.str());
-  std::printf("wrote %s: %ld rows x %ld slow features\n", a.out.c_str(), long(y.rows()), long(y.cols()));
+  Wrote() << "wrote " << a.out << ": " << y.rows() << " rows x " << y.cols() << " slow features\n";
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "core/atomic_file.h"
+#include "core/csv.h"
 #include "core/error.h"
 #include "core/geometry.h"
 #include "core/recording.h"
@@ -50,12 +51,13 @@ void Finalize(SimulateArgs* a) {
 }
 
 void PrintReport(const sim::SimulateReport& r, const std::string& out) {
-  std::printf("wrote %s: %d frames, path %.1f m, %.1f s (%.2f frames/s)\n", out.c_str(), r.frames,
-              r.path_length, r.seconds, r.frames / std::max(1e-9, r.seconds));
+  Wrote() << "wrote " << out << ": " << r.frames << " frames, path " << FormatFixed(r.path_length, 1) << " m, "
+          << FormatFixed(r.seconds, 1) << " s (" << FormatFixed(r.frames / std::max(1e-9, r.seconds), 2)
+          << " frames/s)\n";
   for (size_t i = 0; i < r.tag_visible_frames.size(); ++i)
-    std::printf("  tag %zu visible in %d frames\n", i, r.tag_visible_frames[i]);
+    Wrote() << "  tag " << i << " visible in " << r.tag_visible_frames[i] << " frames\n";
   for (size_t i = 0; i < r.landmark_visible_frames.size(); ++i)
-    std::printf("  landmark %zu visible in %d frames\n", i, r.landmark_visible_frames[i]);
+    Wrote() << "  landmark " << i << " visible in " << r.landmark_visible_frames[i] << " frames\n";
 }
 }  // namespace
 
@@ -76,7 +78,7 @@ void AddSimulateCommand(CLI::App& app) {
   Output(prev->add_option("--out", *preview_out, "Folder for contact_sheet.png and map.png"))->required();
   SetCallback(prev, [preview_rec, preview_out]() {
     const Recording rec = ReadRecording(*preview_rec);
-    for (const auto& p : sim::WritePreview(rec, *preview_out, {})) std::printf("wrote %s\n", p.c_str());
+    for (const auto& p : sim::WritePreview(rec, *preview_out, {})) Wrote() << "wrote " << p.string() << "\n";
   });
 
 }

@@ -381,6 +381,8 @@ TEST_F(BadInputTest, EveryCaseFailsClearlyAndWritesNothing) {
     EXPECT_EQ(r.ErrLines().size(), 1u) << r.err;  // one line, never a raw dump
     EXPECT_NE(r.err.find(c.fragment), std::string::npos) << "expected '" << c.fragment << "' in: " << r.err;
     EXPECT_EQ(r.err.find("std::bad_alloc"), std::string::npos) << r.err;
+    // A failed command never announces a file: its outputs were rolled back.
+    EXPECT_EQ(r.out.find("wrote "), std::string::npos) << r.out;
     for (const std::string& out : c.outputs) EXPECT_FALSE(fs::exists(dir / out)) << out << " was written";
     EXPECT_EQ(Snapshot(dir), before) << "the case's files changed";
   }
