@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "core/command_outputs.h"
+#include "core/error.h"
 #include "core/progress.h"
 
 namespace slowmark::cli {
@@ -107,16 +108,11 @@ CLI::Option* Output(CLI::Option* option, std::vector<std::string> companions) {
   return option->group("Outputs");
 }
 
-CLI::Option* ImageOutput(CLI::Option* option) {
-  const CLI::Validator image(
-      [](std::string& path) -> std::string {
-        std::string ext = std::filesystem::path(path).extension().string();
-        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-        if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return "";
-        return "'" + path + "': an image file must end in .png, .jpg or .jpeg";
-      },
-      "PNG|JPEG");
-  return Output(option)->check(image);
+void CheckImageOutput(const std::string& flag, const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (ext != ".png" && ext != ".jpg" && ext != ".jpeg")
+    throw UsageError(flag + " " + path + ": an image file must end in .png, .jpg or .jpeg; nothing was written");
 }
 
 void SetCallback(CLI::App* cmd, std::function<void()> run) {

@@ -48,9 +48,9 @@ void AddLandmarksCheckCommand(CLI::App* landmarks_group);    // tools/cli_landma
 // SetCallback adds --force to a verb with outputs that has none.
 CLI::Option* Input(CLI::Option* option);
 CLI::Option* Output(CLI::Option* option, std::vector<std::string> companions = {});
-// An Output that is one image: its name must end in .png, .jpg or .jpeg, checked when the
-// command line is parsed (exit 2), not after the work that draws it.
-CLI::Option* ImageOutput(CLI::Option* option);
+// An output that is one image: its name must end in .png, .jpg or .jpeg. Call it first in the
+// verb's run (after the outputs' checks, before any work): UsageError (exit 2) naming the flag.
+void CheckImageOutput(const std::string& flag, const std::string& path);
 void SetCallback(CLI::App* cmd, std::function<void()> run);
 
 // A "wrote ..." line (give it its "\n"): inside a verb's run it is printed once the outputs are in

@@ -26,6 +26,7 @@ struct DetectArgs {
 
 void RunDetect(const DetectArgs& a) {
   a.sheet_options.Check();
+  if (!a.sheet.empty()) CheckImageOutput("--sheet", a.sheet);
   const Recording recording = ReadRecording(a.recording);
   const LandmarkDetector detector = LandmarkDetector::Load(a.detector);
   const std::vector<DetectionRow> rows = DetectRecording(recording, detector, a.options);
@@ -77,7 +78,7 @@ void AddLandmarksDetectCommands(CLI::App* group) {
   Output(detect->add_option("--out", x->out, "detections.csv to write"))->required();
   detect->add_flag("--all", x->options.all, "Also write the best box below the threshold");
   detect->add_option("--threads", x->options.threads, "Worker threads (0 = all)")->capture_default_str();
-  ImageOutput(detect->add_option("--sheet", x->sheet, "Also draw the detections on evenly spaced frames into this PNG "
+  Output(detect->add_option("--sheet", x->sheet, "Also draw the detections on evenly spaced frames into this PNG "
                                           "(with the truth boxes in white when the recording has truth.csv)"));
   detect->add_option("--sheet-frames", x->sheet_options.frames, "Frames on the --sheet")->capture_default_str();
   SetCallback(detect, [x]() { RunDetect(*x); });

@@ -4,6 +4,8 @@
 // below must name every output flag that `slowmark --list-outputs` reports.
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include <functional>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
@@ -116,14 +118,15 @@ TEST_F(CliRoundTripTest, EveryVerbsOutputsReadBackWithTheirReaders) {
   RUN("landmarks detect --recording rec --detector detector --out detections.csv --sheet sheet.png");
   reader("landmarks detect", "--out", [&] { ReadDetections(P("detections.csv")); });
   reader("landmarks detect", "--sheet", [&] { EXPECT_EQ(DecodablePngs(P("sheet.png")), 1); });
-  // A failure after the first output was written leaves none of them (issue 24 §2): the sheet
-  // cannot be encoded as .txt, and coco.json's folder is a file.
-  for (const std::string& late : {std::string("landmarks detect --recording rec --detector detector --out d2.csv "
-                                              "--sheet sheet.txt"),
-                                  std::string("landmarks label --recording rec --anchors anchors.csv --landmarks "
-                                              "landmarks.json --out l2.csv --yolo y2 --coco anchors.csv/coco.json")}) {
+  // A failure leaves none of the outputs (issue 24 §2): a sheet named .txt is refused before the
+  // detection runs (exit 2); coco.json's folder is a file, found after labels.csv was staged.
+  for (const auto& [late, code] : {std::pair<std::string, int>("landmarks detect --recording rec --detector detector "
+                                                               "--out d2.csv --sheet sheet.txt", 2),
+                                   std::pair<std::string, int>("landmarks label --recording rec --anchors anchors.csv "
+                                                               "--landmarks landmarks.json --out l2.csv --yolo y2 "
+                                                               "--coco anchors.csv/coco.json", 1)}) {
     const testing::CliResult r = RunSlowmark("-q " + late, root_, root_);
-    EXPECT_EQ(r.exit_code, 1) << late << "\n" << r.err;
+    EXPECT_EQ(r.exit_code, code) << late << "\n" << r.err;
     for (const char* f : {"d2.csv", "sheet.txt", "l2.csv", "l2.check.json", "y2"})
       EXPECT_FALSE(fs::exists(P(f))) << late << ": " << f << " was written";
   }
