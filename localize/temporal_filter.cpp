@@ -30,8 +30,6 @@ void TemporalFilterOptions::Check() const {
   CheckOption(reset_keep_heading_share >= 0 && reset_keep_heading_share <= 1, o, "reset_keep_heading_share",
               "must be in [0, 1]", reset_keep_heading_share);
   CheckOption(reset_heading_noise >= 0, o, "reset_heading_noise", "must be >= 0 rad", reset_heading_noise);
-  CheckOption(heading_refresh_share >= 0 && heading_refresh_share <= 1, o, "heading_refresh_share",
-              "must be in [0, 1]", heading_refresh_share);
   CheckOption(agree_radius > 0, o, "agree_radius", "must be > 0 m", agree_radius);
   CheckOption(estimate_radius > 0, o, "estimate_radius", "must be > 0 m", estimate_radius);
   CheckOption(max_confident_sigma > 0, o, "max_confident_sigma", "must be > 0 m", max_confident_sigma);
@@ -161,12 +159,6 @@ void TemporalFilter::SensorReset(const std::vector<PositionMeasurement>& ms) {
   injected_ = count;
 }
 
-void TemporalFilter::RefreshHeadings() {
-  const long count = std::lround(options_.heading_refresh_share * double(particles_.size()));
-  for (long k = 0; k < count; ++k)
-    particles_.yaw[random_.Below(uint32_t(particles_.size()))] = (random_.Uniform() * 2 - 1) * kPi;
-}
-
 double TemporalFilter::ModeHeading() const {
   // A reference heading: the circular mean over up to 64 evenly spaced particles of the mode
   // block; then the weighted mean of every mode particle's heading difference to it (no sin
@@ -216,7 +208,6 @@ std::optional<FilteredPose> TemporalFilter::Step(const FilterFrame& frame) {
   last_odometry_ = frame.odometry;
   Weigh(frame);
   SensorReset(frame.measurements);
-  if (!frame.measurements.empty()) RefreshHeadings();
   const FilteredPose e = Estimate();
   const Eigen::Vector2d position(e.robot_in_world.x, e.robot_in_world.y);
   if (last_position_) velocity_ = position - *last_position_;

@@ -74,10 +74,6 @@ struct TemporalFilterOptions {
   // instead of a uniform one: a spurious reset then does not lose the heading, 0..1.
   double reset_keep_heading_share = 0.5;
   double reset_heading_noise = 0.2;     // rad
-  // Each frame with a measurement, this share of the particles, chosen at random, keep their
-  // position and weight but get a uniform heading: the landmarks measure no heading, and without
-  // fresh headings the cloud settles on a wrong one and the odometry then drives it off. 0..1.
-  double heading_refresh_share = 0.0;
   double agree_radius = 1.5;            // m, measurements this close agree
   double estimate_radius = 0.5;         // m, cell size of the mode block
   double max_confident_sigma = 1.0;     // m, a larger spread marks the estimate low-confidence
@@ -118,7 +114,6 @@ class TemporalFilter {
   void InitializeFromMeasurements(const std::vector<PositionMeasurement>& measurements);
   void Weigh(const FilterFrame& frame);
   void SensorReset(const std::vector<PositionMeasurement>& measurements);
-  void RefreshHeadings();
   FilteredPose Estimate();
   double ModeHeading() const;  // rad, weighted mean heading of the mode block's particles
 

@@ -74,7 +74,7 @@ void AddLocalizeCommand(CLI::App& app) {
                 "With --filter: share of landmark estimates taken for outliers (the uniform floor), 0..1")
       ->capture_default_str();
   l->add_option("--sigma-scale", f.likelihood.sigma_scale,
-                "With --filter: a landmark estimate's sigma is its validation median / 1.177 times this")
+                "With --filter: a landmark estimate's sigma is its expected error (or validation median) / 1.177 times this")
       ->capture_default_str();
   l->add_option("--filter-low-confidence-sigma-scale", f.likelihood.low_confidence_sigma_scale,
                 "With --filter: a low-confidence landmark estimate's sigma is this many times larger, >= 1")
@@ -82,10 +82,6 @@ void AddLocalizeCommand(CLI::App& app) {
   l->add_flag("!--filter-no-expected-error", f.likelihood.sigma_from_expected_error,
               "With --filter: take each landmark estimate's sigma from its landmark's validation median, not from "
               "its own expected error");
-  l->add_option("--filter-heading-refresh", f.heading_refresh_share,
-                "With --filter: share of the particles that get a random heading (keeping their position) in every "
-                "frame with a landmark estimate, 0..1")
-      ->capture_default_str();
   l->add_option("--filter-reset-frames", f.reset_min_frames,
                 "With --filter: frames in a row in which the supported landmark estimates agree with each other and "
                 "not with the filter before particles are injected there (a kidnap)")
