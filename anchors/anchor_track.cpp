@@ -178,8 +178,7 @@ std::vector<Gap> FindGaps(const Recording& recording, const std::vector<AnchorRo
   for (const AnchorRow& d : detections) {
     const auto it = index_of.find(d.frame);
     if (it == index_of.end())
-      throw Error("anchors: frame " + std::to_string(d.frame) + " of anchor " + std::to_string(d.id) +
-                  " is not in the recording " + recording.dir.string());
+      throw Error("anchors: anchor " + std::to_string(d.id) + ": " + FrameNotInRecording(d.frame, recording));
     by_id[d.id].push_back({long(it->second), d.box});
   }
   std::vector<Gap> gaps;

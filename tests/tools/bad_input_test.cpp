@@ -118,45 +118,52 @@ std::map<std::string, std::string> Snapshot(const fs::path& dir) {
   return files;
 }
 
-std::vector<Case> Cases() {
-  const auto rec = [](const fs::path& d) {
-    WriteSampleRecording(d / "rec");
-    return d / "rec";
-  };
-  const auto with_anchors = [rec](const fs::path& d) {
-    const fs::path r = rec(d);
-    WriteText(d / "anchors.csv", AnchorsCsv());
-    return r;
-  };
-  // `landmarks label` on a landmarks.json with this id and offset.
-  const auto label_case = [with_anchors](const std::string& name, const std::string& id, const std::string& offset,
-                                         const std::string& fragment) {
-    return Case{name,
-                [with_anchors, id, offset](const fs::path& d) {
-                  const fs::path r = with_anchors(d);
-                  WriteText(d / "landmarks.json", LandmarksJson(id, offset));
-                  return "landmarks label --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") +
-                         " --landmarks " + Q(d / "landmarks.json") + " --out " + Q(d / "labels.csv");
-                },
-                1, fragment, {"labels.csv"}};
-  };
-  // `inspect` on the sample recording with line `line` of `file` replaced by `text`.
-  const auto inspect_case = [rec](const std::string& name, const std::string& file, int line,
-                                  const std::string& text, const std::string& fragment) {
-    return Case{name,
-                [rec, file, line, text](const fs::path& d) {
-                  const fs::path r = rec(d);
-                  ReplaceLine(r / file, line, text);
-                  return "inspect --recording " + Q(r);
-                },
-                1, fragment, {}};
-  };
-  const std::string kSim = "simulate --scene small --samples 1 --width 144 --height 24 -q ";
+// The sample recording in d/rec.
+fs::path Rec(const fs::path& d) {
+  WriteSampleRecording(d / "rec");
+  return d / "rec";
+}
+
+// The sample recording with anchors.csv beside it.
+fs::path WithAnchors(const fs::path& d) {
+  const fs::path r = Rec(d);
+  WriteText(d / "anchors.csv", AnchorsCsv());
+  return r;
+}
+
+// `landmarks label` on a landmarks.json with this id and offset.
+Case LabelCase(const std::string& name, const std::string& id, const std::string& offset,
+               const std::string& fragment) {
+  return Case{name,
+              [id, offset](const fs::path& d) {
+                const fs::path r = WithAnchors(d);
+                WriteText(d / "landmarks.json", LandmarksJson(id, offset));
+                return "landmarks label --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") +
+                       " --landmarks " + Q(d / "landmarks.json") + " --out " + Q(d / "labels.csv");
+              },
+              1, fragment, {"labels.csv"}};
+}
+
+// `inspect` on the sample recording with line `line` of `file` replaced by `text`.
+Case InspectCase(const std::string& name, const std::string& file, int line, const std::string& text,
+                 const std::string& fragment) {
+  return Case{name,
+              [file, line, text](const fs::path& d) {
+                const fs::path r = Rec(d);
+                ReplaceLine(r / file, line, text);
+                return "inspect --recording " + Q(r);
+              },
+              1, fragment, {}};
+}
+
+const char kSim[] = "simulate --scene small --samples 1 --width 144 --height 24 -q ";
+
+// §3: no input hangs the tool or eats memory.
+std::vector<Case> ResourceCases() {
   return {
-      // §3: no input hangs the tool or eats memory.
       {"define --box 1e308 (looped forever)",
-       [with_anchors](const fs::path& d) {
-         const fs::path r = with_anchors(d);
+       [](const fs::path& d) {
+         const fs::path r = WithAnchors(d);
          return "landmarks define --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") +
                 " --anchor 3 --frame 10 --box 1e308,2,10,10 --out " + Q(d / "landmarks.json");
        },
@@ -174,11 +181,11 @@ std::vector<Case> Cases() {
        },
        1, "degree-2 expansion of 300 inputs): 45450 input dimensions exceed the limit", {"model"}},
       {"simulate --frames 2147483647 (5.6 GB before a frame)",
-       [kSim](const fs::path& d) { return kSim + "--frames 2147483647 --out " + Q(d / "sim"); }, 2,
+       [](const fs::path& d) { return std::string(kSim) + "--frames 2147483647 --out " + Q(d / "sim"); }, 2,
        "SimulateOptions.frames: must be 0..1000000", {"sim"}},
       {"evaluate --permutations 1000000000 (hung)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
          WriteText(d / "est.csv", EstimatesCsv());
          return "evaluate --recording " + Q(r) + " --estimates " + Q(d / "est.csv") + " --scaling " +
                 Q(d / "scaling.json") + " --permutations 1000000000 --out " + Q(d / "metrics.json");
@@ -190,41 +197,83 @@ std::vector<Case> Cases() {
          return "sfa fit --input " + Q(d / "x.csv") + " --output-dim 1 --out " + Q(d / "model");
        },
        1, "slowmark sfa fit: out of memory", {"model"}, 600000},
-      // §4: ranges, integers and round trips.
+      {"--max-memory: a predictable peak above the budget is refused before allocating",
+       [](const fs::path& d) {
+         WriteText(d / "x.csv", WideCsv(2000, 3));  // two 2000 x 2000 covariances and their workspace: 0.13 GB
+         return "--max-memory 0.05 sfa fit --input " + Q(d / "x.csv") + " --output-dim 1 --out " + Q(d / "model");
+       },
+       1, "needs about 0.13 GB, above the memory budget of 0.05 GB (--max-memory)", {"model"}},
+      {"--max-memory -1",
+       [](const fs::path& d) {
+         WriteText(d / "x.csv", WideCsv(3, 3));
+         return "--max-memory -1 sfa fit --input " + Q(d / "x.csv") + " --output-dim 1 --out " + Q(d / "model");
+       },
+       2, "--max-memory: must be a finite number of GB > 0", {"model"}},
+  };
+}
+
+// §4: ranges, integers, numbers and images.
+std::vector<Case> RangeCases() {
+  return {
       {"--frame-rate inf is refused before rendering",
-       [kSim](const fs::path& d) { return kSim + "--frames 3 --frame-rate inf --out " + Q(d / "sim"); }, 2,
+       [](const fs::path& d) { return std::string(kSim) + "--frames 3 --frame-rate inf --out " + Q(d / "sim"); }, 2,
        "SimulateOptions.frame_rate: must be finite", {"sim"}},
-      inspect_case("frames.csv x = 1e308 (inspect said valid: yes)", "frames.csv", 3,
+      InspectCase("frames.csv x = 1e308 (inspect said valid: yes)", "frames.csv", 3,
                    "11,0.2,images/000011.png,1e308,1.75,0.1,1.51,1.76,0.11,front lawn",
                    "frames.csv:3: field 'x': out of range ('1e308'; |x| <= 10000 m"),
-      inspect_case("truth.csv x = 1e308", "truth.csv", 2,
+      InspectCase("truth.csv x = 1e308", "truth.csv", 2,
                    "10,tag,3,1e308,2.00,8.00,5.50,1",
                    "truth.csv:2: field 'x': out of range"),
-      label_case("landmarks.json offset 1e308 (label wrote -nan)", "0", "[1e308, 0]",
+      LabelCase("landmarks.json offset 1e308 (label wrote -nan)", "0", "[1e308, 0]",
                  "landmarks.json:2: field 'landmarks[0].offset': out of range"),
       {"labels.csv w = 1e308 (trained a 1e308 view box)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
          WriteText(d / "labels.csv", "frame,landmark,x,y,w,h,source\n10,0,1,2,1e308,4,detector\n");
          return "landmarks train --recording " + Q(r) + " --labels " + Q(d / "labels.csv") + " --out " +
                 Q(d / "detector");
        },
        1, "labels.csv:2: field 'w': out of range", {"detector"}},
-      inspect_case("frames.csv x = 0x10 (hexadecimal was accepted)", "frames.csv", 2,
+      InspectCase("frames.csv x = 0x10 (hexadecimal was accepted)", "frames.csv", 2,
                    "10,0,images/000010.png,0x10,2,0,1,2,0,front lawn",
                    "frames.csv:2: field 'x': not a decimal number ('0x10'"),
-      inspect_case("unterminated quote in a zone name", "frames.csv", 2,
+      InspectCase("unterminated quote in a zone name", "frames.csv", 2,
                    "10,0,images/000010.png,1,2,0,1,2,0,\"front lawn",
                    "frames.csv:2: field 'zone': unterminated quote"),
-      label_case("landmarks.json id 2^32 (became 0)", "4294967296", "[0, 0]",
+      LabelCase("landmarks.json id 2^32 (became 0)", "4294967296", "[0, 0]",
                  "field 'landmarks[0].id': must be an integer in 0..2147483647 (got 4294967296)"),
-      label_case("landmarks.json id 2^63 (became 0)", "9223372036854775808", "[0, 0]",
+      LabelCase("landmarks.json id 2^63 (became 0)", "9223372036854775808", "[0, 0]",
                  "field 'landmarks[0].id': must be an integer"),
-      label_case("landmarks.json id 0.5 (became 0)", "0.5", "[0, 0]",
+      LabelCase("landmarks.json id 0.5 (became 0)", "0.5", "[0, 0]",
                  "field 'landmarks[0].id': must be an integer in 0..2147483647 (got 0.5)"),
+      {"inspect --decode: a truncated JPEG (libjpeg warned; said valid: yes)",
+       [](const fs::path& d) {
+         SampleRecordingOptions o;
+         o.extension = ".jpg";
+         WriteSampleRecording(d / "rec", o);
+         const std::string jpeg = ReadText(d / "rec" / "images" / "000012.jpg");
+         WriteText(d / "rec" / "images" / "000012.jpg", jpeg.substr(0, jpeg.size() / 2));
+         return "inspect --decode --recording " + Q(d / "rec");
+       },
+       1, "frames.csv:4: field 'image': truncated JPEG", {}},
+      {"inspect --decode: a 16-bit PNG (reduced to 8 bits without a word)",
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
+         cv::Mat deep;
+         SampleImage(2, 64, 16).convertTo(deep, CV_16UC3, 256.0);
+         cv::imwrite((r / "images" / "000012.png").string(), deep);
+         return "inspect --decode --recording " + Q(r);
+       },
+       1, "frames.csv:4: field 'image': image has 16-bit channels", {}},
+  };
+}
+
+// §4: model files, estimates and the sfa CSV.
+std::vector<Case> ModelAndTableCases() {
+  return {
       {"localization model weight -1 (every fused row vanished)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
          fs::create_directories(d / "model");
          WriteText(d / "model" / "model.json", LocalizationModelJson(-1));
          return "localize --recording " + Q(r) + " --model " + Q(d / "model") + " --out " + Q(d / "est.csv");
@@ -240,118 +289,26 @@ std::vector<Case> Cases() {
        },
        1, "arrays.bin: array 'sfa.", {"y.csv"}},
       {"evaluate: duplicate estimate rows",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
          WriteText(d / "est.csv", EstimatesCsv() + "12,fused,1,2,1,,0\n");
          return "evaluate --recording " + Q(r) + " --estimates " + Q(d / "est.csv") + " --out " +
                 Q(d / "metrics.json");
        },
        1, "duplicate estimate: frame 12 already has a 'fused' row", {"metrics.json", "metrics.md"}},
       {"evaluate: the same estimates file twice (coverage read 200 %)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
          WriteText(d / "est.csv", EstimatesCsv());
          return "evaluate --recording " + Q(r) + " --estimates " + Q(d / "est.csv") + " --estimates " +
                 Q(d / "est.csv") + " --out " + Q(d / "metrics.json");
        },
        1, "the same estimates file given twice", {"metrics.json", "metrics.md"}},
-      {"landmarks views --out equal to --recording (deleted the recording)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         return "landmarks views --recording " + Q(r) + " --detector " + Q(d / "det") + " --out " + Q(r);
-       },
-       2, "landmarks views: --out", {}},
-      {"label --coco F --out F (overwrote each other)",
-       [with_anchors](const fs::path& d) {
-         const fs::path r = with_anchors(d);
-         WriteText(d / "landmarks.json", LandmarksJson("0", "[0, -2]"));
-         return "landmarks label --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") + " --landmarks " +
-                Q(d / "landmarks.json") + " --coco " + Q(d / "F") + " --out " + Q(d / "F");
-       },
-       2, "are the same path", {"F"}},
-      {"label --coco that cannot be written (labels.csv was left behind)",
-       [with_anchors](const fs::path& d) {
-         const fs::path r = with_anchors(d);
-         WriteText(d / "landmarks.json", LandmarksJson("0", "[0, 0]"));
-         WriteText(d / "file", "a file, not a folder");  // the offset: the region is the tag itself
-         return "-q landmarks label --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") + " --landmarks " +
-                Q(d / "landmarks.json") + " --coco " + Q(d / "file" / "coco.json") + " --out " + Q(d / "labels.csv");
-       },
-       1, "cannot create folder", {"labels.csv", "labels.check.json"}},
-      {"detect --sheet x.txt (failed after writing detections.csv)",
-       [rec](const fs::path& d) {
-         return "landmarks detect --recording " + Q(rec(d)) + " --detector " + Q(d / "det") + " --sheet " +
-                Q(d / "x.txt") + " --out " + Q(d / "detections.csv");
-       },
-       2, "an image file must end in .png, .jpg or .jpeg", {"detections.csv", "x.txt"}},
-      {"evaluate --scaling F --out F (overwrote each other)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         WriteText(d / "e.csv", "frame,estimator,x,y\n");
-         return "evaluate --recording " + Q(r) + " --estimates " + Q(d / "e.csv") + " --scaling " + Q(d / "F") +
-                " --out " + Q(d / "F");
-       },
-       2, "are the same path", {"F"}},
-      {"an existing output file without --force (was silently overwritten)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         WriteText(d / "anchors.csv", "precious");
-         return "anchors --recording " + Q(r) + " --out " + Q(d / "anchors.csv");
-       },
-       2, "the file exists; nothing was written (--force replaces it)", {}},
-      {"define without --append on an existing landmarks.json",
-       [with_anchors](const fs::path& d) {
-         const fs::path r = with_anchors(d);
-         WriteText(d / "landmarks.json", "precious");
-         return "landmarks define --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") +
-                " --anchor 3 --offset above --out " + Q(d / "landmarks.json");
-       },
-       2, "--append adds to it", {}},
       {"map --method fourier-sfa --prior binary (the prior was ignored)",
-       [rec](const fs::path& d) {
-         return "map --method fourier-sfa --prior binary --recording " + Q(rec(d)) + " --out " + Q(d / "model");
+       [](const fs::path& d) {
+         return "map --method fourier-sfa --prior binary --recording " + Q(Rec(d)) + " --out " + Q(d / "model");
        },
        2, "--prior binary is built beside the landmarks' estimators", {"model"}},
-      {"inspect --decode: a truncated JPEG (libjpeg warned; said valid: yes)",
-       [](const fs::path& d) {
-         SampleRecordingOptions o;
-         o.extension = ".jpg";
-         WriteSampleRecording(d / "rec", o);
-         const std::string jpeg = ReadText(d / "rec" / "images" / "000012.jpg");
-         WriteText(d / "rec" / "images" / "000012.jpg", jpeg.substr(0, jpeg.size() / 2));
-         return "inspect --decode --recording " + Q(d / "rec");
-       },
-       1, "frames.csv:4: field 'image': truncated JPEG", {}},
-      {"inspect --decode: a 16-bit PNG (reduced to 8 bits without a word)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         cv::Mat deep;
-         SampleImage(2, 64, 16).convertTo(deep, CV_16UC3, 256.0);
-         cv::imwrite((r / "images" / "000012.png").string(), deep);
-         return "inspect --decode --recording " + Q(r);
-       },
-       1, "frames.csv:4: field 'image': image has 16-bit channels", {}},
-      {"report --scaling bad.json (left 3 PNGs and no report.md)",
-       [rec](const fs::path& d) {
-         const fs::path r = rec(d);
-         WriteText(d / "est.csv", EstimatesCsv());
-         WriteText(d / "bad.json", "{\"not\": \"a scaling file\"");
-         return "report --recording " + Q(r) + " --estimates " + Q(d / "est.csv") + " --scaling " + Q(d / "bad.json") +
-                " --out " + Q(d / "report");
-       },
-       1, "bad.json", {"report"}},
-      {"--max-memory: a predictable peak above the budget is refused before allocating",
-       [](const fs::path& d) {
-         WriteText(d / "x.csv", WideCsv(2000, 3));  // two 2000 x 2000 covariances and their workspace: 0.13 GB
-         return "--max-memory 0.05 sfa fit --input " + Q(d / "x.csv") + " --output-dim 1 --out " + Q(d / "model");
-       },
-       1, "needs about 0.13 GB, above the memory budget of 0.05 GB (--max-memory)", {"model"}},
-      {"--max-memory -1",
-       [](const fs::path& d) {
-         WriteText(d / "x.csv", WideCsv(3, 3));
-         return "--max-memory -1 sfa fit --input " + Q(d / "x.csv") + " --output-dim 1 --out " + Q(d / "model");
-       },
-       2, "--max-memory: must be a finite number of GB > 0", {"model"}},
       {"sfa fit: duplicate column names (the second 'a' aliased the first)",
        [](const fs::path& d) {
          WriteText(d / "x.csv", "a,b,a\n1,2,3\n2,3,1\n3,1,2\n4,2,1\n");
@@ -359,6 +316,80 @@ std::vector<Case> Cases() {
        },
        1, "x.csv:1: field 'a': duplicate column name (columns 1 and 3)", {"model"}},
   };
+}
+
+// §1-§2: outputs are checked before any work, and a failure leaves none.
+std::vector<Case> OutputCases() {
+  return {
+      {"landmarks views --out equal to --recording (deleted the recording)",
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
+         return "landmarks views --recording " + Q(r) + " --detector " + Q(d / "det") + " --out " + Q(r);
+       },
+       2, "landmarks views: --out", {}},
+      {"label --coco F --out F (overwrote each other)",
+       [](const fs::path& d) {
+         const fs::path r = WithAnchors(d);
+         WriteText(d / "landmarks.json", LandmarksJson("0", "[0, -2]"));
+         return "landmarks label --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") + " --landmarks " +
+                Q(d / "landmarks.json") + " --coco " + Q(d / "F") + " --out " + Q(d / "F");
+       },
+       2, "are the same path", {"F"}},
+      {"label --coco that cannot be written (labels.csv was left behind)",
+       [](const fs::path& d) {
+         const fs::path r = WithAnchors(d);
+         WriteText(d / "landmarks.json", LandmarksJson("0", "[0, 0]"));
+         WriteText(d / "file", "a file, not a folder");  // the offset: the region is the tag itself
+         return "-q landmarks label --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") + " --landmarks " +
+                Q(d / "landmarks.json") + " --coco " + Q(d / "file" / "coco.json") + " --out " + Q(d / "labels.csv");
+       },
+       1, "cannot create folder", {"labels.csv", "labels.check.json"}},
+      {"detect --sheet x.txt (failed after writing detections.csv)",
+       [](const fs::path& d) {
+         return "landmarks detect --recording " + Q(Rec(d)) + " --detector " + Q(d / "det") + " --sheet " +
+                Q(d / "x.txt") + " --out " + Q(d / "detections.csv");
+       },
+       2, "an image file must end in .png, .jpg or .jpeg", {"detections.csv", "x.txt"}},
+      {"evaluate --scaling F --out F (overwrote each other)",
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
+         WriteText(d / "e.csv", "frame,estimator,x,y\n");
+         return "evaluate --recording " + Q(r) + " --estimates " + Q(d / "e.csv") + " --scaling " + Q(d / "F") +
+                " --out " + Q(d / "F");
+       },
+       2, "are the same path", {"F"}},
+      {"an existing output file without --force (was silently overwritten)",
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
+         WriteText(d / "anchors.csv", "precious");
+         return "anchors --recording " + Q(r) + " --out " + Q(d / "anchors.csv");
+       },
+       2, "the file exists; nothing was written (--force replaces it)", {}},
+      {"define without --append on an existing landmarks.json",
+       [](const fs::path& d) {
+         const fs::path r = WithAnchors(d);
+         WriteText(d / "landmarks.json", "precious");
+         return "landmarks define --recording " + Q(r) + " --anchors " + Q(d / "anchors.csv") +
+                " --anchor 3 --offset above --out " + Q(d / "landmarks.json");
+       },
+       2, "--append adds to it", {}},
+      {"report --scaling bad.json (left 3 PNGs and no report.md)",
+       [](const fs::path& d) {
+         const fs::path r = Rec(d);
+         WriteText(d / "est.csv", EstimatesCsv());
+         WriteText(d / "bad.json", "{\"not\": \"a scaling file\"");
+         return "report --recording " + Q(r) + " --estimates " + Q(d / "est.csv") + " --scaling " + Q(d / "bad.json") +
+                " --out " + Q(d / "report");
+       },
+       1, "bad.json", {"report"}},
+  };
+}
+
+std::vector<Case> Cases() {
+  std::vector<Case> all;
+  for (auto* group : {ResourceCases, RangeCases, ModelAndTableCases, OutputCases})
+    for (Case& c : group()) all.push_back(std::move(c));
+  return all;
 }
 
 class BadInputTest : public TempDirTest {};
