@@ -12,6 +12,7 @@ slowmark_add_library(core
     image_crop.cpp
     image_file.cpp
     json_read.cpp
+    light_jitter.cpp
     lawn.cpp
     memory_budget.cpp
     model_folder.cpp

@@ -127,29 +127,6 @@ double SelectionError(const EstimatorReport& r, bool light_robust) {
 
 }  // namespace
 
-cv::Mat LightJitter(const cv::Mat& view, std::uint64_t seed) {
-  cv::RNG rng(seed);
-  cv::Mat gains(3, 3, CV_32F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) gains.at<float>(r, c) = float(rng.uniform(0.55, 1.45));
-  cv::Mat field;
-  cv::resize(gains, field, view.size(), 0, 0, cv::INTER_CUBIC);
-  const double gamma = std::exp(rng.uniform(std::log(0.67), std::log(1.5)));
-  cv::Mat f;
-  view.convertTo(f, CV_32F, 1.0 / 255);
-  std::vector<cv::Mat> channels;
-  cv::split(f, channels);
-  for (cv::Mat& c : channels) {
-    c = c.mul(field);
-    cv::max(c, 0, c);
-    cv::pow(c, gamma, c);
-  }
-  cv::merge(channels, f);
-  cv::Mat out;
-  f.convertTo(out, CV_8U, 255);
-  return out;
-}
-
 cv::Mat OccluderJitter(const cv::Mat& view, std::uint64_t seed) {
   cv::RNG rng(seed);
   cv::Mat out = view.clone();

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "core/light_jitter.h"
 #include "landmarks/views.h"
 #include "localize/estimator.h"
 #include "localize/support.h"
@@ -121,11 +122,6 @@ cv::Mat NormalizeView(const cv::Mat& view);
 // the held-out median (the mapping run has one light: the held-out blocks alone cannot tell a
 // network that only works in it).
 cv::Mat RelitView(const cv::Mat& view);
-
-// A random change of light for LandmarkSfaOptions::light_jitter: the view times a smooth gain
-// field (3 x 3 gains in [0.55, 1.45], bicubic over the view), then a gamma in [0.67, 1.5];
-// 8-bit, saturated. Deterministic for a seed.
-cv::Mat LightJitter(const cv::Mat& view, std::uint64_t seed);
 
 // An occluder for LandmarkSfaOptions::occluder_jitter: a vertical band (20-40 % of the width,
 // the lower 40-100 % of the height) at a random column, filled with a flat random colour and

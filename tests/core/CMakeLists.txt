@@ -12,6 +12,7 @@ slowmark_add_test(slowmark_core_tests
     image_file_test.cpp
     json_read_test.cpp
     lawn_test.cpp
+    light_jitter_test.cpp
     memory_budget_test.cpp
     model_folder_test.cpp
     parallel_for_test.cpp

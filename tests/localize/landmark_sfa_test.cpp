@@ -165,24 +165,11 @@ TEST(LandmarkSfa, NormalizationChoiceSurvivesSaveAndLoad) {
   EXPECT_GT((raw.Predict(views) - est.Predict(views)).cwiseAbs().maxCoeff(), 1e-6);
 }
 
-TEST(LightJitter, DeterministicPerSeedAndSmooth) {
-  cv::Mat view(60, 60, CV_8UC3, cv::Scalar(120, 120, 120));
-  const cv::Mat a = LightJitter(view, 3), b = LightJitter(view, 3), c = LightJitter(view, 4);
-  ASSERT_EQ(a.type(), CV_8UC3);
-  EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0);
-  EXPECT_GT(cv::norm(a, c, cv::NORM_INF), 0);
-  // A smooth gain field: a flat view comes out uneven, but without sharp edges.
-  double lo, hi;
-  cv::minMaxLoc(a.reshape(1), &lo, &hi);
-  EXPECT_GT(hi - lo, 5);
-  cv::Mat grad;
-  cv::Sobel(a, grad, CV_32F, 1, 0);
-  double glo, ghi;
-  const cv::Mat magnitude = cv::abs(grad);
-  cv::minMaxLoc(magnitude.reshape(1), &glo, &ghi);
-  EXPECT_LT(ghi, 4 * 20.0);  // Sobel is 4x a step: no step of 20 grey levels or more (a hard edge)
+TEST(OccluderJitter, HidesABandOfTheView) {
+  const cv::Mat view(60, 60, CV_8UC3, cv::Scalar(120, 120, 120));
   const cv::Mat o = OccluderJitter(view, 5);
   EXPECT_GT(cv::countNonZero(o.reshape(1) != view.reshape(1)), 60 * 60 * 3 / 10);
+  EXPECT_EQ(cv::norm(o, OccluderJitter(view, 5), cv::NORM_INF), 0);
 }
 
 // Issue 22: a view unlike every mapping view is flagged low-confidence; a mapping view is not.
