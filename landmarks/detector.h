@@ -93,7 +93,9 @@ namespace slowmark {
 // 5 (2026-12-21): "options" holds every field of DetectorOptions' VisitFields list (svm's
 // random_seed too) and each landmark its context, context_width, far_recall and far_score; older
 // models are refused (train again) instead of filled in with the values they were trained with.
-inline constexpr int kDetectorFormatVersion = 5;
+// 6 (2026-12-21): options.relative_brightness (the colour values' brightness against the cell's
+// row); a version-5 model is refused (train again).
+inline constexpr int kDetectorFormatVersion = 6;
 
 class LandmarkDetector {
  public:

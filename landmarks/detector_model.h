@@ -57,6 +57,8 @@ struct DetectorOptions {
   double min_stretched_cell = 1.0;    // px: no stretch whose cells would be narrower than this (original px)
   bool row_prior = true;              // search only rows where a box of that height occurs (fixed camera height)
   bool colour = true;                 // 3 colour channels per cell after the 31 HOG ones (mean chromaticity, brightness)
+  bool relative_brightness = false;   // colour's brightness against the cell's row neighbours (within ±4 cell heights):
+                                      // S / (S + their mean), not S / 768: the level of the light drops out (issue 22 §3)
   double prior_min_tolerance = 6;     // px: least allowed deviation of a box centre from the prior row
   double prior_tolerance_fraction = 0.3;  // plus this × the box height
   int max_positive_frames = 300;      // labelled frames used per landmark (evenly subsampled); max 1000000
@@ -107,6 +109,7 @@ void VisitFields(O& o, F&& f) {
   f("min_stretched_cell", o.min_stretched_cell);
   f("row_prior", o.row_prior);
   f("colour", o.colour);
+  f("relative_brightness", o.relative_brightness);
   f("prior_min_tolerance", o.prior_min_tolerance);
   f("prior_tolerance_fraction", o.prior_tolerance_fraction);
   f("max_positive_frames", o.max_positive_frames);

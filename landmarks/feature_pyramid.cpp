@@ -36,11 +36,31 @@ void CellRowPrefix(const cv::Mat& image, int cell, int rows, std::vector<int>& p
   }
 }
 
+// The third colour value of each of a row's cells (cells: their S = b + g + r + 3) as S / (S + the
+// mean S of the cells within ±half of it, wrapped around a panorama, clamped otherwise).
+void RelativeBrightness(const std::vector<float>& sums, int half, bool wrap, float* row, int stride) {
+  const int n = int(sums.size());
+  for (int c = 0; c < n; ++c) {
+    double total = 0;
+    int count = 0;
+    for (int d = -half; d <= half; ++d) {
+      int k = c + d;
+      if (wrap) k = ((k % n) + n) % n;
+      else if (k < 0 || k >= n) continue;
+      total += sums[size_t(k)];
+      ++count;
+    }
+    const double local = total / count;
+    row[size_t(c) * size_t(stride) + kHogDims + 2] = float(sums[size_t(c)] / (sums[size_t(c)] + local));
+  }
+}
+
 // Writes the 3 colour values of every cell of `map` (cells of width / map.cols px, possibly
 // fractional, `cell` rows) after its HOG values: b / (b + g + r + 3), r / (b + g + r + 3) and
 // (b + g + r + 3) / 768 of the cell's mean colour. The means are area means (a partly covered
 // column counts by its covered part) rounded to integers: what cv::resize INTER_AREA gives.
-void FillColour(const std::vector<int>& prefix, int width, int channels, int cell, HogMap& map) {
+void FillColour(const std::vector<int>& prefix, int width, int channels, int cell, bool relative, bool wrap,
+                HogMap& map) {
   const double cell_w = double(width) / map.cols, inv_area = 1.0 / (cell_w * cell);
   // Cell borders t_c = c · cell_w (c = 0..cols, the last clamped to the width): the prefix
   // column below each and the fraction beyond it, the same for every row.
@@ -54,6 +74,12 @@ void FillColour(const std::vector<int>& prefix, int width, int channels, int cel
     column[size_t(c)] = std::min(width - 1, int(t));
     fraction[size_t(c)] = t - column[size_t(c)];
   }
+  thread_local std::vector<float> sums;
+  sums.resize(size_t(map.cols));
+  // relative: the brightness of a cell against its row's cells within ±4 cell heights (original
+  // px), S / (S + their mean S): 0.5 where the cell is as bright as its surroundings, whatever
+  // the light's level.
+  const int half = std::max(1, int(std::lround(4 * cell / cell_w)));
   for (int r = 0; r < map.rows; ++r) {
     const int* row = prefix.data() + size_t(r) * (width + 1) * channels;
     // Σ over columns [0, t_c) of each channel (grey: the one channel three times).
@@ -74,7 +100,9 @@ void FillColour(const std::vector<int>& prefix, int width, int channels, int cel
       out[0] = mean[0] / sum;
       out[1] = mean[2] / sum;
       out[2] = sum / 768.f;
+      sums[size_t(c)] = sum;
     }
+    if (relative) RelativeBrightness(sums, half, wrap, map.At(r, 0), map.stride);
   }
 }
 
@@ -163,7 +191,7 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
     level.cell_x = double(full.cols) / cols[i];
     level.cell_y = cell * px;
     level.stretch = level.cell_y / level.cell_x;
-    if (o.colour) FillColour(prefix, src.cols, src.channels(), cell, level.map);
+    if (o.colour) FillColour(prefix, src.cols, src.channels(), cell, o.relative_brightness, wrap, level.map);
     FillExtension(&level.map);
   }
 }

@@ -9,6 +9,7 @@ slowmark_add_test(slowmark_landmarks_tests
     detections_test.cpp
     detection_sheet_test.cpp
     detector_test.cpp
+    feature_pyramid_test.cpp
     hog_test.cpp
     labels_test.cpp
     landmark_check_test.cpp
