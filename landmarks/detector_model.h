@@ -56,8 +56,8 @@ struct DetectorOptions {
   int stretch_scale_every = 2;        // stretches > 1 only at every n-th pyramid scale (speed)
   double min_stretched_cell = 1.0;    // px: no stretch whose cells would be narrower than this (original px)
   bool row_prior = true;              // search only rows where a box of that height occurs (fixed camera height)
-  bool colour = true;                 // 3 colour channels per cell after the 31 HOG ones (mean chromaticity, brightness)
-  bool relative_brightness = false;   // colour's brightness against the cell's row neighbours (within ±4 cell heights):
+  bool colour = true;                 // 3 colour channels per cell after the 31 HOG ones (chromaticity, brightness)
+  bool relative_brightness = true;    // colour's brightness against the cell's row neighbours (within ±4 cell heights):
                                       // S / (S + their mean), not S / 768: the level of the light drops out (issue 22 §3)
   double prior_min_tolerance = 6;     // px: least allowed deviation of a box centre from the prior row
   double prior_tolerance_fraction = 0.3;  // plus this × the box height

@@ -17,7 +17,8 @@
 namespace slowmark::detector {
 
 // Colour per cell (kColourDims channels after the 31 HOG ones): the mean colour of the cell's
-// pixels as chromaticity b = B / S, r = R / S (S = B + G + R + 3) and brightness S / 768.
+// pixels as chromaticity b = B / S, r = R / S (S = B + G + R + 3) and brightness: S / (S + the
+// mean S of the row's cells within ±4 cell heights) with options.relative_brightness, else S / 768.
 constexpr int kColourDims = 3;
 
 // Floats per cell: kHogDims, plus kColourDims with options.colour.

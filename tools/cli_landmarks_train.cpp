@@ -122,9 +122,9 @@ void AddDetectorOptions(CLI::App* app, DetectorOptions* o) {
                     "Stretches > 1 only at every n-th pyramid scale (larger: faster, coarser in scale)")
       ->capture_default_str();
   app->add_flag("!--no-colour", o->colour, "HOG only, no colour values per cell");
-  app->add_flag("--relative-brightness", o->relative_brightness,
-                "The colour values' brightness relative to the cell's row neighbours (within 4 cell heights), not "
-                "absolute: the level of the light drops out");
+  app->add_flag("!--absolute-brightness", o->relative_brightness,
+                "The colour values' brightness absolute (S / 768, as before 2026-12-21), not relative to the cell's "
+                "row neighbours: it follows the level of the light");
   app->add_option("--threads", o->threads, "Worker threads (0 = all)")->capture_default_str();
 }
 

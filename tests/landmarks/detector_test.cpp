@@ -247,9 +247,10 @@ TEST_F(DetectorTest, OccludedPositivesFindPartlyHiddenTargets) {
   test.frames = 48;
   const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
   long positives[2] = {0, 0};
-  auto found_hidden = [&](int occluded_positives) {
+  auto found_hidden = [&](int occluded_positives, bool relative_brightness) {
     DetectorOptions o = Options();
     o.occluded_positives = occluded_positives;
+    o.relative_brightness = relative_brightness;
     const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
     positives[occluded_positives > 0] = det.models()[0].positives;
     int correct = 0;
@@ -268,9 +269,14 @@ TEST_F(DetectorTest, OccludedPositivesFindPartlyHiddenTargets) {
     }
     return correct;
   };
-  const int without = found_hidden(0), with = found_hidden(2);
+  // With the absolute brightness (S / 768) the hidden half changes the colour values enough that
+  // only the occluded positives find the targets.
+  const int without = found_hidden(0, false), with = found_hidden(2, false);
   EXPECT_GE(with, 26) << "without " << without;
   EXPECT_GE(with, without + 4);
+  // The relative brightness (the default since 2026-12-21) finds them without occluded positives
+  // (48 of 48 when measured; 39 with them): the patch hiding them is of the same rows' scene.
+  EXPECT_GE(found_hidden(0, true), 40);
   // The target reaches below the camera's height (its centre row does not move with its size):
   // two occluded copies per training frame, each also at one far scale.
   EXPECT_GT(positives[1], positives[0] + 3 * 32);
