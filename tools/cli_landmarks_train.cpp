@@ -123,8 +123,8 @@ void AddDetectorOptions(CLI::App* app, DetectorOptions* o) {
       ->capture_default_str();
   app->add_flag("!--no-colour", o->colour, "HOG only, no colour values per cell");
   app->add_flag("!--absolute-brightness", o->relative_brightness,
-                "The colour values' brightness absolute (S / 768, as before 2026-12-21), not relative to the cell's "
-                "row neighbours: it follows the level of the light");
+                "The colour values' brightness absolute (S / 768) instead of relative to the cell's row neighbours: "
+                "it then follows the level of the light");
   app->add_option("--threads", o->threads, "Worker threads (0 = all)")->capture_default_str();
 }
 
