@@ -1,7 +1,6 @@
 // A random change of light (docs/design.md §5): what a view or a frame would look like under
-// another sky, for training-time photometric augmentation. Used by the landmark SFA maps
-// (LandmarkSfaOptions::light_jitter, localize/landmark_sfa.h) and by the landmark detector's
-// positives (DetectorOptions::light_positives, landmarks/detector_model.h).
+// another sky, for training-time photometric augmentation (the landmark SFA maps'
+// LandmarkSfaOptions::light_jitter, localize/landmark_sfa.h).
 #pragma once
 
 #include <cstdint>

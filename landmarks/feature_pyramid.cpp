@@ -37,28 +37,40 @@ void CellRowPrefix(const cv::Mat& image, int cell, int rows, std::vector<int>& p
 }
 
 // The third colour value of each of a row's cells (cells: their S = b + g + r + 3) as S / (S + the
-// mean S of the cells within ±half of it, wrapped around a panorama, clamped otherwise).
+// mean S of the cells within ±half of it, wrapped around a panorama, clamped otherwise). One
+// pass of prefix sums: O(cells) whatever `half`.
 void RelativeBrightness(const std::vector<float>& sums, int half, bool wrap, float* row, int stride) {
-  const int n = int(sums.size());
-  for (int c = 0; c < n; ++c) {
-    double total = 0;
-    int count = 0;
-    for (int d = -half; d <= half; ++d) {
-      int k = c + d;
-      if (wrap) k = ((k % n) + n) % n;
-      else if (k < 0 || k >= n) continue;
-      total += sums[size_t(k)];
-      ++count;
+  const long n = long(sums.size());
+  thread_local std::vector<double> prefix;  // prefix[i] = Σ sums[0, i)
+  prefix.resize(size_t(n) + 1);
+  prefix[0] = 0;
+  for (long i = 0; i < n; ++i) prefix[size_t(i + 1)] = prefix[size_t(i)] + sums[size_t(i)];
+  // Σ of sums[j mod n] over j in [0, i), for any integer i (the row repeated around the seam).
+  const auto wrapped = [&](long i) {
+    const long q = (i >= 0 ? i : i - n + 1) / n;
+    return double(q) * prefix[size_t(n)] + prefix[size_t(i - q * n)];
+  };
+  for (long c = 0; c < n; ++c) {
+    double total;
+    long count;
+    if (wrap) {
+      total = wrapped(c + half + 1) - wrapped(c - half);
+      count = 2 * long(half) + 1;
+    } else {
+      const long lo = std::max(0L, c - half), hi = std::min(n - 1, c + long(half));
+      total = prefix[size_t(hi + 1)] - prefix[size_t(lo)];
+      count = hi - lo + 1;
     }
-    const double local = total / count;
-    row[size_t(c) * size_t(stride) + kHogDims + 2] = float(sums[size_t(c)] / (sums[size_t(c)] + local));
+    const double s = sums[size_t(c)];
+    row[size_t(c) * size_t(stride) + kHogDims + 2] = float(s / (s + total / double(count)));
   }
 }
 
 // Writes the 3 colour values of every cell of `map` (cells of width / map.cols px, possibly
 // fractional, `cell` rows) after its HOG values: b / (b + g + r + 3), r / (b + g + r + 3) and
-// (b + g + r + 3) / 768 of the cell's mean colour. The means are area means (a partly covered
-// column counts by its covered part) rounded to integers: what cv::resize INTER_AREA gives.
+// (b + g + r + 3) / 768 of the cell's mean colour, or with `relative` RelativeBrightness. The
+// means are area means (a partly covered column counts by its covered part) rounded to
+// integers: what cv::resize INTER_AREA gives.
 void FillColour(const std::vector<int>& prefix, int width, int channels, int cell, bool relative, bool wrap,
                 HogMap& map) {
   const double cell_w = double(width) / map.cols, inv_area = 1.0 / (cell_w * cell);
