@@ -10,7 +10,7 @@ slowmark_add_library(landmarks
     detections.cpp
     detector.cpp
     detector_io.cpp
-    detector_model.cpp
+    detector_options.cpp
     detector_training.cpp
     feature_pyramid.cpp
     hog.cpp

@@ -18,7 +18,7 @@ constexpr double kRefineStretchSpan = 1.8;
 constexpr double kRefineCellFactor = 0.5;
 
 std::vector<double> RefineStretches(double stretch, int n, const DetectorOptions& o) {
-  const double max_stretch = *std::max_element(o.stretch.begin(), o.stretch.end());
+  const double max_stretch = *std::max_element(o.pyramid.stretch.begin(), o.pyramid.stretch.end());
   std::vector<double> out;
   for (int i = -n; i <= n; ++i) {
     const double k = std::clamp(stretch * std::pow(kRefineStretchSpan, double(i) / n), 1.0, max_stretch);
@@ -90,21 +90,21 @@ Box SubcellBox(const LandmarkModel& m, const std::vector<RefineScores>& all, con
 
 Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, const DetectorOptions& o,
               double pano_width) {
-  const int n = o.refine_steps;
+  const int n = o.refinement.steps;
   if (n <= 0 || !best.found) return best.box;
   const bool wrap = pano_width > 0;
   // Scales: the level's ± stretch_scale_every steps (the stretched grid's spacing) in 2n + 1
   // points; stretches: a factor kRefineStretchSpan each side in 2n + 1 points, within
   // [1, the largest trained stretch].
-  const double scale_span = std::pow(o.scale_step, best.stretch > 1 ? o.stretch_scale_every : 1);
+  const double scale_span = std::pow(o.pyramid.scale_step, best.stretch > 1 ? o.pyramid.stretch_scale_every : 1);
   const std::vector<double> stretches = RefineStretches(best.stretch, n, o);
   // The crop: the box and one box of context each side (plus 2 cells), whole rows band.
-  const double big_cell = o.cell * best.scale * scale_span;
+  const double big_cell = o.pyramid.cell * best.scale * scale_span;
   const int x0 = int(std::floor(best.box.x - best.box.w - 2 * big_cell));
   const int w = int(std::ceil(3 * best.box.w + 4 * big_cell));
   const int y0 = std::max(0, int(std::floor(best.box.y - 0.5 * best.box.h - 2 * big_cell)));
   const int y1 = std::min(image.rows, int(std::ceil(best.box.y + 1.5 * best.box.h + 2 * big_cell)));
-  if (y1 - y0 < 2 * o.cell || w < 2 * o.cell) return best.box;
+  if (y1 - y0 < 2 * o.pyramid.cell || w < 2 * o.pyramid.cell) return best.box;
   const cv::Mat crop = CropWrapped(image, x0, y0, std::min(w, wrap ? image.cols : w), y1 - y0, wrap);
   const Box local{best.box.x - x0, best.box.y - y0, best.box.w, best.box.h};
   thread_local std::vector<RefineScores> all;
@@ -114,10 +114,10 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
   int bi = -1, br = 0, bc = 0;
   for (int j = -n; j <= n; ++j) {
     const double s = best.scale * std::pow(scale_span, double(j) / n);
-    if (crop.rows / s < o.cell * 2 || crop.cols / s < o.cell * 2) continue;
+    if (crop.rows / s < o.pyramid.cell * 2 || crop.cols / s < o.pyramid.cell * 2) continue;
     std::vector<double> ks;
     for (double k : stretches)
-      if (k == 1 || o.cell * s / k >= kRefineCellFactor * o.min_stretched_cell) ks.push_back(k);
+      if (k == 1 || o.pyramid.cell * s / k >= kRefineCellFactor * o.pyramid.min_stretched_cell) ks.push_back(k);
     levels.resize(ks.size());
     MakeLevels(crop, s, ks, o, false, m.cells_w, levels.data());
     for (size_t i = 0; i < ks.size(); ++i) {
@@ -128,7 +128,7 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
       sc.grid.resize(size_t(sc.rows) * size_t(sc.cols));
       ScanWindows(m, level, 0, sc.rows, sc.cols, [&](int r, int c, float score) {
         sc.grid[size_t(r) * size_t(sc.cols) + size_t(c)] = score;
-        if (score <= best_score || IoU(WindowBox(m, level, r, c, 0), local) < o.negative_iou) return;
+        if (score <= best_score || IoU(WindowBox(m, level, r, c, 0), local) < o.mining.negative_iou) return;
         best_score = score;
         bi = int(all.size()), br = r, bc = c;
       });
@@ -137,7 +137,7 @@ Box RefineBox(const LandmarkModel& m, const cv::Mat& image, const Best& best, co
   }
   if (bi < 0) return best.box;
   const RefineScores& b = all[size_t(bi)];
-  const Box box = o.refine_subcell ? SubcellBox(m, all, b, br, bc, scale_span, n, stretches) : b.WindowAt(m, br, bc);
+  const Box box = o.refinement.subcell ? SubcellBox(m, all, b, br, bc, scale_span, n, stretches) : b.WindowAt(m, br, bc);
   Box out{box.x + x0, box.y + y0, box.w, box.h};
   if (wrap) out.x = WrapX(out.x, pano_width);
   return out;

@@ -58,15 +58,16 @@
 // (1 − quantile) of such frames give a false detection. Validation recall and precision at that
 // threshold go in the model.
 //
-// Model folder (docs/design.md §4): model.json (format "slowmark-landmark-detector", version 3,
+// Model folder (docs/design.md §4): model.json (format "slowmark-landmark-detector", version
+// kDetectorFormatVersion below,
 // the options, per landmark its template, threshold, box sizes, row prior, validation figures, and the
 // byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (core/typed_arrays.h typed arrays:
 // per landmark "w<id>" f32 cells_h × cells_w × dims and "b<id>" f32 1; dims = 31 HOG + 3 colour
 // when options.colour). Saved atomically. Version 3 (colour, half cells below scale 1, typed
 // arrays); older models are refused with a message to train again.
 //
-// Files, one concept each: detector_model.h (the options, model and detection types, included
-// here), feature_pyramid.h (levels and the pyramid), window_search.h (scanning a level, the best
+// Files, one concept each: detector_options.h (the options), detector_model.h (the model and
+// detection types, included here), feature_pyramid.h (levels and the pyramid), window_search.h (scanning a level, the best
 // window, context), box_refinement.h, row_prior.h, model_trainer.h (one landmark's model:
 // positives, hard negative mining, calibration), detector_training.cpp (TrainDetector),
 // detector_io.h (the model folder: Save, Load) and detector.cpp (DetectBest, Detect).
@@ -95,7 +96,9 @@ namespace slowmark {
 // models are refused (train again) instead of filled in with the values they were trained with.
 // 6 (2026-12-21): options.relative_brightness (the colour values' brightness against the cell's
 // row); a version-5 model is refused (train again).
-inline constexpr int kDetectorFormatVersion = 6;
+// 7 (2026-12-21): "options" nested by part (pyramid, template, context, refinement, row_prior,
+// positives, mining, calibration; landmarks/detector_options.h); a version-6 model is refused.
+inline constexpr int kDetectorFormatVersion = 7;
 
 class LandmarkDetector {
  public:

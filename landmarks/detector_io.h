@@ -15,7 +15,7 @@
 namespace slowmark::detector {
 
 // The options as model.json's "options" object: the fields of DetectorOptions' VisitFields list
-// (landmarks/detector_model.h), with "anchor_boards" and "svm" as objects of theirs.
+// (landmarks/detector_options.h), each part (pyramid, template, ..., anchor_boards, svm) an object.
 nlohmann::json OptionsJson(const DetectorOptions& o);
 
 // The options from model.json's "options" object, every field of that list required (a model of

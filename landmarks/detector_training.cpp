@@ -40,8 +40,8 @@ std::vector<std::pair<size_t, Box>> MoreHeldOut(const std::vector<std::pair<size
   std::vector<std::pair<size_t, Box>> rest, out;
   for (size_t k = 0; k < frames.size(); ++k)
     if (!taken[k]) rest.push_back(frames[k]);
-  const size_t held = n / size_t(o.validation_every);
-  const size_t want = std::min(rest.size(), size_t(std::max(0, o.calibration_frames - int(held))));
+  const size_t held = n / size_t(o.calibration.validation_every);
+  const size_t want = std::min(rest.size(), size_t(std::max(0, o.calibration.frames - int(held))));
   for (size_t k = 0; k < want; ++k) out.push_back(rest[k * rest.size() / want]);
   return out;
 }
@@ -52,8 +52,8 @@ int TemplateCells(std::vector<double> box_areas, const DetectorOptions& options)
   SLOWMARK_CHECK(!box_areas.empty()) << "no training boxes";
   std::sort(box_areas.begin(), box_areas.end());
   const double q25 = box_areas[box_areas.size() / 4];
-  const double cells = std::round(q25 / (options.template_cell_px * options.template_cell_px));
-  return int(std::clamp(cells, double(options.template_cells), double(options.max_template_cells)));
+  const double cells = std::round(q25 / (options.template_size.cell_px * options.template_size.cell_px));
+  return int(std::clamp(cells, double(options.template_size.min_cells), double(options.template_size.max_cells)));
 }
 
 namespace {
@@ -79,19 +79,19 @@ LandmarkModel TrainLandmark(const Recording& recording, int id, const std::strin
   m.max_box_w = m.view_w;
   const double aspect = Median(aspects);
   const int cells = TemplateCells(areas, options);
-  m.cells_h = std::max(options.min_template_side, int(std::lround(std::sqrt(cells / aspect))));
-  m.cells_w = std::max(options.min_template_side, int(std::lround(cells / double(m.cells_h))));
+  m.cells_h = std::max(options.template_size.min_side, int(std::lround(std::sqrt(cells / aspect))));
+  m.cells_w = std::max(options.template_size.min_side, int(std::lround(cells / double(m.cells_h))));
   m.min_box_h = *std::min_element(heights.begin(), heights.end());
   m.max_box_h = *std::max_element(heights.begin(), heights.end());
   // Evenly subsample the labelled frames.
   std::vector<std::pair<size_t, Box>> used;
-  const size_t n = std::min(frames.size(), size_t(options.max_positive_frames));
+  const size_t n = std::min(frames.size(), size_t(options.positives.max_frames));
   std::vector<char> taken(frames.size(), 0);
   for (size_t k = 0; k < n; ++k) {
     used.push_back(frames[k * frames.size() / n]);
     taken[k * frames.size() / n] = 1;
   }
-  *train_frames = long(used.size() - used.size() / size_t(options.validation_every));
+  *train_frames = long(used.size() - used.size() / size_t(options.calibration.validation_every));
   return TrainLandmarkModel(recording, options, m, used, MoreHeldOut(frames, taken, n, options), boards);
 }
 
@@ -127,13 +127,13 @@ LandmarkDetector TrainDetector(const Recording& recording, const std::vector<Lab
       if (s.id == id) name = s.name;
     // One model per candidate context; the best far validation score wins (ties: the smaller).
     std::vector<std::pair<double, double>> candidates;  // context, width
-    for (size_t c = 0; c < options.contexts.size(); ++c)
-      candidates.push_back({options.contexts[c], options.context_widths.empty() ? options.contexts[c] : options.context_widths[c]});
-    if (options.context_above_camera > 0) {
+    for (size_t c = 0; c < options.context.factors.size(); ++c)
+      candidates.push_back({options.context.factors[c], options.context.widths.empty() ? options.context.factors[c] : options.context.widths[c]});
+    if (options.context.above_camera > 0) {
       std::vector<Box> boxes;
       for (const auto& f : frames) boxes.push_back(f.second);
-      if (!LabelReachesBelowCamera(FitRowPrior(boxes, options.prior_min_tolerance).b, 1.0))
-        candidates = {{options.context_above_camera, options.context_above_camera}};
+      if (!LabelReachesBelowCamera(FitRowPrior(boxes, options.row_prior.min_tolerance).b, 1.0))
+        candidates = {{options.context.above_camera, options.context.above_camera}};
     }
     std::optional<LandmarkModel> best;
     long train_frames = 0;

@@ -11,7 +11,7 @@
 
 namespace slowmark::detector {
 
-int CellDims(const DetectorOptions& o) { return kHogDims + (o.colour ? kColourDims : 0); }
+int CellDims(const DetectorOptions& o) { return kHogDims + (o.pyramid.colour ? kColourDims : 0); }
 
 int LevelCell(double scale, int cell) { return scale < 1 && cell % 2 == 0 && cell >= 4 ? cell / 2 : cell; }
 
@@ -161,8 +161,8 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
     y0 = 0;
     y1 = full.rows;
   }
-  const int cell = LevelCell(scale, o.cell);
-  const double f = double(cell) / (o.cell * scale);  // level px per original px
+  const int cell = LevelCell(scale, o.pyramid.cell);
+  const double f = double(cell) / (o.pyramid.cell * scale);  // level px per original px
   const int q = PreDecimation(f, full.cols);
   // The whole image's level: rows / q decimated rows resampled to lh rows, lw columns.
   const int rows_d = std::max(1, full.rows / q);
@@ -194,7 +194,7 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
   for (size_t i = 0; i < stretches.size(); ++i) std::swap(maps[i], levels[i].map);
   ComputeHogMaps(src, cell, wrap, cols, &maps, {CellDims(o), wrap ? max_tw - 1 : 0});
   thread_local std::vector<int> prefix;
-  if (o.colour) CellRowPrefix(src, cell, maps[0].rows, prefix);
+  if (o.pyramid.colour) CellRowPrefix(src, cell, maps[0].rows, prefix);
   for (size_t i = 0; i < stretches.size(); ++i) {
     Level& level = levels[i];
     std::swap(maps[i], level.map);
@@ -203,45 +203,45 @@ void MakeLevels(const cv::Mat& full, double scale, const std::vector<double>& st
     level.cell_x = double(full.cols) / cols[i];
     level.cell_y = cell * px;
     level.stretch = level.cell_y / level.cell_x;
-    if (o.colour) FillColour(prefix, src.cols, src.channels(), cell, o.relative_brightness, wrap, level.map);
+    if (o.pyramid.colour) FillColour(prefix, src.cols, src.channels(), cell, o.pyramid.relative_brightness, wrap, level.map);
     FillExtension(&level.map);
   }
 }
 
 std::vector<double> StretchesAt(double scale, const DetectorOptions& o, LevelSet set) {
-  const long i = std::lround(std::log(scale / o.min_level_scale) / std::log(o.scale_step));
+  const long i = std::lround(std::log(scale / o.pyramid.min_level_scale) / std::log(o.pyramid.scale_step));
   std::vector<double> out = {1.0};
-  if (i % o.stretch_scale_every != 0) return out;
-  for (double k : o.stretch)
-    if (k > 1 && o.cell * scale / k >= o.min_stretched_cell && (set == LevelSet::kTraining || k <= o.max_search_stretch))
+  if (i % o.pyramid.stretch_scale_every != 0) return out;
+  for (double k : o.pyramid.stretch)
+    if (k > 1 && o.pyramid.cell * scale / k >= o.pyramid.min_stretched_cell && (set == LevelSet::kTraining || k <= o.pyramid.max_search_stretch))
       out.push_back(k);
   return out;
 }
 
 double SmallestAugment(const DetectorOptions& o) {
   double a = 1;
-  for (double s : o.augment_scales) a = std::min(a, s);
+  for (double s : o.positives.augment_scales) a = std::min(a, s);
   return a;
 }
 
 bool ModelUsesScale(const LandmarkModel& m, double scale, const DetectorOptions& o) {
-  const double h = m.cells_h * o.cell * scale;  // approximately the template height in px
-  const double slack = std::sqrt(o.scale_step);
-  return h >= m.min_box_h * SmallestAugment(o) * o.min_scale_factor / slack &&
-         h <= m.max_box_h * o.max_scale_factor * slack;
+  const double h = m.cells_h * o.pyramid.cell * scale;  // approximately the template height in px
+  const double slack = std::sqrt(o.pyramid.scale_step);
+  return h >= m.min_box_h * SmallestAugment(o) * o.pyramid.min_scale_factor / slack &&
+         h <= m.max_box_h * o.pyramid.max_scale_factor * slack;
 }
 
 std::pair<double, double> CentreRange(const LandmarkModel& m, double h, const DetectorOptions& o, int image_rows) {
-  if (!o.row_prior || !(m.prior_tolerance > 0)) return {-1e9, 1e9};
-  const double c = m.prior_a + m.prior_b * h, tol = m.prior_tolerance + o.prior_tolerance_fraction * h;
+  if (!o.row_prior.enabled || !(m.prior_tolerance > 0)) return {-1e9, 1e9};
+  const double c = m.prior_a + m.prior_b * h, tol = m.prior_tolerance + o.row_prior.tolerance_fraction * h;
   (void)image_rows;
   return {c - tol, c + tol};
 }
 
 std::pair<int, int> RowBand(const LandmarkModel& m, double scale, const DetectorOptions& o, int image_rows) {
-  const double h = m.cells_h * o.cell * scale;
+  const double h = m.cells_h * o.pyramid.cell * scale;
   const auto [lo, hi] = CentreRange(m, h, o, image_rows);
-  const double pad = 2 * o.cell * scale + 2;
+  const double pad = 2 * o.pyramid.cell * scale + 2;
   const int y0 = std::max(0, int(std::floor(lo - h / 2 - pad)));
   const int y1 = std::min(image_rows, int(std::ceil(hi + h / 2 + pad)));
   return {y0, y1};
@@ -250,14 +250,14 @@ std::pair<int, int> RowBand(const LandmarkModel& m, double scale, const Detector
 std::vector<double> ScalesFor(const std::vector<LandmarkModel>& models, const DetectorOptions& o, int image_height) {
   double lo = 1e30, hi = 0;
   for (const LandmarkModel& m : models) {
-    lo = std::min(lo, m.min_box_h * SmallestAugment(o) * o.min_scale_factor / (m.cells_h * o.cell));
-    hi = std::max(hi, std::min(m.max_box_h * o.max_scale_factor / (m.cells_h * o.cell),
-                               double(image_height) / (m.cells_h * o.cell)));
+    lo = std::min(lo, m.min_box_h * SmallestAugment(o) * o.pyramid.min_scale_factor / (m.cells_h * o.pyramid.cell));
+    hi = std::max(hi, std::min(m.max_box_h * o.pyramid.max_scale_factor / (m.cells_h * o.pyramid.cell),
+                               double(image_height) / (m.cells_h * o.pyramid.cell)));
   }
-  lo = std::max(lo, o.min_level_scale);
+  lo = std::max(lo, o.pyramid.min_level_scale);
   std::vector<double> scales;
-  for (double s = lo; s <= hi * 1.0001; s *= o.scale_step) scales.push_back(s);
-  if (scales.empty()) scales.push_back(std::max(o.min_level_scale, std::min(1.0, hi)));
+  for (double s = lo; s <= hi * 1.0001; s *= o.pyramid.scale_step) scales.push_back(s);
+  if (scales.empty()) scales.push_back(std::max(o.pyramid.min_level_scale, std::min(1.0, hi)));
   return scales;
 }
 
@@ -267,12 +267,12 @@ void MakePyramid(const cv::Mat& image, const std::vector<double>& scales, const 
   for (const LandmarkModel* m : models) max_tw = std::max(max_tw, m->cells_w);
   std::vector<std::pair<double, std::pair<int, int>>> wanted;
   for (double s : scales) {
-    if (image.rows / s < o.cell * 2 || image.cols / s < o.cell * 2) continue;
+    if (image.rows / s < o.pyramid.cell * 2 || image.cols / s < o.pyramid.cell * 2) continue;
     int y0 = image.rows, y1 = 0;
     for (const LandmarkModel* m : models) {
       if (!ModelUsesScale(*m, s, o)) continue;
       const auto [a, b] = RowBand(*m, s, o, image.rows);
-      if (b - a < m->cells_h * o.cell * s) continue;
+      if (b - a < m->cells_h * o.pyramid.cell * s) continue;
       y0 = std::min(y0, a);
       y1 = std::max(y1, b);
     }

@@ -50,7 +50,7 @@ class ModelTrainer {
     SplitFrames();
     CollectInitial();
     Fit();
-    for (int round = 0; round < o_.hard_rounds; ++round) {
+    for (int round = 0; round < o_.mining.hard_rounds; ++round) {
       MineHard(round);
       Fit();
     }
@@ -81,18 +81,18 @@ class ModelTrainer {
     for (double s : Scales(image_rows)) {
       const auto ks = StretchesAt(s, o_, LevelSet::kTraining);
       if (std::find(ks.begin(), ks.end(), k) == ks.end()) continue;
-      const double err = std::abs(std::log(m_.cells_h * o_.cell * s / h));
+      const double err = std::abs(std::log(m_.cells_h * o_.pyramid.cell * s / h));
       if (err < best_err) {
         best_err = err;
         best = s;
       }
     }
-    return best_err <= std::log(o_.scale_step) * (k > 1 ? o_.stretch_scale_every : 1) ? best : 0.0;
+    return best_err <= std::log(o_.pyramid.scale_step) * (k > 1 ? o_.pyramid.stretch_scale_every : 1) ? best : 0.0;
   }
 
   void SplitFrames() {
     for (size_t k = 0; k < frames_.size(); ++k)
-      (int(k % size_t(o_.validation_every)) == o_.validation_every - 1 ? validation_ : train_).push_back(frames_[k]);
+      (int(k % size_t(o_.calibration.validation_every)) == o_.calibration.validation_every - 1 ? validation_ : train_).push_back(frames_[k]);
     if (train_.empty()) std::swap(train_, validation_);
   }
 
@@ -100,7 +100,7 @@ class ModelTrainer {
   double StretchFor(const Box& box) const {
     const double want = (double(m_.cells_w) / m_.cells_h) / (box.w / box.h);
     double best = 1, best_err = 1e30;
-    for (double k : o_.stretch)
+    for (double k : o_.pyramid.stretch)
       if (std::abs(std::log(k / want)) < best_err) {
         best_err = std::abs(std::log(k / want));
         best = k;
@@ -114,7 +114,7 @@ class ModelTrainer {
     const double k = StretchFor(box);
     const double s = ScaleFor(box.h, image.rows, k);
     if (!(s > 0)) return std::nullopt;
-    const double pad = (2 + m_.cells_h) * o_.cell * s;
+    const double pad = (2 + m_.cells_h) * o_.pyramid.cell * s;
     const int y0 = std::max(0, int(std::floor(box.CenterY() - pad)));
     const int y1 = std::min(image.rows, int(std::ceil(box.CenterY() + pad)));
     Level level;
@@ -169,7 +169,7 @@ class ModelTrainer {
   void FitPrior() {
     std::vector<Box> boxes;
     for (const auto& f : frames_) boxes.push_back(f.second);
-    const RowPrior prior = FitRowPrior(boxes, o_.prior_min_tolerance);
+    const RowPrior prior = FitRowPrior(boxes, o_.row_prior.min_tolerance);
     m_.prior_a = prior.a;
     m_.prior_b = prior.b;
     m_.prior_tolerance = prior.tolerance;
@@ -199,7 +199,7 @@ class ModelTrainer {
       if (auto f = Positive(im, b)) set->Add(*f, 1);
     };
     add(image, box);
-    for (double st : o_.stretch) {
+    for (double st : o_.pyramid.stretch) {
       if (!(st > 1)) continue;
       cv::Mat narrow;
       cv::resize(image, narrow, cv::Size(int(std::lround(image.cols / st)), image.rows), 0, 0, cv::INTER_AREA);
@@ -207,13 +207,13 @@ class ModelTrainer {
       add(narrow, {box.x * fx, box.y, box.w * fx, box.h});
     }
     Box shrunk;
-    for (double a : o_.augment_scales) add(Shrunk(image, box, a, &shrunk), shrunk);
-    for (int n = 0; n < (ReachesBelowCamera() ? o_.occluded_positives : 0); ++n) {
+    for (double a : o_.positives.augment_scales) add(Shrunk(image, box, a, &shrunk), shrunk);
+    for (int n = 0; n < (ReachesBelowCamera() ? o_.positives.occluded : 0); ++n) {
       std::mt19937_64 rng(o_.random_seed * 104729 + index * 31 + size_t(n));
       const cv::Mat occluded = Occluded(image, box, rng);
       add(occluded, box);
-      if (!o_.augment_scales.empty())
-        add(Shrunk(occluded, box, o_.augment_scales[rng() % o_.augment_scales.size()], &shrunk), shrunk);
+      if (!o_.positives.augment_scales.empty())
+        add(Shrunk(occluded, box, o_.positives.augment_scales[rng() % o_.positives.augment_scales.size()], &shrunk), shrunk);
     }
   }
 
@@ -226,7 +226,7 @@ class ModelTrainer {
       const Pyramid p = PyramidOf(image);
       if (FitsPrior(box)) AddPositives(image, box, index, &per_frame[size_t(k)]);
       std::mt19937_64 rng(o_.random_seed * 7919 + index);
-      for (int n = 0, tries = 0; !p.levels.empty() && n < o_.random_negatives && tries < 50 * o_.random_negatives;
+      for (int n = 0, tries = 0; !p.levels.empty() && n < o_.mining.random_negatives && tries < 50 * o_.mining.random_negatives;
            ++tries) {
         const Level& level = p.levels[rng() % p.levels.size()];
         if (!ModelUsesScale(m_, level.scale, o_)) continue;
@@ -234,7 +234,7 @@ class ModelTrainer {
         const int cols = wrap_ ? level.cols() : level.cols() - m_.cells_w + 1;
         if (r1 <= r0 || cols <= 0) continue;
         const int r = r0 + int(rng() % unsigned(r1 - r0)), c = int(rng() % unsigned(cols));
-        if (IoU(WindowBox(m_, level, r, c, pano_width_), box, pano_width_) >= o_.negative_iou) continue;
+        if (IoU(WindowBox(m_, level, r, c, pano_width_), box, pano_width_) >= o_.mining.negative_iou) continue;
         per_frame[size_t(k)].Add(Window(m_, level, r, c), -1);
         ++n;
       }
@@ -264,7 +264,7 @@ class ModelTrainer {
     for (size_t k = 0; k < order.size(); ++k) order[k] = k;
     std::mt19937_64 rng(o_.random_seed + 101 * (round + 1));
     std::shuffle(order.begin(), order.end(), rng);
-    order.resize(std::min(order.size(), size_t(o_.mining_frames)));
+    order.resize(std::min(order.size(), size_t(o_.mining.frames)));
     std::vector<TrainSet> per_frame(order.size());
     Progress progress(Name() + ": hard negatives " + std::to_string(round + 1),
                       long(order.size()), ProgressFor());
@@ -291,9 +291,9 @@ class ModelTrainer {
       std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.score > b.score; });
       std::vector<Box> chosen;
       for (Hit& h : hits) {
-        if (int(chosen.size()) >= o_.hard_per_frame) break;
+        if (int(chosen.size()) >= o_.mining.hard_per_frame) break;
         h.box = WindowBox(m_, *h.level, h.r, h.c, pano_width_);
-        if (IoU(h.box, box, pano_width_) >= o_.negative_iou) continue;
+        if (IoU(h.box, box, pano_width_) >= o_.mining.negative_iou) continue;
         bool near = false;
         for (const Box& b : chosen) near = near || IoU(b, h.box, pano_width_) > 0.5;
         if (near) continue;
@@ -329,7 +329,7 @@ class ModelTrainer {
     });
     std::vector<double> sorted = false_score;
     std::sort(sorted.begin(), sorted.end());
-    const size_t q = std::min(sorted.size() - 1, size_t(std::floor(o_.threshold_quantile * double(sorted.size() - 1) + 0.5)));
+    const size_t q = std::min(sorted.size() - 1, size_t(std::floor(o_.calibration.threshold_quantile * double(sorted.size() - 1) + 0.5)));
     m_.threshold = sorted[q];
     long accepted = 0, accepted_correct = 0;
     for (size_t k = 0; k < frames.size(); ++k) {
@@ -380,8 +380,8 @@ class ModelTrainer {
   // Appends the margins of the frames' far copies at far_validation_scales.
   void FarValidation(const std::vector<std::pair<size_t, Box>>& frames, double spread,
                      std::vector<double>* margins) const {
-    if (o_.far_validation_scales.empty()) return;
-    const size_t n = o_.far_validation_scales.size();
+    if (o_.context.far_validation_scales.empty()) return;
+    const size_t n = o_.context.far_validation_scales.size();
     std::vector<double> far(frames.size() * n, -1.0);
     Progress progress(Name() + ": far validation", long(frames.size()), ProgressFor());
     ParallelFor(int(frames.size()), o_.threads, [&](int k) {
@@ -389,7 +389,7 @@ class ModelTrainer {
       const cv::Mat image = Load(index);
       for (size_t i = 0; i < n; ++i) {
         Box sbox;
-        const cv::Mat small = FarCopy(image, o_.far_validation_scales[i], box, &sbox);
+        const cv::Mat small = FarCopy(image, o_.context.far_validation_scales[i], box, &sbox);
         Pyramid p;
         MakePyramid(small, ScalesFor({m_}, o_, small.rows), o_, wrap_, {&m_}, LevelSet::kSearch, p);
         const double width = wrap_ ? small.cols : 0.0;
@@ -406,7 +406,7 @@ class ModelTrainer {
 
   std::string Name() const {
     std::string name = "train landmark " + std::to_string(m_.id);
-    if (o_.contexts.size() > 1) {
+    if (o_.context.factors.size() > 1) {
       name += " (context " + FormatNumber(m_.context);
       if (m_.context_width != m_.context) name += " x " + FormatNumber(m_.context_width) + " wide";
       name += ")";

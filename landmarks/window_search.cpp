@@ -40,7 +40,7 @@ Best BestWindow(const LandmarkModel& m, const Pyramid& p, const DetectorOptions&
     Scan(m, level, pano_width > 0, o, image_rows, [&](int r, int c, float s) {
       if (s <= best.score) return;
       const Box b = WindowBox(m, level, r, c, pano_width);
-      if (exclude && IoU(b, *exclude, pano_width) >= o.negative_iou) return;
+      if (exclude && IoU(b, *exclude, pano_width) >= o.mining.negative_iou) return;
       best = {s, b, true, level.scale, level.stretch};
     });
   }

@@ -47,7 +47,7 @@ TEST(BoxRefinement, KeepsTheBoxWhenOffOrNothingFound) {
   EXPECT_EQ(same.x, best.box.x);
   EXPECT_EQ(same.h, best.box.h);
   best.found = true;
-  o.refine_steps = 0;
+  o.refinement.steps = 0;
   const Box off = RefineBox(m, image, best, o, 0);
   EXPECT_EQ(off.x, best.box.x);
   EXPECT_EQ(off.y, best.box.y);

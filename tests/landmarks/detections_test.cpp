@@ -28,8 +28,8 @@ class DetectionsTest : public testing::TempDirTest {
     const Recording rec = testing::MakeSyntheticRecording(root_ / "train", train, true, 1);
     DetectorOptions o;
     o.threads = 2;
-    o.mining_frames = 20;
-    o.hard_rounds = hard_rounds;
+    o.mining.frames = 20;
+    o.mining.hard_rounds = hard_rounds;
     return TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
   }
 };
@@ -73,7 +73,7 @@ TEST_F(DetectionsTest, BadFilesNameTheLineAndField) {
 }
 
 TEST_F(DetectionsTest, DetectRecordingFindsTheTargetAndAllAddsTheRest) {
-  const LandmarkDetector det = TrainOnSyntheticRun(30, DetectorOptions().hard_rounds);
+  const LandmarkDetector det = TrainOnSyntheticRun(30, DetectorOptions().mining.hard_rounds);
   SyntheticScene test;
   test.frames = 10;
   const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 7);

@@ -31,7 +31,7 @@ class DetectorTest : public testing::TempDirTest {
     DetectorOptions o;
     DefaultProgressOptions().quiet = true;
     o.threads = 2;
-    o.mining_frames = 20;
+    o.mining.frames = 20;
     return o;
   }
   // Two detectors with the same models on a test recording: their boxes' mean IoU against the
@@ -64,20 +64,20 @@ class DetectorTest : public testing::TempDirTest {
 TEST(DetectorOptions, DefaultsPassCheck) {
   EXPECT_NO_THROW(DetectorOptions().Check());
   DetectorOptions o;
-  o.negative_iou = 0.7;
+  o.mining.negative_iou = 0.7;
   EXPECT_THROW(o.Check(), UsageError);
   o = DetectorOptions();
-  o.contexts = {1.25, 1.5};
-  o.context_widths = {1};  // one per context
+  o.context.factors = {1.25, 1.5};
+  o.context.widths = {1};  // one per context
   EXPECT_THROW(o.Check(), UsageError);
-  o.context_widths = {1, 0.8};  // a context never shrinks
+  o.context.widths = {1, 0.8};  // a context never shrinks
   EXPECT_THROW(o.Check(), UsageError);
-  o.context_widths = {1, 1.2};
+  o.context.widths = {1, 1.2};
   EXPECT_NO_THROW(o.Check());
-  o.occluded_positives = -1;
+  o.positives.occluded = -1;
   EXPECT_THROW(o.Check(), UsageError);
   o = DetectorOptions();
-  o.context_above_camera = 0.5;  // 0 (off) or a context in [1, 3]
+  o.context.above_camera = 0.5;  // 0 (off) or a context in [1, 3]
   EXPECT_THROW(o.Check(), UsageError);
 }
 
@@ -89,11 +89,11 @@ TEST(DetectorOptions, TemplateCellsFollowTheLabels) {
   // The lower quartile (the 2nd of 5) is 40 × 36 px².
   EXPECT_EQ(TemplateCells({100, 1440, 1500, 1600, 1e5}, o), 40);
   EXPECT_EQ(TemplateCells({1440, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5, 1e5}, o), 48);  // capped
-  o.template_cell_px = 4;  // finer cells: more of them
+  o.template_size.cell_px = 4;  // finer cells: more of them
   EXPECT_EQ(TemplateCells({100, 640, 800, 900, 1e5}, o), 40);
-  o.max_template_cells = o.template_cells;  // the earlier behaviour: one size for all
+  o.template_size.max_cells = o.template_size.min_cells;  // the earlier behaviour: one size for all
   EXPECT_EQ(TemplateCells({100, 1440, 1500, 1600, 1e5}, o), 30);
-  o.max_template_cells = 20;  // below the least
+  o.template_size.max_cells = 20;  // below the least
   EXPECT_THROW(o.Check(), UsageError);
 }
 
@@ -148,18 +148,18 @@ TEST_F(DetectorTest, StretchedLevelsFindNarrowViews) {
     return correct;
   };
   DetectorOptions stretched = Options();
-  stretched.stretch = {1, 1.6, 2.6};
-  stretched.stretch_scale_every = 1;
+  stretched.pyramid.stretch = {1, 1.6, 2.6};
+  stretched.pyramid.stretch_scale_every = 1;
   DetectorOptions plain = Options();
-  plain.stretch = {1};
+  plain.pyramid.stretch = {1};
   EXPECT_GE(found_narrow(stretched), 12);
   EXPECT_EQ(found_narrow(plain), 0);
   // A stretch above max_search_stretch shapes training only: detection never builds its
   // levels, so the narrow view is missed again (without the box refinement, which searches
   // around the best window up to the largest trained stretch: next test).
   DetectorOptions training_only = stretched;
-  training_only.max_search_stretch = 1;
-  training_only.refine_steps = 0;
+  training_only.pyramid.max_search_stretch = 1;
+  training_only.refinement.steps = 0;
   EXPECT_EQ(found_narrow(training_only), 0);
 }
 
@@ -176,13 +176,13 @@ TEST_F(DetectorTest, RefinementFitsBoxesBetweenPyramidLevels) {
   test.max_h = 40;
   const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
   DetectorOptions o = Options();
-  o.stretch = {1, 1.8, 3.2};
-  o.contexts = {1};  // the template's box is the target's
-  o.refine_steps = 0;
-  o.max_template_cells = o.template_cells;  // the coarse 30-cell template of a small, far landmark
+  o.pyramid.stretch = {1, 1.8, 3.2};
+  o.context.factors = {1};  // the template's box is the target's
+  o.refinement.steps = 0;
+  o.template_size.max_cells = o.template_size.min_cells;  // the coarse 30-cell template of a small, far landmark
   const LandmarkDetector coarse = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
   DetectorOptions refined_options = coarse.options();
-  refined_options.refine_steps = 3;
+  refined_options.refinement.steps = 3;
   const LandmarkDetector refined(refined_options, coarse.camera(), coarse.models());
   const BoxComparison c = CompareBoxes(coarse, refined, test_rec, test);
   EXPECT_GT(c.iou_b, c.iou_a + 0.04) << "coarse " << c.iou_a << ", refined " << c.iou_b;
@@ -203,11 +203,11 @@ TEST_F(DetectorTest, SubcellRefinementTightensBoxes) {
   test.max_h = 38;
   const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
   DetectorOptions o = Options();
-  o.contexts = {1};  // the template's box is the target's
+  o.context.factors = {1};  // the template's box is the target's
   const LandmarkDetector subcell = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
-  ASSERT_TRUE(subcell.options().refine_subcell);  // the default
+  ASSERT_TRUE(subcell.options().refinement.subcell);  // the default
   DetectorOptions grid_options = subcell.options();
-  grid_options.refine_subcell = false;
+  grid_options.refinement.subcell = false;
   const LandmarkDetector grid(grid_options, subcell.camera(), subcell.models());
   const BoxComparison c = CompareBoxes(grid, subcell, test_rec, test);
   EXPECT_GT(c.iou_b, c.iou_a + 0.02) << "grid " << c.iou_a << ", sub-cell " << c.iou_b;
@@ -225,15 +225,15 @@ TEST_F(DetectorTest, ContextAboveCameraFollowsTheRowPrior) {
   const Recording level_rec = testing::MakeSyntheticRecording(root_ / "level", level, true, 1);
   const Recording above_rec = testing::MakeSyntheticRecording(root_ / "above", above, true, 2);
   DetectorOptions o = Options();
-  o.hard_rounds = 1;
-  o.contexts = {1.25};
-  o.context_above_camera = 1.5;
+  o.mining.hard_rounds = 1;
+  o.context.factors = {1.25};
+  o.context.above_camera = 1.5;
   EXPECT_EQ(TrainDetector(level_rec, testing::SyntheticLabels(level), {}, o).models()[0].context, 1.25);
   const LandmarkModel m = TrainDetector(above_rec, testing::SyntheticLabels(above), {}, o).models()[0];
   EXPECT_EQ(m.context, 1.5);
   EXPECT_EQ(m.context_width, 1.5);
   EXPECT_LT(m.prior_b + 0.5 / m.context, 0);  // its boxes' lower edges lie above the horizon row
-  o.context_above_camera = 0;
+  o.context.above_camera = 0;
   EXPECT_EQ(TrainDetector(above_rec, testing::SyntheticLabels(above), {}, o).models()[0].context, 1.25);
 }
 
@@ -249,8 +249,8 @@ TEST_F(DetectorTest, OccludedPositivesFindPartlyHiddenTargets) {
   long positives[2] = {0, 0};
   auto found_hidden = [&](int occluded_positives, bool relative_brightness) {
     DetectorOptions o = Options();
-    o.occluded_positives = occluded_positives;
-    o.relative_brightness = relative_brightness;
+    o.positives.occluded = occluded_positives;
+    o.pyramid.relative_brightness = relative_brightness;
     const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
     positives[occluded_positives > 0] = det.models()[0].positives;
     int correct = 0;
@@ -293,7 +293,7 @@ TEST_F(DetectorTest, ContextTemplatesGiveTheLandmarksOwnBoxes) {
   test.frames = 12;
   const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
   DetectorOptions o = Options();
-  o.contexts = {1.6};
+  o.context.factors = {1.6};
   const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
   EXPECT_EQ(det.models()[0].context, 1.6);
   EXPECT_GT(det.models()[0].far_recall, 0.5);
@@ -304,7 +304,7 @@ TEST_F(DetectorTest, ContextTemplatesGiveTheLandmarksOwnBoxes) {
     correct += IoU(found[0].box, testing::TargetBox(test, int(i)), test.width) >= 0.5;  // 0.39 when not shrunk
   }
   EXPECT_GE(correct, 10);
-  o.contexts = {1, 1.6};
+  o.context.factors = {1, 1.6};
   const LandmarkModel chosen = TrainDetector(rec, testing::SyntheticLabels(train), {}, o).models()[0];
   EXPECT_TRUE(chosen.context == 1 || chosen.context == 1.6);
   EXPECT_GE(chosen.far_score, det.models()[0].far_score);  // the better of the two
@@ -321,9 +321,9 @@ TEST_F(DetectorTest, HeightOnlyContextKeepsTheLabelsWidth) {
   test.frames = 12;
   const Recording test_rec = testing::MakeSyntheticRecording(root_ / "test", test, false, 99);
   DetectorOptions o = Options();
-  o.contexts = {1.6};
+  o.context.factors = {1.6};
   const LandmarkModel both = TrainDetector(rec, testing::SyntheticLabels(train), {}, o).models()[0];
-  o.context_widths = {1};
+  o.context.widths = {1};
   const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(train), {}, o);
   const LandmarkModel& m = det.models()[0];
   EXPECT_EQ(m.context, 1.6);
@@ -358,7 +358,7 @@ TEST_F(DetectorTest, ModelsScoreAloneAsWithOthers) {
     labels.push_back(l);
   }
   DetectorOptions o = Options();
-  o.hard_rounds = 1;
+  o.mining.hard_rounds = 1;
   const LandmarkDetector both = TrainDetector(rec, labels, {}, o);
   ASSERT_EQ(both.models().size(), 2u);
   ASSERT_NE(both.models()[0].cells_h, both.models()[1].cells_h);
@@ -380,13 +380,13 @@ TEST_F(DetectorTest, CalibratesOnLabelledFramesLeftOutOfTraining) {
   const Recording rec = testing::MakeSyntheticRecording(root_ / "rec", s, true, 4);
   const std::vector<LabelRow> labels = testing::SyntheticLabels(s);
   DetectorOptions o = Options();
-  o.hard_rounds = 0;
-  o.max_positive_frames = 10;  // 8 trained on, 2 held out
-  o.calibration_frames = 0;
+  o.mining.hard_rounds = 0;
+  o.positives.max_frames = 10;  // 8 trained on, 2 held out
+  o.calibration.frames = 0;
   EXPECT_EQ(TrainDetector(rec, labels, {}, o).models()[0].validation_frames, 2);
-  o.calibration_frames = 12;
+  o.calibration.frames = 12;
   EXPECT_EQ(TrainDetector(rec, labels, {}, o).models()[0].validation_frames, 12);
-  o.calibration_frames = 100;  // only 20 labelled frames are left out of training
+  o.calibration.frames = 100;  // only 20 labelled frames are left out of training
   const LandmarkDetector det = TrainDetector(rec, labels, {}, o);
   EXPECT_EQ(det.models()[0].validation_frames, 22);
   EXPECT_GT(det.models()[0].validation_recall, 0.7);
@@ -397,7 +397,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   s.frames = 12;
   const Recording rec = testing::MakeSyntheticRecording(root_ / "rec", s, true, 2);
   DetectorOptions o = Options();
-  o.hard_rounds = 1;
+  o.mining.hard_rounds = 1;
   const LandmarkDetector det = TrainDetector(rec, testing::SyntheticLabels(s, 3), {}, o);
   det.Save(root_ / "det");
   const LandmarkDetector back = LandmarkDetector::Load(root_ / "det");
@@ -414,7 +414,7 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
   EXPECT_EQ(back.model(3).far_score, det.model(3).far_score);
   // Every stored option comes back, nested ones too.
   EXPECT_EQ(detector::OptionsJson(back.options()), detector::OptionsJson(o));
-  EXPECT_EQ(back.options().max_search_stretch, o.max_search_stretch);
+  EXPECT_EQ(back.options().pyramid.max_search_stretch, o.pyramid.max_search_stretch);
   EXPECT_EQ(back.options().svm.random_seed, o.svm.random_seed);
   EXPECT_EQ(back.options().anchor_boards.bottom, o.anchor_boards.bottom);
   // A field missing from model.json is an error naming it, not a default filled in; so is a
@@ -436,13 +436,15 @@ TEST_F(DetectorTest, ModelFilesRoundTripAndRejectTampering) {
     const std::string e = load_error(edit);
     EXPECT_NE(e.find(needle), std::string::npos) << "wanted '" << needle << "' in: " << e;
   };
-  expect_error([](nlohmann::json* j) { (*j)["options"].erase("max_search_stretch"); },
-               "field 'max_search_stretch': missing");
+  expect_error([](nlohmann::json* j) { (*j)["options"]["pyramid"].erase("max_search_stretch"); },
+               "pyramid: field 'max_search_stretch': missing");
+  expect_error([](nlohmann::json* j) { (*j)["options"].erase("mining"); }, "field 'mining': missing");
+  expect_error([](nlohmann::json* j) { (*j)["options"]["calibration"]["frames"] = -1; }, "calibration.frames");
   expect_error([](nlohmann::json* j) { (*j)["options"]["svm"].erase("random_seed"); },
                "svm: field 'random_seed': missing");
   expect_error([](nlohmann::json* j) { (*j)["options"]["anchor_boards"]["hide"] = 1; },
                "anchor_boards: field 'hide': wrong type");
-  expect_error([](nlohmann::json* j) { (*j)["options"]["cell"] = 4.5; }, "cell");
+  expect_error([](nlohmann::json* j) { (*j)["options"]["pyramid"]["cell"] = 4.5; }, "cell");
   expect_error([](nlohmann::json* j) { (*j)["landmarks"][0].erase("context_width"); },
                "field 'context_width': missing");
   expect_error([](nlohmann::json* j) { (*j)["format_version"] = kDetectorFormatVersion - 1; }, "train it again");

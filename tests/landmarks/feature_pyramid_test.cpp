@@ -22,7 +22,7 @@ cv::Mat Texture() {
 
 Level LevelOf(const cv::Mat& image, bool relative) {
   DetectorOptions o;
-  o.relative_brightness = relative;
+  o.pyramid.relative_brightness = relative;
   Level level;
   MakeLevels(image, 1.0, {1.0}, o, /*wrap=*/true, /*max_tw=*/4, &level);
   return level;

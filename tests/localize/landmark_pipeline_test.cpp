@@ -52,7 +52,7 @@ TEST_F(LandmarkPipelineTest, LandmarkNeverDetectedFailsAndLeavesNoModel) {
   DetectorOptions d;
   DefaultProgressOptions().quiet = true;
   d.threads = 2;
-  d.mining_frames = 20;
+  d.mining.frames = 20;
   TrainDetector(train, testing::SyntheticLabels(scene), {}, d).Save(root_ / "detector");
   LandmarkSpec spec;
   spec.id = 0;
@@ -93,7 +93,7 @@ TEST_F(LandmarkPipelineTest, AWeakLandmarkIsDroppedUnlessKeepWeak) {
   DetectorOptions d;
   DefaultProgressOptions().quiet = true;
   d.threads = 2;
-  d.mining_frames = 20;
+  d.mining.frames = 20;
   d.anchor_boards.hide = false;
   TrainDetector(mapping, testing::SyntheticLabels(scene), {}, d).Save(root_ / "detector");
   LandmarkSpec spec;
