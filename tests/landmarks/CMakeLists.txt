@@ -8,6 +8,7 @@ slowmark_add_test(slowmark_landmarks_tests
     define_test.cpp
     detections_test.cpp
     detection_sheet_test.cpp
+    detector_options_test.cpp
     detector_test.cpp
     feature_pyramid_test.cpp
     hog_test.cpp

@@ -61,26 +61,6 @@ class DetectorTest : public testing::TempDirTest {
   }
 };
 
-TEST(DetectorOptions, DefaultsPassCheck) {
-  EXPECT_NO_THROW(DetectorOptions().Check());
-  DetectorOptions o;
-  o.mining.negative_iou = 0.7;
-  EXPECT_THROW(o.Check(), UsageError);
-  o = DetectorOptions();
-  o.context.factors = {1.25, 1.5};
-  o.context.widths = {1};  // one per context
-  EXPECT_THROW(o.Check(), UsageError);
-  o.context.widths = {1, 0.8};  // a context never shrinks
-  EXPECT_THROW(o.Check(), UsageError);
-  o.context.widths = {1, 1.2};
-  EXPECT_NO_THROW(o.Check());
-  o.positives.occluded = -1;
-  EXPECT_THROW(o.Check(), UsageError);
-  o = DetectorOptions();
-  o.context.above_camera = 0.5;  // 0 (off) or a context in [1, 3]
-  EXPECT_THROW(o.Check(), UsageError);
-}
-
 // The template's area follows the lower quartile of the training boxes, in cells of template_cell_px.
 TEST(DetectorOptions, TemplateCellsFollowTheLabels) {
   DetectorOptions o;  // template_cell_px 6, template_cells 30, max_template_cells 48
