@@ -154,7 +154,13 @@ def case_kitti(a):
                  "mapper_init": info["mapper_init"], "reprojection_px": info["median_reprojection_error_px"]}
     out2, wall2, info2 = colmap_case(a, "kitti_odometry", rec, "odometry", os.path.join(out, "colmap", "sparse_text"))
     e2, registered2 = errors(truth(out2), ref)
+    # The odometry's scale error is not observable from odometry: whatever the reconstruction, a
+    # frame d m from the start stays off by scale_error * d (poses/odometry_alignment.h).
+    start = ref[min(f for f in ref if ref[f])]
+    reach = sorted(math.hypot(p[0] - start[0], p[1] - start[1]) for p in ref.values() if p)
+    scale_bound = 0.02 * reach[len(reach) // 2]
     row_odo = {"case": "kitti_seq2, --align odometry (2 % scale, 0.25 deg/m drift)", "frames": len(ref),
+               "scale_bound_m": scale_bound, "median_reach_m": reach[len(reach) // 2],
                "registered": registered2, **summary(e2), "wall_s": wall2, "colmap_s": 0.0,
                "own_s": info2["own_seconds"], "mapper_init": "imported (--model)",
                "reprojection_px": info2["median_reprojection_error_px"]}
@@ -298,6 +304,11 @@ def write(a, rows, extra):
         lines.append("| %s | %d / %d | %s | %s | %s | %s | %.0f | %.1f |" % (
             r["case"], r["registered"], r["frames"], fmt(r["median_m"]), fmt(r["max_m"]),
             fmt(r.get("reprojection_px"), 2), r["mapper_init"], r["colmap_s"], r["own_s"]))
+    for r in rows:
+        if "scale_bound_m" in r:
+            lines += ["", "%s: the odometry's 2 %% scale error cannot be seen from the odometry and stays in any "
+                      "alignment to it, a frame d m from the start off by 0.02 d: %.2f m at the median frame, %.1f m "
+                      "from the start (poses/odometry_alignment.h)." % (r["case"], r["scale_bound_m"], r["median_reach_m"])]
     if "import_s" in extra:
         lines += ["", "`import --link` of kitti_seq2 (51 frames, with truth and odometry): %.2f s for the whole "
                   "command, process start included." % extra["import_s"]]
