@@ -23,7 +23,7 @@
 namespace slowmark::detector {
 
 // The refinement's stretches around `stretch`: 2n + 1 points a factor kRefineStretchSpan (1.8)
-// each side, clamped to [1, the largest of options.stretch], without repeats, increasing.
+// each side, clamped to [1, the largest of options.pyramid.stretch], without repeats, increasing.
 std::vector<double> RefineStretches(double stretch, int n, const DetectorOptions& o);
 
 // The peak of the parabola through (-1, lo), (0, mid), (1, hi), within [-0.5, 0.5] (0 unless

@@ -63,7 +63,7 @@
 // the options, per landmark its template, threshold, box sizes, row prior, validation figures, and the
 // byte size and FNV-1a-64 checksum of weights.bin) + weights.bin (core/typed_arrays.h typed arrays:
 // per landmark "w<id>" f32 cells_h × cells_w × dims and "b<id>" f32 1; dims = 31 HOG + 3 colour
-// when options.colour). Saved atomically. Version 3 (colour, half cells below scale 1, typed
+// when options.pyramid.colour). Saved atomically. Version 3 (colour, half cells below scale 1, typed
 // arrays); older models are refused with a message to train again.
 //
 // Files, one concept each: detector_options.h (the options), detector_model.h (the model and
@@ -135,7 +135,7 @@ struct TrainReport {
   struct ContextTried {
     double height = 1, width = 1, far_score = 0;
   };
-  std::map<int, std::vector<ContextTried>> contexts_tried;  // per landmark, in the order of options.contexts
+  std::map<int, std::vector<ContextTried>> contexts_tried;  // per landmark, in the order of options.context.factors
   long board_frames = 0;  // training frames with anchor boards hidden
   double seconds = 0;
   // What `landmarks train` prints: each model (template, samples, threshold, validation, the
@@ -143,8 +143,8 @@ struct TrainReport {
   std::string BriefReport(const LandmarkDetector& detector) const;
 };
 
-// A landmark's template area, cells: as many cells of template_cell_px px as the lower quartile
-// of its training boxes (px², with context) covers, within [template_cells, max_template_cells].
+// A landmark's template area, cells: as many cells of template.cell_px px as the lower quartile
+// of its training boxes (px², with context) covers, within [template.min_cells, template.max_cells].
 // A small landmark keeps a coarse template, which still fits its far views; a large one gets a
 // finer, more telling template (docs/results/HISTORY.md, 2026-12-18: on sim18 the gate's
 // recall rose from 91.0 to 94.5 % at 48 cells instead of 30, the demo garden's door's from 93.9

@@ -1,6 +1,6 @@
 // The landmark detector's image pyramid (ICIAP 2022 §3.1; landmarks/detector.h, "Detection"):
 // per scale one resampling of the image and one HOG pass (landmarks/hog.h), giving a level per
-// horizontal stretch, each a map of cells with the 31 HOG values and, with options.colour, 3
+// horizontal stretch, each a map of cells with the 31 HOG values and, with options.pyramid.colour, 3
 // colour values. Only the rows the models' row priors allow are computed, in whole cells of the
 // whole image's grid, so a window's features do not depend on which other rows were computed.
 // Units: "original px" are pixels of the image given; a level's cell covers cell_x × cell_y of
@@ -18,10 +18,10 @@ namespace slowmark::detector {
 
 // Colour per cell (kColourDims channels after the 31 HOG ones): the mean colour of the cell's
 // pixels as chromaticity b = B / S, r = R / S (S = B + G + R + 3) and brightness: S / (S + the
-// mean S of the row's cells within ±4 cell heights) with options.relative_brightness, else S / 768.
+// mean S of the row's cells within ±4 cell heights) with options.pyramid.relative_brightness, else S / 768.
 constexpr int kColourDims = 3;
 
-// Floats per cell: kHogDims, plus kColourDims with options.colour.
+// Floats per cell: kHogDims, plus kColourDims with options.pyramid.colour.
 int CellDims(const DetectorOptions& o);
 
 // One pyramid level: the image resized so that one cell of `cell` level px high covers
@@ -64,7 +64,7 @@ enum class LevelSet { kTraining, kSearch };
 // original px (finer than the image resolves).
 std::vector<double> StretchesAt(double scale, const DetectorOptions& o, LevelSet set);
 
-// The smallest of options.augment_scales, and 1 (the far views the pyramid must reach).
+// The smallest of options.positives.augment_scales, and 1 (the far views the pyramid must reach).
 double SmallestAugment(const DetectorOptions& o);
 
 // Whether model m searches the level at `scale` (its template height within its box heights'

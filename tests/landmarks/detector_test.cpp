@@ -61,9 +61,9 @@ class DetectorTest : public testing::TempDirTest {
   }
 };
 
-// The template's area follows the lower quartile of the training boxes, in cells of template_cell_px.
+// The template's area follows the lower quartile of the training boxes, in cells of template.cell_px.
 TEST(DetectorOptions, TemplateCellsFollowTheLabels) {
-  DetectorOptions o;  // template_cell_px 6, template_cells 30, max_template_cells 48
+  DetectorOptions o;  // template: cell_px 6, min_cells 30, max_cells 48
   // Boxes of 30 × 36 px (30 cells of 36 px²) and smaller: the least area.
   EXPECT_EQ(TemplateCells({100, 200, 1080, 1080}, o), 30);
   // The lower quartile (the 2nd of 5) is 40 × 36 px².

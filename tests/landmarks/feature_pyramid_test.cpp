@@ -1,5 +1,5 @@
 // The detector's pyramid levels (landmarks/feature_pyramid.h): the colour values per cell, and
-// DetectorOptions::relative_brightness, whose brightness does not follow the level of the light.
+// PyramidOptions::relative_brightness, whose brightness does not follow the level of the light.
 #include "landmarks/feature_pyramid.h"
 
 #include <gtest/gtest.h>
