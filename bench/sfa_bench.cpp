@@ -11,6 +11,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -93,6 +94,31 @@ void BM_SfaExecuteDefaultNetwork(benchmark::State& state) {
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
 BENCHMARK(BM_SfaExecuteDefaultNetwork)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// The regression stage of map (issue 28's "measure each step"): λ by 5-fold cross-validation
+// over the 9-value grid, for the default candidates (16 features cubic: 969 expanded
+// dimensions; 16 quadratic: 153), on smooth synthetic features of a path. Argument: samples.
+void BM_TrainRegressor(benchmark::State& state, int degree) {
+  const long n = long(state.range(0));
+  RowMatrix features(n, 16), targets(n, 2);
+  for (long i = 0; i < n; ++i) {
+    const double t = 0.01 * double(i);
+    targets(i, 0) = 5.0 + 4.0 * std::sin(0.7 * t);
+    targets(i, 1) = 4.0 + 3.0 * std::cos(0.3 * t);
+    for (int k = 0; k < 16; ++k) features(i, k) = std::sin((k + 1) * 0.37 * t + k) + 0.05 * std::cos(13.0 * t * (k + 1));
+  }
+  RegressionOptions options;
+  options.num_features = 16;
+  options.degree = degree;
+  for (auto _ : state) {
+    RegressionReport report;
+    RidgeRegressor model = TrainRegressor(features, targets, options, &report);
+    benchmark::DoNotOptimize(model);
+    state.counters["validation_median_m"] = report.validation_median_error;
+  }
+}
+BENCHMARK_CAPTURE(BM_TrainRegressor, cubic, 3)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_TrainRegressor, quadratic, 2)->Arg(1000)->Arg(4000)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void WriteViews(const std::string& path, const BenchViews& views) {
   std::string bytes;

@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "core/options.h"
 #include "sfa/expansion.h"
+#include "sfa/simd_kernels.h"
 
 namespace slowmark::sfa {
 
@@ -47,30 +48,75 @@ void CheckShapes(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<c
 }
 }  // namespace
 
-RidgeRegressor FitRidge(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
-                        int num_features, int degree, double lambda) {
+// The standardized expansion of one training set and its normal equations, which do not depend
+// on λ: every λ of the grid (and every fold's) then costs one d × d solve, not a new expansion
+// and Gram matrix.
+struct RidgeSystem {
+  RidgeSystem(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
+              int num_features, int degree);
+  RidgeRegressor Solve(double lambda) const;
+
+  int num_features, degree;
+  long n;
+  Eigen::RowVectorXd offset, scale, target_mean;
+  Eigen::MatrixXd gram;  // zᵀz of the standardized expansion z, lower triangle (d × d)
+  Eigen::MatrixXd rhs;   // zᵀ(targets − target_mean), d × outputs
+};
+
+RidgeSystem::RidgeSystem(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
+                         int num_features_in, int degree_in)
+    : num_features(num_features_in), degree(degree_in), n(long(features.rows())) {
   CheckShapes(features, targets, num_features);
-  const long n = long(features.rows());
   if (n < 2) throw Error("regression: need at least 2 samples, got " + std::to_string(n));
+  RowMatrix z = PolynomialExpand(features.leftCols(num_features), degree);
+  offset = z.colwise().mean();
+  z.rowwise() -= offset;
+  const Eigen::RowVectorXd sd = (z.colwise().squaredNorm() / double(n)).cwiseSqrt();
+  scale = sd.unaryExpr([](double s) { return s > 1e-12 ? 1.0 / s : 0.0; });
+  z = z.array().rowwise() * scale.array();
+  target_mean = targets.colwise().mean();
+  const RowMatrix centred = targets.rowwise() - target_mean;
+  gram = Eigen::MatrixXd::Zero(z.cols(), z.cols());
+  if (simd::Available())
+    simd::AddGramLower(z.data(), z.rows(), z.cols(), z.outerStride(), gram.data(), gram.outerStride());
+  else
+    gram.selfadjointView<Eigen::Lower>().rankUpdate(z.transpose());
+  rhs = z.transpose() * centred;
+}
+
+// W = (zᵀz + λ·N·I)⁻¹ zᵀ(targets − mean): the matrix is positive definite for λ > 0, so a
+// (blocked) Cholesky factorization solves it; where rounding defeats it (λ tiny against a
+// rank-deficient zᵀz), the pivoting LDLᵀ factorization does.
+RidgeRegressor RidgeSystem::Solve(double lambda) const {
   RidgeRegressor model;
   model.num_features_ = num_features;
   model.degree_ = degree;
   model.lambda_ = lambda;
-  RowMatrix z = PolynomialExpand(features.leftCols(num_features), degree);
-  model.offset_ = z.colwise().mean();
-  z.rowwise() -= model.offset_;
-  const Eigen::RowVectorXd sd = (z.colwise().squaredNorm() / double(n)).cwiseSqrt();
-  model.scale_ = sd.unaryExpr([](double s) { return s > 1e-12 ? 1.0 / s : 0.0; });
-  z = z.array().rowwise() * model.scale_.array();
-  const Eigen::RowVectorXd target_mean = targets.colwise().mean();
-  const RowMatrix centred = targets.rowwise() - target_mean;
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(z.cols(), z.cols());
-  gram.selfadjointView<Eigen::Lower>().rankUpdate(z.transpose());
-  gram = gram.selfadjointView<Eigen::Lower>();
-  gram.diagonal().array() += lambda * double(n);
-  model.weights_ = gram.ldlt().solve(z.transpose() * centred);
+  model.offset_ = offset;
+  model.scale_ = scale;
   model.bias_ = target_mean;
+  Eigen::MatrixXd a = gram;
+  a.diagonal().array() += lambda * double(n);
+  model.weights_ = rhs;
+  bool solved = false;
+  if (simd::Available()) {
+    solved = simd::CholeskySolveInPlace(a.data(), a.rows(), a.outerStride(), model.weights_.data(),
+                                        model.weights_.cols(), model.weights_.outerStride());
+  } else {
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(a);
+    if ((solved = llt.info() == Eigen::Success)) llt.solveInPlace(model.weights_);
+  }
+  if (!solved) {
+    a = gram;
+    a.diagonal().array() += lambda * double(n);
+    model.weights_ = a.selfadjointView<Eigen::Lower>().ldlt().solve(rhs);
+  }
   return model;
+}
+
+RidgeRegressor FitRidge(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
+                        int num_features, int degree, double lambda) {
+  return RidgeSystem(features, targets, num_features, degree).Solve(lambda);
 }
 
 RowMatrix RidgeRegressor::Predict(const Eigen::Ref<const RowMatrix>& features) const {
@@ -86,18 +132,21 @@ RowMatrix RidgeRegressor::Predict(const Eigen::Ref<const RowMatrix>& features) c
 }
 
 namespace {
-// Held-out predictions for every sample with λ, from contiguous folds.
-RowMatrix CrossValidatedPredictions(const Eigen::Ref<const RowMatrix>& features, const Eigen::Ref<const RowMatrix>& targets,
-                                    const RegressionOptions& options, double lambda) {
+// Held-out predictions for every sample, one matrix per λ of the grid, from contiguous folds.
+std::vector<RowMatrix> CrossValidatedPredictions(const Eigen::Ref<const RowMatrix>& features,
+                                                 const Eigen::Ref<const RowMatrix>& targets,
+                                                 const RegressionOptions& options) {
   const long n = long(features.rows());
-  RowMatrix predicted(n, targets.cols());
+  std::vector<RowMatrix> predicted(options.lambdas.size(), RowMatrix(n, targets.cols()));
   for (int fold = 0; fold < options.folds; ++fold) {
     const long begin = n * fold / options.folds, end = n * (fold + 1) / options.folds;
     RowMatrix train_x(n - (end - begin), features.cols()), train_y(n - (end - begin), targets.cols());
     train_x << features.topRows(begin), features.bottomRows(n - end);
     train_y << targets.topRows(begin), targets.bottomRows(n - end);
-    const RidgeRegressor model = FitRidge(train_x, train_y, options.num_features, options.degree, lambda);
-    predicted.middleRows(begin, end - begin) = model.Predict(features.middleRows(begin, end - begin));
+    const RidgeSystem system(train_x, train_y, options.num_features, options.degree);
+    for (size_t k = 0; k < options.lambdas.size(); ++k)
+      predicted[k].middleRows(begin, end - begin) =
+          system.Solve(options.lambdas[k]).Predict(features.middleRows(begin, end - begin));
   }
   return predicted;
 }
@@ -115,8 +164,10 @@ RidgeRegressor TrainRegressor(const Eigen::Ref<const RowMatrix>& features, const
   result.samples = n;
   double best = INFINITY;
   Eigen::VectorXd best_errors;
-  for (double lambda : options.lambdas) {
-    const Eigen::VectorXd errors = RowErrors(CrossValidatedPredictions(features, targets, options, lambda), targets);
+  const std::vector<RowMatrix> predicted = CrossValidatedPredictions(features, targets, options);
+  for (size_t k = 0; k < options.lambdas.size(); ++k) {
+    const double lambda = options.lambdas[k];
+    const Eigen::VectorXd errors = RowErrors(predicted[k], targets);
     const double mean = errors.allFinite() ? errors.mean() : INFINITY;
     result.cv_mean_errors.push_back(mean);
     if (mean < best) {

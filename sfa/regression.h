@@ -36,6 +36,8 @@ struct RegressionReport {
   long samples = 0;
 };
 
+struct RidgeSystem;  // regression.cpp: one training set's normal equations, shared by every λ
+
 class RidgeRegressor {
  public:
   RidgeRegressor() = default;
@@ -53,8 +55,7 @@ class RidgeRegressor {
   static RidgeRegressor Load(const std::filesystem::path& dir);
 
  private:
-  friend RidgeRegressor FitRidge(const Eigen::Ref<const RowMatrix>&, const Eigen::Ref<const RowMatrix>&, int, int,
-                                 double);
+  friend struct RidgeSystem;
   int num_features_ = 0;
   int degree_ = 1;
   double lambda_ = 0;

@@ -9,6 +9,7 @@
 
 #if defined(SLOWMARK_SFA_HAVE_AVX2) && defined(__AVX2__) && defined(__FMA__)
 #define Eigen slowmark_sfa_avx2_eigen
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 namespace slowmark::sfa::simd {
@@ -39,6 +40,15 @@ void MatMul(const double* x, long n, long d, long ldx, const double* w, long k, 
   c.noalias() = a * b;
 }
 
+bool CholeskySolveInPlace(double* a, long d, long lda, double* b, long k, long ldb) {
+  ColMap matrix(a, d, d, Eigen::OuterStride<>(lda));
+  ColMap rhs(b, d, k, Eigen::OuterStride<>(ldb));
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd, 0, Eigen::OuterStride<>>> llt(matrix);
+  if (llt.info() != Eigen::Success) return false;
+  llt.solveInPlace(rhs);
+  return true;
+}
+
 }  // namespace slowmark::sfa::simd
 
 #else  // kernels not compiled: callers use their portable code
@@ -47,6 +57,7 @@ namespace slowmark::sfa::simd {
 bool Available() { return false; }
 void AddGramLower(const double*, long, long, long, double*, long) {}
 void MatMul(const double*, long, long, long, const double*, long, long, double*, long) {}
+bool CholeskySolveInPlace(double*, long, long, double*, long, long) { return false; }
 }  // namespace slowmark::sfa::simd
 
 #endif

@@ -17,4 +17,11 @@ void AddGramLower(const double* x, long n, long d, long ldx, double* sum, long l
 // y n × k row-major (row stride ldy).
 void MatMul(const double* x, long n, long d, long ldx, const double* w, long k, long ldw, double* y, long ldy);
 
+// Solves a·x = b for a symmetric positive definite d × d matrix a (column-major, leading
+// dimension lda; only its lower triangle is read, and it is overwritten by the Cholesky factor)
+// and b d × k (column-major, leading dimension ldb), which is overwritten by x. A blocked
+// Cholesky factorization (LLT). Returns false, with b unspecified, when a is not positive
+// definite to working precision.
+bool CholeskySolveInPlace(double* a, long d, long lda, double* b, long k, long ldb);
+
 }  // namespace slowmark::sfa::simd
