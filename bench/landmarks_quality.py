@@ -130,7 +130,13 @@ def cell_figures(mapping, test, estimates_csv):
     bad = [f for f in err if err[f] > 1.5]
     good = [f for f in err if err[f] <= 0.5]
     unflagged = [err[f] for f in err if not low[f]]
+    landmarks = {}  # per landmark estimator: its median over the frames near the mapping path
+    for e in read_estimates(estimates_csv):
+        if e["estimator"].startswith("landmark/") and e["frame"] in near:
+            landmarks.setdefault(e["estimator"], []).append(
+                math.hypot(e["x"] - truth[e["frame"]][0], e["y"] - truth[e["frame"]][1]))
     return {
+        "landmark_near": {k: {"rows": len(v), "median_m": median(v)} for k, v in landmarks.items()},
         "frames": len(frames), "near_frames": len(near), "near_share": len(near) / len(frames),
         "fused_rows": len(err), "fused_median_m": median(list(err.values())),
         "near_fused_median_m": median([err[f] for f in err if f in near]),
@@ -327,25 +333,43 @@ def tables(results):
                     mark(abs(share - f["near_share"]) <= 0.1 if share is not None else None)))
     L.append("")
     L.append("Verdicts before `localize` against the outcome (target 4): each landmark's median error on the "
-             "grid test; flagged = any step said weak or unusable, or map dropped it.\n")
-    L.append("| scene | define | landmark | define | label | train | map | grid median | above 1 m and flagged? |")
-    L.append("|---|---|---|---|---|---|---|---|---|")
+             "grid test (and, beside it, over the grid frames within 0.5 m of the mapping path, where the map holds: "
+             "a grid median above 1 m with a good near-path median is the coverage's doing, not the region's); "
+             "flagged = any step said weak or unusable, or map dropped it.\n")
+    L.append("| scene | define | landmark | define | label | train | map | grid median (rows) | near the path (rows) "
+             "| above 1 m and flagged? |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|")
+    tally = {}  # (scene, "offsets" or "defines"): [flagged, above 1 m]
     for scene, r in results.items():
-        for mode, d in list(r["defines"].items()) + list(r["offsets"].items()):
-            grid = d.get("tests", {}).get("grid_sunny", {}).get("metrics", {}).get("estimators", [])
-            med = {e["estimator"]: e["median_m"] for e in grid}
-            for lid, v in sorted(d.get("verdicts", {}).items(), key=lambda kv: int(kv[0])):
-                m = med.get("landmark/%s" % lid)
-                flagged = any(x in ("weak", "unusable", "dropped") for x in v.values())
-                outcome = "-" if m is None else ("yes ✓" if flagged else "no ✗") if m > 1 else "(below 1 m)"
-                if m is None and flagged:
-                    outcome = "flagged, not localized"
-                L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-                    scene, mode, lid, v.get("define") or "-", v.get("label") or "-", v.get("train") or "-",
-                    v.get("map") or "-", fmt(m), outcome))
-            for lid in sorted(d.get("define_refused", {}), key=int):
-                L.append("| %s | %s | %s | unusable (refused) | - | - | - | - | flagged, not defined |" % (
-                    scene, mode, lid))
+        for kind in ("defines", "offsets"):
+            for mode, d in r[kind].items():
+                grid = d.get("tests", {}).get("grid_sunny", {})
+                est = {e["estimator"]: e for e in grid.get("metrics", {}).get("estimators", [])}
+                near = grid.get("figures", {}).get("landmark_near", {})
+                for lid, v in sorted(d.get("verdicts", {}).items(), key=lambda kv: int(kv[0])):
+                    e = est.get("landmark/%s" % lid)
+                    m = e["median_m"] if e else None
+                    n = near.get("landmark/%s" % lid, {})
+                    flagged = any(x in ("weak", "unusable", "dropped") for x in v.values())
+                    outcome = "-" if m is None else ("yes ✓" if flagged else "no ✗") if m > 1 else "(below 1 m)"
+                    if m is None and flagged:
+                        outcome = "flagged, not localized"
+                    if m is not None and m > 1:
+                        t = tally.setdefault((scene, kind), [0, 0])
+                        t[0] += flagged
+                        t[1] += 1
+                    L.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+                        scene, mode, lid, v.get("define") or "-", v.get("label") or "-", v.get("train") or "-",
+                        v.get("map") or "-", "%s (%d)" % (fmt(m), e["frames"]) if e else "-",
+                        "%s (%d)" % (fmt(n.get("median_m")), n["rows"]) if n else "-", outcome))
+                for lid in sorted(d.get("define_refused", {}), key=int):
+                    L.append("| %s | %s | %s | unusable (refused) | - | - | - | - | - | flagged, not defined |" % (
+                        scene, mode, lid))
+    L.append("")
+    for (scene, kind), (flagged, above) in sorted(tally.items()):
+        L.append("- %s, %s: of the %d localized landmarks with a grid median above 1 m, %d flagged before "
+                 "`localize`%s" % (scene, "the offsets (target 4)" if kind == "offsets" else "drawn and auto", above,
+                                   flagged, " ✓" if flagged == above else " ✗"))
     L.append("")
     refusals = [(scene, mode, lid, line) for scene, r in results.items()
                 for mode, d in list(r["defines"].items()) + list(r["offsets"].items())
