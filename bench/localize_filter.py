@@ -366,7 +366,9 @@ def write_page(a, cont, kid, speed, measured_commit=None):
              "the demo's own 400-frame stripes test run (simulator seed %d), and since the expected-error sigma "
              "from the runs of simulator seeds 201 and 202 (`--seeds 201 202`)." % (a.model_seed + 1000), "",
              "## Continuous test runs", "",
-             "Each cell: median / mean / p90 error [share of the test frames with an estimate].", "",
+             "Each cell: median / mean / p90 error [share of the test frames with an estimate]. "
+             "\"Odometry alone\" is the odometry integrated from the true first pose, which no robot is given "
+             "and the filter is not: it shows how far the odometry drifts, not a method a mower could run.", "",
              "| run | drift | filtered, all frames | filtered, frames with fused | fused | odometry alone | localize --filter |",
              "|---|---|---|---|---|---|---|"]
     for r in cont:
