@@ -23,7 +23,12 @@ Definitions (docs/landmarks.md):
   visible frames  truth.csv rows of the landmark with visible = 1
   label agreement labels of visible frames with IoU >= 0.5 against the truth box / labels of visible frames
   label coverage  visible frames with a label / visible frames
-  recall          visible frames with an accepted detection at IoU >= 0.5 / visible frames
+  counted views   visible frames whose truth box is at least 8 px wide and 8 px high at 1440 px
+                  panorama width (scaled in proportion for other widths; the owner's ruling in
+                  issue 28): smaller ones are slivers seen edge-on or very far away
+  recall          counted views with an accepted detection at IoU >= 0.5 / counted views (the
+                  target's definition); the views below 8 px are reported in a column of
+                  their own, and the recall over every visible frame beside it
   precision       accepted detections at IoU >= 0.5 against the frame's truth box / accepted detections
 """
 import argparse
@@ -103,18 +108,28 @@ def label_figures(labels, truth, landmark, width, source=None):
             "agreeing_over_visible": len(agree) / len(visible) if visible else 0.0}
 
 
-def detection_figures(dets, truth, landmark, width, bins=(0, 16, 24, 32, 48, 1e9), min_width=4):
+COUNTED_MIN_PX = 8.0  # at 1440 px panorama width (issue 28, ruling 1)
+
+
+def counted_view(box, width):
+    """True when a truth box (x, y, w, h in px) of an image `width` px wide is a counted view:
+    at least 8 px wide and 8 px high at 1440 px, in proportion for other widths."""
+    floor = COUNTED_MIN_PX * width / 1440.0
+    return box[2] >= floor and box[3] >= floor
+
+
+def detection_figures(dets, truth, landmark, width, bins=(0, 16, 24, 32, 48, 1e9)):
     visible = [k[2] for k, v in truth.items() if k[0] == "landmark" and k[1] == landmark and v[1]]
     found = 0
-    wide = [0, 0]  # visible frames whose truth box is at least min_width px wide, of them found
+    counted = [0, 0]  # counted views, of them found
     per_bin = {}
     for f in visible:
         tbox = truth[("landmark", landmark, f)][0]
         ok = (landmark, f) in dets and iou(dets[(landmark, f)][0], tbox, width) >= 0.5
         found += ok
-        if tbox[2] >= min_width:
-            wide[0] += 1
-            wide[1] += ok
+        if counted_view(tbox, width):
+            counted[0] += 1
+            counted[1] += ok
         h = tbox[3]
         for lo, hi in zip(bins[:-1], bins[1:]):
             if lo <= h < hi:
@@ -126,15 +141,17 @@ def detection_figures(dets, truth, landmark, width, bins=(0, 16, 24, 32, 48, 1e9
     for k in accepted:
         t = truth.get(("landmark", landmark, k[1]))
         correct += t is not None and iou(dets[k][0], t[0], width) >= 0.5
+    small = len(visible) - counted[0]
     return {"visible_frames": len(visible), "detections": len(accepted), "correct": correct,
-            "recall": found / len(visible) if visible else 0.0,
+            "counted_min_px": COUNTED_MIN_PX * width / 1440.0,
+            "counted_frames": counted[0],
+            "recall": counted[1] / counted[0] if counted[0] else 0.0,
+            "uncounted_frames": small,
+            "recall_uncounted": (found - counted[1]) / small if small else 0.0,
+            "recall_visible": found / len(visible) if visible else 0.0,
             "precision": correct / len(accepted) if accepted else 0.0,
             "recall_by_truth_height": {k: {"visible": v[0], "recall": v[1] / v[0] if v[0] else 0.0}
-                                       for k, v in per_bin.items()},
-            # Not the target's definition: the visible frames showing the landmark at least
-            # min_width px wide (a sliver seen edge-on is `visible` in truth.csv down to 0 px).
-            "min_width_px": min_width, "visible_frames_min_width": wide[0],
-            "recall_min_width": wide[1] / wide[0] if wide[0] else 0.0}
+                                       for k, v in per_bin.items()}}
 
 
 def drawing_frames(anchors, truth, landmark, boxes, height):
@@ -308,16 +325,20 @@ def write_report(a, r, log, paths):
     for k, title in (("test", a.condition + " (same condition, target >= 95 %)"),
                      ("test_other", a.other_condition + " (no target)")):
         L.append("## Detector on the grid test recording without anchors: %s\n" % title)
-        L.append("| landmark | visible frames | accepted detections | recall | precision | recall by truth box height | "
-                 "recall over views >= 4 px wide (not the target's definition) |")
-        L.append("|---|---|---|---|---|---|---|")
+        L.append("Recall counts the views at least %g px wide and high (the target's definition, issue 28); "
+                 "the views below that are in their own column.\n" % r["detection"][k][0]["counted_min_px"])
+        L.append("| landmark | visible frames | counted views | accepted detections | recall (counted views) | "
+                 "precision | views below the floor: recall | recall over every visible frame | "
+                 "recall by truth box height |")
+        L.append("|---|---|---|---|---|---|---|---|---|")
         for i in (0, 1, 2):
             d = r["detection"][k][i]
             bins = "; ".join("%s: %.0f %% of %d" % (b, 100 * v["recall"], v["visible"])
                              for b, v in d["recall_by_truth_height"].items())
-            L.append("| %d %s | %d | %d | %.1f %% | %.1f %% | %s | %.1f %% of %d |"
-                     % (i, names[i], d["visible_frames"], d["detections"], 100 * d["recall"], 100 * d["precision"], bins,
-                        100 * d["recall_min_width"], d["visible_frames_min_width"]))
+            L.append("| %d %s | %d | %d | %d | %.1f %% | %.1f %% | %.1f %% of %d | %.1f %% | %s |"
+                     % (i, names[i], d["visible_frames"], d["counted_frames"], d["detections"], 100 * d["recall"],
+                        100 * d["precision"], 100 * d["recall_uncounted"], d["uncounted_frames"],
+                        100 * d["recall_visible"], bins))
         L.append("")
     L.append("## Speed\n")
     train = "%.0f s" % r["train_seconds"] if r["train_seconds"] is not None else "not re-measured (--reuse)"

@@ -78,9 +78,10 @@ def main():
         f["recall_by_relative_aspect"] = aspect_figures(accepted, truth, lm, width, frontal)
         f["recall_by_truth_width"] = width_figures(accepted, truth, lm, width)
         result[lm] = f
-        print("landmark %d: recall %.1f %%, precision %.1f %% (%d visible, %d accepted), best box %.1f %%"
-              % (lm, 100 * f["recall"], 100 * f["precision"], f["visible_frames"], f["detections"],
-                 100 * f["best_box_recall"]))
+        print("landmark %d: recall %.1f %% of %d counted views (%.1f %% of %d visible), precision %.1f %% "
+              "(%d accepted), best box %.1f %%"
+              % (lm, 100 * f["recall"], f["counted_frames"], 100 * f["recall_visible"], f["visible_frames"],
+                 100 * f["precision"], f["detections"], 100 * f["best_box_recall"]))
         print("  by height: " + "; ".join("%s %.0f %% of %d" % (k, 100 * v["recall"], v["visible"])
                                            for k, v in sorted(f["recall_by_truth_height"].items())))
         print("  by relative aspect: " + "; ".join("%s %.0f %% of %d" % (k, 100 * v["recall"], v["visible"])
