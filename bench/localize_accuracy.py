@@ -25,6 +25,7 @@ Example:
   python3 bench/localize_accuracy.py --setting table1 --map-frames 6000 --work /tmp/loc_t1
 """
 import argparse
+import csv
 import datetime
 import json
 import math
@@ -105,6 +106,26 @@ def centre_baseline(mapping, test):
     return statistics.median(math.hypot(x - cx, y - cy) for x, y in zip(xs, ys)), len(xs)
 
 
+def visible_detection(test, estimates_csv):
+    """Per landmark id: the frames truth.csv marks it visible in, and of them the share with a
+    landmark estimate (a detection): Table 1's detection rate as a share of the frames in which
+    the landmark is visible (the owner's ruling 2 in issue 28; `detection_rate` of evaluate is
+    the share of all test frames, as the paper counts)."""
+    visible = {}
+    with open(os.path.join(test, "truth.csv")) as f:
+        for r in csv.DictReader(f):
+            if r["kind"] == "landmark" and r["visible"] == "1":
+                visible.setdefault(int(r["id"]), set()).add(int(r["frame"]))
+    detected = {}
+    with open(estimates_csv) as f:
+        for r in csv.DictReader(f):
+            if r["estimator"].startswith("landmark/"):
+                detected.setdefault(int(r["estimator"].split("/")[1]), set()).add(int(r["frame"]))
+    return {str(i): {"visible_frames": len(v), "detected": len(v & detected.get(i, set())),
+                     "rate": len(v & detected.get(i, set())) / len(v) if v else 0.0}
+            for i, v in sorted(visible.items())}
+
+
 def evaluate(a, test, estimates, out):
     run([a.slowmark, "-q", "evaluate", "--recording", test, "--estimates"] + estimates + ["--out", out])
     return json.load(open(out))
@@ -158,6 +179,7 @@ def pipeline(a, scene, mapping, tests, work):
         t["metrics"] = evaluate(a, test, [out("landmarks.csv"), out("fourier.csv")], out("metrics.json"))
         t["metrics_prior"] = evaluate(a, test, [out("prior.csv")], out("metrics_prior.json"))
         t["centre_median_m"], t["frames"] = centre_baseline(mapping, test)
+        t["visible_detection"] = visible_detection(test, out("landmarks.csv"))
         run([a.slowmark, "-q", "report", "--recording", test, "--estimates", out("landmarks.csv"), out("fourier.csv"),
              "--out", out("report")])
         r["tests"][name] = t
@@ -297,6 +319,21 @@ def table(results):
             L.append("| %s | %s |" % (name, " | ".join(cells)))
         L.append("\nEach cell: median Euclidean error [share of test frames with an estimate]. Mean and p90 per "
                  "estimator are in the .json.\n")
+        L.append("Detection rate per landmark, as a share of all test frames (the paper's) and of the frames in "
+                 "which truth.csv marks the landmark visible (the target's):\n")
+        L.append("| test | " + " | ".join("landmark %d" % i for i in ids) + " |")
+        L.append("|---|" + "---|" * len(ids))
+        for name, t in r["tests"].items():
+            est = {e["estimator"]: e for e in t["metrics"]["estimators"]}
+            vis = t.get("visible_detection", {})
+            cells = []
+            for i in ids:
+                e, v = est.get("landmark/%d" % i), vis.get(str(i))
+                cells.append("%s of all; %s" % ("%.1f %%" % (100 * e["detection_rate"]) if e else "-",
+                                                "%.1f %% of %d visible" % (100 * v["rate"], v["visible_frames"])
+                                                if v else "-"))
+            L.append("| %s | %s |" % (name, " | ".join(cells)))
+        L.append("")
         L.append("| stage | wall | CPU | peak memory |")
         L.append("|---|---|---|---|")
         for stage, s in r["stages"].items():
