@@ -124,6 +124,8 @@ void AutoRegionOptions::Check() const {
   CheckOption(min_contrast >= 0, "AutoRegionOptions", "min_contrast", "must be >= 0", min_contrast);
   CheckOption(checked_candidates >= 1 && checked_candidates <= 10000, "AutoRegionOptions", "checked_candidates",
               "must be 1..10000", checked_candidates);
+  CheckOption(ok_candidates >= 1 && ok_candidates <= checked_candidates, "AutoRegionOptions", "ok_candidates",
+              "must be 1..checked_candidates", ok_candidates);
   CheckOption(min_in_image >= 0 && min_in_image <= 1, "AutoRegionOptions", "min_in_image", "must be in [0, 1]",
               min_in_image);
   CheckOption(min_box_px >= 0, "AutoRegionOptions", "min_box_px", "must be >= 0", min_box_px);
@@ -293,6 +295,19 @@ double Distinctiveness(const cv::Mat& grey, const Box& box, bool panorama, doubl
   return 1.0 - std::max(0.0, best);
 }
 
+namespace {
+LandmarkSpec AutoSpec(const LandmarkSpec& candidate, const DefineContext& c, double score, int candidates,
+                      int sample_frames) {
+  LandmarkSpec s = Named(candidate, c, "auto", 0);
+  s.defined = {{"criterion", "median over frames of 1 - best NCC elsewhere in the row band, "
+                             "the first of the most distinctive whose region check is ok"},
+               {"score", score},
+               {"candidates", candidates},
+               {"sample_frames", sample_frames}};
+  return s;
+}
+}  // namespace
+
 AutoChoice DefineAuto(const DefineContext& c, const AutoRegionOptions& options) {
   options.Check();
   const std::vector<AnchorRow> rows = RowsOf(c);
@@ -345,30 +360,27 @@ AutoChoice DefineAuto(const DefineContext& c, const AutoRegionOptions& options) 
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return scores[a] > scores[b]; });
   size_t best = order.front();
-  int checked = 0;
   Verdict::Level best_level = Verdict::Level::kUnusable;
+  AutoChoice choice;
+  choice.candidates = int(candidates.size());
+  int ok = 0;
   for (size_t k = 0; k < order.size() && k < size_t(options.checked_candidates); ++k) {
     LandmarkSpec s = candidates[order[k]];
     s.id = 0;
     s.anchor = c.anchor;
     const Verdict::Level level = CheckLandmarkRegion(rec, *c.anchors, s).verdict.level;
-    ++checked;
     if (int(level) < int(best_level)) {
       best_level = level;
       best = order[k];
     }
-    if (level == Verdict::Level::kOk) break;
+    choice.checked.push_back({AutoSpec(candidates[order[k]], c, scores[order[k]], choice.candidates, int(samples.size())),
+                              scores[order[k]], level == Verdict::Level::kOk});
+    if (level == Verdict::Level::kOk && ++ok >= options.ok_candidates) break;
   }
-  AutoChoice choice;
-  choice.spec = Named(candidates[best], c, "auto", 0);
+  for (AutoCandidate& a : choice.checked) a.spec.defined["checked"] = int(choice.checked.size());
+  choice.spec = AutoSpec(candidates[best], c, scores[best], choice.candidates, int(samples.size()));
+  choice.spec.defined["checked"] = int(choice.checked.size());
   choice.score = scores[best];
-  choice.candidates = int(candidates.size());
-  choice.spec.defined = {{"criterion", "median over frames of 1 - best NCC elsewhere in the row band, "
-                                       "the first of the most distinctive whose region check is ok"},
-                         {"score", choice.score},
-                         {"candidates", choice.candidates},
-                         {"checked", checked},
-                         {"sample_frames", int(samples.size())}};
   return choice;
 }
 

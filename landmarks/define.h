@@ -89,12 +89,21 @@ struct AutoRegionOptions {
   double min_in_image = 0.5;   // fraction of the anchor's frames where the region must lie in the image
   double min_box_px = 12.0;    // sample frames need an anchor at least this many pixels high
   int checked_candidates = 8;  // the most distinctive candidates checked (landmark_check.h) in turn
+  // Checking stops once this many candidates are ok (1..checked_candidates): the caller may
+  // rank those further (`landmarks define --auto` by a quick SFA validation, localize/quick_validation.h).
+  int ok_candidates = 1;
   void Check() const;
 };
+struct AutoCandidate {
+  LandmarkSpec spec;          // named and defined as `spec` of AutoChoice would be
+  double score = 0;           // distinctiveness in [0, 1]
+  bool ok = false;            // its region check's verdict is ok
+};
 struct AutoChoice {
-  LandmarkSpec spec;
+  LandmarkSpec spec;          // the first ok candidate, else the best weak one
   double score = 0;           // distinctiveness in [0, 1]
   int candidates = 0;         // candidates scored
+  std::vector<AutoCandidate> checked;  // in the order checked: most distinctive first
 };
 AutoChoice DefineAuto(const DefineContext& context, const AutoRegionOptions& options);
 

@@ -65,19 +65,22 @@ std::vector<std::vector<cv::Mat>> ViewStream::Sequences() const {
 }
 
 std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std::vector<DetectionRow>& detections,
-                                           const LandmarkDetector& detector, const ViewOptions& options,
+                                           const std::vector<ViewBoxSize>& landmarks, const ViewOptions& options,
                                            const AnchorBoards* boards) {
   options.Check();
   const bool panorama = recording.info.camera.type == CameraModelType::kPanorama;
   std::map<long, size_t> index_of;
   for (size_t i = 0; i < recording.frames.size(); ++i) index_of[recording.frames[i].frame] = i;
+  std::map<int, const ViewBoxSize*> size_of;
+  for (const ViewBoxSize& l : landmarks) size_of[l.landmark] = &l;
   std::map<size_t, std::vector<const DetectionRow*>> by_frame;
   for (const DetectionRow& d : detections) {
     const auto it = index_of.find(d.frame);
     if (it == index_of.end())
       throw Error("views: detections name frame " + std::to_string(d.frame) + ", which the recording " +
                   recording.dir.string() + " does not have");
-    detector.model(d.landmark);  // throws for a landmark the detector does not know
+    if (!size_of.count(d.landmark))
+      throw Error("views: detections name landmark " + std::to_string(d.landmark) + ", which has no view box");
     by_frame[it->second].push_back(&d);
   }
   // The views stay in memory until written (and once more as the serialized arrays).
@@ -95,7 +98,7 @@ std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std
     cv::Mat image = recording.LoadImage(frames[size_t(k)]);
     if (boards) boards->Hide(frames[size_t(k)], &image);
     for (const DetectionRow* d : by_frame[frames[size_t(k)]]) {
-      const LandmarkModel& m = detector.model(d->landmark);
+      const ViewBoxSize& m = *size_of.at(d->landmark);
       per_frame[size_t(k)].push_back(ExtractView(image, d->box, m.view_w, m.view_h, panorama, options));
     }
     progress.Advance();
@@ -104,10 +107,10 @@ std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std
   std::vector<ViewStream> streams;
   std::map<int, size_t> stream_of;
   std::map<int, long> last_index;
-  for (const LandmarkModel& m : detector.models()) {
-    stream_of[m.id] = streams.size();
+  for (const ViewBoxSize& m : landmarks) {
+    stream_of[m.landmark] = streams.size();
     ViewStream s;
-    s.landmark = m.id;
+    s.landmark = m.landmark;
     s.name = m.name;
     s.view_w = m.view_w;
     s.view_h = m.view_h;
@@ -132,6 +135,15 @@ std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std
     }
   }
   return streams;
+}
+
+std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std::vector<DetectionRow>& detections,
+                                           const LandmarkDetector& detector, const ViewOptions& options,
+                                           const AnchorBoards* boards) {
+  std::vector<ViewBoxSize> sizes;
+  for (const LandmarkModel& m : detector.models()) sizes.push_back({m.id, m.name, m.view_w, m.view_h});
+  for (const DetectionRow& d : detections) detector.model(d.landmark);  // throws for a landmark the detector does not know
+  return ExtractViewStreams(recording, detections, sizes, options, boards);
 }
 
 void WriteViewStreams(const std::filesystem::path& dir, const Recording& recording,

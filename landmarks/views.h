@@ -74,6 +74,16 @@ struct ViewStream {
 std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std::vector<DetectionRow>& detections,
                                            const LandmarkDetector& detector, const ViewOptions& options,
                                            const AnchorBoards* boards = nullptr);
+// The same with each landmark's view box given (a stream per entry, in this order), for views
+// cut before a detector exists (boxes from labels: localize/quick_validation.h).
+struct ViewBoxSize {
+  int landmark = 0;
+  std::string name;
+  double view_w = 0, view_h = 0;  // crop size, px
+};
+std::vector<ViewStream> ExtractViewStreams(const Recording& recording, const std::vector<DetectionRow>& detections,
+                                           const std::vector<ViewBoxSize>& landmarks, const ViewOptions& options,
+                                           const AnchorBoards* boards = nullptr);
 
 void WriteViewStreams(const std::filesystem::path& dir, const Recording& recording,
                       const std::vector<ViewStream>& streams, bool overwrite = true);

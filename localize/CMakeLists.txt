@@ -13,6 +13,7 @@ slowmark_add_library(localize
     pipeline.cpp
     plot.cpp
     position_measurement.cpp
+    quick_validation.cpp
     report.cpp
     scaling.cpp
     sequences.cpp

@@ -1,6 +1,7 @@
 // slowmark landmarks define: a landmark set once, relative to an anchor (ICIAP 2022 §3.1:
 // (a) a box drawn in one or more frames or dragged with --pick, (b) --auto, (c) a named offset;
 // and --random regions for the scaling experiment), with its verdict (landmarks/landmark_check.h).
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -12,6 +13,8 @@
 #include "core/recording.h"
 #include "landmarks/define.h"
 #include "landmarks/landmark_check.h"
+#include "localize/pipeline.h"
+#include "localize/quick_validation.h"
 #include "tools/cli_common.h"
 #include "tools/landmark_pick.h"
 
@@ -37,7 +40,7 @@ Box ParseBox(const std::string& text) {
 struct DefineArgs {
   std::string recording, anchors, out, offset, name;
   std::vector<std::string> boxes;
-  int anchor = -1, id = -1, random = 0;
+  int anchor = -1, id = -1, random = 0, validate = 0;
   std::vector<long> frames;
   double size = 1.0;
   std::uint64_t seed = 1;
@@ -87,6 +90,62 @@ LandmarkSpec DefineFromDrawn(const DefineContext& c, const std::vector<DrawnBox>
   return spec;
 }
 
+bool HasTruth(const Recording& r) {
+  return std::all_of(r.frames.begin(), r.frames.end(), [](const FrameRecord& f) { return bool(f.truth); });
+}
+
+// --auto's last step (issue 22, "A good landmark is easy to get"): of the candidates whose
+// region check is ok, the one whose quick SFA validation (localize/quick_validation.h) is
+// best relative to always answering the mean position. Needs the recording's truth poses.
+void ValidateAutoChoice(const DefineContext& c, AutoChoice* choice, std::string* note) {
+  std::vector<const AutoCandidate*> ok;
+  for (const AutoCandidate& k : choice->checked)
+    if (k.ok) ok.push_back(&k);
+  if (ok.size() < 2) return;  // nothing to rank
+  if (!HasTruth(*c.recording)) {
+    std::cerr << "note: --auto: " << c.recording->dir.string()
+              << " has no truth poses, so its candidates are ranked by distinctiveness alone\n";
+    return;
+  }
+  const AutoCandidate* best = nullptr;
+  QuickValidation best_v;
+  for (size_t k = 0; k < ok.size(); ++k) {
+    const LandmarkSpec& s = ok[k]->spec;
+    std::cerr << "--auto: candidate " << k + 1 << " of " << ok.size() << " (offset " << s.offset_x << ", "
+              << s.offset_y << ", side " << s.width << " anchor boxes, distinctiveness " << ok[k]->score << "): ";
+    try {
+      LandmarkSpec labelled = s;
+      labelled.id = std::max(0, s.id);
+      const QuickValidation v = QuickValidate(*c.recording, *c.anchors, labelled, QuickValidationOptions());
+      std::cerr << "quick SFA validation median " << v.validation_median_m << " m, " << v.Ratio() << " of the "
+                << v.constant_median_m << " m of always answering the mean position (" << v.views << " views)\n";
+      if (!best || v.Ratio() < best_v.Ratio()) best = ok[k], best_v = v;
+    } catch (const Error& e) {
+      std::cerr << e.what() << "\n";
+    }
+  }
+  if (!best) return;
+  const double weak_ratio = MapOptions().max_weak_ratio;
+  if (best_v.Ratio() > weak_ratio)
+    std::cerr << "warning: --auto: even the best candidate's quick SFA validation is " << best_v.Ratio()
+              << " of always answering the mean position (map calls a landmark weak above " << weak_ratio
+              << "): no region around anchor " << c.anchor
+              << " tells places apart in this recording; draw a box around a whole object (--pick), or drive the "
+                 "mapping run where the anchor is seen from more places\n";
+  choice->spec = best->spec;
+  choice->score = best->score;
+  choice->spec.defined["criterion"] =
+      "of the most distinctive candidates (median over frames of 1 - best NCC elsewhere in the row band) whose "
+      "region check is ok, the one with the lowest quick SFA validation ratio";
+  choice->spec.defined["quick_validation"] = {{"validation_median_m", best_v.validation_median_m},
+                                              {"constant_median_m", best_v.constant_median_m},
+                                              {"ratio", best_v.Ratio()},
+                                              {"views", best_v.views},
+                                              {"candidates", int(ok.size())}};
+  *note = " (distinctiveness " + std::to_string(best->score) + ", quick SFA validation ratio " +
+          std::to_string(best_v.Ratio()) + ", best of " + std::to_string(ok.size()) + " ok candidates)";
+}
+
 // The landmarks of the one mode given; `note` says how they were found, for the summary.
 std::vector<LandmarkSpec> DefineNew(const DefineArgs& a, const DefineContext& c, const std::vector<AnchorRow>& anchors,
                                     std::string* note) {
@@ -101,9 +160,12 @@ std::vector<LandmarkSpec> DefineNew(const DefineArgs& a, const DefineContext& c,
     o.random_seed = a.seed;
     return DefineRandom(c, o);
   }
-  const AutoChoice choice = DefineAuto(c, AutoRegionOptions());
+  AutoRegionOptions ao;
+  ao.ok_candidates = std::max(1, std::min(a.validate, ao.checked_candidates));
+  AutoChoice choice = DefineAuto(c, ao);
   *note = " (distinctiveness " + std::to_string(choice.score) + " best of " + std::to_string(choice.candidates) +
           " candidates)";
+  if (a.validate > 0) ValidateAutoChoice(c, &choice, note);
   return {choice.spec};
 }
 
@@ -170,7 +232,13 @@ void AddLandmarksDefineCommand(CLI::App* group) {
   define->add_option("--size", d->size, "(c) region side, anchor-box units")->capture_default_str();
   define->add_option("--random", d->random, "N random regions around the anchor")->check(CLI::PositiveNumber);
   define->add_option("--seed", d->seed, "Random seed for --random")->capture_default_str();
-  define->add_flag("--auto", d->auto_mode, "(b) the most distinctive region around the anchor");
+  define->add_flag("--auto", d->auto_mode, "(b) the most distinctive region around the anchor whose region check is ok");
+  define->add_option("--validate", d->validate,
+                     "(b) with --auto: compare this many ok candidates by a quick SFA validation (one network on each "
+                     "one's labelled views; needs truth poses) and keep the best; 0: the most distinctive ok one. "
+                     "Not the default: on a development seed it chose worse regions (docs/landmarks.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 8));
   define->add_flag("--pick", d->pick,
                    "(a) drag the landmark's box in a window showing the frame where the tag is seen largest "
                    "(needs a display; writes what --frame F --box x,y,w,h writes)");

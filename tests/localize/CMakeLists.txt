@@ -11,6 +11,7 @@ slowmark_add_test(slowmark_localize_tests
     landmark_pipeline_test.cpp
     landmark_sfa_test.cpp
     localization_model_test.cpp
+    quick_validation_test.cpp
   DEPS
     slowmark::localize
     slowmark::simgarden

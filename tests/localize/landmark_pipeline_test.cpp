@@ -13,6 +13,7 @@
 #include "localize/pipeline.h"
 #include "tests/core/test_dir.h"
 #include "tests/landmarks/synthetic.h"
+#include "tests/localize/small_network.h"
 
 namespace slowmark {
 namespace {
@@ -104,24 +105,7 @@ TEST_F(LandmarkPipelineTest, AWeakLandmarkIsDroppedUnlessKeepWeak) {
 
   // A small network on 40 x 40 views, one top layer and no normalization: one network to train.
   MapOptions mo;
-  sfa::LayerOptions l1, l2;
-  l1.field_size = 8;
-  l1.stride = 4;
-  l1.node.reduce_dim = l1.node.output_dim = 6;
-  l2.field_size = 3;
-  l2.stride = 1;
-  l2.node.reduce_dim = 8;
-  l2.node.output_dim = 6;
-  mo.landmark.network.input_width = mo.landmark.network.input_height = 40;
-  mo.landmark.network.layers = {l1, l2};
-  DefaultProgressOptions().quiet = true;
-  mo.landmark.regression.resize(1);
-  mo.landmark.regression[0].num_features = 6;
-  mo.landmark.regression[0].degree = 2;
-  mo.landmark.knn.clear();
-  mo.landmark.top_degrees = {1};
-  mo.landmark.view_normalizations = {false};
-  mo.landmark.min_views = 20;
+  testing::UseSmallNetwork(&mo.landmark);
 
   // No estimate can be within a millionth of the constant guess's error: weak.
   mo.max_weak_ratio = 1e-6;
