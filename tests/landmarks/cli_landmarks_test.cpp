@@ -96,6 +96,37 @@ TEST_F(CliLandmarksTest, DefineLabelTrainDetectViews) {
 }
 
 // Issue 22: `define --pick` under Xvfb, the box dragged with xdotool (setup.sh installs both).
+// --auto --validate (issue 22 §4): the ok candidates are compared by the quick SFA validation
+// and the winner's figures are stored with its spec; without truth poses --auto says it ranks
+// by distinctiveness alone; --validate 0 (the default) writes what --auto always wrote.
+TEST_F(CliLandmarksTest, AutoValidateRanksTheOkCandidates) {
+  testing::SyntheticScene scene;
+  scene.frames = 70;
+  testing::MakeSyntheticRecording(root_ / "truth_rec", scene, true, 4, /*truth=*/true);
+  WriteAnchors(root_ / "truth_anchors.csv", testing::SyntheticAnchors(scene));
+  const std::string common = " --recording " + P("truth_rec") + " --anchors " + P("truth_anchors.csv") + " --anchor 4 --auto";
+  auto r = RunSlowmark("-q landmarks define" + common + " --validate 3 --out " + P("v.json"), root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const LandmarkSpec validated = ReadLandmarks(root_ / "v.json").at(0);
+  ASSERT_TRUE(validated.defined.contains("quick_validation")) << validated.defined.dump() << "\n" << r.err;
+  const auto& q = validated.defined.at("quick_validation");
+  EXPECT_GE(q.at("candidates").get<int>(), 2);
+  EXPECT_GE(q.at("views").get<long>(), 50);
+  EXPECT_NEAR(q.at("ratio").get<double>(),
+              q.at("validation_median_m").get<double>() / q.at("constant_median_m").get<double>(), 1e-9);
+  size_t lines = 0;
+  for (size_t at = r.err.find("quick SFA validation median"); at != std::string::npos;
+       at = r.err.find("quick SFA validation median", at + 1))
+    ++lines;
+  EXPECT_EQ(lines, size_t(q.at("candidates").get<int>())) << r.err;
+  r = RunSlowmark("-q landmarks define" + common + " --out " + P("plain.json"), root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(ReadLandmarks(root_ / "plain.json").at(0).defined.contains("quick_validation"));
+  r = RunSlowmark("-q landmarks define" + Common() + " --anchor 4 --auto --validate 3 --out " + P("nt.json"), root_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("no truth poses"), std::string::npos) << r.err;
+}
+
 TEST_F(CliLandmarksTest, PickWritesTheDraggedBox) {
   ASSERT_EQ(std::system("command -v Xvfb >/dev/null && command -v xdotool >/dev/null"), 0)
       << "Xvfb and xdotool are needed (./setup.sh installs them)";
