@@ -142,14 +142,21 @@ MapReport MapFourierSfa(const Recording& mapping, const MapOptions& options, con
 }
 
 namespace {
-RowMatrix TargetsOf(const Recording& rec, const std::vector<long>& frames) {
-  std::map<long, const Pose2*> by_frame;
-  for (const FrameRecord& f : rec.frames) by_frame[f.frame] = &*f.truth;
+}  // namespace
+
+RowMatrix TruthPositionsOf(const Recording& rec, const std::vector<long>& frames) {
+  std::map<long, const FrameRecord*> by_frame;
+  for (const FrameRecord& f : rec.frames) by_frame[f.frame] = &f;
   RowMatrix t(long(frames.size()), 2);
-  for (size_t i = 0; i < frames.size(); ++i) t.row(long(i)) << by_frame.at(frames[i])->x, by_frame.at(frames[i])->y;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const FrameRecord& f = *by_frame.at(frames[i]);
+    if (!f.truth)
+      throw Error((rec.dir / "frames.csv").string() + ": frame " + std::to_string(f.frame) +
+                  ": field 'x': empty, but the truth pose of every frame used is needed (x, y)");
+    t.row(long(i)) << f.truth->x, f.truth->y;
+  }
   return t;
 }
-}  // namespace
 
 CoverageReport MapCoverageOnly(const Recording& mapping, const MapOptions& options, const std::filesystem::path& out) {
   options.Check();
@@ -248,7 +255,7 @@ LandmarkOutcome MapOneLandmark(const Recording& mapping, const LandmarkSpec& spe
   entry.name = LandmarkEstimatorName(spec.id);
   entry.folder = "landmark_" + std::to_string(spec.id);
   entry.landmark_id = spec.id;
-  const RowMatrix targets = TargetsOf(mapping, stream->frames);
+  const RowMatrix targets = TruthPositionsOf(mapping, stream->frames);
   coverage->push_back(LandmarkCoverage(spec.id, targets, lawn, options.coverage));
   std::fprintf(stderr, "training landmark %d (%s) on %zu views\n", spec.id, spec.name.c_str(), views);
   const LandmarkSfaEstimator est = TrainLandmarkSfa(*stream, targets, mask, options.landmark, &entry.report);

@@ -20,6 +20,10 @@
 
 namespace slowmark {
 
+// The truth (x, y) of each of `frames` (frame ids of rec), m, one row per frame. Throws Error
+// naming frames.csv and the frame when one has no truth pose.
+RowMatrix TruthPositionsOf(const Recording& rec, const std::vector<long>& frames);
+
 struct MapOptions {
   std::string method = "landmark-sfa";  // landmark-sfa | fourier-sfa
   SplitOptions split;                   // held-out blocks for the validation errors

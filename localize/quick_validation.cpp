@@ -1,7 +1,6 @@
 #include "localize/quick_validation.h"
 
 #include <algorithm>
-#include <map>
 
 #include "core/error.h"
 #include "core/options.h"
@@ -10,6 +9,7 @@
 #include "landmarks/labels.h"
 #include "landmarks/views.h"
 #include "localize/estimator.h"
+#include "localize/pipeline.h"
 
 namespace slowmark {
 
@@ -27,22 +27,6 @@ void QuickValidationOptions::Check() const {
   split.Check();
   CheckOption(threads >= 0 && threads <= 1024, "QuickValidationOptions", "threads", "must be 0..1024", threads);
 }
-
-namespace {
-RowMatrix TruthOf(const Recording& rec, const std::vector<long>& frames) {
-  std::map<long, const FrameRecord*> by_frame;
-  for (const FrameRecord& f : rec.frames) by_frame[f.frame] = &f;
-  RowMatrix t(long(frames.size()), 2);
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const FrameRecord& f = *by_frame.at(frames[i]);
-    if (!f.truth)
-      throw Error((rec.dir / "frames.csv").string() + ": frame " + std::to_string(f.frame) +
-                  ": field 'x': empty, but the quick validation needs the truth pose of every labelled frame");
-    t.row(long(i)) << f.truth->x, f.truth->y;
-  }
-  return t;
-}
-}  // namespace
 
 QuickValidation QuickValidate(const Recording& mapping, const std::vector<AnchorRow>& anchors, const LandmarkSpec& spec,
                               const QuickValidationOptions& options) {
@@ -65,7 +49,7 @@ QuickValidation QuickValidate(const Recording& mapping, const std::vector<Anchor
   const std::vector<ViewStream> streams = ExtractViewStreams(mapping, rows, {size}, vo, &boards);
   const ViewStream& stream = streams.front();
   const std::vector<bool> mask = ValidationMask(stream.frames.size(), options.split);
-  const RowMatrix targets = TruthOf(mapping, stream.frames);
+  const RowMatrix targets = TruthPositionsOf(mapping, stream.frames);
   EstimatorReport report;
   TrainLandmarkSfa(stream, targets, mask, options.landmark, &report);
   QuickValidation out;
