@@ -3,6 +3,7 @@
 // samples and validated on the held-out ones (ICIAP §3.3).
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "sfa/knn_regressor.h"
@@ -21,7 +22,7 @@ struct EstimatorReport {
   int num_features = 0;          // chosen regression candidate: slow features used
   int degree = 0;                // and their expansion degree
   int top_degree = 0;            // landmark SFA: the chosen expansion degree of the network's top layer (0: n/a)
-  bool normalized_views = false; // landmark SFA: the views' brightness and contrast normalized
+  std::string view_normalization = "none";  // landmark SFA: how the views were normalized (ViewNormalizationName)
   double relit_validation_median = 0;  // landmark SFA: m, the held-out views under another light (RelitView)
   int knn_k = 0;                 // the kNN regressor averaged in: neighbours (0: ridge alone)
   int knn_features = 0;          // and slow features used

@@ -48,6 +48,8 @@ void LandmarkSfaOptions::Check() const {
   CheckOption(min_views >= 10 && min_views <= kMaxFrames, "LandmarkSfaOptions", "min_views",
               "must be 10..1000000", min_views);
   if (view_normalizations.empty()) throw UsageError("LandmarkSfaOptions.view_normalizations: needs at least one entry");
+  CheckOption(local_contrast_sigma >= 0.5 && local_contrast_sigma <= 30, "LandmarkSfaOptions", "local_contrast_sigma",
+              "must be 0.5..30 px", local_contrast_sigma);
   for (int d : top_degrees) CheckOption(d >= 1 && d <= 3, "LandmarkSfaOptions", "top_degrees", "must be 1..3", d);
 }
 
@@ -69,12 +71,63 @@ cv::Mat NormalizeView(const cv::Mat& view) {
   return out;
 }
 
+cv::Mat LocalContrastView(const cv::Mat& view, double sigma) {
+  std::vector<cv::Mat> channels;
+  cv::split(view, channels);
+  cv::Mat f, mean, d, var, sd;
+  for (cv::Mat& c : channels) {
+    c.convertTo(f, CV_32F);
+    cv::GaussianBlur(f, mean, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
+    cv::subtract(f, mean, d);
+    cv::GaussianBlur(d.mul(d), var, cv::Size(), sigma, sigma, cv::BORDER_REFLECT);
+    cv::sqrt(var, sd);
+    cv::max(sd, std::max(cv::mean(sd)[0], 1.0), sd);
+    cv::divide(d, sd, d);
+    d.convertTo(c, CV_8U, 40, 128);
+  }
+  cv::Mat out;
+  cv::merge(channels, out);
+  return out;
+}
+
+cv::Mat NormalizedView(const cv::Mat& view, ViewNormalization n, double sigma) {
+  switch (n) {
+    case ViewNormalization::kGlobal: return NormalizeView(view);
+    case ViewNormalization::kLocal: return LocalContrastView(view, sigma);
+    case ViewNormalization::kNone: break;
+  }
+  return view;
+}
+
+std::string ViewNormalizationName(ViewNormalization n) {
+  switch (n) {
+    case ViewNormalization::kGlobal: return "global";
+    case ViewNormalization::kLocal: return "local";
+    case ViewNormalization::kNone: break;
+  }
+  return "none";
+}
+
+ViewNormalization ParseViewNormalization(const std::string& name, const std::string& where) {
+  for (ViewNormalization n : {ViewNormalization::kNone, ViewNormalization::kGlobal, ViewNormalization::kLocal})
+    if (name == ViewNormalizationName(n)) return n;
+  throw Error(where + ": expected none, global or local, got '" + name + "'");
+}
+
 namespace {
 
-std::vector<cv::Mat> NormalizedViews(const std::vector<cv::Mat>& views) {
+// How the views of one network are normalized: the mode and LocalContrastView's sigma (px).
+struct Normalization {
+  ViewNormalization mode = ViewNormalization::kNone;
+  double sigma = 4;
+  cv::Mat Apply(const cv::Mat& view) const { return NormalizedView(view, mode, sigma); }
+};
+
+std::vector<cv::Mat> NormalizedViews(const std::vector<cv::Mat>& views, const Normalization& n) {
+  if (n.mode == ViewNormalization::kNone) return views;
   std::vector<cv::Mat> out(views.size());
   cv::parallel_for_(cv::Range(0, int(views.size())), [&](const cv::Range& r) {
-    for (int i = r.start; i < r.end; ++i) out[size_t(i)] = NormalizeView(views[size_t(i)]);
+    for (int i = r.start; i < r.end; ++i) out[size_t(i)] = n.Apply(views[size_t(i)]);
   });
   return out;
 }
@@ -82,10 +135,10 @@ std::vector<cv::Mat> NormalizedViews(const std::vector<cv::Mat>& views) {
 // Training sequences: the stream's sequences of `views` (the stream's views or their
 // normalized copies), cut where a held-out block starts or ends. With `jitter`, each view is
 // followed by a copy under another light (LightJitter of the stream's view, normalized like
-// the rest when `normalize`).
+// the rest).
 std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream, const std::vector<cv::Mat>& views,
                                                         const std::vector<bool>& mask, bool jitter, bool occlude,
-                                                        bool normalize, std::uint64_t seed) {
+                                                        const Normalization& normalize, std::uint64_t seed) {
   std::vector<std::vector<cv::Mat>> sequences;
   for (size_t i = 0; i < views.size(); ++i) {
     if (mask[i]) continue;
@@ -95,21 +148,21 @@ std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream
     if (!jitter) continue;
     cv::Mat j = LightJitter(stream.views[i], seed * 1000003 + i);
     if (occlude && i % 2 == 1) j = OccluderJitter(j, seed * 1000033 + i);
-    sequences.back().push_back(normalize ? NormalizeView(j) : j);
+    sequences.back().push_back(normalize.Apply(j));
   }
   return sequences;
 }
 
 // The held-out views under another light (RelitView), through the network (after
-// NormalizeView when `normalize`) and the regressor: their median error, m.
+// `normalize`) and the regressor: their median error, m.
 double RelitValidationMedian(const sfa::HierarchicalNetwork& network, const PositionRegressor& reg,
                              const std::vector<cv::Mat>& views, const RowMatrix& targets, const std::vector<bool>& mask,
-                             bool normalize) {
+                             const Normalization& normalize) {
   std::vector<cv::Mat> relit;
   std::vector<Eigen::Index> rows;
   for (size_t i = 0; i < views.size(); ++i) {
     if (!mask[i]) continue;
-    relit.push_back(normalize ? NormalizeView(RelitView(views[i])) : RelitView(views[i]));
+    relit.push_back(normalize.Apply(RelitView(views[i])));
     rows.push_back(Eigen::Index(i));
   }
   if (relit.empty()) return 0;
@@ -153,7 +206,7 @@ cv::Mat RelitView(const cv::Mat& view) {
 }
 
 RowMatrix LandmarkSfaEstimator::Features(const std::vector<cv::Mat>& views, int threads) const {
-  return normalize_views_ ? network_.Execute(NormalizedViews(views), threads) : network_.Execute(views, threads);
+  return network_.Execute(NormalizedViews(views, {normalization_, local_contrast_sigma_}), threads);
 }
 
 RowMatrix LandmarkSfaEstimator::Predict(const std::vector<cv::Mat>& views, int threads) const {
@@ -178,7 +231,8 @@ void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
   w.meta()["network"] = network_.Write(w, "network.");
   regressor_.Write(w, &w.meta());
   w.meta()["area_m"] = {bounds_.min_x, bounds_.min_y, bounds_.max_x, bounds_.max_y};
-  w.meta()["normalize_views"] = normalize_views_;
+  w.meta()["view_normalization"] = ViewNormalizationName(normalization_);
+  if (normalization_ == ViewNormalization::kLocal) w.meta()["local_contrast_sigma"] = local_contrast_sigma_;
   if (!support_.empty()) w.meta()["support"] = support_.Write(w, "support.");
   w.Save(dir);
 }
@@ -193,8 +247,18 @@ LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir
                            sfa::HierarchicalNetwork::Read(r, r.Meta<nlohmann::json>(r.meta(), "network"), "network."),
                            PositionRegressor::Read(r, r.meta()));
   est.set_bounds(ReadArea(r));
-  // Absent in models written before the option (they never normalized).
-  if (r.meta().contains("normalize_views")) est.set_normalize_views(r.Meta<bool>(r.meta(), "normalize_views"));
+  // `view_normalization` since 2026-12-25; before, `normalize_views` (true: global), and before
+  // that neither (they never normalized).
+  if (r.meta().contains("view_normalization")) {
+    const ViewNormalization n = ParseViewNormalization(r.Meta<std::string>(r.meta(), "view_normalization"),
+                                                       (dir / "model.json").string() + ": field 'view_normalization'");
+    const double sigma = n == ViewNormalization::kLocal ? r.Meta<double>(r.meta(), "local_contrast_sigma") : 4;
+    if (!(sigma >= 0.5 && sigma <= 30))
+      throw Error((dir / "model.json").string() + ": field 'local_contrast_sigma': must be 0.5..30 px");
+    est.set_view_normalization(n, sigma);
+  } else if (r.meta().contains("normalize_views") && r.Meta<bool>(r.meta(), "normalize_views")) {
+    est.set_view_normalization(ViewNormalization::kGlobal);
+  }
   // Absent in models written before the support figures (their estimates all count as supported).
   if (r.meta().contains("support"))
     est.set_support(SupportModel::Read(r, r.Meta<nlohmann::json>(r.meta(), "support"), "support."));
@@ -215,7 +279,7 @@ struct NetworkChoice {
   sfa::HierarchicalNetwork network;
   PositionRegressor regressor;
   EstimatorReport report;
-  bool normalize = false;
+  Normalization normalize;
   RowMatrix features;  // the network's output for every view of the stream
   Eigen::VectorXd held_out_errors;  // m, the regressor's error on each held-out view
 };
@@ -238,14 +302,13 @@ std::vector<sfa::SfaNodeOptions> TopAlternatives(const sfa::HierarchyOptions& ne
   return tops;
 }
 
-// Trains the networks of every top alternative on the stream's views (normalized when
-// `normalize`) and keeps in *best the one with the lowest selection error so far. A network
+// Trains the networks of every top alternative on the stream's views (after `normalize`) and keeps in *best the one with the lowest selection error so far. A network
 // that cannot be trained (degenerate data, e.g. a layer's outputs of too low rank) is skipped
 // with a note, its message kept in *first_error.
 void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const std::vector<bool>& mask,
-                      const LandmarkSfaOptions& options, const sfa::HierarchyOptions& net, bool normalize,
-                      std::optional<NetworkChoice>* best, std::string* first_error) {
-  const std::vector<cv::Mat> views = normalize ? NormalizedViews(stream.views) : stream.views;
+                      const LandmarkSfaOptions& options, const sfa::HierarchyOptions& net,
+                      const Normalization& normalize, std::optional<NetworkChoice>* best, std::string* first_error) {
+  const std::vector<cv::Mat> views = NormalizedViews(stream.views, normalize);
   std::vector<sfa::HierarchicalNetwork> networks;
   try {
     networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask, options.light_jitter,
@@ -255,8 +318,8 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
                                        TopAlternatives(net, options));
   } catch (const Error& e) {
     if (first_error->empty()) *first_error = e.what();
-    std::fprintf(stderr, "note: landmark %d: the network on %s views could not be trained (%s); skipped\n",
-                 stream.landmark, normalize ? "normalized" : "raw", e.what());
+    std::fprintf(stderr, "note: landmark %d: the network on views normalized '%s' could not be trained (%s); skipped\n",
+                 stream.landmark, ViewNormalizationName(normalize.mode).c_str(), e.what());
     return;
   }
   for (sfa::HierarchicalNetwork& network : networks) {
@@ -274,7 +337,7 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
     if (*best && !(SelectionError(r, options.light_robust) < SelectionError((*best)->report, options.light_robust)))
       continue;
     r.top_degree = network.options().layers.back().node.degree;
-    r.normalized_views = normalize;
+    r.view_normalization = ViewNormalizationName(normalize.mode);
     *best = NetworkChoice{std::move(network), std::move(reg), r, normalize, std::move(features),
                           std::move(held_out_errors)};
   }
@@ -293,13 +356,13 @@ LandmarkSfaEstimator TrainLandmarkSfa(const ViewStream& stream, const RowMatrix&
   // Every (view normalization, top layer) pair; the one with the lowest selection error is kept.
   std::optional<NetworkChoice> best;
   std::string first_error;
-  for (bool normalize : options.view_normalizations)
-    ConsiderNetworks(stream, targets, mask, options, net, normalize, &best, &first_error);
+  for (ViewNormalization n : options.view_normalizations)
+    ConsiderNetworks(stream, targets, mask, options, net, {n, options.local_contrast_sigma}, &best, &first_error);
   if (!best) throw Error("landmark " + std::to_string(stream.landmark) + " (" + stream.name + "): " + first_error);
   if (report) *report = best->report;
   LandmarkSfaEstimator est(stream.landmark, stream.view_w, stream.view_h, std::move(best->network),
                            std::move(best->regressor));
-  est.set_normalize_views(best->normalize);
+  est.set_view_normalization(best->normalize.mode, best->normalize.sigma);
   est.set_bounds(AreaBounds::Of(targets));
   SupportOptions so = options.support;
   so.num_features = int(std::min<long>(so.num_features, best->features.cols()));

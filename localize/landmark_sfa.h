@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "core/light_jitter.h"
@@ -15,6 +16,17 @@
 #include "sfa/hierarchy.h"
 
 namespace slowmark {
+
+// How each view is normalized before the network (issue 22, "Light"; docs/localize.md).
+enum class ViewNormalization {
+  kNone,    // as cut
+  kGlobal,  // NormalizeView: the view's brightness and contrast
+  kLocal,   // LocalContrastView: the contrast around each pixel
+};
+// "none", "global", "local" (model.json's `view_normalization`).
+std::string ViewNormalizationName(ViewNormalization n);
+// The inverse of ViewNormalizationName; throws Error naming `where` for any other text.
+ViewNormalization ParseViewNormalization(const std::string& name, const std::string& where);
 
 struct LandmarkSfaOptions {
   sfa::HierarchyOptions network;  // the default network of sfa/hierarchy.h on kViewSide x kViewSide grey views
@@ -35,7 +47,9 @@ struct LandmarkSfaOptions {
   // of three landmarks and hurt the third, and the held-out blocks told which; under another
   // light than the mapping run's it halved the border-run errors, which the held-out blocks
   // (same light) cannot see (docs/results/sfa_tuning.md). Each entry trains one network.
-  std::vector<bool> view_normalizations = {false, true};
+  std::vector<ViewNormalization> view_normalizations = {ViewNormalization::kNone, ViewNormalization::kGlobal};
+  // px on the kViewSide view (0.5..30): the Gaussian of LocalContrastView, for kLocal.
+  double local_contrast_sigma = 4;
   // Choose the network by the worse of the held-out median and the relit held-out median, for
   // tests under other light. Off by default: on sim18 (same light in mapping and test) it
   // picked normalized views for all three landmarks and the fused median rose 0.75 -> 0.89 m
@@ -77,16 +91,21 @@ class LandmarkSfaEstimator {
   double view_h() const { return view_h_; }
   int view_size() const { return network_.options().input_width; }
   bool colour() const { return network_.options().input_channels == 3; }
-  bool normalizes_views() const { return normalize_views_; }
-  void set_normalize_views(bool on) { normalize_views_ = on; }
+  ViewNormalization view_normalization() const { return normalization_; }
+  double local_contrast_sigma() const { return local_contrast_sigma_; }
+  // `sigma`: px, LocalContrastView's Gaussian (used by kLocal only).
+  void set_view_normalization(ViewNormalization n, double sigma = 4) {
+    normalization_ = n;
+    local_contrast_sigma_ = sigma;
+  }
   // Rows of (x, y), m, one per view.
   RowMatrix Predict(const std::vector<cv::Mat>& views, int threads = 0) const;
   // Predict, with each view's support (localize/support.h) in *support (full support when
   // the model has no support model: models written before it).
   RowMatrix Predict(const std::vector<cv::Mat>& views, std::vector<Support>* support,
                     const SupportThresholds& thresholds = {}, int threads = 0) const;
-  // The network's slow features of each view (after NormalizeView when the estimator
-  // normalizes): the regressor's input, one row per view.
+  // The network's slow features of each view (after the estimator's view normalization): the
+  // regressor's input, one row per view.
   RowMatrix Features(const std::vector<cv::Mat>& views, int threads = 0) const;
   const PositionRegressor& regressor() const { return regressor_; }
 
@@ -99,7 +118,8 @@ class LandmarkSfaEstimator {
   sfa::HierarchicalNetwork network_;
   PositionRegressor regressor_;
   AreaBounds bounds_;  // predictions are clamped to the mapped area
-  bool normalize_views_ = false;  // NormalizeView before the network
+  ViewNormalization normalization_ = ViewNormalization::kNone;  // before the network
+  double local_contrast_sigma_ = 4;  // px, for kLocal
  public:
   void set_bounds(const AreaBounds& b) { bounds_ = b; }
   const AreaBounds& bounds() const { return bounds_; }
@@ -114,6 +134,17 @@ class LandmarkSfaEstimator {
 // std (saturated; std at least 1 grey level). Makes the slow features less dependent on the
 // light of the day (a landmark SFA network otherwise sees a darker evening view as another place).
 cv::Mat NormalizeView(const cv::Mat& view);
+
+// Local contrast normalization (per channel, float): d = v − G_σ * v, then
+// 128 + 40 · d / max(sqrt(G_σ * d²), the view's mean of that, 1 grey level), 8-bit saturated;
+// σ in px (mirrored borders). A light that changes smoothly over the view (an overcast sky's flat
+// light instead of sun and shade, a brighter or darker sky above a door) cancels, and flat areas
+// (sky, a plain wall) become 128 whatever their brightness; edges and texture stay. Jarrett et
+// al., "What is the best multi-stage architecture for object recognition?", ICCV 2009.
+cv::Mat LocalContrastView(const cv::Mat& view, double sigma);
+
+// The view as `n` normalizes it (kNone: the same Mat).
+cv::Mat NormalizedView(const cv::Mat& view, ViewNormalization n, double sigma);
 
 // The view under another light, for choosing a network that holds up when the light changes:
 // 0.7 · 255 · (v / 255)^1.5 per channel (darker, and a gamma change that NormalizeView does not

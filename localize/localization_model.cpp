@@ -57,7 +57,7 @@ void WriteManifest(const fs::path& dir, const ModelManifest& m) {
                         {"validation_samples", e.report.validation_samples}, {"lambda", e.report.lambda}};
     if (e.report.top_degree > 0) {  // landmark SFA: the chosen top layer and view normalization
       x["top_degree"] = e.report.top_degree;
-      x["normalized_views"] = e.report.normalized_views;
+      x["view_normalization"] = e.report.view_normalization;
       x["relit_validation_median_m"] = e.report.relit_validation_median;
       x["knn_k"] = e.report.knn_k;  // 0: ridge alone
       x["knn_features"] = e.report.knn_features;
@@ -111,7 +111,11 @@ ModelManifest ReadManifest(const fs::path& dir) {
     x.report.validation_samples = Field<long>(e, "validation_samples", file);
     x.report.lambda = Field<double>(e, "lambda", file);
     if (e.contains("top_degree")) x.report.top_degree = Field<int>(e, "top_degree", file);
-    if (e.contains("normalized_views")) x.report.normalized_views = Field<bool>(e, "normalized_views", file);
+    if (e.contains("view_normalization")) {  // since 2026-12-25; before, normalized_views (true: global)
+      x.report.view_normalization = Field<std::string>(e, "view_normalization", file);
+    } else if (e.contains("normalized_views")) {
+      x.report.view_normalization = Field<bool>(e, "normalized_views", file) ? "global" : "none";
+    }
     if (e.contains("relit_validation_median_m"))
       x.report.relit_validation_median = Field<double>(e, "relit_validation_median_m", file);
     if (e.contains("knn_k")) x.report.knn_k = Field<int>(e, "knn_k", file);

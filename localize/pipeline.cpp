@@ -272,11 +272,18 @@ LandmarkOutcome MapOneLandmark(const Recording& mapping, const LandmarkSpec& spe
   return {entry, nullptr};
 }
 
+std::vector<std::string> ViewNormalizationNames(const std::vector<ViewNormalization>& modes) {
+  std::vector<std::string> names;
+  for (ViewNormalization n : modes) names.push_back(ViewNormalizationName(n));
+  return names;
+}
+
 nlohmann::json LandmarkManifestOptions(const MapOptions& options, const ViewOptions& vo, const nlohmann::json& dropped) {
   return {{"split", {{"blocks", options.split.blocks}, {"validation_every", options.split.validation_every}}},
           {"view_size", vo.size}, {"colour", vo.colour}, {"dropped_landmarks", dropped},
           {"top_degrees", options.landmark.top_degrees},
-          {"view_normalizations", options.landmark.view_normalizations},
+          {"view_normalizations", ViewNormalizationNames(options.landmark.view_normalizations)},
+          {"local_contrast_sigma", options.landmark.local_contrast_sigma},
           {"light_robust", options.landmark.light_robust},
           {"light_jitter", options.landmark.light_jitter},
           {"occluder_jitter", options.landmark.occluder_jitter}};

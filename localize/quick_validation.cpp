@@ -16,7 +16,7 @@ namespace slowmark {
 LandmarkSfaOptions QuickLandmarkOptions() {
   LandmarkSfaOptions o;
   o.top_degrees = {1};
-  o.view_normalizations = {false};
+  o.view_normalizations = {ViewNormalization::kNone};
   o.light_jitter = false;
   o.knn.clear();
   return o;

@@ -14,12 +14,18 @@ namespace {
 
 struct MapArgs {
   std::string recording, out, landmarks, detector, prior;
+  std::vector<std::string> view_normalizations;  // names; empty: the defaults
   bool coverage_only = false;
   MapOptions options;
 };
 
 void RunMap(MapArgs a) {
   a.options.binary_prior = a.prior == "binary";
+  if (!a.view_normalizations.empty()) {
+    a.options.landmark.view_normalizations.clear();
+    for (const std::string& n : a.view_normalizations)
+      a.options.landmark.view_normalizations.push_back(ParseViewNormalization(n, "map: --view-normalization"));
+  }
   const Recording rec = ReadRecording(a.recording);
   if (a.coverage_only) {
     MapCoverageOnly(rec, a.options, a.out);  // prints the coverage on stderr
@@ -73,6 +79,14 @@ void AddMapCommand(CLI::App& app) {
               "another light, a smooth gain field and a gamma change, so that its slow features ignore the light)");
   m->add_flag("--occluder-jitter", a->options.landmark.occluder_jitter,
               "Also put an occluder (a band of flat colour) into half of the light-jittered copies");
+  m->add_option("--view-normalization", a->view_normalizations,
+                "How each landmark's views are normalized before its network: none, global (the view's brightness "
+                "and contrast), local (the contrast around each pixel, --local-contrast-sigma); several: one network "
+                "each, the lowest held-out median is kept (default: none global)")
+      ->delimiter(',')
+      ->check(CLI::IsMember({"none", "global", "local"}));
+  m->add_option("--local-contrast-sigma", a->options.landmark.local_contrast_sigma,
+                "The Gaussian of the local view normalization, px on the 120 px view")->capture_default_str();
   m->add_option("--prior", a->prior, "Also build a coarse prior: binary (GIST codes + particle filter, landmark-sfa)")
       ->check(CLI::IsMember({"binary"}));
   SetCallback(m, [a]() { RunMap(*a); });

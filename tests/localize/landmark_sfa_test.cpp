@@ -104,15 +104,15 @@ TEST(RelitView, DarkerWithAGammaChange) {
   for (int v = 1; v < 256; ++v) EXPECT_GE(r.at<uchar>(v), r.at<uchar>(v - 1));
 }
 
-// The chosen network is the best of the four trained alone: by the held-out median, or with
-// light_robust by the worse of it and the relit held-out median.
+// The chosen network is the best of the (normalization x top degree) networks trained alone:
+// by the held-out median, or with light_robust by the worse of it and the relit held-out median.
 void ExpectBestOfFour(bool light_robust) {
   const Stream s = MakeStream(900);
   const std::vector<bool> mask = ValidationMask(s.stream.views.size(), SplitOptions());
   double best = 1e9;
   int best_degree = 0;
-  bool best_normalized = false;
-  for (bool normalize : {false, true})
+  ViewNormalization best_normalized = ViewNormalization::kNone;
+  for (ViewNormalization normalize : {ViewNormalization::kNone, ViewNormalization::kGlobal})
     for (int degree : {2, 1}) {
       LandmarkSfaOptions o = SmallOptions();
       o.view_normalizations = {normalize};
@@ -120,7 +120,7 @@ void ExpectBestOfFour(bool light_robust) {
       EstimatorReport r;
       TrainLandmarkSfa(s.stream, s.targets, mask, o, &r);
       EXPECT_EQ(r.top_degree, degree);
-      EXPECT_EQ(r.normalized_views, normalize);
+      EXPECT_EQ(r.view_normalization, ViewNormalizationName(normalize));
       EXPECT_GT(r.relit_validation_median, 0);
       const double score = light_robust ? std::max(r.validation_median, r.relit_validation_median) : r.validation_median;
       if (score < best) {
@@ -130,13 +130,14 @@ void ExpectBestOfFour(bool light_robust) {
       }
     }
   LandmarkSfaOptions o = SmallOptions();
+  o.view_normalizations = {ViewNormalization::kNone, ViewNormalization::kGlobal};
   o.light_robust = light_robust;
   EstimatorReport r;
   const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, o, &r);
   EXPECT_DOUBLE_EQ(light_robust ? std::max(r.validation_median, r.relit_validation_median) : r.validation_median, best);
   EXPECT_EQ(r.top_degree, best_degree);
-  EXPECT_EQ(r.normalized_views, best_normalized);
-  EXPECT_EQ(est.normalizes_views(), best_normalized);
+  EXPECT_EQ(r.view_normalization, ViewNormalizationName(best_normalized));
+  EXPECT_EQ(est.view_normalization(), best_normalized);
   // It localizes: the held-out median is well below the walk's spread around its centre.
   const Eigen::RowVector2d centre = s.targets.colwise().mean();
   EXPECT_LT(r.validation_median, 0.5 * sfa::Median((s.targets.rowwise() - centre).rowwise().norm()));
@@ -148,21 +149,64 @@ TEST(LandmarkSfa, LightRobustChoiceWeighsTheRelitViews) { ExpectBestOfFour(true)
 TEST(LandmarkSfa, NormalizationChoiceSurvivesSaveAndLoad) {
   const Stream s = MakeStream(600);
   const std::vector<bool> mask = ValidationMask(s.stream.views.size(), SplitOptions());
-  LandmarkSfaOptions o = SmallOptions();
-  o.view_normalizations = {true};
-  o.top_degrees = {1};
-  const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, o, nullptr);
-  ASSERT_TRUE(est.normalizes_views());
-  TempFolder dir("landmark_sfa_test");
-  est.Save(dir.path() / "est");
-  const LandmarkSfaEstimator loaded = LandmarkSfaEstimator::Load(dir.path() / "est");
-  EXPECT_TRUE(loaded.normalizes_views());
-  const std::vector<cv::Mat> views(s.stream.views.begin(), s.stream.views.begin() + 40);
-  EXPECT_EQ(loaded.Predict(views), est.Predict(views));
-  // Without normalization the same network predicts differently (the flag matters).
-  LandmarkSfaEstimator raw = loaded;
-  raw.set_normalize_views(false);
-  EXPECT_GT((raw.Predict(views) - est.Predict(views)).cwiseAbs().maxCoeff(), 1e-6);
+  for (ViewNormalization n : {ViewNormalization::kGlobal, ViewNormalization::kLocal}) {
+    LandmarkSfaOptions o = SmallOptions();
+    o.view_normalizations = {n};
+    o.local_contrast_sigma = 3;
+    o.top_degrees = {1};
+    const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, o, nullptr);
+    ASSERT_EQ(est.view_normalization(), n);
+    TempFolder dir("landmark_sfa_test");
+    est.Save(dir.path() / "est");
+    const LandmarkSfaEstimator loaded = LandmarkSfaEstimator::Load(dir.path() / "est");
+    EXPECT_EQ(loaded.view_normalization(), n);
+    if (n == ViewNormalization::kLocal) {
+      EXPECT_EQ(loaded.local_contrast_sigma(), 3);
+    }
+    const std::vector<cv::Mat> views(s.stream.views.begin(), s.stream.views.begin() + 40);
+    EXPECT_EQ(loaded.Predict(views), est.Predict(views));
+    // Without normalization the same network predicts differently (the mode matters).
+    LandmarkSfaEstimator raw = loaded;
+    raw.set_view_normalization(ViewNormalization::kNone);
+    EXPECT_GT((raw.Predict(views) - est.Predict(views)).cwiseAbs().maxCoeff(), 1e-6);
+  }
+}
+
+// A smooth change of light over the view (a gain field and an offset) barely changes the local
+// contrast view, while the raw view changes by tens of grey levels; a flat view becomes 128.
+TEST(LocalContrastView, CancelsASmoothChangeOfLight) {
+  cv::Mat view(120, 120, CV_8UC1);
+  cv::RNG rng(3);
+  rng.fill(view, cv::RNG::UNIFORM, 60, 140);
+  cv::GaussianBlur(view, view, cv::Size(), 1.5);
+  cv::Mat relit(view.size(), CV_8UC1);
+  for (int r = 0; r < view.rows; ++r)
+    for (int c = 0; c < view.cols; ++c)  // gain 1.2 at the left edge to 1.6 at the right, + 10
+      relit.at<uchar>(r, c) = cv::saturate_cast<uchar>(view.at<uchar>(r, c) * (1.2 + 0.4 * c / 119.0) + 10);
+  const cv::Mat a = LocalContrastView(view, 4), b = LocalContrastView(relit, 4);
+  cv::Mat raw_diff, lcn_diff;
+  cv::absdiff(view, relit, raw_diff);
+  cv::absdiff(a, b, lcn_diff);
+  EXPECT_GT(cv::mean(raw_diff)[0], 40);
+  EXPECT_LT(cv::mean(lcn_diff)[0], 4);
+  const cv::Mat flat = LocalContrastView(cv::Mat(120, 120, CV_8UC1, cv::Scalar(200)), 4);
+  EXPECT_EQ(cv::countNonZero(flat != 128), 0);
+  // Three channels are normalized each on its own; the size and type stay.
+  const cv::Mat colour = LocalContrastView(cv::Mat(30, 40, CV_8UC3, cv::Scalar(10, 100, 250)), 4);
+  EXPECT_EQ(colour.type(), CV_8UC3);
+  EXPECT_EQ(colour.size(), cv::Size(40, 30));
+}
+
+TEST(ViewNormalization, NamesRoundTripAndBadNamesAreRefused) {
+  for (ViewNormalization n : {ViewNormalization::kNone, ViewNormalization::kGlobal, ViewNormalization::kLocal})
+    EXPECT_EQ(ParseViewNormalization(ViewNormalizationName(n), "x"), n);
+  try {
+    ParseViewNormalization("gloabl", "model.json: field 'view_normalization'");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("model.json: field 'view_normalization': expected none, global or local"),
+              std::string::npos) << e.what();
+  }
 }
 
 TEST(OccluderJitter, HidesABandOfTheView) {
@@ -177,7 +221,7 @@ TEST(LandmarkSfa, ViewUnlikeTheMappingViewsIsLowConfidence) {
   const Stream s = MakeStream(600);
   const std::vector<bool> mask = ValidationMask(s.stream.views.size(), SplitOptions());
   LandmarkSfaOptions o = SmallOptions();
-  o.view_normalizations = {false};
+  o.view_normalizations = {ViewNormalization::kNone};
   o.top_degrees = {1};
   const LandmarkSfaEstimator trained = TrainLandmarkSfa(s.stream, s.targets, mask, o, nullptr);
   TempFolder dir("landmark_sfa_support_test");
@@ -228,6 +272,9 @@ TEST(LandmarkSfa, RejectsAnEmptyNormalizationList) {
   EXPECT_ANY_THROW(o.Check());
   o = LandmarkSfaOptions();
   o.top_degrees = {4};
+  EXPECT_ANY_THROW(o.Check());
+  o = LandmarkSfaOptions();
+  o.local_contrast_sigma = 0.1;
   EXPECT_ANY_THROW(o.Check());
 }
 

@@ -23,7 +23,7 @@ inline void UseSmallNetwork(LandmarkSfaOptions* o) {
   o->regression[0].degree = 2;
   o->knn.clear();
   o->top_degrees = {1};
-  o->view_normalizations = {false};
+  o->view_normalizations = {ViewNormalization::kNone};
   o->min_views = 20;
 }
 
