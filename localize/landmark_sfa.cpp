@@ -135,7 +135,7 @@ std::vector<cv::Mat> NormalizedViews(const std::vector<cv::Mat>& views, const No
 // Training sequences: the stream's sequences of `views` (the stream's views or their
 // normalized copies), cut where a held-out block starts or ends. With `jitter`, each view is
 // followed by a copy under another light (LightJitter of the stream's view, normalized like
-// the rest).
+// the rest; for local contrast, LightJitter of the normalized view).
 std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream, const std::vector<cv::Mat>& views,
                                                         const std::vector<bool>& mask, bool jitter, bool occlude,
                                                         const Normalization& normalize, std::uint64_t seed) {
@@ -146,9 +146,12 @@ std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream
     if (start || sequences.empty()) sequences.emplace_back();
     sequences.back().push_back(views[i]);
     if (!jitter) continue;
-    cv::Mat j = LightJitter(stream.views[i], seed * 1000003 + i);
+    // The local contrast view cancels most of LightJitter's smooth gain field: its copy is
+    // jittered after the normalization, so that the network still sees the light change.
+    const bool after = normalize.mode == ViewNormalization::kLocal;
+    cv::Mat j = LightJitter(after ? views[i] : stream.views[i], seed * 1000003 + i);
     if (occlude && i % 2 == 1) j = OccluderJitter(j, seed * 1000033 + i);
-    sequences.back().push_back(normalize.Apply(j));
+    sequences.back().push_back(after ? j : normalize.Apply(j));
   }
   return sequences;
 }
