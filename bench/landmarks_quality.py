@@ -35,6 +35,7 @@ Example:
   python3 bench/landmarks_quality.py --scenes small --work /tmp/lq
 """
 import argparse
+import shlex
 import csv
 import datetime
 import json
@@ -220,7 +221,7 @@ def learn_and_map(a, mapping, anchors_csv, work, mode, keep_weak):
                                os.path.join(det, "model.json"), a.reuse)
     model = os.path.join(work, "model")
     cmd = [a.slowmark, "-q", "map", "--recording", mapping, "--landmarks", lm, "--detector", det, "--out", model,
-           "--force", "--drop-undetected"] + (["--keep-weak"] if keep_weak else [])
+           "--force", "--drop-undetected"] + (["--keep-weak"] if keep_weak else []) + a.map_args.split()
     r["stages"]["map"] = run(cmd, os.path.join(model, "model.json"), a.reuse, check=False)
     if not os.path.exists(os.path.join(model, "model.json")):
         r["map_failed"] = (r["stages"]["map"] or {}).get("stderr", "").strip().splitlines()[-1:]
@@ -420,6 +421,8 @@ def main():
     p.add_argument("--reuse", action="store_true", help="skip stages whose output exists")
     p.add_argument("--localize-args", default="", metavar="ARGS",
                    help="more arguments for every `slowmark localize`, e.g. --max-expected-error 1.5")
+    p.add_argument("--map-args", default="", metavar="ARGS",
+                   help="more arguments for every `slowmark map`, e.g. --view-normalization local")
     p.add_argument("--render", metavar="JSON", help="only write the page again from a results JSON of this script")
     a = p.parse_args()
     if a.render:
@@ -454,7 +457,7 @@ def reproduce_command():
             continue
         if x != "--reuse":
             args.append(x)
-    return "python3 bench/landmarks_quality.py " + " ".join(args)
+    return "python3 bench/landmarks_quality.py " + " ".join(shlex.quote(x) for x in args)
 
 
 def write_results(a, commit, results, date=None):

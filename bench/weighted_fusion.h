@@ -32,10 +32,15 @@ class WeightedFusion {
     for (size_t i = 0; i < frames.size(); ++i)
       by_frame_[frames[i]].emplace_back(landmark, Eigen::Vector2d(xy(long(i), 0), xy(long(i), 1)), w);
   }
-  // The fused estimate's Euclidean error against the truth of `test`, one per fused frame.
-  Eigen::VectorXd Errors(const Recording& test) const {
+  // The frames with a fused estimate, in order (the rows of Errors).
+  std::vector<long> Frames() const {
     std::vector<long> frames;
     for (const auto& kv : by_frame_) frames.push_back(kv.first);
+    return frames;
+  }
+  // The fused estimate's Euclidean error against the truth of `test`, one per fused frame.
+  Eigen::VectorXd Errors(const Recording& test) const {
+    const std::vector<long> frames = Frames();
     const sfa::RowMatrix truth = TargetsOf(test, frames);
     Eigen::VectorXd err(long(frames.size()));
     for (size_t i = 0; i < frames.size(); ++i) {
