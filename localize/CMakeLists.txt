@@ -6,6 +6,7 @@ slowmark_add_library(localize
     filtered_estimates.cpp
     fourier_sfa.cpp
     fusion.cpp
+    landmark_geometry.cpp
     landmark_sfa.cpp
     localization_model.cpp
     localizer.cpp

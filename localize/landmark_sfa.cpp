@@ -237,6 +237,10 @@ void LandmarkSfaEstimator::Save(const std::filesystem::path& dir) const {
   w.meta()["view_normalization"] = ViewNormalizationName(normalization_);
   if (normalization_ == ViewNormalization::kLocal) w.meta()["local_contrast_sigma"] = local_contrast_sigma_;
   if (!support_.empty()) w.meta()["support"] = support_.Write(w, "support.");
+  if (geometry_)
+    w.meta()["geometry"] = {{"position_m", {geometry_->position_in_world.x(), geometry_->position_in_world.y()}},
+                            {"size_px_m", geometry_->size_px_m},
+                            {"views", geometry_->views}};
   w.Save(dir);
 }
 
@@ -265,6 +269,18 @@ LandmarkSfaEstimator LandmarkSfaEstimator::Load(const std::filesystem::path& dir
   // Absent in models written before the support figures (their estimates all count as supported).
   if (r.meta().contains("support"))
     est.set_support(SupportModel::Read(r, r.Meta<nlohmann::json>(r.meta(), "support"), "support."));
+  // Absent in models written before the geometry check, and where the views did not fix it.
+  if (r.meta().contains("geometry")) {
+    const nlohmann::json g = r.Meta<nlohmann::json>(r.meta(), "geometry");
+    const auto p = r.Meta<std::vector<double>>(g, "position_m");
+    LandmarkGeometry geo;
+    geo.size_px_m = r.Meta<double>(g, "size_px_m");
+    geo.views = r.Meta<long>(g, "views");
+    if (p.size() != 2 || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !(geo.size_px_m > 0) || geo.views < 1)
+      throw Error((dir / "model.json").string() + ": field 'geometry': expected position_m [x, y], size_px_m > 0, views >= 1");
+    geo.position_in_world = {p[0], p[1]};
+    est.set_geometry(geo);
+  }
   return est;
 }
 

@@ -6,12 +6,14 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/light_jitter.h"
 #include "landmarks/views.h"
 #include "localize/estimator.h"
+#include "localize/landmark_geometry.h"
 #include "localize/support.h"
 #include "sfa/hierarchy.h"
 
@@ -125,9 +127,14 @@ class LandmarkSfaEstimator {
   const AreaBounds& bounds() const { return bounds_; }
   void set_support(SupportModel s) { support_ = std::move(s); }
   const SupportModel& support() const { return support_; }
+  // Where the landmark is and how large it looks (localize/landmark_geometry.h); nullopt when
+  // the mapping views did not fix it, and in models written before it.
+  void set_geometry(std::optional<LandmarkGeometry> g) { geometry_ = g; }
+  const std::optional<LandmarkGeometry>& geometry() const { return geometry_; }
 
  private:
   SupportModel support_;  // empty in models written before it
+  std::optional<LandmarkGeometry> geometry_;
 };
 
 // A view with its brightness and contrast normalized: 8-bit, per channel 128 + 40·(v − mean) /

@@ -24,6 +24,7 @@ void LocalizeOptions::Check() const {
   CheckOption(gate_radius > 0, "LocalizeOptions", "gate_radius", "must be > 0 m", gate_radius);
   support.Check();
   fusion.Check();
+  geometry.Check();
   temporal.Check();
 }
 
@@ -48,6 +49,7 @@ std::vector<Estimate> LocalizeFourier(const Recording& test, const std::filesyst
 struct BatchViews {
   std::vector<std::vector<cv::Mat>> views;
   std::vector<std::vector<size_t>> owner;
+  std::vector<std::vector<Box>> boxes;  // the detected box of each view
 };
 
 // The landmark estimates of one frame, and each one's support figure (landmark id -> figure;
@@ -55,6 +57,7 @@ struct BatchViews {
 struct FrameLandmarks {
   std::vector<LandmarkEstimate> estimates;
   std::map<int, double> support;
+  std::vector<SeenLandmark> seen;  // the landmarks with a geometry, and their boxes
 };
 
 // Detect -> view -> SFA -> regress -> fuse, a batch of frames at a time; then the prior and the
@@ -95,7 +98,12 @@ class LandmarkLocalizer {
   // estimates are the same bytes on every run.
   BatchViews CutViews(const std::vector<cv::Mat>& images) const {
     const bool panorama = test_.info.camera.type == CameraModelType::kPanorama;
-    std::vector<std::vector<std::pair<size_t, cv::Mat>>> per_frame(images.size());  // (estimator, view)
+    struct Cut {
+      size_t estimator;
+      cv::Mat view;
+      Box box;
+    };
+    std::vector<std::vector<Cut>> per_frame(images.size());
     cv::parallel_for_(cv::Range(0, int(images.size())), [&](const cv::Range& r) {
       for (int k = r.start; k < r.end; ++k)
         for (const LandmarkDetection& d : detector_.Detect(images[size_t(k)])) {
@@ -105,16 +113,17 @@ class LandmarkLocalizer {
           ViewOptions vo;
           vo.size = est.view_size();
           vo.colour = est.colour();
-          per_frame[size_t(k)].emplace_back(
-              it->second, ExtractView(images[size_t(k)], d.box, est.view_w(), est.view_h(), panorama, vo));
+          per_frame[size_t(k)].push_back(
+              {it->second, ExtractView(images[size_t(k)], d.box, est.view_w(), est.view_h(), panorama, vo), d.box});
         }
     });
     BatchViews b{std::vector<std::vector<cv::Mat>>(estimators_.size()),
-                 std::vector<std::vector<size_t>>(estimators_.size())};
+                 std::vector<std::vector<size_t>>(estimators_.size()), std::vector<std::vector<Box>>(estimators_.size())};
     for (size_t k = 0; k < per_frame.size(); ++k)
-      for (auto& [e, view] : per_frame[k]) {
-        b.views[e].push_back(std::move(view));
-        b.owner[e].push_back(k);
+      for (Cut& c : per_frame[k]) {
+        b.views[c.estimator].push_back(std::move(c.view));
+        b.owner[c.estimator].push_back(k);
+        b.boxes[c.estimator].push_back(c.box);
       }
     return b;
   }
@@ -132,6 +141,7 @@ class LandmarkLocalizer {
                                manifest_.estimators[e].weight, !support[i].low_confidence,
                                support[i].expected_error_m});
         if (!estimators_[e].support().empty()) f.support[estimators_[e].landmark()] = support[i].Figure();
+        if (estimators_[e].geometry()) f.seen.push_back({&*estimators_[e].geometry(), b.boxes[e][i]});
       }
     }
     for (FrameLandmarks& f : out)
@@ -160,7 +170,7 @@ class LandmarkLocalizer {
     }
     if (const auto fused = Fuse(landmarks.estimates, prior_xy, frame_fusion))
       rows_.push_back({record.frame, "fused", fused->position.x(), fused->position.y(), 1.0, fused->support,
-                       fused->low_confidence});
+                       fused->low_confidence || !GeometryHolds(fused->position, landmarks)});
     for (const LandmarkEstimate& le : landmarks.estimates) {
       Estimate row{record.frame, LandmarkEstimatorName(le.landmark), le.position.x(), le.position.y(), le.weight};
       if (const auto it = landmarks.support.find(le.landmark); it != landmarks.support.end()) row.support = it->second;
@@ -172,6 +182,13 @@ class LandmarkLocalizer {
       const std::vector<Estimate> frame_rows(rows_.begin() + long(frame_begin), rows_.end());
       if (const auto e = filter_->Step(record, frame_rows, code)) rows_.push_back(*e);
     }
+  }
+
+  // Whether the landmarks' boxes agree with a robot at `xy` (localize/landmark_geometry.h);
+  // true when the check is off or no seen landmark has a geometry.
+  bool GeometryHolds(const Eigen::Vector2d& xy, const FrameLandmarks& landmarks) const {
+    if (!options_.geometry.enabled || landmarks.seen.empty()) return true;
+    return CheckGeometry(xy, landmarks.seen, test_.info, options_.geometry).consistent;
   }
 
   const Recording& test_;

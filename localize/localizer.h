@@ -15,6 +15,7 @@
 #include "core/recording.h"
 #include "localize/estimates.h"
 #include "localize/fusion.h"
+#include "localize/landmark_geometry.h"
 #include "localize/support.h"
 #include "localize/temporal_filter.h"
 
@@ -30,6 +31,9 @@ struct LocalizeOptions {
   bool prior_votes = true;
   SupportThresholds support;  // when a landmark estimate is low-confidence (localize/support.h)
   FusionOptions fusion;       // the robust combination (gate and prior fields are set from the above)
+  // The fused row is also low-confidence when the landmarks' boxes disagree with a robot at
+  // its position (localize/landmark_geometry.h; models mapped before 2026-12-25 have no geometry).
+  GeometryCheckOptions geometry;
   bool filter = false;        // also write "filtered" rows (the temporal filter, issue 26)
   bool filter_binary = true;  // with filter: use the model's binary prior codes, where it has one
   TemporalFilterOptions temporal;  // the filter's options

@@ -16,6 +16,7 @@
 #include "landmarks/landmark_spec.h"
 #include "localize/binary/binary_prior.h"
 #include "localize/fusion.h"
+#include "localize/landmark_geometry.h"
 
 namespace slowmark {
 
@@ -212,9 +213,12 @@ LandmarkDetector LoadDetectorFor(const Recording& mapping, const std::vector<Lan
 
 // The mapping run's views of every landmark, with its anchor boards hidden, as the detector was
 // trained: the test runs have none. Each detection places its landmark's board through the spec.
+// The detections are also returned in *detections.
 std::vector<ViewStream> MappingViewStreams(const Recording& mapping, const LandmarkDetector& detector,
-                                           const std::vector<LandmarkSpec>& specs, const ViewOptions& vo) {
-  const std::vector<DetectionRow> detections = DetectRecording(mapping, detector, DetectRecordingOptions());
+                                           const std::vector<LandmarkSpec>& specs, const ViewOptions& vo,
+                                           std::vector<DetectionRow>* detections_out) {
+  std::vector<DetectionRow>& detections = *detections_out;
+  detections = DetectRecording(mapping, detector, DetectRecordingOptions());
   std::vector<LabelRow> placed;
   for (const DetectionRow& d : detections) placed.push_back({d.frame, d.landmark, d.box, AnchorSource::kDetector});
   const AnchorBoardOptions& bo = detector.options().anchor_boards;
@@ -228,9 +232,35 @@ struct LandmarkOutcome {
   nlohmann::json dropped;
 };
 
+// The landmark's geometry (localize/landmark_geometry.h) from its detections in the mapping run
+// and the truth poses, printed; nullopt (with a note) when the views do not determine it.
+std::optional<LandmarkGeometry> MappingGeometry(const Recording& mapping, const LandmarkSpec& spec,
+                                                const std::vector<DetectionRow>& detections) {
+  std::map<long, const FrameRecord*> by_frame;
+  for (const FrameRecord& f : mapping.frames) by_frame[f.frame] = &f;
+  std::vector<Pose2> poses;
+  std::vector<Box> boxes;
+  for (const DetectionRow& d : detections) {
+    if (d.landmark != spec.id) continue;
+    const auto it = by_frame.find(d.frame);
+    if (it == by_frame.end() || !it->second->truth) continue;
+    poses.push_back(*it->second->truth);
+    boxes.push_back(d.box);
+  }
+  const std::optional<LandmarkGeometry> g = FitLandmarkGeometry(poses, boxes, mapping.info);
+  if (g)
+    std::fprintf(stderr, "landmark %d (%s): on the ground at (%.2f, %.2f) m, box height x distance %.0f px m (%ld views)\n",
+                 spec.id, spec.name.c_str(), g->position_in_world.x(), g->position_in_world.y(), g->size_px_m, g->views);
+  else
+    std::fprintf(stderr, "note: landmark %d (%s): its views do not fix its place (too few, or seen along one line): its "
+                 "estimates get no geometry check\n", spec.id, spec.name.c_str());
+  return g;
+}
+
 // Trains one landmark's estimator (saved into dir/landmark_<id> when kept), with its verdict
 // line in report->verdicts and its coverage in *coverage.
 LandmarkOutcome MapOneLandmark(const Recording& mapping, const LandmarkSpec& spec, const ViewStream* stream,
+                               const std::vector<DetectionRow>& detections,
                                const std::filesystem::path& landmarks_json, const MapOptions& options,
                                const Lawn& lawn, const std::filesystem::path& dir, MapReport* report,
                                nlohmann::json* coverage) {
@@ -258,7 +288,8 @@ LandmarkOutcome MapOneLandmark(const Recording& mapping, const LandmarkSpec& spe
   const RowMatrix targets = TruthPositionsOf(mapping, stream->frames);
   coverage->push_back(LandmarkCoverage(spec.id, targets, lawn, options.coverage));
   std::fprintf(stderr, "training landmark %d (%s) on %zu views\n", spec.id, spec.name.c_str(), views);
-  const LandmarkSfaEstimator est = TrainLandmarkSfa(*stream, targets, mask, options.landmark, &entry.report);
+  LandmarkSfaEstimator est = TrainLandmarkSfa(*stream, targets, mask, options.landmark, &entry.report);
+  est.set_geometry(MappingGeometry(mapping, spec, detections));
   entry.report.constant_validation_median = ConstantGuessMedian(targets, mask);
   entry.weight = WeightFromValidationError(entry.report.validation_median);
   entry.verdict = MapVerdict(entry.report, options);
@@ -306,7 +337,8 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
   ViewOptions vo;
   vo.size = options.landmark.network.input_width;
   vo.colour = options.landmark.network.input_channels == 3;
-  const std::vector<ViewStream> streams = MappingViewStreams(mapping, detector, specs, vo);
+  std::vector<DetectionRow> detections;
+  const std::vector<ViewStream> streams = MappingViewStreams(mapping, detector, specs, vo, &detections);
   report.manifest.method = "landmark-sfa";
   report.manifest.camera = mapping.info.camera;
   nlohmann::json dropped = nlohmann::json::array(), landmark_coverage = nlohmann::json::array();
@@ -315,7 +347,8 @@ MapReport MapLandmarkSfa(const Recording& mapping, const std::filesystem::path& 
     for (const ViewStream& s : streams)
       if (s.landmark == spec.id) stream = &s;
     LandmarkOutcome o =
-        MapOneLandmark(mapping, spec, stream, landmarks_json, options, lawn, dir.path(), &report, &landmark_coverage);
+        MapOneLandmark(mapping, spec, stream, detections, landmarks_json, options, lawn, dir.path(), &report,
+                       &landmark_coverage);
     if (o.kept) report.manifest.estimators.push_back(std::move(*o.kept));
     else dropped.push_back(std::move(o.dropped));
   }

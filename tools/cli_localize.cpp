@@ -54,6 +54,15 @@ void AddLocalizeCommand(CLI::App& app) {
                 "weak estimate never decides alone")->capture_default_str();
   l->add_option("--min-agreement", o.fusion.min_agreement,
                 "Fusion: below this share of agreeing weight the fused estimate is low-confidence")->capture_default_str();
+  l->add_flag("!--no-geometry-check", o.geometry.enabled,
+              "Do not flag fused rows whose position disagrees with where the landmarks appear (box height against "
+              "the distance to each landmark's place, and the angle between two landmarks)");
+  l->add_option("--max-size-log-ratio", o.geometry.max_size_log_ratio,
+                "Geometry check: |log(box height x distance / the mapping views' median)| above this flags the row")
+      ->capture_default_str();
+  l->add_option("--max-bearing-error", o.geometry.max_bearing_error,
+                "Geometry check: two landmarks' angle apart in the image against the one from the position, rad")
+      ->capture_default_str();
   l->add_flag("--filter", o.filter,
               "Also write 'filtered' rows (with yaw and sigma columns): a particle filter over (x, y, yaw) that fuses "
               "the landmark (or Fourier-SFA) estimates, the wheel odometry and, when the model has one, the binary "

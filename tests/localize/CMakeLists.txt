@@ -9,6 +9,7 @@ slowmark_add_test(slowmark_localize_tests
     temporal_filter_test.cpp
     evaluation_test.cpp
     landmark_pipeline_test.cpp
+    landmark_geometry_test.cpp
     landmark_sfa_test.cpp
     localization_model_test.cpp
     quick_validation_test.cpp

@@ -154,12 +154,19 @@ TEST(LandmarkSfa, NormalizationChoiceSurvivesSaveAndLoad) {
     o.view_normalizations = {n};
     o.local_contrast_sigma = 3;
     o.top_degrees = {1};
-    const LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, o, nullptr);
+    LandmarkSfaEstimator est = TrainLandmarkSfa(s.stream, s.targets, mask, o, nullptr);
     ASSERT_EQ(est.view_normalization(), n);
+    if (n == ViewNormalization::kLocal) est.set_geometry(LandmarkGeometry{{7.25, -1.5}, 412.5, 321});
     TempFolder dir("landmark_sfa_test");
     est.Save(dir.path() / "est");
     const LandmarkSfaEstimator loaded = LandmarkSfaEstimator::Load(dir.path() / "est");
     EXPECT_EQ(loaded.view_normalization(), n);
+    ASSERT_EQ(bool(loaded.geometry()), n == ViewNormalization::kLocal);  // and the geometry, where there is one
+    if (loaded.geometry()) {
+      EXPECT_EQ(loaded.geometry()->position_in_world, Eigen::Vector2d(7.25, -1.5));
+      EXPECT_EQ(loaded.geometry()->size_px_m, 412.5);
+      EXPECT_EQ(loaded.geometry()->views, 321);
+    }
     if (n == ViewNormalization::kLocal) {
       EXPECT_EQ(loaded.local_contrast_sigma(), 3);
     }
