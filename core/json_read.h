@@ -17,6 +17,8 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/error.h"
+
 namespace slowmark {
 
 // The value of v, a JSON integer in [min, max].
@@ -68,6 +70,18 @@ T JsonGetExact(const nlohmann::json& v, const std::string& file, long line, cons
     return out;
   } else {
     return v.get<T>();
+  }
+}
+
+// Member `key` of the object j, read by JsonGetExact (integers exactly); throws Error
+// "<where>: field '<key>': missing" or "...: wrong type (<value>)".
+template <typename T>
+T JsonField(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw Error(where + ": field '" + key + "': missing");
+  try {
+    return JsonGetExact<T>(j.at(key), where, 0, key);
+  } catch (const nlohmann::json::exception&) {
+    throw Error(where + ": field '" + key + "': wrong type (" + j.at(key).dump() + ")");
   }
 }
 

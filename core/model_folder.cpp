@@ -17,17 +17,6 @@ const ManifestFormat& SfaModelFormat() {
   return format;
 }
 
-// A field of a manifest object (integers exactly, core/json_read.h); Error naming file and key.
-template <typename T>
-T ManifestField(const nlohmann::json& object, const std::string& file, const std::string& key) {
-  if (!object.is_object() || !object.contains(key)) throw Error(file + ": field '" + key + "': missing");
-  try {
-    return JsonGetExact<T>(object.at(key), file, 0, key);
-  } catch (const nlohmann::json::exception&) {
-    throw Error(file + ": field '" + key + "': wrong type");
-  }
-}
-
 void CheckFormat(const nlohmann::json& manifest, const std::string& file, const ManifestFormat& f) {
   if (!manifest.is_object() || !manifest.contains("format") || manifest.at("format") != f.format)
     throw Error(file + ": field 'format': not " + f.kind + " (expected \"" + f.format + "\"" +
@@ -63,8 +52,8 @@ std::string ReadListedFile(const fs::path& dir, const std::string& name, const n
                            const std::string& manifest_file) {
   if (name.empty() || name == "." || name == ".." || fs::path(name).filename() != name)
     throw Error(manifest_file + ": field 'file': '" + name + "' is not a file name in the folder");
-  const auto stated_bytes = ManifestField<std::uint64_t>(entry, manifest_file, "bytes");
-  const auto checksum = ManifestField<std::string>(entry, manifest_file, "fnv1a64");
+  const auto stated_bytes = JsonField<std::uint64_t>(entry, "bytes", manifest_file);
+  const auto checksum = JsonField<std::string>(entry, "fnv1a64", manifest_file);
   const fs::path path = dir / name;
   const std::string bytes = ReadFile(path);
   if (stated_bytes != bytes.size())
@@ -115,7 +104,7 @@ ModelReader ModelReader::Load(const fs::path& dir) {
   const std::string manifest_file = (dir / "model.json").string();
   ModelReader reader;
   reader.dir_ = dir;
-  reader.type_ = ManifestField<std::string>(manifest, manifest_file, "type");
+  reader.type_ = JsonField<std::string>(manifest, "type", manifest_file);
   reader.meta_ = manifest.contains("meta") ? manifest.at("meta") : nlohmann::json::object();
   const nlohmann::json* entry = nullptr;
   if (manifest.contains("files") && manifest.at("files").is_object() && manifest.at("files").contains("arrays.bin"))
@@ -145,7 +134,7 @@ const Eigen::MatrixXd& ModelReader::Get(const std::string& name, long rows, long
 
 std::string PeekModelType(const fs::path& dir) {
   const nlohmann::json manifest = ReadModelManifest(dir, SfaModelFormat());
-  return ManifestField<std::string>(manifest, (dir / "model.json").string(), "type");
+  return JsonField<std::string>(manifest, "type", (dir / "model.json").string());
 }
 
 }  // namespace slowmark

@@ -29,16 +29,6 @@ constexpr const char* kWeightsFile = "weights.bin";
 
 namespace {
 
-template <typename T>
-T JsonGet(const nlohmann::json& j, const std::string& key, const std::string& where) {
-  if (!j.is_object() || !j.contains(key)) throw Error(where + ": field '" + key + "': missing");
-  try {
-    return JsonGetExact<T>(j.at(key), where, 0, key);  // integers exactly (core/json_read.h)
-  } catch (const nlohmann::json::exception&) {
-    throw Error(where + ": field '" + key + "': wrong type (" + j.at(key).dump() + ")");
-  }
-}
-
 // Options structs as JSON objects, field by field through their VisitFields lists.
 template <typename O>
 nlohmann::json FieldsJson(const O& o);
@@ -65,9 +55,9 @@ void ReadFields(const nlohmann::json& j, const std::string& where, O* o);
 template <typename T>
 void ReadField(const nlohmann::json& j, const std::string& key, const std::string& where, T* value) {
   if constexpr (std::is_class_v<T> && !std::is_same_v<T, std::vector<double>>)
-    ReadFields(JsonGet<nlohmann::json>(j, key, where), where + " " + key, value);
+    ReadFields(JsonField<nlohmann::json>(j, key, where), where + " " + key, value);
   else
-    *value = JsonGet<T>(j, key, where);
+    *value = JsonField<T>(j, key, where);
 }
 
 template <typename O>
@@ -144,43 +134,43 @@ LandmarkModel ModelFromJson(const nlohmann::json& l, const std::string& where,
                             const std::map<std::string, TypedArray>& arrays, const std::string& weights_file,
                             const DetectorOptions& options) {
   LandmarkModel m;
-  m.id = JsonGet<int>(l, "id", where);
-  m.name = JsonGet<std::string>(l, "name", where);
-  const auto cells = JsonGet<std::vector<int>>(l, "cells", where);
+  m.id = JsonField<int>(l, "id", where);
+  m.name = JsonField<std::string>(l, "name", where);
+  const auto cells = JsonField<std::vector<int>>(l, "cells", where);
   if (cells.size() != 2 || cells[0] < 1 || cells[1] < 1 || cells[0] > 64 || cells[1] > 64)
     throw Error(where + ": field 'cells': must be two sizes in 1..64");
   m.cells_w = cells[0];
   m.cells_h = cells[1];
-  m.threshold = JsonGet<double>(l, "threshold", where);
-  const auto range = JsonGet<std::vector<double>>(l, "box_height_range", where);
+  m.threshold = JsonField<double>(l, "threshold", where);
+  const auto range = JsonField<std::vector<double>>(l, "box_height_range", where);
   if (range.size() != 2 || !(range[0] > 0) || range[1] < range[0])
     throw Error(where + ": field 'box_height_range': must be [min, max] px > 0");
   m.min_box_h = range[0];
   m.max_box_h = range[1];
-  m.max_box_w = JsonGet<double>(l, "max_box_width", where);
-  const auto view = JsonGet<std::vector<double>>(l, "view_box", where);
+  m.max_box_w = JsonField<double>(l, "max_box_width", where);
+  const auto view = JsonField<std::vector<double>>(l, "view_box", where);
   if (view.size() != 2 || !(view[0] > 0) || !(view[1] > 0)) throw Error(where + ": field 'view_box': must be [w, h] px > 0");
   m.view_w = view[0];
   m.view_h = view[1];
-  m.context = JsonGet<double>(l, "context", where);
+  m.context = JsonField<double>(l, "context", where);
   if (!(m.context >= 1 && m.context <= 3)) throw Error(where + ": field 'context': must be in [1, 3]");
-  m.context_width = JsonGet<double>(l, "context_width", where);
+  m.context_width = JsonField<double>(l, "context_width", where);
   if (!(m.context_width >= 1 && m.context_width <= 3))
     throw Error(where + ": field 'context_width': must be in [1, 3]");
-  const auto prior = JsonGet<std::vector<double>>(l, "row_prior", where);
+  const auto prior = JsonField<std::vector<double>>(l, "row_prior", where);
   if (prior.size() != 3 || !std::isfinite(prior[0]) || !std::isfinite(prior[1]) || !(prior[2] >= 0))
     throw Error(where + ": field 'row_prior': must be [a, b, tolerance] (centre row = a + b * height, px)");
   m.prior_a = prior[0];
   m.prior_b = prior[1];
   m.prior_tolerance = prior[2];
-  m.positives = JsonGet<long>(l, "positives", where);
-  m.negatives = JsonGet<long>(l, "negatives", where);
-  const nlohmann::json v = JsonGet<nlohmann::json>(l, "validation", where);
-  m.validation_frames = JsonGet<long>(v, "frames", where);
-  m.validation_recall = JsonGet<double>(v, "recall", where);
-  m.validation_precision = JsonGet<double>(v, "precision", where);
-  m.far_recall = JsonGet<double>(v, "far_recall", where);
-  m.far_score = JsonGet<double>(v, "far_score", where);
+  m.positives = JsonField<long>(l, "positives", where);
+  m.negatives = JsonField<long>(l, "negatives", where);
+  const nlohmann::json v = JsonField<nlohmann::json>(l, "validation", where);
+  m.validation_frames = JsonField<long>(v, "frames", where);
+  m.validation_recall = JsonField<double>(v, "recall", where);
+  m.validation_precision = JsonField<double>(v, "precision", where);
+  m.far_recall = JsonField<double>(v, "far_recall", where);
+  m.far_score = JsonField<double>(v, "far_score", where);
   m.weights = RequireArray(arrays, "w" + std::to_string(m.id), "f32", {m.cells_h, m.cells_w, CellDims(options)}, weights_file).F32();
   m.bias = RequireArray(arrays, "b" + std::to_string(m.id), "f32", {1}, weights_file).F32()[0];
   return m;
@@ -193,18 +183,18 @@ LandmarkDetector LandmarkDetector::Load(const std::filesystem::path& dir) {
   const nlohmann::json j = ReadModelManifest(
       dir, {"model.json", kFormat, kDetectorFormatVersion, "a landmark detector",
             "a model from another slowmark version: train it again"});
-  const DetectorOptions options = OptionsFromJson(JsonGet<nlohmann::json>(j, "options", manifest), manifest + " options");
-  const CameraModel camera = CameraModel::FromJson(JsonGet<nlohmann::json>(j, "camera", manifest), manifest);
+  const DetectorOptions options = OptionsFromJson(JsonField<nlohmann::json>(j, "options", manifest), manifest + " options");
+  const CameraModel camera = CameraModel::FromJson(JsonField<nlohmann::json>(j, "camera", manifest), manifest);
   const std::string weights_file = (dir / kWeightsFile).string();
-  const nlohmann::json files = JsonGet<nlohmann::json>(j, "files", manifest);
-  const nlohmann::json entry = JsonGet<nlohmann::json>(files, kWeightsFile, manifest + " files");
+  const nlohmann::json files = JsonField<nlohmann::json>(j, "files", manifest);
+  const nlohmann::json entry = JsonField<nlohmann::json>(files, kWeightsFile, manifest + " files");
   const std::string bytes = ReadListedFile(dir, kWeightsFile, entry, manifest);
   const auto arrays = ParseTypedArrays(bytes, weights_file);
   std::vector<LandmarkModel> models;
   std::set<int> ids;
-  for (const nlohmann::json& l : JsonGet<nlohmann::json>(j, "landmarks", manifest)) {
+  for (const nlohmann::json& l : JsonField<nlohmann::json>(j, "landmarks", manifest)) {
     const std::string where = manifest + " landmarks";
-    const int id = JsonGet<int>(l, "id", where);
+    const int id = JsonField<int>(l, "id", where);
     if (!ids.insert(id).second) throw Error(where + ": duplicate landmark id " + std::to_string(id));
     models.push_back(ModelFromJson(l, where, arrays, weights_file, options));
   }
