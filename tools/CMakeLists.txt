@@ -28,7 +28,8 @@ add_executable(slowmark
   cli_reproject.cpp
   cli_sfa.cpp
   cli_simulate.cpp
+  cli_zones.cpp
   landmark_pick.cpp
 )
-target_link_libraries(slowmark PRIVATE slowmark_demo slowmark::core slowmark::anchors slowmark::landmarks slowmark::localize slowmark::sfa slowmark::simgarden slowmark::poses CLI11::CLI11 opencv_highgui)
+target_link_libraries(slowmark PRIVATE slowmark_demo slowmark::core slowmark::anchors slowmark::landmarks slowmark::localize slowmark::sfa slowmark::simgarden slowmark::poses slowmark::zones CLI11::CLI11 opencv_highgui)
 target_compile_definitions(slowmark PRIVATE SLOWMARK_VERSION="${PROJECT_VERSION}")

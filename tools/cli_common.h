@@ -30,6 +30,7 @@ void AddLandmarksCommand(CLI::App& app);
 void AddPosesCommand(CLI::App& app);   // tools/cli_poses.cpp
 void AddImportCommand(CLI::App& app);  // tools/cli_import.cpp
 void AddExportCommand(CLI::App& app);  // tools/cli_export.cpp
+void AddZonesCommand(CLI::App& app);   // tools/cli_zones.cpp
 // The verbs of the landmarks group (tools/cli_landmarks.cpp), each attached to it:
 void AddLandmarksDefineCommand(CLI::App* landmarks_group);   // tools/cli_landmarks_define.cpp
 void AddLandmarksLabelCommand(CLI::App* landmarks_group);    // tools/cli_landmarks_label.cpp

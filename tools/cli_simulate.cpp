@@ -19,6 +19,7 @@ struct SimulateArgs {
   std::string anchors = "on";
   std::string image_format = "jpg";
   std::string out;
+  std::string zone_grid;  // "CxR", empty: the scene's zones
 };
 
 void AddSimulateOptions(CLI::App* cmd, SimulateArgs* a) {
@@ -42,10 +43,35 @@ void AddSimulateOptions(CLI::App* cmd, SimulateArgs* a) {
   cmd->add_option("--frame-rate", o.frame_rate, "Frames per second, Hz")->capture_default_str();
   cmd->add_option("--image-format", a->image_format, "jpg or png")
       ->check(CLI::IsMember({"jpg", "png"}))->capture_default_str();
+  cmd->add_option("--zone-grid", a->zone_grid,
+                  "Name the zones as a grid of C x R cells over the lawn (e.g. 5x4: c1r1 .. c5r4) instead of the "
+                  "scene's zones, for the zone-scaling experiment");
   cmd->add_flag("--force", o.overwrite, "Replace the output folder if it exists");
 }
 
+// "5x4" -> 5 columns, 4 rows; UsageError otherwise.
+void ParseZoneGrid(const std::string& text, sim::SimulateOptions* o) {
+  if (text.empty()) return;
+  const size_t x = text.find('x');
+  int cols = 0, rows = 0;
+  size_t used_c = 0, used_r = 0;
+  try {
+    if (x != std::string::npos) {
+      cols = std::stoi(text.substr(0, x), &used_c);
+      rows = std::stoi(text.substr(x + 1), &used_r);
+    }
+  } catch (const std::exception&) {
+    cols = rows = 0;
+  }
+  if (x == std::string::npos || used_c != x || used_r != text.size() - x - 1 || cols < 1 || rows < 1 || cols > 100 ||
+      rows > 100)
+    throw UsageError("simulate --zone-grid: expected CxR with C and R in 1..100, e.g. 5x4 (got '" + text + "')");
+  o->zone_grid_cols = cols;
+  o->zone_grid_rows = rows;
+}
+
 void Finalize(SimulateArgs* a) {
+  ParseZoneGrid(a->zone_grid, &a->options);
   a->options.anchors = a->anchors == "on";
   a->options.image_extension = "." + a->image_format;
 }

@@ -80,6 +80,7 @@ void AddVerbs(CLI::App* app) {
   slowmark::cli::AddPosesCommand(*app);
   slowmark::cli::AddImportCommand(*app);
   slowmark::cli::AddExportCommand(*app);
+  slowmark::cli::AddZonesCommand(*app);
   // Every verb's output flags, for the test that walks them (hidden from --help).
   app->add_flag_callback("--list-outputs", [app]() {
        std::cout << slowmark::cli::ListOutputs(*app);

@@ -27,6 +27,19 @@ TEST(Scene, AreasMatchTheNamedGardens) {
   }
 }
 
+// Issue 27: big has at least 5 named zones, sim18 at least 4; every free lawn point is in one.
+TEST(Scene, ZonesAsAnOwnerWouldNameThem) {
+  for (const auto& [name, at_least] : std::vector<std::pair<std::string, size_t>>{{"sim18", 4}, {"big", 5}}) {
+    SceneOptions o;
+    o.name = name;
+    const Scene s = BuildScene(o);
+    EXPECT_GE(s.zones.size(), at_least) << name;
+    for (double x = s.extent_min.x(); x < s.extent_max.x(); x += 0.5)
+      for (double y = s.extent_min.y(); y < s.extent_max.y(); y += 0.5)
+        if (s.IsFree({x, y}, 0.3)) EXPECT_NE(s.ZoneAt({x, y}), "") << name << " at " << x << ", " << y;
+  }
+}
+
 TEST(Scene, AnchorsOffRemovesTheTagsButKeepsLandmarks) {
   SceneOptions o;
   o.anchors = false;

@@ -13,6 +13,26 @@ namespace {
 
 TEST(SimulateOptions, DefaultsPassCheck) { EXPECT_NO_THROW(SimulateOptions().Check()); }
 
+TEST(SimulateOptions, ZoneGridNeedsBothSizes) {
+  SimulateOptions o;
+  o.zone_grid_cols = 5;
+  EXPECT_THROW(o.Check(), UsageError);
+  o.zone_grid_rows = 4;
+  EXPECT_NO_THROW(o.Check());
+  o.zone_grid_rows = 101;
+  EXPECT_THROW(o.Check(), UsageError);
+}
+
+TEST(ZoneGrid, NamesEqualCellsOverTheLawn) {
+  const std::vector<Zone> zones = ZoneGrid({{0, 0}, {10, 0}, {10, 8}, {0, 8}}, 5, 4);
+  ASSERT_EQ(zones.size(), 20u);
+  EXPECT_EQ(zones.front().name, "c1r1");
+  EXPECT_EQ(zones.back().name, "c5r4");
+  EXPECT_EQ(zones[1].name, "c2r1");
+  EXPECT_DOUBLE_EQ(zones[1].polygon[0].x(), 2.0);
+  EXPECT_DOUBLE_EQ(zones.back().polygon[2].y(), 8.0);
+}
+
 TEST(SimulateOptions, FramesHaveAMaximum) {
   SimulateOptions o;
   o.frames = 2147483647;

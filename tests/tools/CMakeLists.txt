@@ -10,9 +10,11 @@ slowmark_add_test(slowmark_cli_tests
     cli_poses_test.cpp
     cli_reproject_test.cpp
     cli_simulate_test.cpp
+    cli_zones_test.cpp
   DEPS
     slowmark::core
 )
+target_link_libraries(slowmark_cli_tests PRIVATE ${OpenCV_LIBS})
 add_dependencies(slowmark_cli_tests slowmark)
 
 # The reduced pipeline end to end (issue 5): RunDemo on a 720 x 120 small garden.

@@ -53,9 +53,11 @@ void Sim18(Scene* s, SceneBuilder& b, const SceneOptions& o, std::mt19937_64& rn
   s->extent_max = {22, 26};
   s->backdrop_center = {9, 9};
   s->backdrop_radius = 45;
-  s->zones = {{"patio side", {{0, 12}, {18, 12}, {18, 18}, {0, 18}}},
-              {"middle lawn", {{0, 6}, {18, 6}, {18, 12}, {0, 12}}},
-              {"shed side", {{0, 0}, {18, 0}, {18, 6}, {0, 6}}}};
+  // Four zones, as an owner would name them (issue 27): the quarters of the square lawn.
+  s->zones = {{"patio", {{0, 9}, {9, 9}, {9, 18}, {0, 18}}},
+              {"flower bed corner", {{9, 9}, {18, 9}, {18, 18}, {9, 18}}},
+              {"gate side", {{0, 0}, {9, 0}, {9, 9}, {0, 9}}},
+              {"shed corner", {{9, 0}, {18, 0}, {18, 9}, {9, 9}}}};
   // North: the house wall is part of the boundary, fences either side of it.
   const Facade house = b.House({7, 22.2}, {10, 8, 5.5}, 0, Side::kFront);
   const int window = WindowSurface(b);
@@ -155,9 +157,13 @@ void Big(Scene* s, SceneBuilder& b, const SceneOptions& o, std::mt19937_64& rng)
   s->extent_max = {31, 32};
   s->backdrop_center = {13, 14};
   s->backdrop_radius = 60;
-  s->zones = {{"front lawn", {{8, 0}, {26, 0}, {26, 15}, {8, 15}}},
+  // Five zones, as an owner would name them (issue 27): the orchard strip, the lawn west of
+  // it, the big tree's lawn, the east lawn by the hedge and the patio strip before the house.
+  s->zones = {{"orchard", {{0, 15}, {8, 15}, {8, 28}, {0, 28}}},
               {"back lawn", {{0, 0}, {8, 0}, {8, 15}, {0, 15}}},
-              {"orchard", {{0, 15}, {8, 15}, {8, 28}, {0, 28}}}};
+              {"big tree", {{8, 0}, {17, 0}, {17, 11}, {8, 11}}},
+              {"east lawn", {{17, 0}, {26, 0}, {26, 11}, {17, 11}}},
+              {"patio", {{8, 11}, {26, 11}, {26, 15}, {8, 15}}}};
   // House to the north-east of the L, its south-west corner against the lawn.
   const Facade house = b.House({18, 20.3}, {12, 10, 6.0}, 0, Side::kFront);
   const Facade house_west = b.FaceOf({18, 20.3, 0}, {12, 10, 6.0}, 0, Side::kLeft);

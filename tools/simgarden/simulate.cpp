@@ -147,6 +147,11 @@ void SimulateOptions::Check() const {
               "must be in 16..16384 px", pinhole_width);
   CheckOption(pinhole_height >= 16 && pinhole_height <= 16384, "SimulateOptions", "pinhole_height",
               "must be in 16..16384 px", pinhole_height);
+  const bool no_grid = zone_grid_cols == 0 && zone_grid_rows == 0;
+  CheckOption(no_grid || (zone_grid_cols >= 1 && zone_grid_cols <= 100), "SimulateOptions", "zone_grid_cols",
+              "must be 0 (no grid) or 1..100, with zone_grid_rows likewise", zone_grid_cols);
+  CheckOption(no_grid || (zone_grid_rows >= 1 && zone_grid_rows <= 100), "SimulateOptions", "zone_grid_rows",
+              "must be 0 (no grid) or 1..100, with zone_grid_cols likewise", zone_grid_rows);
   CheckOption(image_extension == ".jpg" || image_extension == ".png", "SimulateOptions", "image_extension",
               "must be .jpg or .png", image_extension);
   CheckOption(pinhole_fov_deg > 10 && pinhole_fov_deg < 170, "SimulateOptions", "pinhole_fov_deg",
@@ -241,6 +246,23 @@ std::vector<FrameRecord> FrameRecords(const std::vector<FramePlan>& plan, const 
 
 }  // namespace
 
+std::vector<Zone> ZoneGrid(const std::vector<Vec2>& lawn, int cols, int rows) {
+  Vec2 lo = lawn.front(), hi = lawn.front();
+  for (const Vec2& p : lawn) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Vec2 cell((hi.x() - lo.x()) / cols, (hi.y() - lo.y()) / rows);
+  std::vector<Zone> zones;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const Vec2 a(lo.x() + c * cell.x(), lo.y() + r * cell.y());
+      zones.push_back({"c" + std::to_string(c + 1) + "r" + std::to_string(r + 1),
+                       {a, a + Vec2(cell.x(), 0), a + cell, a + Vec2(0, cell.y())}});
+    }
+  return zones;
+}
+
 SimulateReport Simulate(const SimulateOptions& o, const std::filesystem::path& out) {
   o.Check();
   const auto start = std::chrono::steady_clock::now();
@@ -249,7 +271,8 @@ SimulateReport Simulate(const SimulateOptions& o, const std::filesystem::path& o
   so.anchors = o.anchors;
   so.dynamic = o.dynamic;
   so.random_seed = o.random_seed;
-  const Scene scene = BuildScene(so);
+  Scene scene = BuildScene(so);
+  if (o.zone_grid_cols > 0) scene.zones = ZoneGrid(scene.lawn, o.zone_grid_cols, o.zone_grid_rows);
   const Renderer renderer(scene, MakeLighting(o.condition));
 
   TrajectoryOptions to;

@@ -39,6 +39,11 @@ struct SimulateOptions {
   double camera_height = 0.30;           // m, in (0.05, 100]
   double vibration_deg = 0.8;            // pitch/roll standard deviation, degrees (0..45)
   std::string image_extension = ".jpg";  // .jpg or .png
+  // Zone grid (issue 27, the zone-scaling experiment): when both are > 0, the scene's named
+  // zones are replaced by zone_grid_cols x zone_grid_rows equal cells over the lawn's bounding
+  // box, named "c<col>r<row>" (1-based, col along x, row along y); cells off the lawn get no
+  // frames. 0 x 0: the scene's own zones.
+  int zone_grid_cols = 0, zone_grid_rows = 0;  // 0 or 1..100 each
   bool overwrite = false;
   void Check() const;
   CameraModel Camera() const;  // the panorama these options render (square pixels)
@@ -53,6 +58,9 @@ struct SimulateReport {
 };
 
 SimulateReport Simulate(const SimulateOptions& options, const std::filesystem::path& out);
+
+// The zone grid of SimulateOptions over `lawn`'s bounding box.
+std::vector<Zone> ZoneGrid(const std::vector<Vec2>& lawn, int cols, int rows);
 
 // Geometry of map.png: pixel (u, v) = ((x - min_x) / mpp, (max_y - y) / mpp).
 struct MapGeometry {
