@@ -42,3 +42,8 @@ target_link_libraries(apriltag_photos_detect PRIVATE slowmark::anchors slowmark:
 # bench/localize_filter.py runs the accuracy experiment into docs/results/localize_filter.md.
 add_executable(localize_filter_bench localize_filter_bench.cpp)
 target_link_libraries(localize_filter_bench PRIVATE slowmark::localize benchmark::benchmark)
+
+# zones (issue 27): nearest-word search, tree against linear, 10^3..10^6 words; one image's and
+# one decision's localization cost; bench/zones_accuracy.py runs it into docs/results/zones.md.
+add_executable(zones_bench zones_bench.cpp)
+target_link_libraries(zones_bench PRIVATE slowmark::zones benchmark::benchmark ${OpenCV_LIBS})
