@@ -52,7 +52,7 @@ def run(cmd, output=None, reuse=False, env=None):
 
 def simulate(a, out, seed, condition, grid=None):
     cmd = [a.slowmark, "simulate", "--scene", "big", "--trajectory", "random", "--frames", a.frames,
-           "--seed", seed, "--condition", condition, "--samples", a.samples, "--out", out]
+           "--seed", seed, "--condition", condition, "--samples", a.samples, "--frame-rate", a.frame_rate, "--out", out]
     if grid:
         cmd += ["--zone-grid", grid]
     run(cmd, out, a.reuse)
@@ -148,9 +148,12 @@ def main():
     p.add_argument("--bench", default="build/bin/zones_bench")
     p.add_argument("--work", default="/tmp/slowmark_zones")
     p.add_argument("--frames", type=int, default=1500, help="frames per recording")
+    p.add_argument("--frame-rate", type=float, default=1.0,
+                   help="Hz: at 1 Hz the random traversal (0.35 m/s) drives 0.35 m per frame and about 500 m in "
+                        "1500 frames, enough to visit every zone of big (at 5 Hz it stays in two)")
     p.add_argument("--seed", type=int, default=11)
     p.add_argument("--samples", type=int, default=1)
-    p.add_argument("--every", type=int, default=25, help="zones learn: a localization every this many frames")
+    p.add_argument("--every", type=int, default=10, help="zones learn: a localization every this many frames")
     p.add_argument("--grid", default="5x4")
     p.add_argument("--skip-grid", action="store_true")
     p.add_argument("--skip-speed", action="store_true")
@@ -196,10 +199,10 @@ def markdown(d, a):
     L = ["# Zones: bag-of-words zone recognition (issue 27)\n",
          "Run finished %s (UTC), tree at start: %s, machine: %s, nproc %d. Command: `python3 bench/zones_accuracy.py %s`.\n"
          % (d["date"], d["commit"], d["machine"]["cpu"], d["machine"]["nproc"], " ".join(sys.argv[1:])),
-         "Learning: `big`, random trajectory, %d frames, seed %d, sunny; oracle answers from the zone column, a "
+         "Learning: `big`, random trajectory at %g Hz, %d frames, seed %d, sunny; oracle answers from the zone column, a "
          "localization every %d frames. Test: seed %d, overcast, random trajectory (continuous), %d frames, every frame "
          "localized (this frame and up to 9 next ones). Rendered with `--samples %d`.\n"
-         % (a.frames, a.seed, a.every, a.seed + 1, a.frames, a.samples),
+         % (a.frame_rate, a.frames, a.seed, a.every, a.seed + 1, a.frames, a.samples),
          "## Accuracy on `big` (%d zones)\n" % b["zones"],
          "| figure | measured | target | verdict |", "|---|---|---|---|",
          "| correct | %.1f %% (%d of %d) | >= 85 %% | %s |" % (b["correct_pct"], b["correct"], b["frames"], verdict(b["correct_pct"] >= 85)),

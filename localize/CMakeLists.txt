@@ -19,6 +19,7 @@ slowmark_add_library(localize
     sequences.cpp
     support.cpp
     temporal_filter.cpp
+    zone_matrix_plot.cpp
   DEPS
     slowmark::core
     slowmark::sfa

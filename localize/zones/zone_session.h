@@ -84,7 +84,7 @@ class StreamAnswerer : public ZoneAnswerer {
 
 struct LearnOptions {
   VotingOptions voting;
-  int every = 25;                        // a localization starts at every this many frames, 1..100000
+  int every = 10;                        // a localization starts at every this many frames, 1..100000
   std::vector<std::string> extra_zones;  // zone names an answer may use besides the model's and the recording's
   bool progress = true;                  // show a progress bar (off while asking on a terminal)
   void Check() const;

@@ -12,6 +12,7 @@ slowmark_add_test(slowmark_localize_tests
     landmark_sfa_test.cpp
     localization_model_test.cpp
     quick_validation_test.cpp
+    zone_matrix_plot_test.cpp
   DEPS
     slowmark::localize
     slowmark::simgarden

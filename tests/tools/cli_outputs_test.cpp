@@ -51,6 +51,10 @@ const std::map<std::string, std::map<std::string, std::string>>& Table() {
       {"poses colmap", {{"--out", "poses colmap --recording rec --out {OUT}"}}},
       {"import", {{"--out", "import --images imgs --fps 5 --camera panorama:60 --out {OUT}"}}},
       {"export", {{"--out", "export --tum --recording rec --out {OUT}"}}},
+      {"zones learn", {{"--out", "zones learn --recording rec --out {OUT}"}}},
+      {"zones eval",
+       {{"--out", "zones eval --recording rec --model model --out {OUT}"},
+        {"--matrix", "zones eval --recording rec --model model --out n.csv --matrix {OUT}"}}},
   };
   return table;
 }
