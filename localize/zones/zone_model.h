@@ -33,9 +33,11 @@ inline constexpr int kZoneModelFormatVersion = 1;
 inline constexpr const char* kZoneModelFormat = "slowmark-zones-model";
 
 struct ZoneDictionaryOptions {
-  double sift_threshold = 0.6;   // a SIFT feature farther than this from every word is a new word; L2 of unit descriptors, (0, 2]
-  double hue_threshold = 0.15;   // the same for hue histograms, χ² (histograms sum to 1), (0, 2]
-  double grey_threshold = 0.15;  // the same for grey-level histograms, χ², (0, 2]
+  // Defaults chosen on big's learning run (seed 11, docs/results/zones.md): 0.6 / 0.15 / 0.15
+  // gave 64 % correct and 6 % wrong on that run itself, these 95 % and 5 %.
+  double sift_threshold = 0.45;  // a SIFT feature farther than this from every word is a new word; L2 of unit descriptors, (0, 2]
+  double hue_threshold = 0.05;   // the same for hue histograms, χ² (histograms sum to 1), (0, 2]
+  double grey_threshold = 0.08;  // the same for grey-level histograms, χ², (0, 2]
   double Threshold(Space space) const;
   void Check() const;
 };
