@@ -39,6 +39,7 @@ def run(cmd, output=None, reuse=False, env=None):
     """Runs cmd, returns (stdout, wall seconds); skipped (None, 0) when reuse and output exist."""
     cmd = replacing(cmd)
     if reuse and output and os.path.exists(output):
+        LOG.append(" ".join(cmd) + "   # output kept from an earlier run (--reuse)")
         return None, 0.0
     LOG.append(" ".join(cmd))
     print("+", " ".join(cmd), flush=True)
@@ -165,6 +166,7 @@ def main():
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
     big, _, test_rec, model = experiment(a, "big")
     grid = None if a.skip_grid else experiment(a, "grid", a.grid)[0]
+    load = os.getloadavg()[0]
     bench = [] if a.skip_speed else speed(a, test_rec, model)
     search = []
     for b in bench:
@@ -178,7 +180,7 @@ def main():
         search_svg(search, os.path.join(a.images, "zones_search.svg"))
     doc = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
            "machine": {"cpu": la.cpu_model(), "nproc": os.cpu_count()}, "commit": commit, "options": vars(a),
-           "big": big, "grid": grid, "search": search, "cost": cost, "commands": LOG}
+           "big": big, "grid": grid, "search": search, "cost": cost, "load_average": load, "commands": LOG}
     os.makedirs(a.out, exist_ok=True)
     base = os.path.join(a.out, "zones")
     with open(base + ".json.tmp", "w") as f:
@@ -212,12 +214,18 @@ def markdown(d, a):
              b["answers"], b["confirmations"], verdict(b["answers"] <= 60)),
          "| images per localization | %.2f | <= 10 | |" % b["mean_images"], "",
          "Confusion matrix (rows: truth; last column: no decision):\n", "```", b["matrix"].strip(), "```\n"]
+    if not g:
+        L += ["## Scaling: `--zone-grid %s`\n" % a.grid, "Not run (`--skip-grid`).\n"]
     if g:
         L += ["## Scaling: `--zone-grid %s` (%d zones with frames in the test run)\n" % (a.grid, g["zones"]),
               "| correct | wrong | no decision | answers asked for |", "|---|---|---|---|",
               "| %.1f %% | %.1f %% | %.1f %% | %d |\n" % (g["correct_pct"], g["wrong_pct"], g["undecided_pct"], g["answers"])]
     if d["search"]:
-        L += ["## Nearest-word search (one core)\n", "![search time](../images/zones_search.svg)\n",
+        L += ["## Nearest-word search (one core)\n",
+              "Words: real features of 40 frames of the test run, copied with a small jitter up to the dictionary "
+              "size; queries: features of 10 other frames; radius: the model's threshold (bench/zones_bench.cpp). "
+              "Both searches return the same word (exact index).\n",
+              "![search time](../images/zones_search.svg)\n",
               "| space | words | tree, µs | linear, µs | speed-up | queries with a word |", "|---|---|---|---|---|---|"]
         for space in ("sift", "hue"):
             for n in sorted({r["words"] for r in d["search"]}):
@@ -231,7 +239,11 @@ def markdown(d, a):
     if d["cost"]:
         one = d["cost"].get("BM_LocalizeOneImage", {})
         whole = d["cost"].get("BM_WholeDecision", {})
-        L += ["## Localization cost (one core, 1440 x 240)\n", "| benchmark | time | target | verdict |", "|---|---|---|---|"]
+        L += ["## Localization cost (one core, 1440 x 240)\n",
+              "Load average when the benchmarks started: %.1f on %d cores (other work shared the machine, so the "
+              "times are upper bounds). The image is in memory (decoding excluded).\n" % (d.get("load_average", 0),
+                                                                                    d["machine"]["nproc"]),
+              "| benchmark | time | target | verdict |", "|---|---|---|---|"]
         if one:
             L.append("| one image (features, words, first-level votes) | %.1f ms | <= 30 ms | %s |" % (
                 one["real_time"], verdict(one["real_time"] <= 30)))

@@ -69,7 +69,7 @@ const SearchData& Data(Space space, long n) {
   auto& slot = cache[{int(space), n}];
   if (slot) return *slot;
   static const std::vector<ImageFeatures> source = FramesFeatures(0, 40, 7);
-  static const std::vector<ImageFeatures> queries = FramesFeatures(3, 10, 31);
+  static const std::vector<ImageFeatures> queries = FramesFeatures(3, 10, 7);  // never a source frame
   const int dims = SpaceDims(space);
   const std::vector<float> pool = Pool(source, space);
   const size_t pool_n = pool.size() / size_t(dims);

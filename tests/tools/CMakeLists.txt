@@ -43,5 +43,6 @@ slowmark_add_test(slowmark_roundtrip_tests
   DEPS
     slowmark::localize
     slowmark::poses
+    slowmark::zones
 )
 add_dependencies(slowmark_roundtrip_tests slowmark)

@@ -132,7 +132,7 @@ TEST_F(CliOutputsTest, AnOutputOnAnInputIsRefusedEvenWithForce) {
       EXPECT_EQ(ReadText(root_ / "rec" / "recording.json"), "precious");
       ++walked;
     }
-  EXPECT_EQ(walked, 19);  // every row that reads --recording
+  EXPECT_EQ(walked, 22);  // every row that reads --recording
   // landmarks views --out REC, the case that deleted a recording.
   const auto views = Run("landmarks views --recording rec --detector model --out rec --force");
   EXPECT_NE(views.err.find("landmarks views: --out rec is the input --recording rec"), std::string::npos) << views.err;

@@ -22,6 +22,7 @@
 #include "landmarks/views.h"
 #include "localize/estimates.h"
 #include "localize/localization_model.h"
+#include "localize/zones/zone_model.h"
 #include "poses/tum.h"
 #include "sfa/linear_sfa.h"
 #include "tests/core/test_dir.h"
@@ -188,6 +189,16 @@ class CliRoundTripTest : public testing::TempDirTest {
     Reader("poses colmap", "--out", [] {});
   }
 
+  // zones learn and eval; the matrix's reader is `report --zones-matrix`.
+  void ZonesVerbs() {
+    RUN("zones learn --recording rec --every 5 --max-images 3 --out zones");
+    Reader("zones learn", "--out", [&] { EXPECT_FALSE(zones::ZoneModel::Load(P("zones")).zones().empty()); });
+    RUN("zones eval --recording rec --model zones --every 2 --max-images 3 --out zones.csv --matrix matrix.csv");
+    Reader("zones eval", "--out", [&] { EXPECT_EQ(CsvReader(P("zones.csv")).rows(), 30u); });
+    RUN("report --zones-matrix matrix.csv --out zones_report");
+    Reader("zones eval", "--matrix", [&] { EXPECT_EQ(DecodablePngs(P("zones_report") / "zones_matrix.png"), 1); });
+  }
+
   // Every output named by Reader, read back.
   void ReadEveryOutputBack() {
     for (auto& [verb, flags] : readers_)
@@ -223,6 +234,7 @@ TEST_F(CliRoundTripTest, EveryVerbsOutputsReadBackWithTheirReaders) {
   LateFailuresLeaveNothing();
   ASSERT_NO_FATAL_FAILURE(MapVerbs());
   ASSERT_NO_FATAL_FAILURE(OtherVerbs());
+  ASSERT_NO_FATAL_FAILURE(ZonesVerbs());
   ReadEveryOutputBack();
   ExpectEveryOutputFlagHasAReader();
 }
