@@ -14,8 +14,8 @@
 // triangle inequality proves that none of its words is nearer than τ (with a relative slack
 // of 1e-4 against float rounding, so pruning never loses the true answer). The result is
 // therefore exact: the same word as NearestLinear, a brute-force scan (ties: the smaller id).
-// The fixed radius (the dictionary's threshold) is what makes a tree useful at SIFT's 128
-// dimensions: most subtrees lie farther than the radius and are never opened.
+// Measured (docs/results/zones.md): for 16-bin histograms 7x (10^3 words) to 137x (10^6) faster
+// than the scan; for SIFT's 128 dimensions it prunes little below 10^5 words (16x at 10^6).
 //
 // Thread-safety: Nearest and NearestLinear are const and allocate nothing (the recursion uses
 // the stack); Add is not thread-safe.
