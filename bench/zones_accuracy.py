@@ -166,7 +166,8 @@ def main():
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
     big, _, test_rec, model = experiment(a, "big")
     grid = None if a.skip_grid else experiment(a, "grid", a.grid)[0]
-    load = os.getloadavg()[0]
+    bench_json = os.path.join(a.work, "zones_bench.json")
+    load = None if (a.reuse and os.path.exists(bench_json)) else os.getloadavg()[0]
     bench = [] if a.skip_speed else speed(a, test_rec, model)
     search = []
     for b in bench:
@@ -239,10 +240,12 @@ def markdown(d, a):
     if d["cost"]:
         one = d["cost"].get("BM_LocalizeOneImage", {})
         whole = d["cost"].get("BM_WholeDecision", {})
+        load = d.get("load_average")
         L += ["## Localization cost (one core, 1440 x 240)\n",
-              "Load average when the benchmarks started: %.1f on %d cores (other work shared the machine, so the "
-              "times are upper bounds). The image is in memory (decoding excluded).\n" % (d.get("load_average", 0),
-                                                                                    d["machine"]["nproc"]),
+              ("Load average when the benchmarks started: %.1f on %d cores (other work may share the machine, so "
+               "the times are upper bounds). " % (load, d["machine"]["nproc"]) if load is not None else
+               "Benchmark output kept from an earlier run (--reuse); its load was not recorded. ") +
+              "The image is in memory (decoding excluded).\n",
               "| benchmark | time | target | verdict |", "|---|---|---|---|"]
         if one:
             L.append("| one image (features, words, first-level votes) | %.1f ms | <= 30 ms | %s |" % (
