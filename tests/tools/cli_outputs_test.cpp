@@ -51,6 +51,10 @@ const std::map<std::string, std::map<std::string, std::string>>& Table() {
       {"poses colmap", {{"--out", "poses colmap --recording rec --out {OUT}"}}},
       {"import", {{"--out", "import --images imgs --fps 5 --camera panorama:60 --out {OUT}"}}},
       {"export", {{"--out", "export --tum --recording rec --out {OUT}"}}},
+      {"zones learn", {{"--out", "zones learn --recording rec --out {OUT}"}}},
+      {"zones eval",
+       {{"--out", "zones eval --recording rec --model model --out {OUT}"},
+        {"--matrix", "zones eval --recording rec --model model --out n.csv --matrix {OUT}"}}},
   };
   return table;
 }
@@ -128,7 +132,7 @@ TEST_F(CliOutputsTest, AnOutputOnAnInputIsRefusedEvenWithForce) {
       EXPECT_EQ(ReadText(root_ / "rec" / "recording.json"), "precious");
       ++walked;
     }
-  EXPECT_EQ(walked, 19);  // every row that reads --recording
+  EXPECT_EQ(walked, 22);  // every row that reads --recording
   // landmarks views --out REC, the case that deleted a recording.
   const auto views = Run("landmarks views --recording rec --detector model --out rec --force");
   EXPECT_NE(views.err.find("landmarks views: --out rec is the input --recording rec"), std::string::npos) << views.err;
