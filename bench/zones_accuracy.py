@@ -185,12 +185,30 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     base = os.path.join(a.out, "zones")
     with open(base + ".json.tmp", "w") as f:
-        json.dump(doc, f, indent=1)
+        f.write(json.dumps(doc, indent=1).replace(os.path.abspath(a.work), "out/zones").replace(a.work, "out/zones"))
     os.replace(base + ".json.tmp", base + ".json")
     with open(base + ".md.tmp", "w") as f:
-        f.write(markdown(doc, a) + "\n")
+        # The work folder by role, not by this machine's path (as the command a reader runs).
+        f.write(markdown(doc, a).replace(os.path.abspath(a.work), "out/zones").replace(a.work, "out/zones") + "\n")
     os.replace(base + ".md.tmp", base + ".md")
     print("wrote", base + ".md")
+
+
+def portable_args(argv):
+    """The command line without --reuse, with --work as out/zones."""
+    out, skip = [], False
+    for i, x in enumerate(argv):
+        if skip:
+            skip = False
+            continue
+        if x == "--work":
+            out += ["--work", "out/zones"]
+            skip = True
+        elif x.startswith("--work="):
+            out.append("--work=out/zones")
+        elif x != "--reuse":
+            out.append(x)
+    return " ".join(out)
 
 
 def verdict(ok):
@@ -201,7 +219,7 @@ def markdown(d, a):
     b, g = d["big"], d["grid"]
     L = ["# Zones: bag-of-words zone recognition (issue 27)\n",
          "Run finished %s (UTC), tree at start: %s, machine: %s, nproc %d. Command: `python3 bench/zones_accuracy.py %s`.\n"
-         % (d["date"], d["commit"], d["machine"]["cpu"], d["machine"]["nproc"], " ".join(sys.argv[1:])),
+         % (d["date"], d["commit"], d["machine"]["cpu"], d["machine"]["nproc"], portable_args(sys.argv[1:])),
          "Learning: `big`, random trajectory at %g Hz, %d frames, seed %d, sunny; oracle answers from the zone column, a "
          "localization every %d frames. Test: seed %d, overcast, random trajectory (continuous), %d frames, every frame "
          "localized (this frame and up to 9 next ones). Rendered with `--samples %d`.\n"
