@@ -51,6 +51,7 @@ void LandmarkSfaOptions::Check() const {
   CheckOption(local_contrast_sigma >= 0.5 && local_contrast_sigma <= 30, "LandmarkSfaOptions", "local_contrast_sigma",
               "must be 0.5..30 px", local_contrast_sigma);
   for (int d : top_degrees) CheckOption(d >= 1 && d <= 3, "LandmarkSfaOptions", "top_degrees", "must be 1..3", d);
+  CheckOption(crop_jitter >= 0 && crop_jitter <= 0.5, "LandmarkSfaOptions", "crop_jitter", "must be 0..0.5", crop_jitter);
 }
 
 LandmarkSfaEstimator::LandmarkSfaEstimator(int landmark, double view_w, double view_h, sfa::HierarchicalNetwork network,
@@ -132,25 +133,35 @@ std::vector<cv::Mat> NormalizedViews(const std::vector<cv::Mat>& views, const No
   return out;
 }
 
+// How the copies after each training view are made (LandmarkSfaOptions' jitters).
+struct JitterOptions {
+  bool light = false;
+  bool occlude = false;
+  double crop = 0;
+  std::uint64_t seed = 1;
+  bool any() const { return light || crop > 0; }
+};
+
 // Training sequences: the stream's sequences of `views` (the stream's views or their
-// normalized copies), cut where a held-out block starts or ends. With `jitter`, each view is
-// followed by a copy under another light (LightJitter of the stream's view, normalized like
-// the rest; for local contrast, LightJitter of the normalized view).
+// normalized copies), cut where a held-out block starts or ends. With a jitter, each view is
+// followed by a copy cut from another box (CropJitter) under another light (LightJitter of the
+// stream's view, normalized like the rest; for local contrast, LightJitter of the normalized view).
 std::vector<std::vector<cv::Mat>> TrainingViewSequences(const ViewStream& stream, const std::vector<cv::Mat>& views,
-                                                        const std::vector<bool>& mask, bool jitter, bool occlude,
-                                                        const Normalization& normalize, std::uint64_t seed) {
+                                                        const std::vector<bool>& mask, const JitterOptions& jitter,
+                                                        const Normalization& normalize) {
   std::vector<std::vector<cv::Mat>> sequences;
   for (size_t i = 0; i < views.size(); ++i) {
     if (mask[i]) continue;
     const bool start = i == 0 || mask[i - 1] || stream.sequences[i] != stream.sequences[i - 1];
     if (start || sequences.empty()) sequences.emplace_back();
     sequences.back().push_back(views[i]);
-    if (!jitter) continue;
+    if (!jitter.any()) continue;
     // The local contrast view cancels most of LightJitter's smooth gain field: its copy is
     // jittered after the normalization, so that the network still sees the light change.
     const bool after = normalize.mode == ViewNormalization::kLocal;
-    cv::Mat j = LightJitter(after ? views[i] : stream.views[i], seed * 1000003 + i);
-    if (occlude && i % 2 == 1) j = OccluderJitter(j, seed * 1000033 + i);
+    cv::Mat j = CropJitter(after ? views[i] : stream.views[i], jitter.crop, jitter.seed * 1000037 + i);
+    if (jitter.light) j = LightJitter(j, jitter.seed * 1000003 + i);
+    if (jitter.light && jitter.occlude && i % 2 == 1) j = OccluderJitter(j, jitter.seed * 1000033 + i);
     sequences.back().push_back(after ? j : normalize.Apply(j));
   }
   return sequences;
@@ -194,6 +205,19 @@ cv::Mat OccluderJitter(const cv::Mat& view, std::uint64_t seed) {
   rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(12));
   band.setTo(cv::Scalar(rng.uniform(20, 235), rng.uniform(20, 235), rng.uniform(20, 235)));
   band += noise;
+  return out;
+}
+
+cv::Mat CropJitter(const cv::Mat& view, double share, std::uint64_t seed) {
+  if (!(share > 0)) return view;
+  cv::RNG rng(seed);
+  const double sx = std::exp(rng.uniform(-share, share)), sy = std::exp(rng.uniform(-share, share));
+  const double dx = rng.uniform(-share, share) * view.cols, dy = rng.uniform(-share, share) * view.rows;
+  const double cx = 0.5 * (view.cols - 1), cy = 0.5 * (view.rows - 1);
+  // out(p) = view(centre + (p - centre) / s + d): the box scaled by 1/s and shifted by d.
+  const cv::Matx23d out_from_view(sx, 0, cx - sx * (cx + dx), 0, sy, cy - sy * (cy + dy));
+  cv::Mat out;
+  cv::warpAffine(view, out, out_from_view, view.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   return out;
 }
 
@@ -330,9 +354,11 @@ void ConsiderNetworks(const ViewStream& stream, const RowMatrix& targets, const 
   const std::vector<cv::Mat> views = NormalizedViews(stream.views, normalize);
   std::vector<sfa::HierarchicalNetwork> networks;
   try {
-    networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(stream, views, mask, options.light_jitter,
-                                                                                 options.occluder_jitter, normalize,
-                                                                                 options.light_jitter_seed)),
+    networks = sfa::TrainHierarchyTops(sfa::InMemoryViews(TrainingViewSequences(
+                                           stream, views, mask,
+                                           {options.light_jitter, options.occluder_jitter, options.crop_jitter,
+                                            options.light_jitter_seed},
+                                           normalize)),
                                        net,
                                        TopAlternatives(net, options));
   } catch (const Error& e) {

@@ -66,6 +66,11 @@ struct LandmarkSfaOptions {
   // With light_jitter, half of the jittered copies also get an occluder (OccluderJitter): a
   // person or a moved chair in front of the landmark is not a change of place either.
   bool occluder_jitter = false;
+  // Teach the network that the detector's box is not exact (issue 22, "Light"): each jittered
+  // copy is also cut as from a box shifted by up to this share of its side and scaled by up to
+  // exp(±this) in each direction (CropJitter). The detector's test boxes differ from the truth
+  // by about 6 % in height and up to 25 % in width (sim18); 0: off. `slowmark map --crop-jitter`.
+  double crop_jitter = 0;
   std::uint64_t light_jitter_seed = 1;
   long min_views = 50;                 // fewer detected views than this: the landmark cannot be mapped (max 1000000)
   SupportOptions support;              // is a test view like the mapping views (localize/support.h)
@@ -165,6 +170,12 @@ cv::Mat RelitView(const cv::Mat& view);
 // the lower 40-100 % of the height) at a random column, filled with a flat random colour and
 // noise. Deterministic for a seed.
 cv::Mat OccluderJitter(const cv::Mat& view, std::uint64_t seed);
+
+// The view as if cut from another box, for LandmarkSfaOptions::crop_jitter: shifted by up to
+// `share` of its side in x and in y and scaled by exp(u), u uniform in [-share, share], in each
+// direction independently, about its centre (replicated borders). Deterministic for a seed;
+// share 0 gives the view unchanged.
+cv::Mat CropJitter(const cv::Mat& view, double share, std::uint64_t seed);
 
 // The "area_m" field of an estimator's model.json (shared by the estimator types).
 AreaBounds ReadArea(const ModelReader& reader);

@@ -317,7 +317,8 @@ nlohmann::json LandmarkManifestOptions(const MapOptions& options, const ViewOpti
           {"local_contrast_sigma", options.landmark.local_contrast_sigma},
           {"light_robust", options.landmark.light_robust},
           {"light_jitter", options.landmark.light_jitter},
-          {"occluder_jitter", options.landmark.occluder_jitter}};
+          {"occluder_jitter", options.landmark.occluder_jitter},
+          {"crop_jitter", options.landmark.crop_jitter}};
 }
 
 }  // namespace

@@ -79,6 +79,10 @@ void AddMapCommand(CLI::App& app) {
               "another light, a smooth gain field and a gamma change, so that its slow features ignore the light)");
   m->add_flag("--occluder-jitter", a->options.landmark.occluder_jitter,
               "Also put an occluder (a band of flat colour) into half of the light-jittered copies");
+  m->add_option("--crop-jitter", a->options.landmark.crop_jitter,
+                "Also cut each jittered copy as from another box: shifted by up to this share of its side, scaled by "
+                "up to exp(+-this) in each direction (the detector's boxes are not exact); 0: off")
+      ->capture_default_str();
   m->add_option("--view-normalization", a->view_normalizations,
                 "How each landmark's views are normalized before its network: none, global (the view's brightness "
                 "and contrast), local (the contrast around each pixel, --local-contrast-sigma); several: one network "

@@ -223,6 +223,34 @@ TEST(OccluderJitter, HidesABandOfTheView) {
   EXPECT_EQ(cv::norm(o, OccluderJitter(view, 5), cv::NORM_INF), 0);
 }
 
+// The centroid of a grey view's bright pixels, px.
+cv::Point2d BrightCentroid(const cv::Mat& grey) {
+  const cv::Moments m = cv::moments(grey > 128, true);
+  return {m.m10 / m.m00, m.m01 / m.m00};
+}
+
+TEST(CropJitter, MovesAndScalesWithinTheShare) {
+  cv::Mat view(100, 100, CV_8UC1, cv::Scalar(0));
+  cv::rectangle(view, cv::Rect(40, 40, 20, 20), cv::Scalar(255), cv::FILLED);
+  EXPECT_EQ(cv::norm(CropJitter(view, 0, 3), view, cv::NORM_INF), 0);
+  bool moved = false;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    const cv::Mat j = CropJitter(view, 0.1, seed);
+    ASSERT_EQ(j.size(), view.size());
+    EXPECT_EQ(cv::norm(j, CropJitter(view, 0.1, seed), cv::NORM_INF), 0);
+    // The square's centre moves by at most the shift (10 px) times the scale (exp 0.1) per axis.
+    const cv::Point2d c = BrightCentroid(j);
+    EXPECT_LE(std::abs(c.x - 49.5), 10 * std::exp(0.1) + 0.6) << seed;
+    EXPECT_LE(std::abs(c.y - 49.5), 10 * std::exp(0.1) + 0.6) << seed;
+    // Its area stays within the scales' bounds: 20 px sides times exp(±0.1) each.
+    const double area = cv::countNonZero(j > 128);
+    EXPECT_GE(area, 400 * std::exp(-0.2) - 45) << seed;
+    EXPECT_LE(area, 400 * std::exp(0.2) + 45) << seed;
+    moved = moved || cv::norm(c - cv::Point2d(49.5, 49.5)) > 2;
+  }
+  EXPECT_TRUE(moved);
+}
+
 // Issue 22: a view unlike every mapping view is flagged low-confidence; a mapping view is not.
 TEST(LandmarkSfa, ViewUnlikeTheMappingViewsIsLowConfidence) {
   const Stream s = MakeStream(600);
