@@ -55,8 +55,8 @@ struct SupportOptions {
 
 // When an estimate is low-confidence (`slowmark localize`; not stored in the model).
 struct SupportThresholds {
-  // Chosen on a development seed of the small garden (not the bench's): docs/localize.md.
-  double max_distance_ratio = 0.65;   // above: low-confidence
+  // Chosen on development seeds of the small garden and sim18 (not the bench's): docs/localize.md.
+  double max_distance_ratio = 0.8;    // above: low-confidence
   double max_appearance_ratio = 0.75; // above: low-confidence
   double max_spread_m = 1.0;          // m; above: low-confidence
   void Check() const;

@@ -36,7 +36,9 @@ TEST(Scene, ZonesAsAnOwnerWouldNameThem) {
     EXPECT_GE(s.zones.size(), at_least) << name;
     for (double x = s.extent_min.x(); x < s.extent_max.x(); x += 0.5)
       for (double y = s.extent_min.y(); y < s.extent_max.y(); y += 0.5)
-        if (s.IsFree({x, y}, 0.3)) EXPECT_NE(s.ZoneAt({x, y}), "") << name << " at " << x << ", " << y;
+        if (s.IsFree({x, y}, 0.3)) {
+          EXPECT_NE(s.ZoneAt({x, y}), "") << name << " at " << x << ", " << y;
+        }
   }
 }
 
