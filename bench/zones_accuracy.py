@@ -128,8 +128,8 @@ def search_svg(rows, path):
         s.append('<line x1="%d" y1="%.1f" x2="%d" y2="%.1f" stroke="#ddd"/>' % (L, Y(e), W - 20, Y(e)))
         s.append('<text x="%d" y="%.1f" text-anchor="end">%g µs</text>' % (L - 6, Y(e) + 4, 10 ** e))
     s.append('<text x="%d" y="%d" text-anchor="middle">words in the dictionary</text>' % ((W + L) // 2, H - 12))
-    colours = {("tree", "sift"): "#c0392b", ("linear", "sift"): "#e6a29b", ("tree", "hue"): "#1f5fa8",
-               ("linear", "hue"): "#9bb8e0"}
+    colours = {("tree", "sift"): "#c0392b", ("linear", "sift"): "#e6a29b", ("forest", "sift"): "#7b241c",
+               ("tree", "hue"): "#1f5fa8", ("linear", "hue"): "#9bb8e0", ("forest", "hue"): "#0b2e59"}
     for i, (key, colour) in enumerate(colours.items()):
         pts = sorted((math.log10(r["words"]), math.log10(max(r["us"], 1e-3))) for r in rows
                      if (r["method"], r["space"]) == key)
@@ -171,10 +171,11 @@ def main():
     bench = [] if a.skip_speed else speed(a, test_rec, model)
     search = []
     for b in bench:
-        m = re.match(r"BM_WordSearch/(tree|linear)/(\d+)/(\d+)", b["name"])
+        m = re.match(r"BM_WordSearch/(tree|linear|forest)/(\d+)/(\d+)", b["name"])
         if m:
             search.append({"method": m.group(1), "space": ["sift", "hue", "grey"][int(m.group(2))],
-                           "words": int(m.group(3)), "us": b["real_time"], "found": b.get("found")})
+                           "words": int(m.group(3)), "us": b["real_time"], "found": b.get("found"),
+                           "recall": b.get("recall")})
     cost = {b["name"]: b for b in bench if not b["name"].startswith("BM_WordSearch")}
     if search:
         os.makedirs(a.images, exist_ok=True)
@@ -243,20 +244,26 @@ def markdown(d, a):
         L += ["## Nearest-word search (one core)\n",
               "Words: real features of 40 frames of the test run, copied with a small jitter up to the dictionary "
               "size; queries: features of 10 other frames; radius: the model's threshold (bench/zones_bench.cpp). "
-              "Both searches return the same word (exact index).\n",
+              "The tree and the linear scan return the same word (exact); the forest (randomized k-d trees, the "
+              "model's search options) is approximate: its recall is the share of the first 200 queries with a word "
+              "within the radius for which it answers the exact word.\n",
               "![search time](../images/zones_search.svg)\n",
-              "| space | words | tree, µs | linear, µs | speed-up | queries with a word |", "|---|---|---|---|---|---|"]
+              "| space | words | tree, µs | linear, µs | tree speed-up | forest, µs | forest speed-up | forest recall "
+              "| queries with a word |", "|---|---|---|---|---|---|---|---|---|"]
         for space in ("sift", "hue"):
             for n in sorted({r["words"] for r in d["search"]}):
-                t = [r for r in d["search"] if r["space"] == space and r["words"] == n and r["method"] == "tree"]
-                lin = [r for r in d["search"] if r["space"] == space and r["words"] == n and r["method"] == "linear"]
+                pick = lambda m: [r for r in d["search"] if r["space"] == space and r["words"] == n and r["method"] == m]  # noqa: E731
+                t, lin, fo = pick("tree"), pick("linear"), pick("forest")
                 if t and lin:
-                    L.append("| %s | %d | %.2f | %.1f | %.0fx | %.0f %% |" % (space, n, t[0]["us"], lin[0]["us"],
-                                                                         lin[0]["us"] / max(t[0]["us"], 1e-9),
-                                                                         100 * (t[0]["found"] or 0)))
+                    forest = ("%.2f | %.0fx | %.1f %%" % (fo[0]["us"], lin[0]["us"] / max(fo[0]["us"], 1e-9),
+                                                         100 * (fo[0]["recall"] or 0)) if fo else "| |")
+                    L.append("| %s | %d | %.2f | %.1f | %.0fx | %s | %.0f %% |" % (
+                        space, n, t[0]["us"], lin[0]["us"], lin[0]["us"] / max(t[0]["us"], 1e-9), forest,
+                        100 * (t[0]["found"] or 0)))
         L.append("")
     if d["cost"]:
-        one = d["cost"].get("BM_LocalizeOneImage", {})
+        one = d["cost"].get("BM_LocalizeOneImage/0", {})
+        one_exact = d["cost"].get("BM_LocalizeOneImage/1", {})
         whole = d["cost"].get("BM_WholeDecision", {})
         load = d.get("load_average")
         L += ["## Localization cost (one core, 1440 x 240)\n",
@@ -266,11 +273,24 @@ def markdown(d, a):
               "The image is in memory (decoding excluded).\n",
               "| benchmark | time | target | verdict |", "|---|---|---|---|"]
         if one:
-            L.append("| one image (features, words, first-level votes) | %.1f ms | <= 30 ms | %s |" % (
-                one["real_time"], verdict(one["real_time"] <= 30)))
+            L.append("| one image (features, words, first-level votes; %s) | %.1f ms | <= 30 ms | %s |" % (
+                one.get("label", "").split(", ", 1)[-1], one["real_time"], verdict(one["real_time"] <= 30)))
+        if one_exact:
+            L.append("| one image, the same words with the exact search (the index before the forest) | %.1f ms | | |"
+                     % one_exact["real_time"])
         if whole:
             L.append("| a whole decision (%.1f images on average, at most 10) | %.1f ms | | |" % (
                 whole.get("images", 0), whole["real_time"]))
+        feats = d["cost"].get("BM_ExtractFeatures")
+        if feats:
+            L.append("| of one image: the features (%.0f SIFT keypoints) | %.1f ms | | |" % (
+                feats.get("sift_features", 0), feats["real_time"]))
+        for i, space in enumerate(("sift", "hue", "grey")):
+            for j in (0, 1):
+                f = d["cost"].get("BM_FindWords/%d/%d" % (i, j))
+                if f:
+                    L.append("| of one image: the %s word lookup (%s) | %.1f ms | | |" % (
+                        space, f.get("label", "").split(", ", 1)[-1], f["real_time"]))
         L.append("")
     L += ["## Commands\n", "```"] + d["commands"] + ["```"]
     return "\n".join(L)

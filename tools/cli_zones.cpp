@@ -55,7 +55,9 @@ void RunZonesLearn(CLI::App* cmd, const ZonesLearnArgs& a) {
   const Recording rec = ReadRecording(a.recording);
   zones::ZoneModel model(a.model_options);
   if (!a.model.empty()) {
-    for (const char* flag : {"--sift-threshold", "--hue-threshold", "--grey-threshold", "--sift-features"})
+    for (const char* flag : {"--sift-threshold", "--hue-threshold", "--grey-threshold", "--sift-features", "--sift-scale",
+                             "--hue-min-saturation", "--hue-min-value", "--hue-min-coloured", "--forest-trees",
+                             "--forest-checks"})
       if (cmd->get_option(flag)->count() > 0)
         throw UsageError(std::string("zones learn: ") + flag + " is fixed by the model being continued (--model " +
                          a.model + ")");
@@ -131,6 +133,19 @@ void AddZonesLearnCommand(CLI::App* group) {
                 "New grey-level word beyond this chi-square distance")->capture_default_str();
   c->add_option("--sift-features", a->model_options.features.sift_max_features,
                 "Strongest SIFT keypoints kept per image (0: all)")->capture_default_str();
+  c->add_option("--sift-scale", a->model_options.features.sift_image_scale,
+                "SIFT runs on the image resized by this factor, 0.1..1")->capture_default_str();
+  c->add_option("--hue-min-saturation", a->model_options.features.hue_min_saturation,
+                "A pixel counts for hue from this HSV saturation on, 0..255")->capture_default_str();
+  c->add_option("--hue-min-value", a->model_options.features.hue_min_value,
+                "... and from this HSV value on, 0..255")->capture_default_str();
+  c->add_option("--hue-min-coloured", a->model_options.features.hue_min_coloured,
+                "A window gives a hue feature from this share of coloured pixels on, 0..1")->capture_default_str();
+  c->add_option("--forest-trees", a->model_options.search.forest_trees,
+                "Nearest-word search: 0 exact (vantage-point trees), else this many randomized k-d trees")
+      ->capture_default_str();
+  c->add_option("--forest-checks", a->model_options.search.checks,
+                "Randomized k-d trees: leaf words examined per query at most")->capture_default_str();
   c->add_flag("--force", a->force, "Replace the model folder if it exists");
   SetCallback(c, [c, a]() { RunZonesLearn(c, *a); });
 }

@@ -6,8 +6,8 @@
 
 namespace slowmark::zones {
 
-Dictionary::Dictionary(int dims, Metric metric, double threshold)
-    : index_(dims, metric), threshold_(threshold), radius_(float(MetricRadius(metric, threshold))) {
+Dictionary::Dictionary(int dims, Metric metric, double threshold, const WordSearchOptions& search)
+    : index_(dims, metric, search), threshold_(threshold), radius_(float(MetricRadius(metric, threshold))) {
   SLOWMARK_CHECK(threshold > 0) << "dictionary threshold must be > 0";
 }
 

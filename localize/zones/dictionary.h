@@ -8,7 +8,7 @@
 //
 // Thresholds are in the paper's units: the χ² value for histograms, the L2 distance for SIFT
 // (unit-length descriptors). A feature exactly at the threshold is recognized (<=).
-// The search is localize/zones/word_index.h's exact index.
+// The search is localize/zones/word_index.h's index: exact, or an approximate k-d forest.
 #pragma once
 
 #include <cstdint>
@@ -24,8 +24,9 @@ inline constexpr int kZoneBlocks = kMaxZones / 64;
 
 class Dictionary {
  public:
-  // threshold: > 0, in the paper's units for `metric` (see above).
-  Dictionary(int dims, Metric metric, double threshold);
+  // threshold: > 0, in the paper's units for `metric` (see above); search: exact or a forest
+  // (word_index.h).
+  Dictionary(int dims, Metric metric, double threshold, const WordSearchOptions& search = {});
 
   int dims() const { return index_.dims(); }
   Metric metric() const { return index_.metric(); }

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/flann/dist.h>
+#include <opencv2/flann/kdtree_index.h>
 #include <utility>
 
 #include "core/error.h"
+#include "core/options.h"
 
 namespace slowmark::zones {
 namespace {
@@ -20,16 +24,103 @@ std::uint64_t SplitMix64(std::uint64_t* state) {
   return z ^ (z >> 31);
 }
 
+// FLANN's result set for one nearest word within a bound (squared units): it starts at the
+// bound, so the k-d search prunes every branch beyond it from the first descent.
+class WithinBound : public cvflann::ResultSet<float> {
+ public:
+  explicit WithinBound(float bound) : bound_(bound) {}
+  bool full() const override { return true; }
+  void addPoint(float dist, int index) override {
+    if (dist < bound_ || (dist == bound_ && (index_ < 0 || index < index_))) {
+      bound_ = dist;
+      index_ = index;
+    }
+  }
+  float worstDist() const override { return bound_; }
+  int index() const { return index_; }
+
+ private:
+  float bound_;
+  int index_ = -1;
+};
+
 }  // namespace
 
-WordIndex::WordIndex(int dims, Metric metric) : dims_(dims), metric_(metric) {
+void WordSearchOptions::Check() const {
+  const char* o = "WordSearchOptions";
+  CheckOption(forest_trees >= 0 && forest_trees <= 16, o, "forest_trees", "must be in 0..16", forest_trees);
+  CheckOption(checks >= 1 && checks <= 1000000, o, "checks", "must be in 1..1000000", checks);
+}
+
+// The forest over words 0 .. count-1: its own copy of them (FLANN keeps a pointer) and the
+// k-d trees for the index's metric (FLANN's L2 and ChiSquareDistance are the squared forms).
+struct WordIndex::Forest {
+  std::vector<float> points;
+  std::unique_ptr<cvflann::KDTreeIndex<cvflann::L2<float>>> l2;
+  std::unique_ptr<cvflann::KDTreeIndex<cvflann::ChiSquareDistance<float>>> chi;
+};
+
+WordIndex::WordIndex(int dims, Metric metric, const WordSearchOptions& search)
+    : dims_(dims), metric_(metric), search_(search) {
   SLOWMARK_CHECK(dims >= 1) << "WordIndex needs at least one dimension";
+  search_.Check();
+}
+
+int WordIndex::ForestSize(int n) {
+  int forest = 0;
+  for (;;) {
+    const long next = long(forest) + std::max(kForestBuffer, forest / kForestGrowth);
+    if (next > n) return forest;
+    forest = int(next);
+  }
+}
+
+void WordIndex::RebuildForest(int count) {
+  auto forest = std::make_shared<Forest>();
+  forest->points.assign(words_.begin(), words_.begin() + long(count) * dims_);
+  const cvflann::Matrix<float> data(forest->points.data(), size_t(count), size_t(dims_));
+  const cvflann::KDTreeIndexParams params(search_.forest_trees);
+  // FLANN draws its random split choices from OpenCV's thread-local RNG: a fixed seed (restored
+  // afterwards) makes the trees, and so the answers, the same on every run.
+  const cv::RNG saved = cv::theRNG();
+  cv::theRNG() = cv::RNG(0x5EEDull ^ std::uint64_t(count));
+  if (metric_ == Metric::kL2) {
+    forest->l2 = std::make_unique<cvflann::KDTreeIndex<cvflann::L2<float>>>(data, params);
+    forest->l2->buildIndex();
+  } else {
+    forest->chi = std::make_unique<cvflann::KDTreeIndex<cvflann::ChiSquareDistance<float>>>(data, params);
+    forest->chi->buildIndex();
+  }
+  cv::theRNG() = saved;
+  forest_ = std::move(forest);
+  buffer_first_ = count;
+}
+
+void WordIndex::ForestSearch(const float* query, Best* best) const {
+  if (!forest_) return;
+  WithinBound result(best->squared);
+  const cvflann::SearchParams params(search_.checks);
+  if (forest_->l2) forest_->l2->findNeighbors(result, query, params);
+  else forest_->chi->findNeighbors(result, query, params);
+  if (result.index() < 0) return;
+  // FLANN sums in another order: the answer is judged with this index's own distance.
+  const int id = result.index();
+  const float s = SquaredDistance(metric_, query, word(id), dims_);
+  if (s < best->squared || (s == best->squared && (best->id < 0 || id < best->id))) {
+    best->squared = s;
+    best->tau = std::sqrt(s);
+    best->id = id;
+  }
 }
 
 int WordIndex::Add(const float* values) {
   SLOWMARK_CHECK(ids_in_order_ < 2147483647L) << "too many words";
   words_.insert(words_.end(), values, values + dims_);
   ++ids_in_order_;
+  if (search_.forest_trees > 0) {
+    if (size() - buffer_first_ >= std::max(kForestBuffer, buffer_first_ / kForestGrowth)) RebuildForest(size());
+    return size() - 1;
+  }
   if (size() - buffer_first_ >= kBufferWords) {
     Tree tree;
     tree.first_id = buffer_first_;
@@ -47,7 +138,13 @@ void WordIndex::AddAll(const float* values, int n) {
   words_.insert(words_.end(), values, values + size_t(n) * size_t(dims_));
   ids_in_order_ += n;
   trees_.clear();
+  forest_.reset();
   buffer_first_ = 0;
+  if (search_.forest_trees > 0) {
+    // The forest and buffer that adding the words one by one would have left: the same answers.
+    if (ForestSize(size()) > 0) RebuildForest(ForestSize(size()));
+    return;
+  }
   if (size() < kBufferWords) return;
   Tree tree;
   tree.first_id = 0;
@@ -146,6 +243,7 @@ NearestWord WordIndex::Nearest(const float* query, float radius) const {
   Best best{radius * radius, radius, -1};
   for (int id = buffer_first_; id < size(); ++id) Offer(word(id), id, query, &best);
   for (const Tree& tree : trees_) SearchNode(tree, 0, tree.count, query, &best);
+  ForestSearch(query, &best);
   return best.id < 0 ? NearestWord{} : NearestWord{best.id, best.tau};
 }
 

@@ -17,11 +17,28 @@
 // Measured (docs/results/zones.md): for 16-bin histograms 7x (10^3 words) to 137x (10^6) faster
 // than the scan; for SIFT's 128 dimensions it prunes little below 10^5 words (16x at 10^6).
 //
-// Thread-safety: Nearest and NearestLinear are const and allocate nothing (the recursion uses
-// the stack); Add is not thread-safe.
+// Approximate mode (WordSearchOptions::forest_trees > 0): the words are held in a forest of
+// randomized k-d trees (OpenCV's FLANN, cvflann::KDTreeIndex, for L2 and χ² alike: the k-d
+// tree needs only a per-coordinate lower bound, which χ² has) searched best-bin-first with at
+// most `checks` leaf words examined per query, plus a buffer of the newest words scanned
+// linearly; the forest is rebuilt over every word when the buffer holds kForestBuffer words or
+// 1/kForestGrowth of the forest's, whichever is more (so the buffer stays short: a loaded
+// model's search is mostly the forest's; a dictionary of n words is rebuilt about
+// kForestGrowth · ln(n / (kForestBuffer · kForestGrowth)) + kForestGrowth times, each
+// O(n log n)). AddAll builds the forest and buffer that adding the words one by one would have
+// left, so a model answers the same whether its index grew while learning or was built in one
+// piece when loaded. The search starts with the radius as bound, so it answers a word
+// within the radius or none; it may miss the true nearest word (recall < 1, measured against
+// NearestLinear in docs/results/zones.md and bounded from below in tests/zones/word_index_test.cpp),
+// never answer a word beyond the radius. The trees are built from a fixed seed, so the same
+// words give the same answers.
+//
+// Thread-safety: Nearest and NearestLinear are const; the exact mode allocates nothing (the
+// recursion uses the stack), the forest a bit set per query; Add is not thread-safe.
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "localize/zones/distance.h"
@@ -33,15 +50,24 @@ struct NearestWord {
   float distance = 0;   // metric distance (L2 or √χ²) to the word
 };
 
+struct WordSearchOptions {
+  int forest_trees = 0;  // 0: exact search (vantage-point trees); 1..16: randomized k-d trees (approximate)
+  int checks = 32;       // forest: leaf words examined per query at most (recall against cost), 1..1000000
+  void Check() const;
+};
+
 class WordIndex {
  public:
   static constexpr int kBufferWords = 64;  // words scanned linearly before they become a tree
   static constexpr int kLeafWords = 8;     // a tree node of at most this many words is a leaf
+  static constexpr int kForestBuffer = 256;  // forest: newest words scanned linearly before a rebuild, at least
+  static constexpr int kForestGrowth = 32;   // ... or 1/kForestGrowth of the forest's words
 
-  WordIndex(int dims, Metric metric);
+  WordIndex(int dims, Metric metric, const WordSearchOptions& search = {});
 
   int dims() const { return dims_; }
   Metric metric() const { return metric_; }
+  const WordSearchOptions& search() const { return search_; }
   int size() const { return int(ids_in_order_); }
   // The word `id` (0 <= id < size()), dims() values.
   const float* word(int id) const { return words_.data() + size_t(id) * size_t(dims_); }
@@ -50,11 +76,13 @@ class WordIndex {
 
   // Adds a word (dims() values) and returns its id (ids are 0, 1, 2, ... in order of addition).
   int Add(const float* values);
-  // Adds many words at once (n x dims() values) and builds one tree over everything: faster
-  // than Add one by one, same search results.
+  // Adds many words at once (n x dims() values) to an index that holds none: exact mode, one
+  // tree over everything (same answers as Add one by one); forest mode, the same forest and
+  // buffer as Add one by one (the same answers).
   void AddAll(const float* values, int n);
 
-  // The nearest word at metric distance <= radius, or id -1.
+  // The nearest word at metric distance <= radius, or id -1 (approximate in the forest mode:
+  // then a word within the radius, usually the nearest, or -1).
   NearestWord Nearest(const float* query, float radius) const;
   // The same answer by a linear scan over every word (the reference; also the paper's method).
   NearestWord NearestLinear(const float* query, float radius) const;
@@ -82,9 +110,16 @@ class WordIndex {
   void SearchNode(const Tree& tree, int lo, int hi, const float* query, Best* best) const;
   void Offer(const float* point, int id, const float* query, Best* best) const;
   void MergeTrees();
+  struct Forest;
+  void RebuildForest(int count);  // over words 0 .. count-1; the buffer starts at count
+  // How many words the forest holds after n words were added one by one (the rebuild rule).
+  static int ForestSize(int n);
+  void ForestSearch(const float* query, Best* best) const;
 
   int dims_;
   Metric metric_;
+  WordSearchOptions search_;
+  std::shared_ptr<const Forest> forest_;  // forest mode: the words before buffer_first_ (immutable, shared by copies)
   long ids_in_order_ = 0;
   std::vector<float> words_;  // every word, in id order
   std::vector<Tree> trees_;   // oldest (largest) first; the buffer is the ids after the last tree

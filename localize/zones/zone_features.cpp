@@ -35,6 +35,11 @@ void ZoneFeatureOptions::Check() const {
               "must be in (0, 1)", sift_contrast_threshold);
   CheckOption(sift_image_scale >= 0.1 && sift_image_scale <= 1, o, "sift_image_scale", "must be in [0.1, 1]",
               sift_image_scale);
+  CheckOption(hue_min_saturation >= 0 && hue_min_saturation <= 255, o, "hue_min_saturation", "must be in 0..255",
+              hue_min_saturation);
+  CheckOption(hue_min_value >= 0 && hue_min_value <= 255, o, "hue_min_value", "must be in 0..255", hue_min_value);
+  CheckOption(hue_min_coloured >= 0 && hue_min_coloured <= 1, o, "hue_min_coloured", "must be in [0, 1]",
+              hue_min_coloured);
 }
 
 int WindowSide(const ZoneFeatureOptions& options, int height) {
@@ -66,32 +71,46 @@ void ZoneFeatureExtractor::Histograms(const cv::Mat& bgr, ImageFeatures* out) {
   const int cols = bgr.cols / side, rows = bgr.rows / side;
   std::vector<float>& hue = out->values[int(Space::kHue)];
   std::vector<float>& grey = out->values[int(Space::kGrey)];
-  hue.assign(size_t(cols) * size_t(rows) * kHistogramBins, 0.f);
-  grey.assign(hue.size(), 0.f);
-  const float weight = 1.f / float(side * side);
+  hue.clear();
+  grey.assign(size_t(cols) * size_t(rows) * kHistogramBins, 0.f);
   for (int wr = 0; wr < rows; ++wr)
     for (int wc = 0; wc < cols; ++wc) {
-      float* h = hue.data() + size_t(wr * cols + wc) * kHistogramBins;
-      float* g = grey.data() + size_t(wr * cols + wc) * kHistogramBins;
-      int lo = 255, hi = 0;
-      for (int y = wr * side; y < (wr + 1) * side; ++y) {
-        const uchar* gp = grey_.ptr<uchar>(y) + wc * side;
-        const cv::Vec3b* hp = hsv_.ptr<cv::Vec3b>(y) + wc * side;
-        for (int x = 0; x < side; ++x) {
-          h[hp[x][0] * kHistogramBins / 180] += weight;  // OpenCV's 8-bit H is 0..179
-          lo = std::min(lo, int(gp[x]));
-          hi = std::max(hi, int(gp[x]));
-        }
-      }
-      const int range = hi - lo;
-      for (int y = wr * side; y < (wr + 1) * side; ++y) {
-        const uchar* gp = grey_.ptr<uchar>(y) + wc * side;
-        for (int x = 0; x < side; ++x) {
-          const int bin = range > 0 ? std::min(kHistogramBins - 1, (int(gp[x]) - lo) * kHistogramBins / range) : 0;
-          g[bin] += weight;
-        }
-      }
+      HueWindow(wr * side, wc * side, side, &hue);
+      GreyWindow(wr * side, wc * side, side, grey.data() + size_t(wr * cols + wc) * kHistogramBins);
     }
+}
+
+void ZoneFeatureExtractor::HueWindow(int y0, int x0, int side, std::vector<float>* hue) const {
+  std::array<int, kHistogramBins> counts{};
+  int coloured = 0;
+  for (int y = y0; y < y0 + side; ++y) {
+    const cv::Vec3b* p = hsv_.ptr<cv::Vec3b>(y) + x0;
+    for (int x = 0; x < side; ++x) {
+      if (p[x][1] < options_.hue_min_saturation || p[x][2] < options_.hue_min_value) continue;
+      ++counts[size_t(p[x][0] * kHistogramBins / 180)];  // OpenCV's 8-bit H is 0..179
+      ++coloured;
+    }
+  }
+  if (coloured == 0 || coloured < options_.hue_min_coloured * double(side * side)) return;
+  for (const int c : counts) hue->push_back(float(c) / float(coloured));
+}
+
+void ZoneFeatureExtractor::GreyWindow(int y0, int x0, int side, float* g) const {
+  int lo = 255, hi = 0;
+  for (int y = y0; y < y0 + side; ++y) {
+    const uchar* p = grey_.ptr<uchar>(y) + x0;
+    for (int x = 0; x < side; ++x) {
+      lo = std::min(lo, int(p[x]));
+      hi = std::max(hi, int(p[x]));
+    }
+  }
+  const int range = hi - lo;
+  const float weight = 1.f / float(side * side);
+  for (int y = y0; y < y0 + side; ++y) {
+    const uchar* p = grey_.ptr<uchar>(y) + x0;
+    for (int x = 0; x < side; ++x)
+      g[range > 0 ? std::min(kHistogramBins - 1, (int(p[x]) - lo) * kHistogramBins / range) : 0] += weight;
+  }
 }
 
 void ZoneFeatureExtractor::Sift(ImageFeatures* out) {

@@ -2,8 +2,11 @@
 //
 //   sift  SIFT descriptors (OpenCV cv::SIFT), 128 values, scaled to unit L2 length, compared
 //         with L2;
-//   hue   local colour histograms: the H of HSV (OpenCV's 8-bit H, 0..179) of every pixel of a
-//         window, 16 bins, summing to 1, compared with χ²;
+//   hue   local colour histograms: the H of HSV (OpenCV's 8-bit H, 0..179) of the coloured
+//         pixels of a window (saturation >= hue_min_saturation and value >= hue_min_value; the
+//         hue of a grey or dark pixel is noise that a change of light reshuffles), 16 bins,
+//         summing to 1, compared with χ²; a window whose coloured pixels are fewer than
+//         hue_min_coloured of its pixels gives no hue feature (0, 0, 0: every pixel, every window);
 //   grey  local normalized grey-level histograms: the window's grey levels stretched to [0, 1]
 //         (g − min) / (max − min), 16 bins, summing to 1, compared with χ² (a window of one grey
 //         level puts everything in bin 0).
@@ -47,6 +50,9 @@ struct ZoneFeatureOptions {
   int sift_max_features = 300;         // the strongest SIFT keypoints kept per image (0 = all; at most 100000)
   double sift_contrast_threshold = 0.04;  // OpenCV SIFT's contrastThreshold (0, 1)
   double sift_image_scale = 0.5;       // SIFT runs on the image resized by this factor (0.1..1; cost)
+  int hue_min_saturation = 0;          // a pixel counts for hue from this HSV saturation on (0..255)
+  int hue_min_value = 0;               // ... and from this HSV value on (0..255)
+  double hue_min_coloured = 0;         // a window gives a hue feature from this share of coloured pixels on [0, 1]
   void Check() const;
 };
 
@@ -75,6 +81,10 @@ class ZoneFeatureExtractor {
 
  private:
   void Histograms(const cv::Mat& bgr, ImageFeatures* out);
+  // One window at (x0, y0), `side` px: its hue histogram appended to *hue (or nothing, too few
+  // coloured pixels); its grey histogram added into g (kHistogramBins values, zeroed).
+  void HueWindow(int y0, int x0, int side, std::vector<float>* hue) const;
+  void GreyWindow(int y0, int x0, int side, float* g) const;
   void Sift(ImageFeatures* out);  // on grey_, after Histograms
 
   ZoneFeatureOptions options_;

@@ -29,9 +29,13 @@ nlohmann::json OptionsJson(const ZoneModelOptions& o) {
             {"min_window_px", f.min_window_px},
             {"sift_max_features", f.sift_max_features},
             {"sift_contrast_threshold", f.sift_contrast_threshold},
-            {"sift_image_scale", f.sift_image_scale}}},
+            {"sift_image_scale", f.sift_image_scale},
+            {"hue_min_saturation", f.hue_min_saturation},
+            {"hue_min_value", f.hue_min_value},
+            {"hue_min_coloured", f.hue_min_coloured}}},
           {"dictionary",
-           {{"sift_threshold", d.sift_threshold}, {"hue_threshold", d.hue_threshold}, {"grey_threshold", d.grey_threshold}}}};
+           {{"sift_threshold", d.sift_threshold}, {"hue_threshold", d.hue_threshold}, {"grey_threshold", d.grey_threshold}}},
+          {"search", {{"forest_trees", o.search.forest_trees}, {"checks", o.search.checks}}}};
 }
 
 ZoneModelOptions OptionsFromJson(const nlohmann::json& j, const std::string& where) {
@@ -43,11 +47,21 @@ ZoneModelOptions OptionsFromJson(const nlohmann::json& j, const std::string& whe
   o.features.sift_max_features = JsonField<int>(f, "sift_max_features", fw);
   o.features.sift_contrast_threshold = JsonField<double>(f, "sift_contrast_threshold", fw);
   o.features.sift_image_scale = JsonField<double>(f, "sift_image_scale", fw);
+  // The hue gate came later: a model without it used every pixel and every window (0, 0, 0).
+  o.features.hue_min_saturation = f.contains("hue_min_saturation") ? JsonField<int>(f, "hue_min_saturation", fw) : 0;
+  o.features.hue_min_value = f.contains("hue_min_value") ? JsonField<int>(f, "hue_min_value", fw) : 0;
+  o.features.hue_min_coloured = f.contains("hue_min_coloured") ? JsonField<double>(f, "hue_min_coloured", fw) : 0;
   const nlohmann::json d = JsonField<nlohmann::json>(j, "dictionary", where);
   const std::string dw = where + " dictionary";
   o.dictionary.sift_threshold = JsonField<double>(d, "sift_threshold", dw);
   o.dictionary.hue_threshold = JsonField<double>(d, "hue_threshold", dw);
   o.dictionary.grey_threshold = JsonField<double>(d, "grey_threshold", dw);
+  o.search = WordSearchOptions{};  // absent: a model learned before the search was stored, with the exact one
+  if (j.contains("search")) {
+    const nlohmann::json s = JsonField<nlohmann::json>(j, "search", where);
+    o.search.forest_trees = JsonField<int>(s, "forest_trees", where + " search");
+    o.search.checks = JsonField<int>(s, "checks", where + " search");
+  }
   try {
     o.Check();
   } catch (const UsageError& e) {
@@ -104,11 +118,12 @@ void ZoneDictionaryOptions::Check() const {
 void ZoneModelOptions::Check() const {
   features.Check();
   dictionary.Check();
+  search.Check();
 }
 
 ZoneModel::ZoneModel(const ZoneModelOptions& options) : options_(options) {
   options_.Check();
-  for (const Space s : kSpaces) dictionaries_.emplace_back(SpaceDims(s), SpaceMetric(s), options_.dictionary.Threshold(s));
+  for (const Space s : kSpaces) dictionaries_.emplace_back(SpaceDims(s), SpaceMetric(s), options_.dictionary.Threshold(s), options_.search);
 }
 
 int ZoneModel::ZoneId(const std::string& name) const {
@@ -131,6 +146,17 @@ long ZoneModel::WordCount() const {
   long n = 0;
   for (const Dictionary& d : dictionaries_) n += d.size();
   return n;
+}
+
+ZoneModel ZoneModel::WithSearch(const WordSearchOptions& search) const {
+  ZoneModelOptions options = options_;
+  options.search = search;
+  ZoneModel copy(options);
+  copy.zones_ = zones_;
+  copy.learning_ = learning_;
+  for (const Space s : kSpaces)
+    copy.dictionaries_[size_t(s)].Restore(dictionaries_[size_t(s)].index().words(), dictionaries_[size_t(s)].zone_sets());
+  return copy;
 }
 
 void ZoneModel::FindWords(const ImageFeatures& features, ImageWords* out) const {

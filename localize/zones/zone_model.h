@@ -45,6 +45,10 @@ struct ZoneDictionaryOptions {
 struct ZoneModelOptions {
   ZoneFeatureOptions features;
   ZoneDictionaryOptions dictionary;
+  // The nearest-word search of all three spaces (word_index.h). Stored in model.json
+  // ("search"); a model written before it was stored was learned with the exact search and
+  // loads with forest_trees 0.
+  WordSearchOptions search = {4, 32};
   void Check() const;
 };
 
@@ -67,6 +71,11 @@ class ZoneModel {
   long WordCount() const;
   // The three dictionaries, indexed by Space (for TwoStageVote).
   std::array<const Dictionary*, kSpaceCount> Dictionaries() const;
+
+  // The same model (zones, words, zone sets, learning record) with another nearest-word search:
+  // its index is built anew (for comparing searches on one model; answers may differ when one
+  // of them is approximate).
+  ZoneModel WithSearch(const WordSearchOptions& search) const;
 
   // The words of an image's features (nothing is added).
   void FindWords(const ImageFeatures& features, ImageWords* out) const;

@@ -62,6 +62,31 @@ TEST(ZoneFeatureExtractor, HueAndNormalizedGreyBins) {
   EXPECT_EQ(used, 8);
 }
 
+// The hue gate: grey and dark pixels carry no hue, and a window with too few coloured pixels
+// gives no hue feature; the histogram is over the coloured pixels only.
+TEST(ZoneFeatureExtractor, HueGateDropsGreyAndDarkPixels) {
+  // 240 px high: 40 px windows, 3 x 6. Column 0 green; column 1 grey (rows 0..119) and dark
+  // green (V = 20, rows 120..239); column 2 green with its left 10 px grey (75 % coloured).
+  cv::Mat image(240, 120, CV_8UC3, cv::Scalar(0, 200, 0));
+  image(cv::Rect(40, 0, 40, 120)).setTo(cv::Scalar(128, 128, 128));
+  image(cv::Rect(40, 120, 40, 120)).setTo(cv::Scalar(0, 20, 0));
+  image(cv::Rect(80, 0, 10, 240)).setTo(cv::Scalar(128, 128, 128));
+  ImageFeatures f;
+  ZoneFeatureOptions all;
+  all.hue_min_saturation = 0, all.hue_min_value = 0, all.hue_min_coloured = 0;
+  ZoneFeatureExtractor(all).Extract(image, &f);
+  ASSERT_EQ(f.Count(Space::kHue), 18);  // every window
+  ZoneFeatureOptions gated;
+  gated.hue_min_saturation = 40, gated.hue_min_value = 30, gated.hue_min_coloured = 0.5;
+  ZoneFeatureExtractor(gated).Extract(image, &f);
+  ASSERT_EQ(f.Count(Space::kHue), 12);  // columns 0 and 2; none from the grey and the dark windows
+  for (int i = 0; i < 12; ++i) EXPECT_FLOAT_EQ(f.Feature(Space::kHue, i)[5], 1.f) << i;  // green only
+  EXPECT_EQ(f.Count(Space::kGrey), 18);  // the grey space keeps every window
+  gated.hue_min_coloured = 0.8;          // column 2 is 75 % coloured: now too few
+  ZoneFeatureExtractor(gated).Extract(image, &f);
+  EXPECT_EQ(f.Count(Space::kHue), 6);
+}
+
 TEST(ZoneFeatureExtractor, RefusesBadImages) {
   ZoneFeatureExtractor extractor({});
   ImageFeatures f;
