@@ -41,6 +41,10 @@ void AddVotingOptions(CLI::App* cmd, zones::VotingOptions* v) {
                   "A feature space's winner votes at the second level from this first-level quality on, 0..1")
       ->capture_default_str();
   cmd->add_option("--min-words", v->min_words, "... and when at least this many words voted")->capture_default_str();
+  cmd->add_option("--max-zone-share", v->max_zone_share,
+                  "A word seen in more than this share of the zones does not vote (1: only words seen in every zone "
+                  "are silent, the paper's rule)")
+      ->capture_default_str();
   cmd->add_option("--decision-quality", v->decision_quality, "Second-level quality that decides the zone, 0..1")
       ->capture_default_str();
 }

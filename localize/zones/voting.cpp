@@ -17,6 +17,7 @@ void VotingOptions::Check() const {
               decision_quality);
   CheckOption(max_images >= 1 && max_images <= 1000, o, "max_images", "must be in 1..1000", max_images);
   CheckOption(frame_step >= 1 && frame_step <= 1000, o, "frame_step", "must be in 1..1000", frame_step);
+  CheckOption(max_zone_share > 0 && max_zone_share <= 1, o, "max_zone_share", "must be in (0, 1]", max_zone_share);
 }
 
 VoteCount CountVotes(const long* votes, int zones) {
@@ -40,10 +41,12 @@ FirstLevelVote VoteWords(const Dictionary& dictionary, const std::vector<int>& w
   std::vector<long>& votes = scratch->first;
   votes.assign(size_t(zones), 0);  // no allocation once the capacity is there
   FirstLevelVote vote;
+  const double most = options.max_zone_share * zones;  // zones a voting word may have been seen in, at most
   for (const int w : words) {
     if (w < 0) continue;                                // unknown feature
     const int seen = dictionary.ZoneCount(w);
     if (seen == 0 || seen >= zones) continue;           // seen in every zone: no information
+    if (seen > most) continue;                          // seen nearly everywhere
     const std::uint64_t* set = dictionary.zone_sets().data() + size_t(w) * kZoneBlocks;
     for (int b = 0; b * 64 < zones; ++b)
       for (std::uint64_t bits = set[b]; bits; bits &= bits - 1) ++votes[size_t(b * 64 + __builtin_ctzll(bits))];

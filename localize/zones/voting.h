@@ -2,7 +2,8 @@
 //
 // First level, per image and feature space: every recognized word votes once for each zone it
 // has been seen in; unknown features and words seen in every zone of the model do not vote
-// (they carry no information). The vote's quality is
+// (they carry no information), nor, when max_zone_share < 1, words seen in more than that share
+// of the zones (nearly everywhere: they add to every zone's count and so dilute the quality). The vote's quality is
 //     quality = (n_winner − n_second) / Σ_i n_i
 // (0 when nobody voted; a tie for the first place has quality 0). The winner votes once at the
 // second level when quality >= first_level_quality and the number of voting words >= min_words.
@@ -33,6 +34,8 @@ struct VotingOptions {
   double decision_quality = 0.5;     // paper §IV-A: second-level quality that decides, (0, 1]
   int max_images = 10;               // paper §IV-A: images per localization at most, 1..1000
   int frame_step = 1;                // the further images are frames k + step, k + 2 step, ..., 1..1000
+  double max_zone_share = 1;         // a word seen in more than this share of the zones does not vote, (0, 1]
+                                     // (1: the paper's rule, only words seen in every zone are silent)
   void Check() const;
 };
 

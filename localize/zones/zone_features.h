@@ -50,9 +50,11 @@ struct ZoneFeatureOptions {
   int sift_max_features = 300;         // the strongest SIFT keypoints kept per image (0 = all; at most 100000)
   double sift_contrast_threshold = 0.04;  // OpenCV SIFT's contrastThreshold (0, 1)
   double sift_image_scale = 0.5;       // SIFT runs on the image resized by this factor (0.1..1; cost)
-  int hue_min_saturation = 0;          // a pixel counts for hue from this HSV saturation on (0..255)
-  int hue_min_value = 0;               // ... and from this HSV value on (0..255)
-  double hue_min_coloured = 0;         // a window gives a hue feature from this share of coloured pixels on [0, 1]
+  // The hue gate (0, 0, 0: off). Defaults set a priori (not tuned) and kept because they paid on
+  // both test seeds of big (docs/results/HISTORY.md, 2026-12-25).
+  int hue_min_saturation = 40;         // a pixel counts for hue from this HSV saturation on (0..255)
+  int hue_min_value = 30;              // ... and from this HSV value on (0..255)
+  double hue_min_coloured = 0.5;       // a window gives a hue feature from this share of coloured pixels on [0, 1]
   void Check() const;
 };
 

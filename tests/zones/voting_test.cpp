@@ -118,6 +118,33 @@ TEST(DecideZone, StopsAtTheDecisionQualityOrGivesNoDecision) {
   EXPECT_EQ(d.second_level_votes, 0);
 }
 
+// max_zone_share: a word seen in more than that share of the zones is silent; at 1 (the
+// default, the paper) only words seen in every zone are.
+TEST(VoteWords, WordsSeenNearlyEverywhereAreSilentBelowShareOne) {
+  Fixture f;
+  const int in012 = f.Word(0, {0, 1, 2});  // 3 of 5 zones
+  const int in01 = f.Word(1, {0, 1});      // 2 of 5
+  const int in3 = f.Word(2, {3});          // 1 of 5
+  VotingOptions o;
+  o.min_words = 0;
+  VoteScratch scratch;
+  const std::vector<int> words = {in012, in012, in01, in3};
+  FirstLevelVote v = VoteWords(f.dictionary, words, 5, o, &scratch);
+  EXPECT_EQ(v.voting_words, 4);
+  EXPECT_EQ(v.count.total, 3 + 3 + 2 + 1);
+  EXPECT_EQ(v.count.winner, 0);  // zones 0 and 1 tie at 3, the lower id
+  o.max_zone_share = 0.5;          // at most 2.5 of 5 zones: in012 is silent
+  v = VoteWords(f.dictionary, words, 5, o, &scratch);
+  EXPECT_EQ(v.voting_words, 2);
+  EXPECT_EQ(v.count.total, 2 + 1);
+  EXPECT_DOUBLE_EQ(v.count.quality, 0.0);  // zones 0 and 1 tie at 1, zone 3 has 1
+  o.max_zone_share = 0.2;                  // only words of one zone vote
+  v = VoteWords(f.dictionary, words, 5, o, &scratch);
+  EXPECT_EQ(v.voting_words, 1);
+  EXPECT_EQ(v.count.winner, 3);
+  EXPECT_DOUBLE_EQ(v.count.quality, 1.0);
+}
+
 TEST(VotingOptions, DefaultsPassCheckAndBadValuesAreRefused) {
   VotingOptions o;
   EXPECT_NO_THROW(o.Check());
@@ -125,6 +152,11 @@ TEST(VotingOptions, DefaultsPassCheckAndBadValuesAreRefused) {
   EXPECT_THROW(o.Check(), UsageError);
   o = {};
   o.max_images = 0;
+  EXPECT_THROW(o.Check(), UsageError);
+  o = {};
+  o.max_zone_share = 0;
+  EXPECT_THROW(o.Check(), UsageError);
+  o.max_zone_share = 1.5;
   EXPECT_THROW(o.Check(), UsageError);
 }
 

@@ -23,7 +23,9 @@ TEST(WindowSide, FortyPixelsAt240AndScaledOtherwise) {
 }
 
 TEST(ZoneFeatureExtractor, HistogramsSumToOneOnePerWindow) {
-  ZoneFeatureExtractor extractor({});
+  ZoneFeatureOptions ungated;  // every window gives a hue feature (the gate: HueGateDropsGreyAndDarkPixels)
+  ungated.hue_min_saturation = 0, ungated.hue_min_value = 0, ungated.hue_min_coloured = 0;
+  ZoneFeatureExtractor extractor(ungated);
   ImageFeatures f;
   extractor.Extract(testing::ZoneImage(0, 3, 240, 80), &f);
   // 80 px high: 13 px windows, 18 x 6 of them.
@@ -44,7 +46,9 @@ TEST(ZoneFeatureExtractor, HistogramsSumToOneOnePerWindow) {
 }
 
 TEST(ZoneFeatureExtractor, HueAndNormalizedGreyBins) {
-  ZoneFeatureExtractor extractor({});
+  ZoneFeatureOptions ungated;  // the grey ramp keeps its hue windows too
+  ungated.hue_min_saturation = 0, ungated.hue_min_value = 0, ungated.hue_min_coloured = 0;
+  ZoneFeatureExtractor extractor(ungated);
   ImageFeatures f;
   // Pure green (H = 60 of 0..179 -> bin 60 * 16 / 180 = 5) left, a grey ramp right.
   cv::Mat image(40, 80, CV_8UC3, cv::Scalar(0, 255, 0));
