@@ -267,30 +267,30 @@ def markdown(d, a):
         whole = d["cost"].get("BM_WholeDecision", {})
         load = d.get("load_average")
         L += ["## Localization cost (one core, 1440 x 240)\n",
-              ("Load average when the benchmarks started: %.1f on %d cores (other work may share the machine, so "
-               "the times are upper bounds). " % (load, d["machine"]["nproc"]) if load is not None else
+              ("Load average when the benchmarks started: %.1f on %d cores (other work shares the machine, so the "
+               "wall times are upper bounds). " % (load, d["machine"]["nproc"]) if load is not None else
                "Benchmark output kept from an earlier run (--reuse); its load was not recorded. ") +
-              "The image is in memory (decoding excluded).\n",
-              "| benchmark | time | target | verdict |", "|---|---|---|---|"]
+              "The image is in memory (decoding excluded). The benchmark runs pinned to one core (`taskset -c 0`); "
+              "its CPU time is the time that core spent on it (all threads), its wall time includes the waits for "
+              "the other work on that core. The verdict is on the CPU time, the cost on one core of its own.\n",
+              "| benchmark | wall time | CPU time | target | verdict |", "|---|---|---|---|---|"]
+        row = lambda name, b, target="", ok=None: "| %s | %.1f ms | %.1f ms | %s | %s |" % (  # noqa: E731
+            name, b["real_time"], b["cpu_time"], target, "" if ok is None else verdict(ok))
         if one:
-            L.append("| one image (features, words, first-level votes; %s) | %.1f ms | <= 30 ms | %s |" % (
-                one.get("label", "").split(", ", 1)[-1], one["real_time"], verdict(one["real_time"] <= 30)))
+            L.append(row("one image (features, words, first-level votes; %s)" % one.get("label", "").split(", ", 1)[-1],
+                         one, "<= 30 ms", one["cpu_time"] <= 30))
         if one_exact:
-            L.append("| one image, the same words with the exact search (the index before the forest) | %.1f ms | | |"
-                     % one_exact["real_time"])
+            L.append(row("one image, the same words with the exact search (the index before the forest)", one_exact))
         if whole:
-            L.append("| a whole decision (%.1f images on average, at most 10) | %.1f ms | | |" % (
-                whole.get("images", 0), whole["real_time"]))
+            L.append(row("a whole decision (%.1f images on average, at most 10)" % whole.get("images", 0), whole))
         feats = d["cost"].get("BM_ExtractFeatures")
         if feats:
-            L.append("| of one image: the features (%.0f SIFT keypoints) | %.1f ms | | |" % (
-                feats.get("sift_features", 0), feats["real_time"]))
+            L.append(row("of one image: the features (%.0f SIFT keypoints)" % feats.get("sift_features", 0), feats))
         for i, space in enumerate(("sift", "hue", "grey")):
             for j in (0, 1):
                 f = d["cost"].get("BM_FindWords/%d/%d" % (i, j))
                 if f:
-                    L.append("| of one image: the %s word lookup (%s) | %.1f ms | | |" % (
-                        space, f.get("label", "").split(", ", 1)[-1], f["real_time"]))
+                    L.append(row("of one image: the %s word lookup (%s)" % (space, f.get("label", "").split(", ", 1)[-1]), f))
         L.append("")
     L += ["## Commands\n", "```"] + d["commands"] + ["```"]
     return "\n".join(L)
