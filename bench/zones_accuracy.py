@@ -8,6 +8,8 @@ learning, the zone-grid scaling, and the speed benchmarks.
   test    another seed (--seed + 1) and another light (overcast), the same continuous random
           trajectory kind; `zones eval` localizes every frame: correct / wrong / no decision
           (targets: >= 85 % correct, <= 1 % wrong, <= 60 answers asked for)
+  test2   the same model on a second test recording (--seed + 2, overcast): correct / wrong / no
+          decision again, so that nothing is judged on one test seed alone
   grid    the same two runs with `--zone-grid 5x4` (20 cells named c1r1..c5r4), learned and
           tested the same way: correct, wrong and no decision with at least 20 zones
   speed   bench/zones_bench.cpp (Google Benchmark, one core): nearest-word search against the
@@ -101,6 +103,20 @@ def experiment(a, name, grid=None):
     return r, learn_rec, test_rec, model
 
 
+def second_test(a, model):
+    """The big model on a second test recording (seed + 2, overcast): a check that nothing was tuned
+    to the first test seed alone."""
+    w = os.path.join(a.work, "big")
+    rec = os.path.join(w, "test2")
+    simulate(a, rec, a.seed + 2, "overcast")
+    results = os.path.join(w, "results_test2.csv")
+    run([a.slowmark, "zones", "eval", "--recording", rec, "--model", model, "--out", results,
+         "--matrix", os.path.join(w, "matrix_test2.csv")], results, a.reuse)
+    r = score(results)
+    r["matrix"] = open(os.path.join(w, "matrix_test2.csv")).read()
+    return r
+
+
 def speed(a, test_rec, model):
     env = dict(os.environ, ZONES_BENCH_RECORDING=test_rec, ZONES_BENCH_MODEL=model)
     out_json = os.path.join(a.work, "zones_bench.json")
@@ -158,6 +174,7 @@ def main():
     p.add_argument("--grid", default="5x4")
     p.add_argument("--skip-grid", action="store_true")
     p.add_argument("--skip-speed", action="store_true")
+    p.add_argument("--skip-second-test", action="store_true", help="skip the second test seed (--seed + 2)")
     p.add_argument("--min-time", default="0.2", help="Google Benchmark --benchmark_min_time, s")
     p.add_argument("--out", default="docs/results")
     p.add_argument("--images", default="docs/images")
@@ -165,6 +182,7 @@ def main():
     a = p.parse_args()
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
     big, _, test_rec, model = experiment(a, "big")
+    second = None if a.skip_second_test else second_test(a, model)
     grid = None if a.skip_grid else experiment(a, "grid", a.grid)[0]
     bench_json = os.path.join(a.work, "zones_bench.json")
     load = None if (a.reuse and os.path.exists(bench_json)) else os.getloadavg()[0]
@@ -182,7 +200,7 @@ def main():
         search_svg(search, os.path.join(a.images, "zones_search.svg"))
     doc = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
            "machine": {"cpu": la.cpu_model(), "nproc": os.cpu_count()}, "commit": commit, "options": vars(a),
-           "big": big, "grid": grid, "search": search, "cost": cost, "load_average": load, "commands": LOG}
+           "big": big, "second_test": second, "grid": grid, "search": search, "cost": cost, "load_average": load, "commands": LOG}
     os.makedirs(a.out, exist_ok=True)
     base = os.path.join(a.out, "zones")
     with open(base + ".json.tmp", "w") as f:
@@ -234,6 +252,15 @@ def markdown(d, a):
              b["answers"], b["confirmations"], verdict(b["answers"] <= 60)),
          "| images per localization | %.2f | <= 10 | |" % b["mean_images"], "",
          "Confusion matrix (rows: truth; last column: no decision):\n", "```", b["matrix"].strip(), "```\n"]
+    t2 = d.get("second_test")
+    if t2:
+        L += ["### The same model on a second test seed (%d, overcast, %d zones)\n" % (a.seed + 2, t2["zones"]),
+              "| figure | measured | target | verdict |", "|---|---|---|---|",
+              "| correct | %.1f %% (%d of %d) | >= 85 %% | %s |" % (t2["correct_pct"], t2["correct"], t2["frames"],
+                                                              verdict(t2["correct_pct"] >= 85)),
+              "| wrong | %.1f %% (%d) | <= 1 %% | %s |" % (t2["wrong_pct"], t2["wrong"], verdict(t2["wrong_pct"] <= 1)),
+              "| no decision | %.1f %% (%d) | | |" % (t2["undecided_pct"], t2["undecided"]), "",
+              "```", t2["matrix"].strip(), "```\n"]
     if not g:
         L += ["## Scaling: `--zone-grid %s`\n" % a.grid, "Not run (`--skip-grid`).\n"]
     if g:
