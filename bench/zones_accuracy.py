@@ -8,6 +8,8 @@ learning, the zone-grid scaling, and the speed benchmarks.
   test    another seed (--seed + 1) and another light (overcast), the same continuous random
           trajectory kind; `zones eval` localizes every frame: correct / wrong / no decision
           (targets: >= 85 % correct, <= 1 % wrong, <= 60 answers asked for)
+  test2   the same model on a second test recording (--seed + 2, overcast): correct / wrong / no
+          decision again, so that nothing is judged on one test seed alone
   grid    the same two runs with `--zone-grid 5x4` (20 cells named c1r1..c5r4), learned and
           tested the same way: correct, wrong and no decision with at least 20 zones
   speed   bench/zones_bench.cpp (Google Benchmark, one core): nearest-word search against the
@@ -101,6 +103,20 @@ def experiment(a, name, grid=None):
     return r, learn_rec, test_rec, model
 
 
+def second_test(a, model):
+    """The big model on a second test recording (seed + 2, overcast): a check that nothing was tuned
+    to the first test seed alone."""
+    w = os.path.join(a.work, "big")
+    rec = os.path.join(w, "test2")
+    simulate(a, rec, a.seed + 2, "overcast")
+    results = os.path.join(w, "results_test2.csv")
+    run([a.slowmark, "zones", "eval", "--recording", rec, "--model", model, "--out", results,
+         "--matrix", os.path.join(w, "matrix_test2.csv")], results, a.reuse)
+    r = score(results)
+    r["matrix"] = open(os.path.join(w, "matrix_test2.csv")).read()
+    return r
+
+
 def speed(a, test_rec, model):
     env = dict(os.environ, ZONES_BENCH_RECORDING=test_rec, ZONES_BENCH_MODEL=model)
     out_json = os.path.join(a.work, "zones_bench.json")
@@ -128,8 +144,8 @@ def search_svg(rows, path):
         s.append('<line x1="%d" y1="%.1f" x2="%d" y2="%.1f" stroke="#ddd"/>' % (L, Y(e), W - 20, Y(e)))
         s.append('<text x="%d" y="%.1f" text-anchor="end">%g µs</text>' % (L - 6, Y(e) + 4, 10 ** e))
     s.append('<text x="%d" y="%d" text-anchor="middle">words in the dictionary</text>' % ((W + L) // 2, H - 12))
-    colours = {("tree", "sift"): "#c0392b", ("linear", "sift"): "#e6a29b", ("tree", "hue"): "#1f5fa8",
-               ("linear", "hue"): "#9bb8e0"}
+    colours = {("tree", "sift"): "#c0392b", ("linear", "sift"): "#e6a29b", ("forest", "sift"): "#7b241c",
+               ("tree", "hue"): "#1f5fa8", ("linear", "hue"): "#9bb8e0", ("forest", "hue"): "#0b2e59"}
     for i, (key, colour) in enumerate(colours.items()):
         pts = sorted((math.log10(r["words"]), math.log10(max(r["us"], 1e-3))) for r in rows
                      if (r["method"], r["space"]) == key)
@@ -158,6 +174,7 @@ def main():
     p.add_argument("--grid", default="5x4")
     p.add_argument("--skip-grid", action="store_true")
     p.add_argument("--skip-speed", action="store_true")
+    p.add_argument("--skip-second-test", action="store_true", help="skip the second test seed (--seed + 2)")
     p.add_argument("--min-time", default="0.2", help="Google Benchmark --benchmark_min_time, s")
     p.add_argument("--out", default="docs/results")
     p.add_argument("--images", default="docs/images")
@@ -165,23 +182,25 @@ def main():
     a = p.parse_args()
     commit = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True, text=True).stdout.strip()
     big, _, test_rec, model = experiment(a, "big")
+    second = None if a.skip_second_test else second_test(a, model)
     grid = None if a.skip_grid else experiment(a, "grid", a.grid)[0]
     bench_json = os.path.join(a.work, "zones_bench.json")
     load = None if (a.reuse and os.path.exists(bench_json)) else os.getloadavg()[0]
     bench = [] if a.skip_speed else speed(a, test_rec, model)
     search = []
     for b in bench:
-        m = re.match(r"BM_WordSearch/(tree|linear)/(\d+)/(\d+)", b["name"])
+        m = re.match(r"BM_WordSearch/(tree|linear|forest)/(\d+)/(\d+)", b["name"])
         if m:
             search.append({"method": m.group(1), "space": ["sift", "hue", "grey"][int(m.group(2))],
-                           "words": int(m.group(3)), "us": b["real_time"], "found": b.get("found")})
+                           "words": int(m.group(3)), "us": b["real_time"], "found": b.get("found"),
+                           "recall": b.get("recall")})
     cost = {b["name"]: b for b in bench if not b["name"].startswith("BM_WordSearch")}
     if search:
         os.makedirs(a.images, exist_ok=True)
         search_svg(search, os.path.join(a.images, "zones_search.svg"))
     doc = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
            "machine": {"cpu": la.cpu_model(), "nproc": os.cpu_count()}, "commit": commit, "options": vars(a),
-           "big": big, "grid": grid, "search": search, "cost": cost, "load_average": load, "commands": LOG}
+           "big": big, "second_test": second, "grid": grid, "search": search, "cost": cost, "load_average": load, "commands": LOG}
     os.makedirs(a.out, exist_ok=True)
     base = os.path.join(a.out, "zones")
     with open(base + ".json.tmp", "w") as f:
@@ -233,6 +252,15 @@ def markdown(d, a):
              b["answers"], b["confirmations"], verdict(b["answers"] <= 60)),
          "| images per localization | %.2f | <= 10 | |" % b["mean_images"], "",
          "Confusion matrix (rows: truth; last column: no decision):\n", "```", b["matrix"].strip(), "```\n"]
+    t2 = d.get("second_test")
+    if t2:
+        L += ["### The same model on a second test seed (%d, overcast, %d zones)\n" % (a.seed + 2, t2["zones"]),
+              "| figure | measured | target | verdict |", "|---|---|---|---|",
+              "| correct | %.1f %% (%d of %d) | >= 85 %% | %s |" % (t2["correct_pct"], t2["correct"], t2["frames"],
+                                                              verdict(t2["correct_pct"] >= 85)),
+              "| wrong | %.1f %% (%d) | <= 1 %% | %s |" % (t2["wrong_pct"], t2["wrong"], verdict(t2["wrong_pct"] <= 1)),
+              "| no decision | %.1f %% (%d) | | |" % (t2["undecided_pct"], t2["undecided"]), "",
+              "```", t2["matrix"].strip(), "```\n"]
     if not g:
         L += ["## Scaling: `--zone-grid %s`\n" % a.grid, "Not run (`--skip-grid`).\n"]
     if g:
@@ -243,34 +271,53 @@ def markdown(d, a):
         L += ["## Nearest-word search (one core)\n",
               "Words: real features of 40 frames of the test run, copied with a small jitter up to the dictionary "
               "size; queries: features of 10 other frames; radius: the model's threshold (bench/zones_bench.cpp). "
-              "Both searches return the same word (exact index).\n",
+              "The tree and the linear scan return the same word (exact); the forest (randomized k-d trees, the "
+              "model's search options) is approximate: its recall is the share of the first 200 queries with a word "
+              "within the radius for which it answers the exact word.\n",
               "![search time](../images/zones_search.svg)\n",
-              "| space | words | tree, µs | linear, µs | speed-up | queries with a word |", "|---|---|---|---|---|---|"]
+              "| space | words | tree, µs | linear, µs | tree speed-up | forest, µs | forest speed-up | forest recall "
+              "| queries with a word |", "|---|---|---|---|---|---|---|---|---|"]
         for space in ("sift", "hue"):
             for n in sorted({r["words"] for r in d["search"]}):
-                t = [r for r in d["search"] if r["space"] == space and r["words"] == n and r["method"] == "tree"]
-                lin = [r for r in d["search"] if r["space"] == space and r["words"] == n and r["method"] == "linear"]
+                pick = lambda m: [r for r in d["search"] if r["space"] == space and r["words"] == n and r["method"] == m]  # noqa: E731
+                t, lin, fo = pick("tree"), pick("linear"), pick("forest")
                 if t and lin:
-                    L.append("| %s | %d | %.2f | %.1f | %.0fx | %.0f %% |" % (space, n, t[0]["us"], lin[0]["us"],
-                                                                         lin[0]["us"] / max(t[0]["us"], 1e-9),
-                                                                         100 * (t[0]["found"] or 0)))
+                    forest = ("%.2f | %.0fx | %.1f %%" % (fo[0]["us"], lin[0]["us"] / max(fo[0]["us"], 1e-9),
+                                                         100 * (fo[0]["recall"] or 0)) if fo else "| |")
+                    L.append("| %s | %d | %.2f | %.1f | %.0fx | %s | %.0f %% |" % (
+                        space, n, t[0]["us"], lin[0]["us"], lin[0]["us"] / max(t[0]["us"], 1e-9), forest,
+                        100 * (t[0]["found"] or 0)))
         L.append("")
     if d["cost"]:
-        one = d["cost"].get("BM_LocalizeOneImage", {})
+        one = d["cost"].get("BM_LocalizeOneImage/0", {})
+        one_exact = d["cost"].get("BM_LocalizeOneImage/1", {})
         whole = d["cost"].get("BM_WholeDecision", {})
         load = d.get("load_average")
         L += ["## Localization cost (one core, 1440 x 240)\n",
-              ("Load average when the benchmarks started: %.1f on %d cores (other work may share the machine, so "
-               "the times are upper bounds). " % (load, d["machine"]["nproc"]) if load is not None else
+              ("Load average when the benchmarks started: %.1f on %d cores (other work shares the machine, so the "
+               "wall times are upper bounds). " % (load, d["machine"]["nproc"]) if load is not None else
                "Benchmark output kept from an earlier run (--reuse); its load was not recorded. ") +
-              "The image is in memory (decoding excluded).\n",
-              "| benchmark | time | target | verdict |", "|---|---|---|---|"]
+              "The image is in memory (decoding excluded). The benchmark runs pinned to one core (`taskset -c 0`); "
+              "its CPU time is the time that core spent on it (all threads), its wall time includes the waits for "
+              "the other work on that core. The verdict is on the CPU time, the cost on one core of its own.\n",
+              "| benchmark | wall time | CPU time | target | verdict |", "|---|---|---|---|---|"]
+        row = lambda name, b, target="", ok=None: "| %s | %.1f ms | %.1f ms | %s | %s |" % (  # noqa: E731
+            name, b["real_time"], b["cpu_time"], target, "" if ok is None else verdict(ok))
         if one:
-            L.append("| one image (features, words, first-level votes) | %.1f ms | <= 30 ms | %s |" % (
-                one["real_time"], verdict(one["real_time"] <= 30)))
+            L.append(row("one image (features, words, first-level votes; %s)" % one.get("label", "").split(", ", 1)[-1],
+                         one, "<= 30 ms", one["cpu_time"] <= 30))
+        if one_exact:
+            L.append(row("one image, the same words with the exact search (the index before the forest)", one_exact))
         if whole:
-            L.append("| a whole decision (%.1f images on average, at most 10) | %.1f ms | | |" % (
-                whole.get("images", 0), whole["real_time"]))
+            L.append(row("a whole decision (%.1f images on average, at most 10)" % whole.get("images", 0), whole))
+        feats = d["cost"].get("BM_ExtractFeatures")
+        if feats:
+            L.append(row("of one image: the features (%.0f SIFT keypoints)" % feats.get("sift_features", 0), feats))
+        for i, space in enumerate(("sift", "hue", "grey")):
+            for j in (0, 1):
+                f = d["cost"].get("BM_FindWords/%d/%d" % (i, j))
+                if f:
+                    L.append(row("of one image: the %s word lookup (%s)" % (space, f.get("label", "").split(", ", 1)[-1]), f))
         L.append("")
     L += ["## Commands\n", "```"] + d["commands"] + ["```"]
     return "\n".join(L)
