@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "core/atomic_file.h"
@@ -67,6 +68,26 @@ std::string CompassName(const Eigen::Vector2d& p, const Lawn& lawn) {
   return ns[0] ? ns : ew;
 }
 
+// The centre of the cell labelled `label` (within its bounding box `box`, cells) nearest
+// `target` (m, world): a point in the area, where its centroid may fall on an obstacle or on
+// covered lawn.
+Eigen::Vector2d NearestCellOf(const CoverageGrid& g, const cv::Mat& labels, int label, const cv::Rect& box,
+                              const Eigen::Vector2d& target) {
+  Eigen::Vector2d best = target;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (int r = box.y; r < box.y + box.height; ++r)
+    for (int c = box.x; c < box.x + box.width; ++c) {
+      if (labels.at<int>(r, c) != label) continue;
+      const Eigen::Vector2d p(g.origin.x() + (c + 0.5) * g.cell_m, g.origin.y() - (r + 0.5) * g.cell_m);
+      const double d2 = (p - target).squaredNorm();
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = p;
+      }
+    }
+  return best;
+}
+
 std::vector<UncoveredArea> UncoveredAreas(const CoverageGrid& g, const Lawn& lawn, const CoverageOptions& o) {
   cv::Mat mask(g.rows, g.cols, CV_8U);
   for (int r = 0; r < g.rows; ++r)
@@ -85,6 +106,7 @@ std::vector<UncoveredArea> UncoveredAreas(const CoverageGrid& g, const Lawn& law
                   g.origin.y() - (centroids.at<double>(i, 1) + 0.5) * g.cell_m};
     a.min = {g.origin.x() + x * g.cell_m, g.origin.y() - (y + h) * g.cell_m};
     a.max = {g.origin.x() + (x + w) * g.cell_m, g.origin.y() - y * g.cell_m};
+    a.inside = NearestCellOf(g, labels, i, cv::Rect(x, y, w, h), a.centroid);
     a.where = CompassName(a.centroid, lawn);
     out.push_back(a);
   }
@@ -127,7 +149,7 @@ std::string CoverageReport::BriefReport(const std::string& what) const {
   for (size_t i = 0; i < uncovered.size(); ++i) {
     const UncoveredArea& a = uncovered[i];
     std::snprintf(line, sizeof line, "  %zu. the %s: %.1f m2 around (%.1f, %.1f) m, x %.1f..%.1f, y %.1f..%.1f\n", i + 1,
-                  a.where.c_str(), a.area_m2, a.centroid.x(), a.centroid.y(), a.min.x(), a.max.x(), a.min.y(), a.max.y());
+                  a.where.c_str(), a.area_m2, a.inside.x(), a.inside.y(), a.min.x(), a.max.x(), a.min.y(), a.max.y());
     out += line;
   }
   return out;
@@ -137,6 +159,7 @@ nlohmann::json CoverageReport::ToJson() const {
   nlohmann::json areas = nlohmann::json::array();
   for (const UncoveredArea& a : uncovered)
     areas.push_back({{"where", a.where}, {"area_m2", a.area_m2}, {"centroid_m", {a.centroid.x(), a.centroid.y()}},
+                     {"inside_m", {a.inside.x(), a.inside.y()}},
                      {"box_m", {a.min.x(), a.min.y(), a.max.x(), a.max.y()}}});
   return {{"share", share}, {"lawn_m2", lawn_m2}, {"covered_m2", covered_m2}, {"radius_m", options.radius_m},
           {"cell_m", options.cell_m}, {"positions", positions}, {"lawn", lawn_source}, {"low", low()},
@@ -173,7 +196,7 @@ void WriteCoveragePng(const std::filesystem::path& file, const Lawn& lawn, const
     if ((positions[i] - positions[i - 1]).norm() < 1.0)
       cv::line(img, px(positions[i - 1]), px(positions[i]), cv::Scalar(90, 40, 20), 1, cv::LINE_AA);
   for (size_t i = 0; i < report.uncovered.size(); ++i) {
-    const cv::Point c = px(report.uncovered[i].centroid);
+    const cv::Point c = px(report.uncovered[i].inside);
     cv::circle(img, c, 11, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
     cv::circle(img, c, 11, cv::Scalar(30, 30, 200), 2, cv::LINE_AA);
     Text(img, std::to_string(i + 1), c + cv::Point(-5, 5), 0.5, cv::Scalar(30, 30, 200), 2);

@@ -33,7 +33,8 @@ struct CoverageOptions {
 };
 
 struct UncoveredArea {
-  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  // m, world
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();  // m, world (may lie outside the area: a ring's)
+  Eigen::Vector2d inside = Eigen::Vector2d::Zero();    // m, world: the area's cell centre nearest its centroid
   Eigen::Vector2d min = Eigen::Vector2d::Zero(), max = Eigen::Vector2d::Zero();  // bounding box, m
   double area_m2 = 0;
   std::string where;  // compass name relative to the lawn's centre, e.g. "north-east", "centre"

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
@@ -57,6 +58,33 @@ TEST(Coverage, ObstaclesAreNotLawnAndDenseRunsCoverAll) {
   EXPECT_FALSE(r.low());
   EXPECT_TRUE(r.uncovered.empty());
   EXPECT_EQ(r.BriefReport("the run").find("warning"), std::string::npos);
+}
+
+// The uncovered ring around a tree in the middle of the lawn has its centroid on the tree; the
+// point the report names ("around ...") and draws lies in the ring, nearest that centroid.
+TEST(Coverage, AnAreaIsNamedByAPointInIt) {
+  Lawn lawn = Square(10);
+  LawnObstacle tree;
+  tree.center = {5, 5};
+  tree.radius = 1.5;
+  lawn.obstacles.push_back(tree);
+  std::vector<Eigen::Vector2d> path;  // the border only: the ring between it and the tree is left out
+  for (const auto& side : {Line(0.2, 0, 10, 1001), Line(9.8, 0, 10, 1001)}) path.insert(path.end(), side.begin(), side.end());
+  for (double y = 0; y <= 10; y += 0.01) {
+    path.emplace_back(0.2, y);
+    path.emplace_back(9.8, y);
+  }
+  const CoverageReport r = ComputeCoverage(lawn, path);
+  ASSERT_EQ(r.uncovered.size(), 1u);
+  const UncoveredArea& a = r.uncovered[0];
+  EXPECT_NEAR(a.centroid.x(), 5, 0.05);
+  EXPECT_NEAR(a.centroid.y(), 5, 0.05);
+  const double d = (a.inside - tree.center).norm();
+  EXPECT_GT(d, 1.5);         // not on the tree
+  EXPECT_LT(d, 1.5 + 0.15);  // the ring's cell nearest the tree's centre
+  char around[64];
+  std::snprintf(around, sizeof around, "around (%.1f, %.1f) m", a.inside.x(), a.inside.y());
+  EXPECT_NE(r.BriefReport("the run").find(around), std::string::npos) << r.BriefReport("the run");
 }
 
 TEST(Coverage, WritesAPictureAndRejectsBadOptions) {
